@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Builds Cadenza and runs every test level: C++ unit tests, GDScript tests inside headless Godot,
+and pytest. Prints each level's own report, then one total line `N passed, N failed`.
+
+Run it through the entry point, which provisions the toolchain: `tools/cadenza test [--asan]`.
+"""
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+GODOT = os.environ.get("GODOT", "godot")
+
+
+def run(title, command, env=None):
+    print(f"\n=== {title}: {' '.join(command)}", flush=True)
+    proc = subprocess.run(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    sys.stdout.write(proc.stdout)
+    sys.stdout.flush()
+    return proc.returncode, proc.stdout
+
+
+def counts(pattern, output):
+    """(passed, failed) from the last line of a runner's own summary matching `pattern`."""
+    found = re.findall(pattern, output)
+    return tuple(int(n) for n in found[-1]) if found else None
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--asan", action="store_true", help="build and test with AddressSanitizer and UBSan")
+    args = parser.parse_args()
+
+    build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + (["asan=yes"] if args.asan else [])
+    code, _ = run("build", build)
+    if code != 0:
+        print("0 passed, 1 failed")
+        return 1
+
+    test_env = dict(os.environ)
+    variant = "template_debug_asan" if args.asan else "template_debug"
+    if args.asan:
+        # Godot itself is not instrumented: the sanitizer runtimes load first and the engine's own
+        # leaks at exit are not ours to report.
+        runtimes = [subprocess.check_output(["g++", f"-print-file-name={lib}"], text=True).strip()
+                    for lib in ("libasan.so", "libubsan.so")]
+        test_env["LD_PRELOAD"] = " ".join(runtimes)
+        test_env["ASAN_OPTIONS"] = "detect_leaks=0:halt_on_error=1:abort_on_error=1"
+        test_env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
+
+    results = []
+    code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
+    results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
+
+    # `godot -s` only loads extensions listed by an import; the import also checks the project loads.
+    code, out = run("import", [GODOT, "--headless", "--path", "godot_project", "--import"], test_env)
+    if code != 0:
+        results.append(("import", code, (0, 1)))
+
+    code, out = run("GDScript tests", [sys.executable, "tools/godot_tests.py", "tests/godot"], test_env)
+    results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out) if "\n" in out else None))
+
+    code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
+    pytest_counts = counts(r"(\d+) passed", out)
+    failed = counts(r"(\d+) failed", out)
+    results.append(("pytest", code, ((pytest_counts or (0,))[0], (failed or (0,))[0])))
+
+    passed = failed = 0
+    ok = True
+    for name, code, result in results:
+        if result is None:
+            print(f"{name}: no summary found")
+            result = (0, 1)
+        passed += result[0]
+        failed += result[1]
+        ok = ok and code == 0 and result[1] == 0
+    if not ok and failed == 0:
+        failed = 1  # a runner failed without counting a test (crash, no tests): still a failure
+    print(f"\n{passed} passed, {failed} failed")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -93,6 +93,9 @@ else:
 if env["asan"]:
     sanitizers = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=undefined"]
     env.Append(CCFLAGS=sanitizers, LINKFLAGS=sanitizers)
+    # Preloaded into the (uninstrumented) Godot by tools/run_tests.py --asan.
+    no_deepbind = env.Clone(CCFLAGS=["-fPIC", "-O2", "-Wall", "-Werror"], LINKFLAGS=[], LIBS=["dl"])
+    Default(no_deepbind.SharedLibrary(f"build/{env['target']}_asan/no_deepbind", "tools/asan/no_deepbind.c"))
 
 
 def objects(sources):

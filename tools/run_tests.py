@@ -25,9 +25,9 @@ def run(title, command, env=None):
 
 
 def counts(pattern, output):
-    """(passed, failed) from the last line of a runner's own summary matching `pattern`."""
-    found = re.findall(pattern, output)
-    return tuple(int(n) for n in found[-1]) if found else None
+    """(passed, failed) from the last match of `pattern` (two groups) in a runner's own summary."""
+    found = re.findall(pattern, output, re.M)
+    return (int(found[-1][0]), int(found[-1][1])) if found else None
 
 
 def main():
@@ -48,8 +48,9 @@ def main():
         # leaks at exit are not ours to report.
         runtimes = [subprocess.check_output(["g++", f"-print-file-name={lib}"], text=True).strip()
                     for lib in ("libasan.so", "libubsan.so")]
-        test_env["LD_PRELOAD"] = " ".join(runtimes)
-        test_env["ASAN_OPTIONS"] = "detect_leaks=0:halt_on_error=1:abort_on_error=1"
+        # no_deepbind comes first so Godot's dlopen reaches it before the sanitizer's.
+        test_env["LD_PRELOAD"] = " ".join([str(REPO / f"build/{variant}/libno_deepbind.so")] + runtimes)
+        test_env["ASAN_OPTIONS"] = "detect_leaks=0:halt_on_error=1:abort_on_error=1:verify_asan_link_order=0"
         test_env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
 
     results = []
@@ -57,17 +58,21 @@ def main():
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
 
     # `godot -s` only loads extensions listed by an import; the import also checks the project loads.
+    # The editor loading the extension must print no error or warning at all.
     code, out = run("import", [GODOT, "--headless", "--path", "godot_project", "--import"], test_env)
-    if code != 0:
-        results.append(("import", code, (0, 1)))
+    complaints = [line for line in out.splitlines() if re.match(r"(SCRIPT )?(ERROR|WARNING):", line)]
+    if code != 0 or complaints:
+        print("import: the editor printed errors or warnings loading the project" if complaints else "")
+        results.append(("import", 1, (0, 1)))
 
     code, out = run("GDScript tests", [sys.executable, "tools/godot_tests.py", "tests/godot"], test_env)
-    results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out) if "\n" in out else None))
+    results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out)))
 
     code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
-    pytest_counts = counts(r"(\d+) passed", out)
-    failed = counts(r"(\d+) failed", out)
-    results.append(("pytest", code, ((pytest_counts or (0,))[0], (failed or (0,))[0])))
+    summary = out.strip().splitlines()[-1] if out.strip() else ""
+    passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)
+    pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
+    results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
 
     passed = failed = 0
     ok = True

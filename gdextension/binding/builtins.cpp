@@ -13,8 +13,8 @@ GDExtensionTypeFromVariantConstructorFunc variant_to_type[GDEXTENSION_VARIANT_TY
 
 namespace {
 void load_lifecycle(GDExtensionVariantType type, int32_t copy_constructor) {
-	lifecycles[type] = {api::variant_get_ptr_constructor(type, 0), api::variant_get_ptr_constructor(type, copy_constructor),
-			api::variant_get_ptr_destructor(type)};
+	lifecycles[type] = {api::variant_get_ptr_constructor(type, 0),
+			api::variant_get_ptr_constructor(type, copy_constructor), api::variant_get_ptr_destructor(type)};
 }
 } // namespace
 
@@ -59,11 +59,11 @@ R call_builtin(GDExtensionPtrBuiltInMethod method, GDExtensionConstTypePtr self,
 
 } // namespace detail
 
-#define CADENZA_BUILTIN_METHOD(type_enum, type, method)                                              \
-	[] {                                                                                            \
-		static const GDExtensionPtrBuiltInMethod m =                                                \
-				detail::builtin_method(type_enum, #method, builtin_hash::type##_##method);          \
-		return m;                                                                                   \
+#define CADENZA_BUILTIN_METHOD(type_enum, type, method)                                                                \
+	[] {                                                                                                               \
+		static const GDExtensionPtrBuiltInMethod m =                                                                   \
+				detail::builtin_method(type_enum, #method, builtin_hash::type##_##method);                             \
+		return m;                                                                                                      \
 	}()
 
 String::String(std::string_view utf8) : Builtin(detail::Uninitialized{}) {
@@ -78,7 +78,8 @@ std::string String::utf8() const {
 }
 
 int64_t String::length() const {
-	return detail::call_builtin<int64_t>(CADENZA_BUILTIN_METHOD(GDEXTENSION_VARIANT_TYPE_STRING, String, length), ptr());
+	return detail::call_builtin<int64_t>(
+			CADENZA_BUILTIN_METHOD(GDEXTENSION_VARIANT_TYPE_STRING, String, length), ptr());
 }
 
 StringName::StringName(const char *utf8) : Builtin(detail::Uninitialized{}) {

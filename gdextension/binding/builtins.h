@@ -60,8 +60,7 @@ extern GDExtensionTypeFromVariantConstructorFunc variant_to_type[GDEXTENSION_VAR
 void load_builtins();
 GDExtensionPtrBuiltInMethod builtin_method(GDExtensionVariantType type, const char *name, GDExtensionInt hash);
 
-template <GDExtensionVariantType Type, size_t Size>
-class Builtin {
+template <GDExtensionVariantType Type, size_t Size> class Builtin {
 public:
 	static constexpr GDExtensionVariantType variant_type = Type;
 
@@ -154,21 +153,31 @@ namespace detail {
 
 constexpr GDExtensionInt packed_size_hash(GDExtensionVariantType type) {
 	switch (type) {
-		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY: return builtin_hash::PackedByteArray_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY: return builtin_hash::PackedFloat32Array_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY: return builtin_hash::PackedInt32Array_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY: return builtin_hash::PackedVector3Array_size;
-		default: return builtin_hash::PackedStringArray_size;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY:
+			return builtin_hash::PackedByteArray_size;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY:
+			return builtin_hash::PackedFloat32Array_size;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY:
+			return builtin_hash::PackedInt32Array_size;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY:
+			return builtin_hash::PackedVector3Array_size;
+		default:
+			return builtin_hash::PackedStringArray_size;
 	}
 }
 
 constexpr GDExtensionInt packed_resize_hash(GDExtensionVariantType type) {
 	switch (type) {
-		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY: return builtin_hash::PackedByteArray_resize;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY: return builtin_hash::PackedFloat32Array_resize;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY: return builtin_hash::PackedInt32Array_resize;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY: return builtin_hash::PackedVector3Array_resize;
-		default: return builtin_hash::PackedStringArray_resize;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY:
+			return builtin_hash::PackedByteArray_resize;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY:
+			return builtin_hash::PackedFloat32Array_resize;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY:
+			return builtin_hash::PackedInt32Array_resize;
+		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY:
+			return builtin_hash::PackedVector3Array_resize;
+		default:
+			return builtin_hash::PackedStringArray_resize;
 	}
 }
 
@@ -181,9 +190,7 @@ public:
 	bool is_empty() const { return size() == 0; }
 	void resize(int64_t count) { call_int(resize_method(), this->ptr(), count); }
 	Element *data() { return size() ? static_cast<Element *>(Index(this->ptr(), 0)) : nullptr; }
-	const Element *data() const {
-		return size() ? static_cast<const Element *>(IndexConst(this->ptr(), 0)) : nullptr;
-	}
+	const Element *data() const { return size() ? static_cast<const Element *>(IndexConst(this->ptr(), 0)) : nullptr; }
 	Element &operator[](int64_t i) { return *static_cast<Element *>(Index(this->ptr(), i)); }
 	const Element &operator[](int64_t i) const { return *static_cast<const Element *>(IndexConst(this->ptr(), i)); }
 
@@ -212,15 +219,14 @@ private:
 
 using PackedByteArray = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY, layout::PackedByteArray_size,
 		uint8_t, api::packed_byte_array_operator_index, api::packed_byte_array_operator_index_const>;
-using PackedFloat32Array = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY,
-		layout::PackedFloat32Array_size, float, api::packed_float32_array_operator_index,
-		api::packed_float32_array_operator_index_const>;
-using PackedInt32Array = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY,
-		layout::PackedInt32Array_size, int32_t, api::packed_int32_array_operator_index,
-		api::packed_int32_array_operator_index_const>;
-using PackedVector3Array = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY,
-		layout::PackedVector3Array_size, Vector3, api::packed_vector3_array_operator_index,
-		api::packed_vector3_array_operator_index_const>;
+using PackedFloat32Array =
+		detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY, layout::PackedFloat32Array_size, float,
+				api::packed_float32_array_operator_index, api::packed_float32_array_operator_index_const>;
+using PackedInt32Array = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY, layout::PackedInt32Array_size,
+		int32_t, api::packed_int32_array_operator_index, api::packed_int32_array_operator_index_const>;
+using PackedVector3Array =
+		detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY, layout::PackedVector3Array_size, Vector3,
+				api::packed_vector3_array_operator_index, api::packed_vector3_array_operator_index_const>;
 
 class PackedStringArray
 		: public detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_STRING_ARRAY, layout::PackedStringArray_size,
@@ -243,13 +249,11 @@ public:
 	~Variant() { api::variant_destroy(ptr()); }
 
 	// From any type the binding knows (bool, numbers, enums, builtins, engine objects, Ref<>).
-	template <typename T>
-	Variant(const T &value);
+	template <typename T> Variant(const T &value);
 	Variant(const char *utf8) : Variant(String(utf8)) {}
 
 	// To any type the binding knows; a value of another type converts as Godot would.
-	template <typename T>
-	T as() const;
+	template <typename T> T as() const;
 
 	GDExtensionVariantType get_type() const { return api::variant_get_type(ptr()); }
 	bool is_nil() const { return get_type() == GDEXTENSION_VARIANT_TYPE_NIL; }

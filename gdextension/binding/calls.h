@@ -46,8 +46,7 @@ struct VirtualId {
 } // namespace detail
 
 // A counted reference to an engine RefCounted (Resource, Animation, FileAccess, ...).
-template <typename T>
-class Ref {
+template <typename T> class Ref {
 public:
 	Ref() = default;
 	// Takes a new reference on the object behind `handle`.
@@ -86,22 +85,17 @@ private:
 };
 
 // The handle as a `To` if the object is one, else a null handle.
-template <typename To>
-To object_cast(const detail::ObjectHandle &object) {
+template <typename To> To object_cast(const detail::ObjectHandle &object) {
 	return To(detail::cast_to(object.ptr(), To::get_class_static()));
 }
 
-template <typename T>
-struct is_ref : std::false_type {};
-template <typename T>
-struct is_ref<Ref<T>> : std::true_type {};
+template <typename T> struct is_ref : std::false_type {};
+template <typename T> struct is_ref<Ref<T>> : std::true_type {};
 
 // Traits<T>: its Variant type, what a ptrcall slot holds for it (Storage), and the conversions.
-template <typename T, typename = void>
-struct Traits;
+template <typename T, typename = void> struct Traits;
 
-template <>
-struct Traits<bool> {
+template <> struct Traits<bool> {
 	static constexpr GDExtensionVariantType variant_type = GDEXTENSION_VARIANT_TYPE_BOOL;
 	using Storage = GDExtensionBool;
 	static Storage store(bool v) { return v; }
@@ -116,8 +110,7 @@ struct Traits<T, std::enable_if_t<(std::is_integral_v<T> && !std::is_same_v<T, b
 	static T load(Storage s) { return static_cast<T>(s); }
 };
 
-template <typename T>
-struct Traits<T, std::enable_if_t<std::is_floating_point_v<T>>> {
+template <typename T> struct Traits<T, std::enable_if_t<std::is_floating_point_v<T>>> {
 	static constexpr GDExtensionVariantType variant_type = GDEXTENSION_VARIANT_TYPE_FLOAT;
 	using Storage = double;
 	static Storage store(T v) { return v; }
@@ -125,8 +118,7 @@ struct Traits<T, std::enable_if_t<std::is_floating_point_v<T>>> {
 };
 
 // Builtins travel as themselves.
-template <typename T, GDExtensionVariantType Type>
-struct ValueTraits {
+template <typename T, GDExtensionVariantType Type> struct ValueTraits {
 	static constexpr GDExtensionVariantType variant_type = Type;
 	using Storage = T;
 	static const T &store(const T &v) { return v; }
@@ -135,21 +127,14 @@ struct ValueTraits {
 template <typename T>
 struct Traits<T, std::enable_if_t<std::is_same_v<decltype(T::variant_type), const GDExtensionVariantType>>>
 		: ValueTraits<T, T::variant_type> {};
-template <>
-struct Traits<Vector2> : ValueTraits<Vector2, GDEXTENSION_VARIANT_TYPE_VECTOR2> {};
-template <>
-struct Traits<Vector3> : ValueTraits<Vector3, GDEXTENSION_VARIANT_TYPE_VECTOR3> {};
-template <>
-struct Traits<Quaternion> : ValueTraits<Quaternion, GDEXTENSION_VARIANT_TYPE_QUATERNION> {};
-template <>
-struct Traits<Basis> : ValueTraits<Basis, GDEXTENSION_VARIANT_TYPE_BASIS> {};
-template <>
-struct Traits<Transform3D> : ValueTraits<Transform3D, GDEXTENSION_VARIANT_TYPE_TRANSFORM3D> {};
-template <>
-struct Traits<Color> : ValueTraits<Color, GDEXTENSION_VARIANT_TYPE_COLOR> {};
+template <> struct Traits<Vector2> : ValueTraits<Vector2, GDEXTENSION_VARIANT_TYPE_VECTOR2> {};
+template <> struct Traits<Vector3> : ValueTraits<Vector3, GDEXTENSION_VARIANT_TYPE_VECTOR3> {};
+template <> struct Traits<Quaternion> : ValueTraits<Quaternion, GDEXTENSION_VARIANT_TYPE_QUATERNION> {};
+template <> struct Traits<Basis> : ValueTraits<Basis, GDEXTENSION_VARIANT_TYPE_BASIS> {};
+template <> struct Traits<Transform3D> : ValueTraits<Transform3D, GDEXTENSION_VARIANT_TYPE_TRANSFORM3D> {};
+template <> struct Traits<Color> : ValueTraits<Color, GDEXTENSION_VARIANT_TYPE_COLOR> {};
 
-template <>
-struct Traits<Variant> {
+template <> struct Traits<Variant> {
 	static constexpr GDExtensionVariantType variant_type = GDEXTENSION_VARIANT_TYPE_NIL;
 	using Storage = Variant;
 	static const Variant &store(const Variant &v) { return v; }
@@ -157,8 +142,7 @@ struct Traits<Variant> {
 };
 
 // Engine objects travel as their Object pointer.
-template <typename T>
-struct Traits<T, std::enable_if_t<std::is_base_of_v<detail::ObjectHandle, T>>> {
+template <typename T> struct Traits<T, std::enable_if_t<std::is_base_of_v<detail::ObjectHandle, T>>> {
 	static constexpr GDExtensionVariantType variant_type = GDEXTENSION_VARIANT_TYPE_OBJECT;
 	using Storage = GDExtensionObjectPtr;
 	static Storage store(const T &v) { return v.ptr(); }
@@ -166,8 +150,7 @@ struct Traits<T, std::enable_if_t<std::is_base_of_v<detail::ObjectHandle, T>>> {
 	static const StringName &class_name() { return T::get_class_static(); }
 };
 
-template <typename T>
-struct Traits<Ref<T>> {
+template <typename T> struct Traits<Ref<T>> {
 	static constexpr GDExtensionVariantType variant_type = GDEXTENSION_VARIANT_TYPE_OBJECT;
 	using Storage = GDExtensionObjectPtr;
 	static Storage store(const Ref<T> &v) { return v.ptr(); }
@@ -176,18 +159,15 @@ struct Traits<Ref<T>> {
 	static const StringName &class_name() { return T::get_class_static(); }
 };
 
-template <typename T>
-using Decayed = std::remove_cvref_t<T>;
+template <typename T> using Decayed = std::remove_cvref_t<T>;
 
-template <typename T>
-Variant::Variant(const T &value) {
+template <typename T> Variant::Variant(const T &value) {
 	using Tr = Traits<T>;
 	typename Tr::Storage storage = Tr::store(value);
 	detail::variant_from_type[Tr::variant_type](ptr(), &storage);
 }
 
-template <typename T>
-T Variant::as() const {
+template <typename T> T Variant::as() const {
 	using Tr = Traits<T>;
 	if constexpr (std::is_same_v<T, Variant>) {
 		return *this;
@@ -212,7 +192,7 @@ T Variant::as() const {
 			}
 			return Tr::load(object);
 		} else if constexpr (std::is_class_v<typename Tr::Storage> &&
-				std::is_constructible_v<typename Tr::Storage, detail::Uninitialized>) {
+							 std::is_constructible_v<typename Tr::Storage, detail::Uninitialized>) {
 			typename Tr::Storage storage{detail::Uninitialized{}};
 			detail::variant_to_type[Tr::variant_type](&storage, const_cast<GDExtensionVariantPtr>(source->ptr()));
 			return Tr::load(storage);
@@ -227,8 +207,7 @@ T Variant::as() const {
 namespace detail {
 
 // Holds one ptrcall argument for the duration of the call.
-template <typename T>
-struct PtrArg {
+template <typename T> struct PtrArg {
 	typename Traits<T>::Storage value;
 	explicit PtrArg(const T &v) : value(Traits<T>::store(v)) {}
 	GDExtensionConstTypePtr get() const { return &value; }

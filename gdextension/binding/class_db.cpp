@@ -73,7 +73,7 @@ GDExtensionMethodBindPtr method_bind(const StringName &class_name, const char *m
 	GDExtensionMethodBindPtr bind = api::classdb_get_method_bind(class_name.ptr(), method_name.ptr(), hash);
 	if (bind == nullptr) {
 		GD_ERROR("Cadenza: this Godot has no method " + class_name.utf8() + "." + method + " with hash " +
-				std::to_string(hash) + "; the call does nothing.");
+				 std::to_string(hash) + "; the call does nothing.");
 	}
 	return bind;
 }

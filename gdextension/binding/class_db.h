@@ -44,8 +44,7 @@ struct PropertyInfo {
 };
 
 // The description of an argument or signal parameter of C++ type T.
-template <typename T>
-PropertyInfo arg(const char *name) {
+template <typename T> PropertyInfo arg(const char *name) {
 	using Tr = Traits<Decayed<T>>;
 	PropertyInfo info(name);
 	info.type = Tr::variant_type;
@@ -102,8 +101,7 @@ void notify_postinitialize(GDExtensionObjectPtr object);
 bool check_argument(const Variant &value, GDExtensionVariantType expected, int32_t index, GDExtensionCallError *error);
 
 // Reading one argument the engine passes by pointer (ptrcalls and virtuals).
-template <typename T>
-decltype(auto) read_ptr_arg(GDExtensionConstTypePtr p) {
+template <typename T> decltype(auto) read_ptr_arg(GDExtensionConstTypePtr p) {
 	using Tr = Traits<T>;
 	if constexpr (is_ref<T>::value) {
 		return Tr::load(api::ref_get_object(const_cast<GDExtensionTypePtr>(p)));
@@ -115,8 +113,7 @@ decltype(auto) read_ptr_arg(GDExtensionConstTypePtr p) {
 }
 
 // Writing a return value into the engine's slot.
-template <typename T>
-void write_ptr_ret(GDExtensionTypePtr p, const T &value) {
+template <typename T> void write_ptr_ret(GDExtensionTypePtr p, const T &value) {
 	using Tr = Traits<T>;
 	if constexpr (is_ref<T>::value) {
 		api::ref_set_object(p, value.ptr());
@@ -128,29 +125,24 @@ void write_ptr_ret(GDExtensionTypePtr p, const T &value) {
 }
 
 // The shape of a bindable C++ function: member (const or not) or static.
-template <typename F>
-struct Signature;
-template <typename R, typename C, typename... A>
-struct Signature<R (C::*)(A...)> {
+template <typename F> struct Signature;
+template <typename R, typename C, typename... A> struct Signature<R (C::*)(A...)> {
 	using Ret = R;
 	using Class = C;
 	using Args = std::tuple<Decayed<A>...>;
 	static constexpr bool is_static = false, is_const = false;
 };
-template <typename R, typename C, typename... A>
-struct Signature<R (C::*)(A...) const> : Signature<R (C::*)(A...)> {
+template <typename R, typename C, typename... A> struct Signature<R (C::*)(A...) const> : Signature<R (C::*)(A...)> {
 	static constexpr bool is_const = true;
 };
-template <typename R, typename... A>
-struct Signature<R (*)(A...)> {
+template <typename R, typename... A> struct Signature<R (*)(A...)> {
 	using Ret = R;
 	using Class = void;
 	using Args = std::tuple<Decayed<A>...>;
 	static constexpr bool is_static = true, is_const = false;
 };
 
-template <typename F, typename... A>
-decltype(auto) invoke(F fn, GDExtensionClassInstancePtr instance, A &&...args) {
+template <typename F, typename... A> decltype(auto) invoke(F fn, GDExtensionClassInstancePtr instance, A &&...args) {
 	using S = Signature<F>;
 	if constexpr (S::is_static) {
 		return fn(std::forward<A>(args)...);
@@ -161,8 +153,8 @@ decltype(auto) invoke(F fn, GDExtensionClassInstancePtr instance, A &&...args) {
 
 // Calls fn with arguments the engine passes by pointer, writing its result to `ret`.
 template <typename F>
-void call_with_ptr_args(F fn, GDExtensionClassInstancePtr instance, const GDExtensionConstTypePtr *args,
-		GDExtensionTypePtr ret) {
+void call_with_ptr_args(
+		F fn, GDExtensionClassInstancePtr instance, const GDExtensionConstTypePtr *args, GDExtensionTypePtr ret) {
 	using S = Signature<F>;
 	[&]<size_t... I>(std::index_sequence<I...>) {
 		if constexpr (std::is_void_v<typename S::Ret>) {
@@ -174,8 +166,7 @@ void call_with_ptr_args(F fn, GDExtensionClassInstancePtr instance, const GDExte
 	}(std::make_index_sequence<std::tuple_size_v<typename S::Args>>());
 }
 
-template <typename F>
-struct BoundMethod : MethodBinding {
+template <typename F> struct BoundMethod : MethodBinding {
 	F fn;
 	explicit BoundMethod(F f) : fn(f) {}
 
@@ -194,7 +185,7 @@ struct BoundMethod : MethodBinding {
 		error->error = GDEXTENSION_CALL_OK;
 		if (static_cast<size_t>(count) > arity || static_cast<size_t>(count) < required) {
 			error->error = count > static_cast<GDExtensionInt>(arity) ? GDEXTENSION_CALL_ERROR_TOO_MANY_ARGUMENTS
-																	   : GDEXTENSION_CALL_ERROR_TOO_FEW_ARGUMENTS;
+																	  : GDEXTENSION_CALL_ERROR_TOO_FEW_ARGUMENTS;
 			error->expected = static_cast<int32_t>(count > static_cast<GDExtensionInt>(arity) ? arity : required);
 			return;
 		}
@@ -203,17 +194,18 @@ struct BoundMethod : MethodBinding {
 												  : self->defaults[i - required];
 		};
 		[&]<size_t... I>(std::index_sequence<I...>) {
-			const bool valid = (check_argument(value(I), Traits<std::tuple_element_t<I, typename S::Args>>::variant_type,
-										static_cast<int32_t>(I), error) &&
-					...);
+			const bool valid =
+					(check_argument(value(I), Traits<std::tuple_element_t<I, typename S::Args>>::variant_type,
+							 static_cast<int32_t>(I), error) &&
+							...);
 			if (!valid) {
 				return;
 			}
 			if constexpr (std::is_void_v<typename S::Ret>) {
 				invoke(self->fn, instance, value(I).template as<std::tuple_element_t<I, typename S::Args>>()...);
 			} else {
-				*static_cast<Variant *>(ret) = Variant(
-						invoke(self->fn, instance, value(I).template as<std::tuple_element_t<I, typename S::Args>>()...));
+				*static_cast<Variant *>(ret) = Variant(invoke(
+						self->fn, instance, value(I).template as<std::tuple_element_t<I, typename S::Args>>()...));
 			}
 		}(std::make_index_sequence<arity>());
 	}
@@ -224,8 +216,7 @@ void call_virtual(GDExtensionClassInstancePtr instance, const GDExtensionConstTy
 	call_with_ptr_args(Method, instance, args, ret);
 }
 
-template <typename T>
-PropertyInfo return_info() {
+template <typename T> PropertyInfo return_info() {
 	if constexpr (std::is_void_v<T>) {
 		return PropertyInfo("");
 	} else {
@@ -235,20 +226,17 @@ PropertyInfo return_info() {
 
 } // namespace detail
 
-template <typename T>
-void register_class(ClassKind kind = ClassKind::Concrete, bool runs_in_editor = true);
+template <typename T> void register_class(ClassKind kind = ClassKind::Concrete, bool runs_in_editor = true);
 
 // Base of every Cadenza class: T is the class itself, Parent the engine class it extends. The
 // object it wraps is the engine object Godot created for it.
-template <typename T, typename Parent>
-class Extension : public Parent {
+template <typename T, typename Parent> class Extension : public Parent {
 public:
 	using EngineParent = Parent;
 	static const StringName &get_class_static() { return detail::intern(T::class_name); }
 
 private:
-	template <typename U>
-	friend void register_class(ClassKind kind, bool runs_in_editor);
+	template <typename U> friend void register_class(ClassKind kind, bool runs_in_editor);
 
 	static GDExtensionObjectPtr create(void *, GDExtensionBool notify_postinitialize) {
 		GDExtensionObjectPtr object = api::classdb_construct_object2(Parent::get_class_static().ptr());
@@ -268,8 +256,7 @@ private:
 	}
 };
 
-template <typename T>
-class ClassBinder {
+template <typename T> class ClassBinder {
 public:
 	explicit ClassBinder(detail::ClassData &cls) : cls_(cls) {}
 
@@ -284,8 +271,8 @@ public:
 		std::vector<PropertyInfo> args;
 		auto names = arg_names.begin();
 		[&]<size_t... I>(std::index_sequence<I...>) {
-			(args.push_back(gd::arg<std::tuple_element_t<I, typename S::Args>>(
-					 names != arg_names.end() ? *names++ : "arg")),
+			(args.push_back(
+					 gd::arg<std::tuple_element_t<I, typename S::Args>>(names != arg_names.end() ? *names++ : "arg")),
 					...);
 		}(std::make_index_sequence<B::arity>());
 		const PropertyInfo ret = detail::return_info<Decayed<typename S::Ret>>();
@@ -316,8 +303,7 @@ public:
 		return *this;
 	}
 	// Overrides an engine virtual (Node::_ready, SkeletonModifier3D::_process_modification_with_delta, ...).
-	template <auto Method>
-	ClassBinder &override_virtual(detail::VirtualId id) {
+	template <auto Method> ClassBinder &override_virtual(detail::VirtualId id) {
 		cls_.virtuals.push_back({StringName(id.name), id.hash, &detail::call_virtual<Method>});
 		return *this;
 	}
@@ -328,11 +314,10 @@ private:
 
 // Registers T with the engine. Classes that run in the editor get their virtuals called there too
 // (live preview); others are placeholders in the editor.
-template <typename T>
-void register_class(ClassKind kind, bool runs_in_editor) {
+template <typename T> void register_class(ClassKind kind, bool runs_in_editor) {
 	detail::ClassData &cls = detail::add_class(T::class_name, T::EngineParent::get_class_static());
-	detail::register_class(cls, kind, runs_in_editor, kind == ClassKind::Abstract ? nullptr : &T::create, &T::destroy,
-			&T::notify);
+	detail::register_class(
+			cls, kind, runs_in_editor, kind == ClassKind::Abstract ? nullptr : &T::create, &T::destroy, &T::notify);
 	ClassBinder<T> binder(cls);
 	T::bind_members(binder);
 }

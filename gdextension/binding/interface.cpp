@@ -14,11 +14,11 @@ bool load(GDExtensionInterfaceGetProcAddress get_proc_address, GDExtensionClassL
 	library = p_library;
 	bool complete = true;
 	// Error reporting itself may be what is missing, so this one failure goes to stderr.
-#define CADENZA_LOAD_INTERFACE_FUNCTION(name, type)                                           \
-	name = reinterpret_cast<GDExtensionInterface##type>(get_proc_address(#name));             \
-	if (name == nullptr) {                                                                    \
-		std::fprintf(stderr, "ERROR: Cadenza: this Godot has no GDExtension function '%s'.\n", #name); \
-		complete = false;                                                                     \
+#define CADENZA_LOAD_INTERFACE_FUNCTION(name, type)                                                                    \
+	name = reinterpret_cast<GDExtensionInterface##type>(get_proc_address(#name));                                      \
+	if (name == nullptr) {                                                                                             \
+		std::fprintf(stderr, "ERROR: Cadenza: this Godot has no GDExtension function '%s'.\n", #name);                 \
+		complete = false;                                                                                              \
 	}
 	CADENZA_INTERFACE_FUNCTIONS(CADENZA_LOAD_INTERFACE_FUNCTION)
 #undef CADENZA_LOAD_INTERFACE_FUNCTION

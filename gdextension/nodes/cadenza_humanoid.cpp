@@ -26,7 +26,7 @@ int64_t CadenzaHumanoid::build_skeleton(gd::Skeleton3D skeleton, double height) 
 	}
 	if (!(height > 0.1 && height < 10.0)) {
 		GD_ERROR("CadenzaHumanoid.build_skeleton: height must be between 0.1 and 10 metres, got " +
-				std::to_string(height) + ".");
+				 std::to_string(height) + ".");
 		return 0;
 	}
 	const float scale = static_cast<float>(height) / body::reference_height;

@@ -26,6 +26,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_breathing_rate", &Self::get_breathing_rate);
 	b.method("get_missing_bones", &Self::get_missing_bones);
 	b.method("reset", &Self::reset);
+	// Also a plain method, so scripts and tests can read the warnings the editor shows.
+	b.method("_get_configuration_warnings", &Self::_get_configuration_warnings);
 
 	b.group("Mix");
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
@@ -36,8 +38,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.property({"breathing_rate", gd::PROPERTY_HINT_RANGE, "4,30,0.5,suffix:/min"}, "set_breathing_rate",
 			"get_breathing_rate");
 
-	b.signal("skeleton_bound",
-			{gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
+	b.signal(
+			"skeleton_bound", {gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
 
 	b.override_virtual<&Self::_get_configuration_warnings>(gd::Node::Virtuals::_get_configuration_warnings);
 	b.override_virtual<&Self::_skeleton_changed>(gd::SkeletonModifier3D::Virtuals::_skeleton_changed);
@@ -71,7 +73,8 @@ double MusicGestureModifier3D::get_breathing_rate() const {
 
 gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 	gd::PackedStringArray missing;
-	const gd::Skeleton3D skeleton = get_skeleton();
+	// The parent, not get_skeleton(): that is only set once the modifier has processed.
+	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
 	for (const body::JointInfo &joint : body::joints()) {
 		if (!skeleton || skeleton.find_bone(gd::String(joint.name)) < 0) {
 			missing.push_back(gd::String(joint.name));
@@ -105,7 +108,7 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 			names += (i ? ", " : "") + missing[i].utf8();
 		}
 		warnings.push_back(gd::String("The skeleton has no bones named " + names +
-				" (SkeletonProfileHumanoid names); gestures on them are skipped."));
+									  " (SkeletonProfileHumanoid names); gestures on them are skipped."));
 	}
 	return warnings;
 }

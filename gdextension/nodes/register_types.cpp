@@ -29,8 +29,9 @@ void deinitialize(void *, GDExtensionInitializationLevel level) {
 
 } // namespace
 
-extern "C" __attribute__((visibility("default"))) GDExtensionBool cadenza_library_init(GDExtensionInterfaceGetProcAddress get_proc_address,
-		GDExtensionClassLibraryPtr library, GDExtensionInitialization *initialization) {
+extern "C" __attribute__((visibility("default"))) GDExtensionBool cadenza_library_init(
+		GDExtensionInterfaceGetProcAddress get_proc_address, GDExtensionClassLibraryPtr library,
+		GDExtensionInitialization *initialization) {
 	if (!gd::api::load(get_proc_address, library)) {
 		return false;
 	}
@@ -39,8 +40,8 @@ extern "C" __attribute__((visibility("default"))) GDExtensionBool cadenza_librar
 	// The build takes CADENZA_GODOT_MINIMUM_* from compatibility_minimum in cadenza.gdextension.
 	if (version.major != CADENZA_GODOT_MINIMUM_MAJOR || version.minor < CADENZA_GODOT_MINIMUM_MINOR) {
 		GD_ERROR("Cadenza needs Godot " + std::to_string(CADENZA_GODOT_MINIMUM_MAJOR) + "." +
-				std::to_string(CADENZA_GODOT_MINIMUM_MINOR) + " or a newer " + std::to_string(CADENZA_GODOT_MINIMUM_MAJOR) +
-				".x; this is " + version.string + ".");
+				 std::to_string(CADENZA_GODOT_MINIMUM_MINOR) + " or a newer " +
+				 std::to_string(CADENZA_GODOT_MINIMUM_MAJOR) + ".x; this is " + version.string + ".");
 		return false;
 	}
 	initialization->minimum_initialization_level = GDEXTENSION_INITIALIZATION_SCENE;

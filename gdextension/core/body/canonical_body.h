@@ -38,7 +38,7 @@ enum class Region : uint8_t { Torso, Head, LeftArm, RightArm };
 
 struct JointInfo {
 	std::string_view name;
-	int parent; // index into joints(); -1 for the root
+	int parent;		  // index into joints(); -1 for the root
 	Vec3 rest_offset; // from the parent joint (from the skeleton origin for the root), metres
 	Region region;
 };

@@ -8,7 +8,7 @@
 namespace cadenza::gestures {
 
 struct Breathing {
-	float depth_degrees = 2.0f; // peak chest pitch, degrees
+	float depth_degrees = 2.0f;		  // peak chest pitch, degrees
 	float breaths_per_minute = 14.0f; // adult resting rate
 
 	// Chest pitch in radians at `seconds`; positive lifts the chest (rotation about +X).

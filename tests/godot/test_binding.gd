@@ -1,0 +1,216 @@
+extends "../godot_runner/test_case.gd"
+## The binding, seen from a script: Cadenza's classes as the engine registered them. Nothing here
+## registers anything; every value comes from the extension's C++ side.
+
+const JOINTS := [
+	"Hips", "Spine", "Chest", "UpperChest", "Neck", "Head",
+	"LeftShoulder", "LeftUpperArm", "LeftLowerArm", "LeftHand",
+	"RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand",
+]
+
+
+func _property(object: Object, name: String) -> Dictionary:
+	for property in object.get_property_list():
+		if property.name == name:
+			return property
+	return {}
+
+
+## The group and subgroup a property is listed under, as the inspector reads them.
+func _group_of(object: Object, name: String) -> Array:
+	var group := ""
+	var subgroup := ""
+	for property in object.get_property_list():
+		if property.usage & PROPERTY_USAGE_CATEGORY:
+			group = ""
+			subgroup = ""
+		elif property.usage & PROPERTY_USAGE_GROUP:
+			group = property.name
+			subgroup = ""
+		elif property.usage & PROPERTY_USAGE_SUBGROUP:
+			subgroup = property.name
+		elif property.name == name:
+			return [group, subgroup]
+	return []
+
+
+func _humanoid(height := 1.75) -> Skeleton3D:
+	var skeleton := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(skeleton, height)
+	return skeleton
+
+
+func test_classes_are_registered_with_their_engine_parents():
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	assert_eq(modifier.get_class(), "MusicGestureModifier3D")
+	assert_true(modifier is SkeletonModifier3D)
+	assert_eq(ClassDB.get_parent_class("MusicGestureModifier3D"), &"SkeletonModifier3D")
+	assert_true(ClassDB.can_instantiate("MusicGestureModifier3D"))
+
+
+func test_abstract_class_is_visible_but_not_instantiable():
+	assert_true(ClassDB.class_exists("CadenzaHumanoid"))
+	assert_false(ClassDB.can_instantiate("CadenzaHumanoid"))
+	expect_engine_error("cannot be instantiated")
+	assert_null(ClassDB.instantiate("CadenzaHumanoid"))
+
+
+func test_slider_property_round_trips_through_the_cpp_setter():
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	assert_almost_eq(modifier.get("expressiveness"), 1.0, 1e-9, "default from C++")
+	modifier.set("expressiveness", 1.25)
+	assert_almost_eq(modifier.get("expressiveness"), 1.25, 1e-9)
+	modifier.set("expressiveness", 7.0)
+	assert_almost_eq(modifier.get("expressiveness"), 2.0, 1e-9, "the C++ setter clamps to the slider range")
+	modifier.expressiveness = 0.5
+	assert_almost_eq(modifier.get_expressiveness(), 0.5, 1e-9, "property and methods share one value")
+
+
+func test_property_list_has_range_hints_groups_and_subgroups():
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	var expressiveness := _property(modifier, "expressiveness")
+	assert_eq(expressiveness.type, TYPE_FLOAT)
+	assert_eq(expressiveness.hint, PROPERTY_HINT_RANGE)
+	assert_eq(expressiveness.hint_string, "0,2,0.01")
+	assert_ne(expressiveness.usage & PROPERTY_USAGE_STORAGE, 0, "saved in scenes")
+	assert_ne(expressiveness.usage & PROPERTY_USAGE_EDITOR, 0, "shown in the inspector")
+	assert_eq(_group_of(modifier, "expressiveness"), ["Mix", ""])
+	assert_eq(_group_of(modifier, "breathing_depth"), ["Gestures", "Breathing"])
+	assert_eq(_property(modifier, "breathing_rate").hint_string, "4,30,0.5,suffix:/min")
+	assert_eq(_property(modifier, "Breathing").hint_string, "breathing_", "subgroup prefix")
+
+
+func test_methods_have_typed_arguments_and_defaults():
+	var build: Dictionary = {}
+	for method in ClassDB.class_get_method_list("CadenzaHumanoid", true):
+		if method.name == "build_skeleton":
+			build = method
+	assert_eq(build.args.size(), 2)
+	assert_eq(build.args[0].name, "skeleton")
+	assert_eq(build.args[0].type, TYPE_OBJECT)
+	assert_eq(build.args[0].class_name, &"Skeleton3D")
+	assert_eq(build.args[1].type, TYPE_FLOAT)
+	assert_eq(build.default_args.size(), 1)
+	assert_almost_eq(build.default_args[0], 1.75, 1e-6)
+	assert_ne(build.flags & METHOD_FLAG_STATIC, 0)
+	assert_eq(build.return.type, TYPE_INT)
+
+
+func test_static_method_builds_bones_through_generated_skeleton_wrappers():
+	var skeleton := autofree(Skeleton3D.new()) as Skeleton3D
+	assert_eq(CadenzaHumanoid.build_skeleton(skeleton), 14)
+	assert_eq(skeleton.get_bone_count(), 14)
+	assert_eq(CadenzaHumanoid.build_skeleton(skeleton), 0, "existing bones are kept")
+	assert_eq(Array(CadenzaHumanoid.joint_names()), JOINTS)
+	var hand := skeleton.find_bone("LeftHand")
+	assert_almost_eq(skeleton.get_bone_global_rest(hand).origin, Vector3(0.70, 1.40, 0.0), Vector3.ONE * 1e-5)
+	assert_eq(skeleton.get_bone_pose(hand), skeleton.get_bone_rest(hand), "pose starts at rest")
+
+
+func test_default_argument_is_used_when_omitted_and_overridden_when_given():
+	var tall := autofree(_humanoid()) as Skeleton3D
+	var short := autofree(_humanoid(0.875)) as Skeleton3D
+	var head_tall := tall.get_bone_global_rest(tall.find_bone("Head")).origin.y
+	var head_short := short.get_bone_global_rest(short.find_bone("Head")).origin.y
+	assert_almost_eq(head_short * 2.0, head_tall, 1e-5)
+
+
+func test_canonical_hierarchy_matches_godots_humanoid_profile():
+	var profile := SkeletonProfileHumanoid.new()
+	var skeleton := autofree(_humanoid()) as Skeleton3D
+	for name in JOINTS:
+		var in_profile := profile.find_bone(name)
+		assert_true(in_profile >= 0, "%s is a SkeletonProfileHumanoid bone" % name)
+		var bone := skeleton.find_bone(name)
+		var parent := skeleton.get_bone_parent(bone)
+		var parent_name := skeleton.get_bone_name(parent) if parent >= 0 else ""
+		var profile_parent := String(profile.get_bone_parent(in_profile))
+		assert_eq(parent_name, "" if name == "Hips" else profile_parent, "parent of %s" % name)
+
+
+func test_invalid_arguments_report_an_error_and_change_nothing():
+	var skeleton := autofree(Skeleton3D.new()) as Skeleton3D
+	expect_engine_error("height must be between")
+	assert_eq(CadenzaHumanoid.build_skeleton(skeleton, -1.0), 0)
+	assert_eq(skeleton.get_bone_count(), 0)
+	expect_engine_error("skeleton is null")
+	assert_eq(CadenzaHumanoid.build_skeleton(null), 0)
+
+
+func test_signal_is_declared_with_typed_arguments():
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	assert_true(modifier.has_signal("skeleton_bound"))
+	var found: Dictionary = {}
+	for signal_info in modifier.get_signal_list():
+		if signal_info.name == "skeleton_bound":
+			found = signal_info
+	assert_eq(found.args.map(func(a): return a.name), ["mapped_bone_count", "missing_bones"])
+	assert_eq(found.args.map(func(a): return a.type), [TYPE_INT, TYPE_PACKED_STRING_ARRAY])
+
+
+func test_signal_is_emitted_with_its_arguments():
+	var skeleton := _humanoid()
+	var received: Array = []
+	var modifier := MusicGestureModifier3D.new()
+	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing]))
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	await wait_frames(2)
+	assert_eq(received.size(), 1, "bound once, not every frame")
+	assert_eq(received[0][0], 14)
+	assert_eq(received[0][1], PackedStringArray())
+
+
+func test_missing_bones_are_named_in_the_signal_and_the_configuration_warnings():
+	var skeleton := Skeleton3D.new()
+	for name in JOINTS:
+		if name != "Head" and name != "LeftHand":
+			skeleton.add_bone(name)
+	var received: Array = []
+	var modifier := MusicGestureModifier3D.new()
+	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing]))
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	await wait_frames(2)
+	assert_eq(received.size(), 1)
+	assert_eq(received[0][0], 12)
+	assert_eq(received[0][1], PackedStringArray(["Head", "LeftHand"]))
+	var warnings: PackedStringArray = modifier._get_configuration_warnings()
+	assert_eq(warnings.size(), 1)
+	assert_true("Head, LeftHand" in warnings[0], warnings[0])
+
+
+func test_configuration_warning_without_a_skeleton_parent():
+	var modifier := MusicGestureModifier3D.new()
+	var parent := Node3D.new()
+	parent.add_child(modifier)
+	add_child_autofree(parent)
+	var warnings: PackedStringArray = modifier._get_configuration_warnings()
+	assert_eq(warnings.size(), 1)
+	assert_true("child of a Skeleton3D" in warnings[0], warnings[0])
+
+
+func test_process_modification_virtual_moves_the_chest_and_respects_influence():
+	var skeleton := _humanoid()
+	var modifier := MusicGestureModifier3D.new()
+	modifier.breathing_depth = 10.0
+	modifier.breathing_rate = 30.0  # one breath in 2 s: the chest peaks at 1 s
+	skeleton.add_child(modifier)
+	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+	add_child_autofree(skeleton)
+	var chest := skeleton.find_bone("Chest")
+	var angles: Array[float] = []
+	# A modification is visible only until the frame ends: read it when the skeleton has updated.
+	skeleton.skeleton_updated.connect(
+		func(): angles.append(skeleton.get_bone_pose_rotation(chest).get_angle())
+	)
+	for i in 10:
+		skeleton.advance(0.1)  # the modifiers run at the end of the frame, with this delta
+		await wait_frames(1)
+	assert_true(angles.size() >= 10, "updated every frame (%d)" % angles.size())
+	assert_almost_eq(angles[-1], deg_to_rad(10.0), 1e-3, "peak depth at the peak of the breath")
+	assert_true(angles[-6] < angles[-1], "the chest rises over the first half breath")
+	modifier.influence = 0.5
+	skeleton.advance(0.0)
+	await wait_frames(1)
+	assert_almost_eq(angles[-1], deg_to_rad(5.0), 1e-3, "the engine applies influence")

@@ -214,3 +214,19 @@ func test_process_modification_virtual_moves_the_chest_and_respects_influence():
 	skeleton.advance(0.0)
 	await wait_frames(1)
 	assert_almost_eq(angles[-1], deg_to_rad(5.0), 1e-3, "the engine applies influence")
+
+
+func test_moving_to_another_skeleton_binds_its_bones_again():
+	var first := _humanoid()
+	var second := Skeleton3D.new()
+	second.add_bone("Hips")
+	add_child_autofree(first)
+	add_child_autofree(second)
+	var received: Array = []
+	var modifier := MusicGestureModifier3D.new()
+	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing.size()]))
+	first.add_child(modifier)
+	await wait_frames(2)
+	modifier.reparent(second)
+	await wait_frames(2)
+	assert_eq(received, [[14, 0], [1, 13]])

@@ -74,6 +74,10 @@ def main():
     pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
     results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
 
+    if args.asan:
+        # The sanitized library replaced the plain one in godot_project; put the plain one back.
+        run("restore the plain build", ["scons", "-Q", f"-j{os.cpu_count() or 2}"])
+
     passed = failed = 0
     ok = True
     for name, code, result in results:

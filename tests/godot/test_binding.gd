@@ -3,9 +3,20 @@ extends "../godot_runner/test_case.gd"
 ## registers anything; every value comes from the extension's C++ side.
 
 const JOINTS := [
-	"Hips", "Spine", "Chest", "UpperChest", "Neck", "Head",
-	"LeftShoulder", "LeftUpperArm", "LeftLowerArm", "LeftHand",
-	"RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand",
+	"Hips",
+	"Spine",
+	"Chest",
+	"UpperChest",
+	"Neck",
+	"Head",
+	"LeftShoulder",
+	"LeftUpperArm",
+	"LeftLowerArm",
+	"LeftHand",
+	"RightShoulder",
+	"RightUpperArm",
+	"RightLowerArm",
+	"RightHand",
 ]
 
 
@@ -61,9 +72,13 @@ func test_slider_property_round_trips_through_the_cpp_setter():
 	modifier.set("expressiveness", 1.25)
 	assert_almost_eq(modifier.get("expressiveness"), 1.25, 1e-9)
 	modifier.set("expressiveness", 7.0)
-	assert_almost_eq(modifier.get("expressiveness"), 2.0, 1e-9, "the C++ setter clamps to the slider range")
+	assert_almost_eq(
+		modifier.get("expressiveness"), 2.0, 1e-9, "the C++ setter clamps to the slider range"
+	)
 	modifier.expressiveness = 0.5
-	assert_almost_eq(modifier.get_expressiveness(), 0.5, 1e-9, "property and methods share one value")
+	assert_almost_eq(
+		modifier.get_expressiveness(), 0.5, 1e-9, "property and methods share one value"
+	)
 
 
 func test_property_list_has_range_hints_groups_and_subgroups():
@@ -103,7 +118,9 @@ func test_static_method_builds_bones_through_generated_skeleton_wrappers():
 	assert_eq(CadenzaHumanoid.build_skeleton(skeleton), 0, "existing bones are kept")
 	assert_eq(Array(CadenzaHumanoid.joint_names()), JOINTS)
 	var hand := skeleton.find_bone("LeftHand")
-	assert_almost_eq(skeleton.get_bone_global_rest(hand).origin, Vector3(0.70, 1.40, 0.0), Vector3.ONE * 1e-5)
+	assert_almost_eq(
+		skeleton.get_bone_global_rest(hand).origin, Vector3(0.70, 1.40, 0.0), Vector3.ONE * 1e-5
+	)
 	assert_eq(skeleton.get_bone_pose(hand), skeleton.get_bone_rest(hand), "pose starts at rest")
 
 

@@ -10,6 +10,7 @@
 import os
 import re
 import subprocess
+from pathlib import Path
 
 EnsureSConsVersion(4, 0)
 
@@ -118,7 +119,23 @@ library = env.SharedLibrary(
     LINKFLAGS=env["LINKFLAGS"] + ["-Wl,--no-undefined", "-Wl,-z,defs"],
 )
 
+
+
+def list_extension(target, source, env):
+    """Lists the extension in the project's extension_list.cfg, as an import would. Godot then loads
+    it at startup (so `godot -s` runs see it) rather than discovering it during the first scan,
+    which crashes headless editors in 4.6 (godotengine/godot#111048)."""
+    entry = "res://addons/cadenza/cadenza.gdextension"
+    path = Path(str(target[0]))
+    lines = path.read_text().splitlines() if path.exists() else []
+    if entry not in lines:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("\n".join(lines + [entry]) + "\n")
+
+
+extension_list = env.Command("godot_project/.godot/extension_list.cfg", gdextension_file, list_extension)
+
 unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core])
 
 env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-Default(library, unit_tests, "compiledb")
+Default(library, extension_list, unit_tests, "compiledb")

@@ -57,7 +57,6 @@ def main():
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
 
-    # `godot -s` only loads extensions listed by an import; the import also checks the project loads.
     # The editor loading the extension must print no error or warning at all.
     code, out = run("import", [GODOT, "--headless", "--path", "godot_project", "--import"], test_env)
     complaints = [line for line in out.splitlines() if re.match(r"(SCRIPT )?(ERROR|WARNING):", line)]

@@ -70,6 +70,12 @@ String::String(std::string_view utf8) : Builtin(detail::Uninitialized{}) {
 	api::string_new_with_utf8_chars_and_len2(ptr(), utf8.data(), static_cast<GDExtensionInt>(utf8.size()));
 }
 
+String::String(const StringName &name) : Builtin(detail::Uninitialized{}) {
+	static const GDExtensionPtrConstructor from_string_name = api::variant_get_ptr_constructor(variant_type, 2);
+	const GDExtensionConstTypePtr args[1] = {name.ptr()};
+	from_string_name(ptr(), args);
+}
+
 std::string String::utf8() const {
 	const GDExtensionInt length = api::string_to_utf8_chars(ptr(), nullptr, 0);
 	std::string out(static_cast<size_t>(length), '\0');
@@ -93,7 +99,7 @@ StringName::StringName(const String &string) : Builtin(detail::Uninitialized{}) 
 }
 
 std::string StringName::utf8() const {
-	return Variant(*this).as<String>().utf8();
+	return String(*this).utf8();
 }
 
 NodePath::NodePath(const String &path) : Builtin(detail::Uninitialized{}) {

@@ -102,11 +102,14 @@ protected:
 
 } // namespace detail
 
+class StringName;
+
 class String : public detail::Builtin<GDEXTENSION_VARIANT_TYPE_STRING, layout::String_size> {
 public:
 	using Builtin::Builtin;
 	String(std::string_view utf8);
 	String(const char *utf8) : String(std::string_view(utf8)) {}
+	explicit String(const StringName &name);
 	std::string utf8() const;
 	int64_t length() const;
 };
@@ -151,33 +154,23 @@ public:
 
 namespace detail {
 
-constexpr GDExtensionInt packed_size_hash(GDExtensionVariantType type) {
-	switch (type) {
-		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY:
-			return builtin_hash::PackedByteArray_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY:
-			return builtin_hash::PackedFloat32Array_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY:
-			return builtin_hash::PackedInt32Array_size;
-		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY:
-			return builtin_hash::PackedVector3Array_size;
-		default:
-			return builtin_hash::PackedStringArray_size;
-	}
-}
+struct PackedHashes {
+	GDExtensionInt size, resize;
+};
 
-constexpr GDExtensionInt packed_resize_hash(GDExtensionVariantType type) {
+constexpr PackedHashes packed_hashes(GDExtensionVariantType type) {
+	using namespace builtin_hash;
 	switch (type) {
 		case GDEXTENSION_VARIANT_TYPE_PACKED_BYTE_ARRAY:
-			return builtin_hash::PackedByteArray_resize;
+			return {PackedByteArray_size, PackedByteArray_resize};
 		case GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY:
-			return builtin_hash::PackedFloat32Array_resize;
+			return {PackedFloat32Array_size, PackedFloat32Array_resize};
 		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY:
-			return builtin_hash::PackedInt32Array_resize;
+			return {PackedInt32Array_size, PackedInt32Array_resize};
 		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY:
-			return builtin_hash::PackedVector3Array_resize;
+			return {PackedVector3Array_size, PackedVector3Array_resize};
 		default:
-			return builtin_hash::PackedStringArray_resize;
+			return {PackedStringArray_size, PackedStringArray_resize};
 	}
 }
 
@@ -196,11 +189,11 @@ public:
 
 private:
 	static GDExtensionPtrBuiltInMethod size_method() {
-		static const GDExtensionPtrBuiltInMethod method = builtin_method(Type, "size", packed_size_hash(Type));
+		static const GDExtensionPtrBuiltInMethod method = builtin_method(Type, "size", packed_hashes(Type).size);
 		return method;
 	}
 	static GDExtensionPtrBuiltInMethod resize_method() {
-		static const GDExtensionPtrBuiltInMethod method = builtin_method(Type, "resize", packed_resize_hash(Type));
+		static const GDExtensionPtrBuiltInMethod method = builtin_method(Type, "resize", packed_hashes(Type).resize);
 		return method;
 	}
 	static int64_t call_int(GDExtensionPtrBuiltInMethod method, GDExtensionConstTypePtr self) {

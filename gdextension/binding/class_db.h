@@ -238,6 +238,7 @@ public:
 private:
 	template <typename U> friend void register_class(ClassKind kind, bool runs_in_editor);
 
+	static GDExtensionObjectPtr create_none(void *, GDExtensionBool) { return nullptr; }
 	static GDExtensionObjectPtr create(void *, GDExtensionBool notify_postinitialize) {
 		GDExtensionObjectPtr object = api::classdb_construct_object2(Parent::get_class_static().ptr());
 		T *self = new T();
@@ -316,8 +317,8 @@ private:
 // (live preview); others are placeholders in the editor.
 template <typename T> void register_class(ClassKind kind, bool runs_in_editor) {
 	detail::ClassData &cls = detail::add_class(T::class_name, T::EngineParent::get_class_static());
-	detail::register_class(
-			cls, kind, runs_in_editor, kind == ClassKind::Abstract ? nullptr : &T::create, &T::destroy, &T::notify);
+	detail::register_class(cls, kind, runs_in_editor, kind == ClassKind::Abstract ? &T::create_none : &T::create,
+			&T::destroy, &T::notify);
 	ClassBinder<T> binder(cls);
 	T::bind_members(binder);
 }

@@ -24,6 +24,9 @@
 		</method>
 	</methods>
 	<members>
+		<member name="bone_map" type="BoneMap" setter="set_bone_map" getter="get_bone_map">
+			Maps the canonical joints (SkeletonProfileHumanoid names) to the skeleton's own bone names, for rigs named otherwise (Mixamo, Blender, ...). A joint the map leaves empty is looked up by its humanoid name.
+		</member>
 		<member name="breathing_depth" type="float" setter="set_breathing_depth" getter="get_breathing_depth" default="2.0">
 			Peak chest lift of the breathing idle, in degrees. 0 turns breathing off.
 		</member>

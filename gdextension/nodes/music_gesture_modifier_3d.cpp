@@ -24,6 +24,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_breathing_depth", &Self::get_breathing_depth);
 	b.method("set_breathing_rate", &Self::set_breathing_rate, {"breaths_per_minute"});
 	b.method("get_breathing_rate", &Self::get_breathing_rate);
+	b.method("set_bone_map", &Self::set_bone_map, {"bone_map"});
+	b.method("get_bone_map", &Self::get_bone_map);
 	b.method("get_missing_bones", &Self::get_missing_bones);
 	b.method("reset", &Self::reset);
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
@@ -37,6 +39,9 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 			"get_breathing_depth");
 	b.property({"breathing_rate", gd::PROPERTY_HINT_RANGE, "4,30,0.5,suffix:/min"}, "set_breathing_rate",
 			"get_breathing_rate");
+
+	b.group("Body");
+	b.property({"bone_map", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_bone_map", "get_bone_map");
 
 	b.signal(
 			"skeleton_bound", {gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
@@ -71,12 +76,33 @@ double MusicGestureModifier3D::get_breathing_rate() const {
 	return breathing_.breaths_per_minute;
 }
 
+void MusicGestureModifier3D::set_bone_map(const gd::Ref<gd::BoneMap> &bone_map) {
+	bone_map_ = bone_map;
+	bound_skeleton_ = nullptr;
+	update_configuration_warnings();
+}
+
+gd::Ref<gd::BoneMap> MusicGestureModifier3D::get_bone_map() const {
+	return bone_map_;
+}
+
+gd::String MusicGestureModifier3D::skeleton_bone_name(const body::JointInfo &joint) const {
+	const gd::String canonical(joint.name);
+	if (bone_map_.is_valid()) {
+		gd::String mapped(bone_map_->get_skeleton_bone_name(gd::StringName(canonical)));
+		if (mapped.length() > 0) {
+			return mapped;
+		}
+	}
+	return canonical;
+}
+
 gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 	gd::PackedStringArray missing;
 	// The parent, not get_skeleton(): that is only set once the modifier has processed.
 	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
 	for (const body::JointInfo &joint : body::joints()) {
-		if (!skeleton || skeleton.find_bone(gd::String(joint.name)) < 0) {
+		if (!skeleton || skeleton.find_bone(skeleton_bone_name(joint)) < 0) {
 			missing.push_back(gd::String(joint.name));
 		}
 	}
@@ -107,8 +133,9 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 		for (int64_t i = 0; i < missing.size(); ++i) {
 			names += (i ? ", " : "") + missing[i].utf8();
 		}
-		warnings.push_back(gd::String("The skeleton has no bones named " + names +
-									  " (SkeletonProfileHumanoid names); gestures on them are skipped."));
+		warnings.push_back(gd::String("The skeleton has no bones for " + names +
+									  " (SkeletonProfileHumanoid names, or the names bone_map gives them); gestures on "
+									  "them are skipped."));
 	}
 	return warnings;
 }
@@ -121,7 +148,7 @@ void MusicGestureModifier3D::_skeleton_changed(gd::Skeleton3D, gd::Skeleton3D) {
 void MusicGestureModifier3D::bind_bones(gd::Skeleton3D skeleton) {
 	int64_t mapped = 0;
 	for (size_t i = 0; i < body::joints().size(); ++i) {
-		bones_[i] = static_cast<int32_t>(skeleton.find_bone(gd::String(body::joints()[i].name)));
+		bones_[i] = static_cast<int32_t>(skeleton.find_bone(skeleton_bone_name(body::joints()[i])));
 		mapped += bones_[i] >= 0;
 	}
 	bound_skeleton_ = skeleton.ptr();

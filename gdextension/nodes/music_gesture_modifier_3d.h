@@ -21,6 +21,8 @@ public:
 	double get_breathing_depth() const;
 	void set_breathing_rate(double breaths_per_minute);
 	double get_breathing_rate() const;
+	void set_bone_map(const gd::Ref<gd::BoneMap> &bone_map);
+	gd::Ref<gd::BoneMap> get_bone_map() const;
 
 	// Canonical joints the skeleton lacks (empty when all 14 are mapped).
 	gd::PackedStringArray get_missing_bones() const;
@@ -36,9 +38,12 @@ private:
 	// Looks the canonical joints up on `skeleton`; emits skeleton_bound. Not per frame: only when
 	// the skeleton or its bone count changed.
 	void bind_bones(gd::Skeleton3D skeleton);
+	// The skeleton's name for a canonical joint: through bone_map when it maps the joint.
+	gd::String skeleton_bone_name(const body::JointInfo &joint) const;
 
 	double expressiveness_ = 1.0;
 	gestures::Breathing breathing_;
+	gd::Ref<gd::BoneMap> bone_map_;
 	double time_ = 0.0;
 
 	GDExtensionObjectPtr bound_skeleton_ = nullptr;

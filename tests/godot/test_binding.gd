@@ -45,6 +45,15 @@ func _group_of(object: Object, name: String) -> Array:
 	return []
 
 
+## A modifier on `skeleton` in the tree, recording each skeleton_bound as [count, missing].
+func _bound_modifier(skeleton: Skeleton3D, received: Array) -> MusicGestureModifier3D:
+	var modifier := MusicGestureModifier3D.new()
+	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing]))
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	return modifier
+
+
 func _humanoid(height := 1.75) -> Skeleton3D:
 	var skeleton := Skeleton3D.new()
 	CadenzaHumanoid.build_skeleton(skeleton, height)
@@ -166,12 +175,8 @@ func test_signal_is_declared_with_typed_arguments():
 
 
 func test_signal_is_emitted_with_its_arguments():
-	var skeleton := _humanoid()
 	var received: Array = []
-	var modifier := MusicGestureModifier3D.new()
-	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing]))
-	skeleton.add_child(modifier)
-	add_child_autofree(skeleton)
+	_bound_modifier(_humanoid(), received)
 	await wait_frames(2)
 	assert_eq(received.size(), 1, "bound once, not every frame")
 	assert_eq(received[0][0], 14)
@@ -184,10 +189,7 @@ func test_missing_bones_are_named_in_the_signal_and_the_configuration_warnings()
 		if name != "Head" and name != "LeftHand":
 			skeleton.add_bone(name)
 	var received: Array = []
-	var modifier := MusicGestureModifier3D.new()
-	modifier.skeleton_bound.connect(func(count, missing): received.append([count, missing]))
-	skeleton.add_child(modifier)
-	add_child_autofree(skeleton)
+	var modifier := _bound_modifier(skeleton, received)
 	await wait_frames(2)
 	assert_eq(received.size(), 1)
 	assert_eq(received[0][0], 12)
@@ -247,3 +249,31 @@ func test_moving_to_another_skeleton_binds_its_bones_again():
 	modifier.reparent(second)
 	await wait_frames(2)
 	assert_eq(received, [[14, 0], [1, 13]])
+
+
+func test_bone_map_resource_property_maps_rig_names_to_canonical_joints():
+	var skeleton := Skeleton3D.new()
+	var bone_map := BoneMap.new()
+	bone_map.profile = SkeletonProfileHumanoid.new()
+	for name in JOINTS:
+		skeleton.add_bone("rig_" + name)
+		bone_map.set_skeleton_bone_name(name, "rig_" + name)
+	var modifier := MusicGestureModifier3D.new()
+	var property := _property(modifier, "bone_map")
+	assert_eq(property.hint, PROPERTY_HINT_RESOURCE_TYPE)
+	assert_eq(property.hint_string, "BoneMap")
+	assert_eq(_group_of(modifier, "bone_map"), ["Body", ""])
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	assert_eq(modifier.get_missing_bones().size(), 14, "no humanoid names on this rig")
+	var received: Array = []
+	modifier.skeleton_bound.connect(func(count, missing): received.append(count))
+	modifier.bone_map = bone_map
+	assert_eq(modifier.get_missing_bones(), PackedStringArray())
+	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
+	await wait_frames(2)
+	assert_eq(received, [14])
+	assert_eq(modifier.bone_map, bone_map, "the getter returns the same resource")
+	var references := bone_map.get_reference_count()
+	modifier.bone_map = null
+	assert_eq(bone_map.get_reference_count(), references - 1, "the modifier releases its reference")

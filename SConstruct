@@ -17,6 +17,7 @@ EnsureSConsVersion(4, 0)
 variables = Variables(None, ARGUMENTS)
 variables.Add(EnumVariable("target", "Build variant", "template_debug", ("template_debug", "template_release")))
 variables.Add(BoolVariable("asan", "Build with AddressSanitizer and UndefinedBehaviorSanitizer", False))
+variables.Add(BoolVariable("fuzz", "Build the libFuzzer targets in tests/fuzz/ (clang) instead", False))
 variables.Add("godot", "Godot executable the API is taken from", os.environ.get("GODOT", "godot"))
 env = Environment(variables=variables, ENV={"PATH": os.environ["PATH"], "HOME": os.environ.get("HOME", "/root")})
 Help(variables.GenerateHelpText(env))
@@ -76,7 +77,7 @@ class_docs = env.Command(f"{gen_dir}/class_docs.gen.h", sorted(Glob("gdextension
 
 # --- compiling ------------------------------------------------------------------------------------
 
-variant = env["target"] + ("_asan" if env["asan"] else "")
+variant = "fuzz" if env["fuzz"] else env["target"] + ("_asan" if env["asan"] else "")
 build_dir = f"build/{variant}"
 
 env.Append(
@@ -87,10 +88,15 @@ env.Append(
 )
 # The engine's header is not ours to keep warning-free.
 env.Append(CCFLAGS=["-isystem", api_dir])
+# The core's native libraries: aubio (audio features), FluidSynth (MIDI to audio).
+env.ParseConfig("pkg-config --cflags --libs aubio fluidsynth")
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:
     env.Append(CCFLAGS=["-O2", "-g"])
+if env["fuzz"]:
+    env.Replace(CC="clang", CXX="clang++")
+    env.Append(CCFLAGS=["-fsanitize=fuzzer-no-link,address,undefined", "-fno-omit-frame-pointer", "-O1", "-g"])
 if env["asan"]:
     sanitizers = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=undefined"]
     env.Append(CCFLAGS=sanitizers, LINKFLAGS=sanitizers)
@@ -114,7 +120,7 @@ env.Depends(binding_objects + node_objects, generated + class_docs)
 library = env.SharedLibrary(
     f"godot_project/addons/cadenza/bin/libcadenza.linux.{env['target']}.x86_64.so",
     binding_objects + node_objects,
-    LIBS=[core],
+    LIBS=[core] + env["LIBS"],
     SHLIBPREFIX="",
     LINKFLAGS=env["LINKFLAGS"] + ["-Wl,--no-undefined", "-Wl,-z,defs"],
 )
@@ -135,7 +141,13 @@ def list_extension(target, source, env):
 
 extension_list = env.Command("godot_project/.godot/extension_list.cfg", gdextension_file, list_extension)
 
-unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core])
+unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core] + env["LIBS"])
 
-env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-Default(library, extension_list, unit_tests, "compiledb")
+if env["fuzz"]:
+    # One fuzzer per tests/fuzz/fuzz_*.cpp; tools/run_tests.py runs each for a bounded time.
+    fuzz_link = ["-fsanitize=fuzzer,address,undefined"]
+    Default([env.Program(f"{build_dir}/{os.path.splitext(os.path.basename(str(s)))[0]}", objects([s]),
+                         LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
+else:
+    env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
+    Default(library, extension_list, unit_tests, "compiledb")

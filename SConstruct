@@ -89,7 +89,7 @@ env.Append(
 # The engine's header is not ours to keep warning-free.
 env.Append(CCFLAGS=["-isystem", api_dir])
 # The core's native libraries: aubio (audio features), FluidSynth (MIDI to audio).
-env.ParseConfig("pkg-config --cflags --libs aubio fluidsynth")
+env.ParseConfig("pkg-config --libs aubio fluidsynth")
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:
@@ -141,6 +141,8 @@ def list_extension(target, source, env):
 
 extension_list = env.Command("godot_project/.godot/extension_list.cfg", gdextension_file, list_extension)
 
+cli = env.Program(f"{build_dir}/cadenza-cli", objects(sorted(Glob("gdextension/cli/*.cpp"))), LIBS=[core] + env["LIBS"])
+
 unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core] + env["LIBS"])
 
 if env["fuzz"]:
@@ -150,4 +152,4 @@ if env["fuzz"]:
                          LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
 else:
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-    Default(library, extension_list, unit_tests, "compiledb")
+    Default(library, extension_list, cli, unit_tests, "compiledb")

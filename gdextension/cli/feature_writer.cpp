@@ -1,0 +1,124 @@
+#include "cli/feature_writer.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace cadenza::cli {
+
+namespace {
+
+// Writes through a temporary file beside `path`, renamed over it only when complete.
+template <typename WriteBody>
+bool write_atomically(const std::string &path, std::string *error, WriteBody &&write_body) {
+	const std::string temporary = path + ".partial";
+	{
+		std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+		if (!out) {
+			*error = "cannot write '" + temporary + "'";
+			return false;
+		}
+		write_body(out);
+		out.flush();
+		if (!out) {
+			*error = "writing '" + temporary + "' failed (disk full?)";
+			std::remove(temporary.c_str());
+			return false;
+		}
+	}
+	if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+		*error = "cannot move '" + temporary + "' to '" + path + "'";
+		std::remove(temporary.c_str());
+		return false;
+	}
+	return true;
+}
+
+std::string json_string(const std::string &text) {
+	std::string out = "\"";
+	for (const char c : text) {
+		if (c == '"' || c == '\\') {
+			out += '\\';
+			out += c;
+		} else if (static_cast<unsigned char>(c) < 0x20) {
+			char escaped[8];
+			std::snprintf(escaped, sizeof(escaped), "\\u%04x", c);
+			out += escaped;
+		} else {
+			out += c;
+		}
+	}
+	return out + "\"";
+}
+
+} // namespace
+
+std::string schema_path_for(const std::string &features_path) {
+	const size_t dot = features_path.find_last_of('.');
+	const size_t slash = features_path.find_last_of('/');
+	const bool has_extension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+	return (has_extension ? features_path.substr(0, dot) : features_path) + ".schema.json";
+}
+
+bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error) {
+	static_assert(sizeof(float) == 4);
+	// NumPy format 1.0: magic, version, little-endian header length, a dict padded to 64 bytes.
+	std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(frames.size()) + ", " +
+						 std::to_string(features::channel_count) + "), }";
+	const size_t preamble = 10;
+	header.append(63 - (preamble + header.size()) % 64, ' ');
+	header += '\n';
+	return write_atomically(path, error, [&](std::ofstream &out) {
+		out.write("\x93NUMPY\x01\x00", 8);
+		const uint16_t length = static_cast<uint16_t>(header.size());
+		const char length_bytes[2] = {static_cast<char>(length & 0xff), static_cast<char>(length >> 8)};
+		out.write(length_bytes, 2);
+		out.write(header.data(), static_cast<std::streamsize>(header.size()));
+		for (const features::Frame &frame : frames) {
+			out.write(reinterpret_cast<const char *>(frame.values.data()),
+					static_cast<std::streamsize>(sizeof(frame.values)));
+		}
+	});
+}
+
+bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error) {
+	return write_atomically(path, error, [&](std::ofstream &out) {
+		out << "time";
+		for (int c = 0; c < features::channel_count; ++c) {
+			out << ',' << features::info(static_cast<features::Channel>(c)).name;
+		}
+		out << '\n';
+		char number[32];
+		for (const features::Frame &frame : frames) {
+			std::snprintf(number, sizeof(number), "%.6f", frame.time);
+			out << number;
+			for (const float v : frame.values) {
+				std::snprintf(number, sizeof(number), "%.9g", v);
+				out << ',' << number;
+			}
+			out << '\n';
+		}
+	});
+}
+
+bool write_schema(const std::string &path, const FeatureMetadata &m, int64_t frames, std::string *error) {
+	std::ostringstream json;
+	json << "{\n  \"schema_version\": " << features::schema_version << ",\n  \"source\": " << json_string(m.source)
+		 << ",\n  \"source_kind\": " << json_string(m.source_kind) << ",\n  \"sample_rate\": " << m.sample_rate
+		 << ",\n  \"frame_rate\": " << m.frame_rate << ",\n  \"frames\": " << frames
+		 << ",\n  \"frame_time\": \"frame k is at k / frame_rate seconds and uses the audio before it\""
+		 << ",\n  \"delta\": " << json_string(m.delta) << ",\n  \"lookahead_frames\": " << m.lookahead_frames
+		 << ",\n  \"window_seconds\": " << m.window_seconds << ",\n  \"channels\": [\n";
+	for (int c = 0; c < features::channel_count; ++c) {
+		const auto &info = features::info(static_cast<features::Channel>(c));
+		json << "    {\"index\": " << c << ", \"name\": " << json_string(std::string(info.name))
+			 << ", \"unit\": " << json_string(std::string(info.unit)) << ", \"typical_min\": " << info.typical_min
+			 << ", \"typical_max\": " << info.typical_max << ", \"provided\": " << (m.provided[c] ? "true" : "false")
+			 << "}" << (c + 1 < features::channel_count ? "," : "") << "\n";
+	}
+	json << "  ]\n}\n";
+	const std::string text = json.str();
+	return write_atomically(path, error, [&](std::ofstream &out) { out << text; });
+}
+
+} // namespace cadenza::cli

@@ -1,0 +1,29 @@
+// Writes feature frames for the training pipeline: a float32 .npy matrix (frames x channels) with
+// the schema as JSON beside it, or CSV. Files appear whole or not at all (written aside, renamed).
+#pragma once
+
+#include "core/features/feature_schema.h"
+
+#include <string>
+#include <vector>
+
+namespace cadenza::cli {
+
+struct FeatureMetadata {
+	std::string source;
+	std::string source_kind; // "audio" or "midi"
+	int64_t sample_rate = 0; // of the analysed audio; 0 for MIDI
+	int64_t frame_rate = 0;
+	std::string delta; // "causal" or "centred"
+	int lookahead_frames = 0;
+	double window_seconds = 0.0;
+	features::ChannelSet provided;
+};
+
+// The schema file's path for a features file: OUT.npy -> OUT.schema.json.
+std::string schema_path_for(const std::string &features_path);
+bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
+bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
+bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
+
+} // namespace cadenza::cli

@@ -1,0 +1,290 @@
+#include "core/features/audio_analyzer.h"
+
+#include "core/features/aubio_log.h"
+
+#include <aubio/aubio.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cadenza::features {
+
+namespace {
+
+constexpr int mel_bands = 40;
+constexpr float mfcc_max_hz = 8000.0f;
+constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
+constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
+constexpr double envelope_attack_s = 0.05, envelope_release_s = 0.5;
+constexpr double note_density_window_s = 2.0;
+constexpr float onset_peak_decay = 0.9995f; // per hop: the accent scale forgets in ~20 s
+
+// The analysis hop: the power of two nearest to 11.6 ms (512 samples at 44.1 kHz), so every
+// sample rate gets the time resolution aubio's trackers are tuned for.
+uint_t hop_for(int64_t sample_rate) {
+	const double ideal = static_cast<double>(sample_rate) / 86.1328;
+	return static_cast<uint_t>(std::exp2(std::round(std::log2(ideal))));
+}
+
+} // namespace
+
+// The aubio objects and buffers, all made at creation.
+struct AudioAnalyzer::Aubio {
+	uint_t hop, window;
+	fvec_t *hop_buffer, *ring, *frame_window, *hann;
+	uint_t ring_pos = 0;
+	aubio_fft_t *fft;
+	cvec_t *spectrum;
+	aubio_mfcc_t *mfcc;
+	fvec_t *mfcc_out;
+	aubio_specdesc_t *centroid, *flux;
+	fvec_t *descriptor;
+	aubio_tempo_t *tempo;
+	aubio_onset_t *onset;
+	aubio_pitch_t *pitch;
+	fvec_t *tracker_out;
+
+	Aubio(int64_t sample_rate) {
+		const auto sr = static_cast<uint_t>(sample_rate);
+		hop = hop_for(sample_rate);
+		window = 2 * hop;
+		hop_buffer = new_fvec(hop);
+		ring = new_fvec(window);
+		frame_window = new_fvec(window);
+		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
+		fft = new_aubio_fft(window);
+		spectrum = new_cvec(window);
+		mfcc = new_aubio_mfcc(window, mel_bands, mfcc_count, sr);
+		// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
+		aubio_mfcc_set_mel_coeffs(mfcc, 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
+		mfcc_out = new_fvec(mfcc_count);
+		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
+		flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
+		descriptor = new_fvec(1);
+		tempo = new_aubio_tempo("default", window, hop, sr);
+		onset = new_aubio_onset("default", window, hop, sr);
+		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
+		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
+		aubio_pitch_set_unit(pitch, "midi");
+		tracker_out = new_fvec(1);
+	}
+
+	~Aubio() {
+		del_fvec(tracker_out);
+		del_aubio_pitch(pitch);
+		del_aubio_onset(onset);
+		del_aubio_tempo(tempo);
+		del_fvec(descriptor);
+		del_aubio_specdesc(flux);
+		del_aubio_specdesc(centroid);
+		del_fvec(mfcc_out);
+		del_aubio_mfcc(mfcc);
+		del_cvec(spectrum);
+		del_aubio_fft(fft);
+		del_fvec(hann);
+		del_fvec(frame_window);
+		del_fvec(ring);
+		del_fvec(hop_buffer);
+	}
+
+	bool complete() const {
+		return hop_buffer && ring && frame_window && hann && fft && spectrum && mfcc && mfcc_out && centroid && flux &&
+			   descriptor && tempo && onset && pitch && tracker_out;
+	}
+};
+
+std::unique_ptr<AudioAnalyzer> AudioAnalyzer::create(const AudioAnalyzerSettings &settings, std::string *error) {
+	if (settings.sample_rate < 8000 || settings.sample_rate > 192000) {
+		*error = "sample rate " + std::to_string(settings.sample_rate) + " Hz is outside 8000..192000 Hz";
+		return nullptr;
+	}
+	if (settings.frame_rate < 1 || settings.frame_rate > 1000) {
+		*error = "frame rate " + std::to_string(settings.frame_rate) + " is outside 1..1000 frames/s";
+		return nullptr;
+	}
+	route_aubio_log();
+	std::unique_ptr<AudioAnalyzer> analyzer(new AudioAnalyzer(settings));
+	if (!analyzer->aubio_->complete()) {
+		*error = "aubio could not create its analysers for " + std::to_string(settings.sample_rate) + " Hz";
+		return nullptr;
+	}
+	return analyzer;
+}
+
+AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings) :
+		settings_(settings),
+		clock_(settings.sample_rate, settings.frame_rate),
+		aubio_(std::make_unique<Aubio>(settings.sample_rate)) {}
+
+AudioAnalyzer::~AudioAnalyzer() = default;
+
+ChannelSet AudioAnalyzer::provided_channels() const {
+	ChannelSet all;
+	return all.set();
+}
+
+double AudioAnalyzer::window_seconds() const {
+	return static_cast<double>(aubio_->window) / static_cast<double>(settings_.sample_rate);
+}
+
+int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int channels) {
+	// A frame whose audio is all in comes first: it must not see the samples after its instant.
+	if (frame_due()) {
+		compute_frame();
+		return 0;
+	}
+	Aubio &a = *aubio_;
+	const int64_t to_frame = clock_.end_sample(next_frame_) - samples_;
+	const int64_t to_hop = a.hop - hop_fill_;
+	const int64_t n = std::min({count, to_frame, to_hop});
+	const float scale = 1.0f / static_cast<float>(channels);
+	for (int64_t i = 0; i < n; ++i) {
+		float sum = 0.0f;
+		for (int c = 0; c < channels; ++c) {
+			const float x = interleaved[i * channels + c];
+			if (std::isfinite(x)) {
+				sum += x;
+			} else {
+				++sanitized_samples_;
+			}
+		}
+		const float mono = sum * scale;
+		a.hop_buffer->data[hop_fill_++] = mono;
+		a.ring->data[a.ring_pos] = mono;
+		a.ring_pos = (a.ring_pos + 1) % a.window;
+	}
+	samples_ += n;
+	if (hop_fill_ == static_cast<int>(a.hop)) {
+		analyse_hop();
+		hop_fill_ = 0;
+	}
+	return n;
+}
+
+void AudioAnalyzer::analyse_hop() {
+	Aubio &a = *aubio_;
+	aubio_onset_do(a.onset, a.hop_buffer, a.tracker_out);
+	const bool onset = a.tracker_out->data[0] != 0.0f;
+	const float strength = aubio_onset_get_descriptor(a.onset);
+	onset_strength_peak_ = std::max(strength, onset_strength_peak_ * onset_peak_decay);
+	onset_strength_since_frame_ = std::max(onset_strength_since_frame_, strength);
+	if (onset) {
+		onset_since_frame_ = true;
+		onset_samples_[onset_next_] = static_cast<int64_t>(aubio_onset_get_last(a.onset));
+		onset_next_ = (onset_next_ + 1) % onset_history;
+	}
+
+	aubio_tempo_do(a.tempo, a.hop_buffer, a.tracker_out);
+	if (a.tracker_out->data[0] != 0.0f) {
+		beat_since_frame_ = true;
+		last_beat_sample_ = static_cast<int64_t>(aubio_tempo_get_last(a.tempo));
+		beat_accent_ = std::clamp(onset_strength_since_frame_ / onset_strength_peak_, 0.0f, 1.0f);
+	}
+
+	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
+	pitch_ = a.tracker_out->data[0];
+	pitch_confidence_ = aubio_pitch_get_confidence(a.pitch);
+}
+
+void AudioAnalyzer::compute_frame() {
+	Aubio &a = *aubio_;
+	Frame &f = history_[computed_ % pending_capacity];
+	f = Frame{};
+	f.index = next_frame_;
+	f.time = clock_.time(next_frame_);
+	const double sr = static_cast<double>(settings_.sample_rate);
+	const double fps = static_cast<double>(settings_.frame_rate);
+
+	// The window ending at this frame's instant, oldest sample first.
+	double energy = 0.0;
+	for (uint_t i = 0; i < a.window; ++i) {
+		const float x = a.ring->data[(a.ring_pos + i) % a.window];
+		a.frame_window->data[i] = x * a.hann->data[i];
+		energy += static_cast<double>(x) * x;
+	}
+	aubio_fft_do(a.fft, a.frame_window, a.spectrum);
+	aubio_mfcc_do(a.mfcc, a.spectrum, a.mfcc_out);
+	for (int i = 0; i < mfcc_count; ++i) {
+		f[mfcc(i)] = a.mfcc_out->data[i];
+	}
+	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
+	f[Channel::SpectralCentroid] = static_cast<float>(a.descriptor->data[0] * sr / a.window);
+	aubio_specdesc_do(a.flux, a.spectrum, a.descriptor);
+	f[Channel::SpectralFlux] = a.descriptor->data[0];
+
+	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
+	f[Channel::Rms] = rms;
+	f[Channel::Loudness] = std::max(-100.0f, 20.0f * std::log10(std::max(rms, 1e-5f)));
+	const double tau = rms > envelope_ ? envelope_attack_s : envelope_release_s;
+	const auto keep = static_cast<float>(std::exp(-1.0 / (tau * fps)));
+	envelope_ = keep * envelope_ + (1.0f - keep) * rms;
+	f[Channel::Envelope] = envelope_;
+
+	const bool voiced = pitch_confidence_ >= voiced_confidence && rms >= voiced_rms && pitch_ > 0.0f;
+	if (voiced) {
+		f[Channel::PitchChange] = was_voiced_ || held_pitch_ > 0.0f ? pitch_ - held_pitch_ : 0.0f;
+		held_pitch_ = pitch_;
+	}
+	was_voiced_ = voiced;
+	f[Channel::Pitch] = held_pitch_;
+	f[Channel::PitchConfidence] = pitch_confidence_;
+	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
+
+	const int64_t now = clock_.end_sample(next_frame_);
+	const float bpm = aubio_tempo_get_bpm(a.tempo);
+	f[Channel::Beat] = beat_since_frame_ ? 1.0f : 0.0f;
+	f[Channel::Tempo] = bpm;
+	f[Channel::TempoConfidence] = std::clamp(aubio_tempo_get_confidence(a.tempo), 0.0f, 1.0f);
+	f[Channel::BeatAccent] = beat_accent_;
+	if (last_beat_sample_ >= 0 && bpm > 0.0f) {
+		const double phase = static_cast<double>(now - last_beat_sample_) / (60.0 / bpm * sr);
+		f[Channel::BeatPhase] = static_cast<float>(phase - std::floor(phase));
+	}
+
+	f[Channel::Onset] = onset_since_frame_ ? 1.0f : 0.0f;
+	f[Channel::OnsetStrength] = std::clamp(onset_strength_since_frame_ / onset_strength_peak_, 0.0f, 1.0f);
+	int recent = 0;
+	const auto window = static_cast<int64_t>(note_density_window_s * sr);
+	for (const int64_t onset : onset_samples_) {
+		recent += onset > 0 && onset > now - window && onset <= now;
+	}
+	f[Channel::NoteDensity] = static_cast<float>(recent / note_density_window_s);
+
+	beat_since_frame_ = onset_since_frame_ = false;
+	onset_strength_since_frame_ = 0.0f;
+	++next_frame_;
+	++computed_;
+}
+
+void AudioAnalyzer::begin_flush() {
+	flush_limit_ = computed_;
+}
+
+const Frame *AudioAnalyzer::pop_frame() {
+	const int64_t ready = flush_limit_ >= 0 ? computed_ : computed_ - lookahead_frames();
+	if (emitted_ >= ready) {
+		return nullptr;
+	}
+	const int64_t j = emitted_++;
+	out_ = history_[j % pending_capacity];
+	finish_frame(out_);
+	return &out_;
+}
+
+// Fills the MFCC deltas of `frame`: the least-squares slope over five frames, centred on it or, in
+// causal mode, on the frame two before it. Frames before the start or after the end repeat the
+// first or last one.
+void AudioAnalyzer::finish_frame(Frame &frame) {
+	const int64_t centre = settings_.delta == DeltaMode::Centred ? frame.index : frame.index - 2;
+	auto coefficient = [&](int64_t k, int i) {
+		k = std::clamp<int64_t>(k, 0, computed_ - 1);
+		return history_[k % pending_capacity][mfcc(i)];
+	};
+	for (int i = 0; i < mfcc_count; ++i) {
+		frame[mfcc_delta(i)] = (coefficient(centre + 1, i) - coefficient(centre - 1, i) +
+									   2.0f * (coefficient(centre + 2, i) - coefficient(centre - 2, i))) /
+							   10.0f;
+	}
+}
+
+} // namespace cadenza::features

@@ -1,0 +1,119 @@
+// Streaming music analysis with aubio: PCM in, feature frames (feature_schema.h) out, on the frame
+// clock of frame_clock.h. The same code serves the live audio thread, the Godot node and the
+// training data tools, so a model never sees features computed another way.
+//
+// Real time: every buffer and aubio object is made by create(); push() and flush() never allocate,
+// lock or do I/O. Chunking does not matter: the same audio pushed whole or in any pieces gives the
+// same frames, bit for bit.
+//
+// Timing: frame k uses the audio before time k / frame_rate. Its short-time windows end there, so
+// they describe the sound about half a window earlier (window_seconds() / 2). With centred MFCC
+// deltas a frame also waits for the two frames after it (lookahead_frames()).
+#pragma once
+
+#include "core/features/feature_schema.h"
+#include "core/features/frame_clock.h"
+
+#include <memory>
+#include <string>
+
+namespace cadenza::features {
+
+enum class DeltaMode {
+	Causal,	 // slope over the last five frames: no look-ahead, describes two frames ago
+	Centred, // the thesis's centred slope over frames k-2..k+2: two frames of look-ahead
+};
+
+struct AudioAnalyzerSettings {
+	int64_t sample_rate = 44100; // 8 kHz to 192 kHz
+	int64_t frame_rate = 100;	 // frames per second, 1 to 1000
+	DeltaMode delta = DeltaMode::Causal;
+};
+
+class AudioAnalyzer {
+public:
+	// Null, with a message in `error`, for settings out of range.
+	static std::unique_ptr<AudioAnalyzer> create(const AudioAnalyzerSettings &settings, std::string *error);
+	~AudioAnalyzer();
+	AudioAnalyzer(const AudioAnalyzer &) = delete;
+	AudioAnalyzer &operator=(const AudioAnalyzer &) = delete;
+
+	// Feeds `count` sample frames of interleaved PCM with `channels` channels (downmixed to mono;
+	// NaN and infinite samples count as silence, see sanitized_samples()), calling
+	// on_frame(const Frame &) for each frame they complete.
+	template <typename OnFrame> void push(const float *interleaved, int64_t count, int channels, OnFrame &&on_frame) {
+		while (count > 0 || frame_due()) {
+			const int64_t used = consume(interleaved, count, channels);
+			interleaved += used * channels;
+			count -= used;
+			while (const Frame *frame = pop_frame()) {
+				on_frame(*frame);
+			}
+		}
+	}
+
+	// Emits the frames still held for look-ahead at the end of a stream, with the last frame's
+	// values standing in for the frames after it.
+	template <typename OnFrame> void flush(OnFrame &&on_frame) {
+		begin_flush();
+		while (const Frame *frame = pop_frame()) {
+			on_frame(*frame);
+		}
+	}
+
+	const AudioAnalyzerSettings &settings() const { return settings_; }
+	ChannelSet provided_channels() const;
+	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
+	double window_seconds() const;
+	// Samples that were NaN or infinite and were replaced by silence.
+	int64_t sanitized_samples() const { return sanitized_samples_; }
+
+private:
+	struct Aubio;
+
+	explicit AudioAnalyzer(const AudioAnalyzerSettings &settings);
+	bool frame_due() const { return clock_.end_sample(next_frame_) <= samples_; }
+	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
+	int64_t consume(const float *interleaved, int64_t count, int channels);
+	const Frame *pop_frame();
+	void begin_flush();
+	void analyse_hop();
+	void compute_frame();
+	void finish_frame(Frame &frame);
+
+	AudioAnalyzerSettings settings_;
+	FrameClock clock_;
+	std::unique_ptr<Aubio> aubio_;
+
+	int64_t samples_ = 0;	 // mono samples consumed since the start
+	int64_t next_frame_ = 0; // index of the next frame to compute
+	int64_t sanitized_samples_ = 0;
+	int hop_fill_ = 0; // samples in the current hop buffer
+
+	// Results of the hop-rate analysers since the previous frame.
+	int64_t last_beat_sample_ = -1;
+	bool beat_since_frame_ = false;
+	bool onset_since_frame_ = false;
+	float onset_strength_since_frame_ = 0.0f;
+	float onset_strength_peak_ = 1e-6f; // running maximum, to scale beat accents to 0..1
+	float beat_accent_ = 0.0f;
+	float pitch_ = 0.0f, pitch_confidence_ = 0.0f;
+	float held_pitch_ = 0.0f; // last voiced pitch, what Pitch shows while unvoiced
+	bool was_voiced_ = false;
+	float envelope_ = 0.0f;
+
+	// Onset times of the last seconds, for note density (fixed capacity, oldest overwritten).
+	static constexpr int onset_history = 128;
+	int64_t onset_samples_[onset_history] = {};
+	int onset_next_ = 0;
+
+	// Frames computed but not emitted: the look-ahead of centred deltas, newest last.
+	static constexpr int pending_capacity = 5;
+	Frame history_[pending_capacity]; // the last five computed frames, ring
+	int64_t computed_ = 0;			  // frames computed so far
+	int64_t emitted_ = 0;			  // frames handed out so far
+	int64_t flush_limit_ = -1;		  // frames that exist when flushing
+	Frame out_;
+};
+
+} // namespace cadenza::features

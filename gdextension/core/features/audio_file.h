@@ -1,0 +1,26 @@
+// Offline analysis of an audio file (WAV, FLAC, OGG, MP3, ... whatever aubio's source reads), at
+// the file's own sample rate, through the same AudioAnalyzer the live path uses.
+#pragma once
+
+#include "core/features/audio_analyzer.h"
+
+#include <functional>
+#include <string>
+
+namespace cadenza::features {
+
+struct AudioFileSummary {
+	int64_t sample_rate = 0;
+	int64_t samples = 0; // per channel, as read
+	int64_t frames = 0;	 // feature frames produced
+	int64_t sanitized_samples = 0;
+	double window_seconds = 0.0; // the analyser's short-time window
+};
+
+// Calls on_frame for every frame of `path`, and progress(fraction) now and then. Returns false with
+// a message in `error` when the file cannot be read or holds no audio.
+bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode delta,
+		const std::function<void(const Frame &)> &on_frame, const std::function<void(double)> &progress,
+		AudioFileSummary *summary, std::string *error);
+
+} // namespace cadenza::features

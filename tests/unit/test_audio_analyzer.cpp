@@ -1,0 +1,191 @@
+#include "core/features/audio_analyzer.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <random>
+#include <vector>
+
+using namespace cadenza::features;
+
+namespace {
+
+// A few seconds of music-like sound: decaying tones on a pulse, with a little noise.
+std::vector<float> test_signal(int64_t sample_rate, double seconds, double bpm = 120.0, uint32_t seed = 1) {
+	std::mt19937 rng(seed);
+	std::normal_distribution<float> noise(0.0f, 0.01f);
+	const auto n = static_cast<size_t>(seconds * sample_rate);
+	std::vector<float> out(n);
+	const double beat = 60.0 / bpm;
+	const double notes[] = {220.0, 277.18, 329.63, 440.0};
+	for (size_t i = 0; i < n; ++i) {
+		const double t = static_cast<double>(i) / sample_rate;
+		const auto k = static_cast<int>(t / beat);
+		const double since = t - k * beat;
+		const double f = notes[k % 4];
+		out[i] = static_cast<float>(0.5 * std::exp(-since * 4.0) * std::sin(2 * std::numbers::pi * f * t)) + noise(rng);
+	}
+	return out;
+}
+
+std::vector<Frame> analyse(const AudioAnalyzerSettings &settings, const std::vector<float> &audio,
+		const std::vector<int64_t> &chunks, int channels = 1) {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create(settings, &error);
+	REQUIRE_MESSAGE(analyzer, error);
+	std::vector<Frame> frames;
+	auto keep = [&](const Frame &f) { frames.push_back(f); };
+	const int64_t total = static_cast<int64_t>(audio.size()) / channels;
+	int64_t at = 0;
+	for (size_t c = 0; at < total; ++c) {
+		const int64_t n = std::min(chunks[c % chunks.size()], total - at);
+		analyzer->push(audio.data() + at * channels, n, channels, keep);
+		at += n;
+	}
+	analyzer->flush(keep);
+	return frames;
+}
+
+bool identical(const std::vector<Frame> &a, const std::vector<Frame> &b) {
+	if (a.size() != b.size()) {
+		return false;
+	}
+	for (size_t i = 0; i < a.size(); ++i) {
+		if (a[i].index != b[i].index || a[i].time != b[i].time ||
+				std::memcmp(a[i].values.data(), b[i].values.data(), sizeof(a[i].values)) != 0) {
+			return false;
+		}
+	}
+	return true;
+}
+
+} // namespace
+
+TEST_CASE("the same audio in any chunking gives the same frames, bit for bit") {
+	for (const int64_t sample_rate : {44100, 22050}) {
+		const std::vector<float> audio = test_signal(sample_rate, 3.0);
+		for (const int64_t fps : {30, 60, 100}) {
+			for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
+				const AudioAnalyzerSettings settings{sample_rate, fps, delta};
+				const auto whole = analyse(settings, audio, {static_cast<int64_t>(audio.size())});
+				CHECK(identical(whole, analyse(settings, audio, {1})));
+				CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333})));
+				std::mt19937 rng(static_cast<uint32_t>(sample_rate + fps));
+				std::uniform_int_distribution<int64_t> size(1, 5000);
+				std::vector<int64_t> random_chunks(64);
+				for (int64_t &c : random_chunks) {
+					c = size(rng);
+				}
+				CHECK(identical(whole, analyse(settings, audio, random_chunks)));
+			}
+		}
+	}
+}
+
+TEST_CASE("frame k stands for time k / fps and never drifts, even at fractional hops") {
+	const std::vector<float> audio = test_signal(22050, 10.0);
+	const auto frames = analyse({22050, 60, DeltaMode::Causal}, audio, {1000});
+	// Frames 0..600 end at or before 10 s of audio.
+	REQUIRE(frames.size() == 601);
+	for (size_t k = 0; k < frames.size(); ++k) {
+		CHECK(frames[k].index == static_cast<int64_t>(k));
+		CHECK(frames[k].time == static_cast<double>(k) / 60.0);
+	}
+}
+
+TEST_CASE("a frame is handed out as soon as its audio and its look-ahead are in") {
+	for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
+		std::string error;
+		auto analyzer = AudioAnalyzer::create({44100, 100, delta}, &error);
+		REQUIRE(analyzer);
+		std::vector<float> audio(441 * 10, 0.1f);
+		int64_t emitted = 0;
+		analyzer->push(audio.data(), static_cast<int64_t>(audio.size()), 1, [&](const Frame &) { ++emitted; });
+		// Audio up to frame 10's instant completes frames 0..10.
+		CHECK(emitted == 11 - analyzer->lookahead_frames());
+	}
+}
+
+TEST_CASE("stereo is downmixed: a signal in both channels equals the mono signal") {
+	const std::vector<float> mono = test_signal(44100, 1.0);
+	std::vector<float> stereo(mono.size() * 2);
+	for (size_t i = 0; i < mono.size(); ++i) {
+		stereo[2 * i] = stereo[2 * i + 1] = mono[i];
+	}
+	const AudioAnalyzerSettings settings{44100, 100, DeltaMode::Causal};
+	CHECK(identical(analyse(settings, mono, {512}), analyse(settings, stereo, {300}, 2)));
+}
+
+TEST_CASE("silence gives finite, quiet, unvoiced frames") {
+	const std::vector<float> silence(44100 * 2, 0.0f);
+	for (const Frame &f : analyse({44100, 100, DeltaMode::Centred}, silence, {1024})) {
+		for (float v : f.values) {
+			REQUIRE(std::isfinite(v));
+		}
+		CHECK(f[Channel::Rms] == 0.0f);
+		CHECK(f[Channel::Loudness] == -100.0f);
+		CHECK(f[Channel::Voiced] == 0.0f);
+		CHECK(f[Channel::Onset] == 0.0f);
+		CHECK(f[Channel::NoteDensity] == 0.0f);
+	}
+}
+
+TEST_CASE("NaN and infinite samples are counted and treated as silence") {
+	std::vector<float> audio = test_signal(44100, 1.0);
+	std::vector<float> cleaned = audio;
+	for (size_t i = 1000; i < 1100; ++i) {
+		audio[i] = i % 2 ? NAN : INFINITY;
+		cleaned[i] = 0.0f;
+	}
+	std::string error;
+	auto analyzer = AudioAnalyzer::create({44100, 100, DeltaMode::Causal}, &error);
+	std::vector<Frame> frames;
+	analyzer->push(audio.data(), static_cast<int64_t>(audio.size()), 1, [&](const Frame &f) { frames.push_back(f); });
+	analyzer->flush([&](const Frame &f) { frames.push_back(f); });
+	CHECK(analyzer->sanitized_samples() == 100);
+	CHECK(identical(frames, analyse({44100, 100, DeltaMode::Causal}, cleaned, {static_cast<int64_t>(cleaned.size())})));
+}
+
+TEST_CASE("a steady 440 Hz tone is A4, voiced, with its energy and centroid where they belong") {
+	std::vector<float> tone(44100 * 2);
+	for (size_t i = 0; i < tone.size(); ++i) {
+		tone[i] = 0.5f * static_cast<float>(std::sin(2 * std::numbers::pi * 440.0 * i / 44100.0));
+	}
+	const auto frames = analyse({44100, 100, DeltaMode::Causal}, tone, {4096});
+	const Frame &f = frames[150];
+	CHECK(f[Channel::Voiced] == 1.0f);
+	CHECK(f[Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
+	CHECK(f[Channel::PitchChange] == doctest::Approx(0.0f).epsilon(0.05));
+	CHECK(f[Channel::Rms] == doctest::Approx(0.5f / std::numbers::sqrt2_v<float>).epsilon(0.02));
+	CHECK(f[Channel::Loudness] ==
+			doctest::Approx(20.0f * std::log10(0.5f / std::numbers::sqrt2_v<float>)).epsilon(0.02));
+	CHECK(f[Channel::SpectralCentroid] == doctest::Approx(440.0f).epsilon(0.1));
+	CHECK(f[Channel::Envelope] == doctest::Approx(f[Channel::Rms]).epsilon(0.05));
+}
+
+TEST_CASE("a pitch step is reported as a change relative to the previous note") {
+	std::vector<float> audio(44100 * 2);
+	for (size_t i = 0; i < audio.size(); ++i) {
+		const double f = i < audio.size() / 2 ? 440.0 : 440.0 * std::pow(2.0, 3.0 / 12.0); // A4, then C5
+		audio[i] = 0.5f * static_cast<float>(std::sin(2 * std::numbers::pi * f * i / 44100.0));
+	}
+	const auto frames = analyse({44100, 100, DeltaMode::Causal}, audio, {512});
+	float largest_change = 0.0f;
+	for (const Frame &f : frames) {
+		largest_change = std::max(largest_change, f[Channel::PitchChange]);
+	}
+	CHECK(largest_change == doctest::Approx(3.0f).epsilon(0.05));
+	CHECK(frames.back()[Channel::Pitch] == doctest::Approx(72.0f).epsilon(0.002));
+}
+
+TEST_CASE("out-of-range settings are refused with a message") {
+	std::string error;
+	CHECK_FALSE(AudioAnalyzer::create({4000, 100, DeltaMode::Causal}, &error));
+	CHECK(error.find("4000") != std::string::npos);
+	CHECK_FALSE(AudioAnalyzer::create({44100, 0, DeltaMode::Causal}, &error));
+	CHECK(error.find("frame rate") != std::string::npos);
+	CHECK(AudioAnalyzer::create({8000, 30, DeltaMode::Causal}, &error));
+	CHECK(AudioAnalyzer::create({192000, 60, DeltaMode::Causal}, &error));
+}

@@ -34,6 +34,7 @@ struct AudioAnalyzer::Aubio {
 	fvec_t *hop_buffer, *ring, *frame_window, *hann;
 	uint_t ring_pos = 0;
 	aubio_fft_t *fft;
+	fvec_t *complex_spectrum;
 	cvec_t *spectrum;
 	aubio_mfcc_t *mfcc;
 	fvec_t *mfcc_out;
@@ -53,6 +54,7 @@ struct AudioAnalyzer::Aubio {
 		frame_window = new_fvec(window);
 		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
 		fft = new_aubio_fft(window);
+		complex_spectrum = new_fvec(window);
 		spectrum = new_cvec(window);
 		mfcc = new_aubio_mfcc(window, mel_bands, mfcc_count, sr);
 		// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
@@ -80,6 +82,7 @@ struct AudioAnalyzer::Aubio {
 		del_fvec(mfcc_out);
 		del_aubio_mfcc(mfcc);
 		del_cvec(spectrum);
+		del_fvec(complex_spectrum);
 		del_aubio_fft(fft);
 		del_fvec(hann);
 		del_fvec(frame_window);
@@ -88,8 +91,8 @@ struct AudioAnalyzer::Aubio {
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && frame_window && hann && fft && spectrum && mfcc && mfcc_out && centroid && flux &&
-			   descriptor && tempo && onset && pitch && tracker_out;
+		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mfcc && mfcc_out &&
+			   centroid && flux && descriptor && tempo && onset && pitch && tracker_out;
 	}
 };
 
@@ -202,7 +205,15 @@ void AudioAnalyzer::compute_frame() {
 		a.frame_window->data[i] = x * a.hann->data[i];
 		energy += static_cast<double>(x) * x;
 	}
-	aubio_fft_do(a.fft, a.frame_window, a.spectrum);
+	// Magnitudes only: aubio_fft_do would also compute every bin's phase, which nothing here reads.
+	aubio_fft_do_complex(a.fft, a.frame_window, a.complex_spectrum);
+	const uint_t bins = a.window / 2 + 1;
+	const smpl_t *c = a.complex_spectrum->data;
+	a.spectrum->norm[0] = std::fabs(c[0]);
+	for (uint_t k = 1; k < bins - 1; ++k) {
+		a.spectrum->norm[k] = std::sqrt(c[k] * c[k] + c[a.window - k] * c[a.window - k]);
+	}
+	a.spectrum->norm[bins - 1] = std::fabs(c[a.window / 2]);
 	aubio_mfcc_do(a.mfcc, a.spectrum, a.mfcc_out);
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = a.mfcc_out->data[i];

@@ -30,9 +30,41 @@ def counts(pattern, output):
     return (int(found[-1][0]), int(found[-1][1])) if found else None
 
 
+def fuzz(seconds):
+    """Builds the libFuzzer targets, replays the inputs that once broke them, then fuzzes each for
+    a bounded time from its seed corpus. One result per target."""
+    code, _ = run("fuzz build", ["scons", "-Q", f"-j{os.cpu_count() or 2}", "fuzz=yes"])
+    if code != 0:
+        return ("fuzz", code, (0, 1))
+    passed = failed = 0
+    for target in sorted((REPO / "build/fuzz").glob("fuzz_*")):
+        if not target.is_file() or not os.access(target, os.X_OK):
+            continue
+        name = target.name.removeprefix("fuzz_")
+        regressions = sorted(str(p) for p in (REPO / "tests/fuzz/regressions" / name).glob("*"))
+        work = REPO / "build/fuzz/corpus" / name
+        artifacts = REPO / "build/fuzz/artifacts" / name
+        work.mkdir(parents=True, exist_ok=True)
+        artifacts.mkdir(parents=True, exist_ok=True)
+        ok = True
+        if regressions:
+            code, _ = run(f"fuzz {name}: replay", [str(target), *regressions])
+            ok = code == 0
+        if ok and seconds > 0:
+            code, _ = run(f"fuzz {name}: {seconds} s", [
+                str(target), f"-max_total_time={seconds}", "-max_len=65536", f"-artifact_prefix={artifacts}/",
+                str(work), str(REPO / "tests/fuzz/corpus" / name)])
+            ok = code == 0
+        print(f"{'PASS' if ok else 'FAIL'} fuzz_{name}")
+        passed, failed = passed + ok, failed + (not ok)
+    return ("fuzz", 0 if failed == 0 else 1, (passed, failed))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--asan", action="store_true", help="build and test with AddressSanitizer and UBSan")
+    parser.add_argument("--fuzz-seconds", type=int, default=int(os.environ.get("CADENZA_FUZZ_SECONDS", "20")),
+                        help="how long each libFuzzer target runs (default 20 s; 0 only replays known cases)")
     args = parser.parse_args()
 
     build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + (["asan=yes"] if args.asan else [])
@@ -72,6 +104,8 @@ def main():
     passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)
     pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
     results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
+
+    results.append(fuzz(args.fuzz_seconds))
 
     if args.asan:
         # The sanitized library replaced the plain one in godot_project; put the plain one back.

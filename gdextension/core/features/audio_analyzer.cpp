@@ -12,6 +12,7 @@ namespace cadenza::features {
 namespace {
 
 constexpr int mel_bands = 40;
+constexpr float max_amplitude = 16.0f; // samples beyond +-16 full scale count as +-16
 constexpr float mfcc_max_hz = 8000.0f;
 constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
@@ -24,6 +25,12 @@ constexpr float onset_peak_decay = 0.9995f; // per hop: the accent scale forgets
 uint_t hop_for(int64_t sample_rate) {
 	const double ideal = static_cast<double>(sample_rate) / 86.1328;
 	return static_cast<uint_t>(std::exp2(std::round(std::log2(ideal))));
+}
+
+// aubio's trackers can answer NaN or infinity on pathological input (a lone spike, long silence
+// after a blast); such an answer carries no information, so it reads as `fallback`.
+float finite_or(float x, float fallback) {
+	return std::isfinite(x) ? x : fallback;
 }
 
 } // namespace
@@ -146,7 +153,8 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
 			if (std::isfinite(x)) {
-				sum += x;
+				// Far past clipping is not music; bounding it keeps every spectrum finite.
+				sum += std::clamp(x, -max_amplitude, max_amplitude);
 			} else {
 				++sanitized_samples_;
 			}
@@ -168,7 +176,7 @@ void AudioAnalyzer::analyse_hop() {
 	Aubio &a = *aubio_;
 	aubio_onset_do(a.onset, a.hop_buffer, a.tracker_out);
 	const bool onset = a.tracker_out->data[0] != 0.0f;
-	const float strength = aubio_onset_get_descriptor(a.onset);
+	const float strength = std::max(0.0f, finite_or(aubio_onset_get_descriptor(a.onset), 0.0f));
 	onset_strength_peak_ = std::max(strength, onset_strength_peak_ * onset_peak_decay);
 	onset_strength_since_frame_ = std::max(onset_strength_since_frame_, strength);
 	if (onset) {
@@ -185,8 +193,8 @@ void AudioAnalyzer::analyse_hop() {
 	}
 
 	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
-	pitch_ = a.tracker_out->data[0];
-	pitch_confidence_ = aubio_pitch_get_confidence(a.pitch);
+	pitch_ = finite_or(a.tracker_out->data[0], 0.0f);
+	pitch_confidence_ = std::clamp(finite_or(aubio_pitch_get_confidence(a.pitch), 0.0f), 0.0f, 1.0f);
 }
 
 void AudioAnalyzer::compute_frame() {
@@ -216,12 +224,12 @@ void AudioAnalyzer::compute_frame() {
 	a.spectrum->norm[bins - 1] = std::fabs(c[a.window / 2]);
 	aubio_mfcc_do(a.mfcc, a.spectrum, a.mfcc_out);
 	for (int i = 0; i < mfcc_count; ++i) {
-		f[mfcc(i)] = a.mfcc_out->data[i];
+		f[mfcc(i)] = finite_or(a.mfcc_out->data[i], 0.0f);
 	}
 	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
-	f[Channel::SpectralCentroid] = static_cast<float>(a.descriptor->data[0] * sr / a.window);
+	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
 	aubio_specdesc_do(a.flux, a.spectrum, a.descriptor);
-	f[Channel::SpectralFlux] = a.descriptor->data[0];
+	f[Channel::SpectralFlux] = finite_or(a.descriptor->data[0], 0.0f);
 
 	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
 	f[Channel::Rms] = rms;
@@ -242,10 +250,10 @@ void AudioAnalyzer::compute_frame() {
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
 
 	const int64_t now = clock_.end_sample(next_frame_);
-	const float bpm = aubio_tempo_get_bpm(a.tempo);
+	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
 	f[Channel::Beat] = beat_since_frame_ ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;
-	f[Channel::TempoConfidence] = std::clamp(aubio_tempo_get_confidence(a.tempo), 0.0f, 1.0f);
+	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_tempo_get_confidence(a.tempo), 0.0f), 0.0f, 1.0f);
 	f[Channel::BeatAccent] = beat_accent_;
 	if (last_beat_sample_ >= 0 && bpm > 0.0f) {
 		const double phase = static_cast<double>(now - last_beat_sample_) / (60.0 / bpm * sr);

@@ -39,7 +39,8 @@ public:
 	AudioAnalyzer &operator=(const AudioAnalyzer &) = delete;
 
 	// Feeds `count` sample frames of interleaved PCM with `channels` channels (downmixed to mono;
-	// NaN and infinite samples count as silence, see sanitized_samples()), calling
+	// NaN and infinite samples count as silence, see sanitized_samples(), and samples beyond 16
+	// times full scale as 16), calling
 	// on_frame(const Frame &) for each frame they complete.
 	template <typename OnFrame> void push(const float *interleaved, int64_t count, int channels, OnFrame &&on_frame) {
 		while (count > 0 || frame_due()) {

@@ -189,3 +189,38 @@ TEST_CASE("out-of-range settings are refused with a message") {
 	CHECK(AudioAnalyzer::create({8000, 30, DeltaMode::Causal}, &error));
 	CHECK(AudioAnalyzer::create({192000, 60, DeltaMode::Causal}, &error));
 }
+
+TEST_CASE("a sample-rate change mid-stream continues the frames where they were") {
+	for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
+		std::string error;
+		auto analyzer = AudioAnalyzer::create({44100, 100, delta}, &error);
+		std::vector<Frame> frames;
+		auto keep = [&](const Frame &f) { frames.push_back(f); };
+		auto tone = [](int64_t rate) {
+			std::vector<float> out(static_cast<size_t>(rate));
+			for (size_t i = 0; i < out.size(); ++i) {
+				out[i] = 0.5f * static_cast<float>(std::sin(2 * std::numbers::pi * 440.0 * i / rate));
+			}
+			return out;
+		};
+		const auto first = tone(44100), second = tone(48000);
+		analyzer->push(first.data(), 44100 - 200, 1, keep); // stop inside a frame
+		CHECK_FALSE(analyzer->change_sample_rate(1000, keep, &error));
+		CHECK(error.find("1000") != std::string::npos);
+		REQUIRE(analyzer->change_sample_rate(48000, keep, &error));
+		CHECK(analyzer->settings().sample_rate == 48000);
+		analyzer->push(second.data(), 48000, 1, keep);
+		analyzer->flush(keep);
+		// 0.995 s (frames 0..99), the partial frame dropped, then 1 s more: frames 100..199.
+		REQUIRE(frames.size() == 200);
+		for (size_t k = 0; k < frames.size(); ++k) {
+			CHECK(frames[k].index == static_cast<int64_t>(k));
+			CHECK(frames[k].time == static_cast<double>(k) / 100.0);
+			for (float v : frames[k].values) {
+				REQUIRE(std::isfinite(v));
+			}
+		}
+		CHECK(frames[90][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
+		CHECK(frames[190][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
+	}
+}

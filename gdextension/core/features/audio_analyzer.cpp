@@ -103,28 +103,55 @@ struct AudioAnalyzer::Aubio {
 	}
 };
 
-std::unique_ptr<AudioAnalyzer> AudioAnalyzer::create(const AudioAnalyzerSettings &settings, std::string *error) {
-	if (settings.sample_rate < 8000 || settings.sample_rate > 192000) {
-		*error = "sample rate " + std::to_string(settings.sample_rate) + " Hz is outside 8000..192000 Hz";
+std::unique_ptr<AudioAnalyzer::Aubio> AudioAnalyzer::make_aubio(int64_t sample_rate, std::string *error) {
+	if (sample_rate < 8000 || sample_rate > 192000) {
+		*error = "sample rate " + std::to_string(sample_rate) + " Hz is outside 8000..192000 Hz";
 		return nullptr;
 	}
+	route_aubio_log();
+	auto aubio = std::make_unique<Aubio>(sample_rate);
+	if (!aubio->complete()) {
+		*error = "aubio could not create its analysers for " + std::to_string(sample_rate) + " Hz";
+		return nullptr;
+	}
+	return aubio;
+}
+
+std::unique_ptr<AudioAnalyzer> AudioAnalyzer::create(const AudioAnalyzerSettings &settings, std::string *error) {
 	if (settings.frame_rate < 1 || settings.frame_rate > 1000) {
 		*error = "frame rate " + std::to_string(settings.frame_rate) + " is outside 1..1000 frames/s";
 		return nullptr;
 	}
-	route_aubio_log();
-	std::unique_ptr<AudioAnalyzer> analyzer(new AudioAnalyzer(settings));
-	if (!analyzer->aubio_->complete()) {
-		*error = "aubio could not create its analysers for " + std::to_string(settings.sample_rate) + " Hz";
+	std::unique_ptr<Aubio> aubio = make_aubio(settings.sample_rate, error);
+	if (!aubio) {
 		return nullptr;
 	}
-	return analyzer;
+	return std::unique_ptr<AudioAnalyzer>(new AudioAnalyzer(settings, std::move(aubio)));
 }
 
-AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings) :
-		settings_(settings),
-		clock_(settings.sample_rate, settings.frame_rate),
-		aubio_(std::make_unique<Aubio>(settings.sample_rate)) {}
+AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings, std::unique_ptr<Aubio> aubio) :
+		settings_(settings), clock_(settings.sample_rate, settings.frame_rate), aubio_(std::move(aubio)) {}
+
+bool AudioAnalyzer::prepare_sample_rate(int64_t sample_rate, std::string *error) {
+	prepared_ = make_aubio(sample_rate, error);
+	prepared_rate_ = sample_rate;
+	return prepared_ != nullptr;
+}
+
+void AudioAnalyzer::switch_sample_rate() {
+	aubio_ = std::move(prepared_);
+	settings_.sample_rate = prepared_rate_;
+	clock_ = FrameClock(prepared_rate_, settings_.frame_rate);
+	// The next frame comes one frame period into the new audio.
+	origin_frame_ = next_frame_ - 1;
+	samples_ = 0;
+	hop_fill_ = 0;
+	last_beat_sample_ = -1;
+	beat_since_frame_ = onset_since_frame_ = false;
+	onset_strength_since_frame_ = 0.0f;
+	std::fill(std::begin(onset_samples_), std::end(onset_samples_), 0);
+	flush_limit_ = -1;
+}
 
 AudioAnalyzer::~AudioAnalyzer() = default;
 
@@ -144,7 +171,7 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 		return 0;
 	}
 	Aubio &a = *aubio_;
-	const int64_t to_frame = clock_.end_sample(next_frame_) - samples_;
+	const int64_t to_frame = frame_end(next_frame_) - samples_;
 	const int64_t to_hop = a.hop - hop_fill_;
 	const int64_t n = std::min({count, to_frame, to_hop});
 	const float scale = 1.0f / static_cast<float>(channels);
@@ -249,7 +276,7 @@ void AudioAnalyzer::compute_frame() {
 	f[Channel::PitchConfidence] = pitch_confidence_;
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
 
-	const int64_t now = clock_.end_sample(next_frame_);
+	const int64_t now = frame_end(next_frame_);
 	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
 	f[Channel::Beat] = beat_since_frame_ ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;

@@ -62,6 +62,19 @@ public:
 		}
 	}
 
+	// Continues the stream at another sample rate (an output device changed, say): the frames held
+	// for look-ahead are emitted as by flush(), the partial frame in progress is dropped, and frame
+	// indices and times go on from where they were. Allocates: not for the audio thread. False,
+	// with a message, for a rate out of range; the analyser then goes on at the old rate.
+	template <typename OnFrame> bool change_sample_rate(int64_t sample_rate, OnFrame &&on_frame, std::string *error) {
+		if (!prepare_sample_rate(sample_rate, error)) {
+			return false;
+		}
+		flush(on_frame);
+		switch_sample_rate();
+		return true;
+	}
+
 	const AudioAnalyzerSettings &settings() const { return settings_; }
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
@@ -72,8 +85,13 @@ public:
 private:
 	struct Aubio;
 
-	explicit AudioAnalyzer(const AudioAnalyzerSettings &settings);
-	bool frame_due() const { return clock_.end_sample(next_frame_) <= samples_; }
+	AudioAnalyzer(const AudioAnalyzerSettings &settings, std::unique_ptr<Aubio> aubio);
+	static std::unique_ptr<Aubio> make_aubio(int64_t sample_rate, std::string *error);
+	bool prepare_sample_rate(int64_t sample_rate, std::string *error);
+	void switch_sample_rate();
+	// Where frame k's audio ends, counted in samples of the current sample rate.
+	int64_t frame_end(int64_t frame) const { return clock_.end_sample(frame - origin_frame_); }
+	bool frame_due() const { return frame_end(next_frame_) <= samples_; }
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
@@ -85,9 +103,12 @@ private:
 	AudioAnalyzerSettings settings_;
 	FrameClock clock_;
 	std::unique_ptr<Aubio> aubio_;
+	std::unique_ptr<Aubio> prepared_; // for change_sample_rate(), between its two steps
+	int64_t prepared_rate_ = 0;
 
-	int64_t samples_ = 0;	 // mono samples consumed since the start
-	int64_t next_frame_ = 0; // index of the next frame to compute
+	int64_t samples_ = 0;	   // mono samples consumed at the current sample rate
+	int64_t origin_frame_ = 0; // the frame the current sample rate's clock counts from
+	int64_t next_frame_ = 0;   // index of the next frame to compute
 	int64_t sanitized_samples_ = 0;
 	int hop_fill_ = 0; // samples in the current hop buffer
 

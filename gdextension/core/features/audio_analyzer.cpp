@@ -73,7 +73,8 @@ struct AudioAnalyzer::Aubio {
 		tempo = new_aubio_tempo("default", window, hop, sr);
 		onset = new_aubio_onset("default", window, hop, sr);
 		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
-		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
+		// Two hops (23 ms at 44.1 kHz) hold two periods of anything above 86 Hz (F2): melody range.
+		pitch = new_aubio_pitch("yinfast", window, hop, sr);
 		aubio_pitch_set_unit(pitch, "midi");
 		tracker_out = new_fvec(1);
 	}

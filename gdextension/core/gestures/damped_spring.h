@@ -1,0 +1,48 @@
+// Critically damped smoothing: follows a target with no overshoot and continuous position and
+// velocity, even when the target jumps (a feature changes, a slider is dragged). The update is the
+// exact solution for a target held over the step, so ten steps of 10 ms land where one of 100 ms
+// does: the motion does not depend on the frame rate.
+#pragma once
+
+#include <cmath>
+
+namespace cadenza::gestures {
+
+class DampedSpring {
+public:
+	// `response_seconds`: about how long it takes to cover most of a jump (the time constant is a
+	// quarter of it); 0 follows the target at once.
+	explicit DampedSpring(double response_seconds = 0.1) { set_response(response_seconds); }
+
+	void set_response(double response_seconds) { omega_ = response_seconds > 0.0 ? 4.0 / response_seconds : 0.0; }
+	void reset(double value) {
+		value_ = value;
+		velocity_ = 0.0;
+	}
+
+	double step(double target, double dt) {
+		if (omega_ == 0.0 || dt <= 0.0) {
+			if (omega_ == 0.0) {
+				velocity_ = dt > 0.0 ? (target - value_) / dt : 0.0;
+				value_ = target;
+			}
+			return value_;
+		}
+		const double offset = value_ - target;
+		const double slope = velocity_ + omega_ * offset;
+		const double decay = std::exp(-omega_ * dt);
+		value_ = target + (offset + slope * dt) * decay;
+		velocity_ = (velocity_ - slope * omega_ * dt) * decay;
+		return value_;
+	}
+
+	double value() const { return value_; }
+	double velocity() const { return velocity_; }
+
+private:
+	double omega_ = 0.0;
+	double value_ = 0.0;
+	double velocity_ = 0.0;
+};
+
+} // namespace cadenza::gestures

@@ -88,8 +88,9 @@ env.Append(
 )
 # The engine's header is not ours to keep warning-free.
 env.Append(CCFLAGS=["-isystem", api_dir])
-# The core's native libraries: aubio (audio features), FluidSynth (MIDI to audio).
-env.ParseConfig("pkg-config --libs aubio fluidsynth")
+# The core's native libraries: aubio (audio features; libavutil to quiet the decoder it uses),
+# FluidSynth (MIDI to audio).
+env.ParseConfig("pkg-config --libs aubio fluidsynth libavutil")
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:

@@ -139,10 +139,18 @@ int features_command(int argc, char **argv) {
 	metadata.window_seconds = summary.window_seconds;
 	metadata.provided.set();
 
-	const bool written = format == "csv" ? cli::write_csv(out, frames, &error)
-										 : cli::write_npy(out, frames, &error) &&
-												   cli::write_schema(cli::schema_path_for(out), metadata,
-														   static_cast<int64_t>(frames.size()), &error);
+	bool written = false;
+	if (format == "csv") {
+		written = cli::write_csv(out, frames, &error);
+	} else {
+		// The schema first: features never stand without the description of their columns.
+		const std::string schema = cli::schema_path_for(out);
+		written = cli::write_schema(schema, metadata, static_cast<int64_t>(frames.size()), &error);
+		if (written && !cli::write_npy(out, frames, &error)) {
+			std::remove(schema.c_str());
+			written = false;
+		}
+	}
 	if (!written) {
 		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
 		return 1;

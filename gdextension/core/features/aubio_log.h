@@ -1,4 +1,5 @@
-// aubio prints its errors and warnings to stdout/stderr itself. Cadenza routes them here instead:
+// aubio (and libav, which it reads files through) print errors and warnings to stdout/stderr
+// themselves. Cadenza routes them here instead (libav's are silenced):
 // warnings are dropped (Cadenza checks its own settings), errors are kept per thread so the caller
 // can put them in its own message.
 #pragma once

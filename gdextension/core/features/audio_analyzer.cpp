@@ -18,6 +18,7 @@ constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch 
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
 constexpr double envelope_attack_s = 0.05, envelope_release_s = 0.5;
 constexpr double note_density_window_s = 2.0;
+constexpr float beat_gate_rms = 0.001f;		// -60 dBFS: beats in a quieter envelope are not music
 constexpr float onset_peak_decay = 0.9995f; // per hop: the accent scale forgets in ~20 s
 
 // The analysis hop: the power of two nearest to 11.6 ms (512 samples at 44.1 kHz), so every
@@ -71,10 +72,13 @@ struct AudioAnalyzer::Aubio {
 		flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
 		descriptor = new_fvec(1);
 		tempo = new_aubio_tempo("default", window, hop, sr);
+		// aubio tests for silence on the hop after a beat, so a click track over digital silence
+		// loses most beats; Cadenza gates beats on its own envelope instead (beat_gate_rms).
+		aubio_tempo_set_silence(tempo, -1000.0f);
 		onset = new_aubio_onset("default", window, hop, sr);
 		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
-		// Two hops (23 ms at 44.1 kHz) hold two periods of anything above 86 Hz (F2): melody range.
-		pitch = new_aubio_pitch("yinfast", window, hop, sr);
+		// Four hops (46 ms at 44.1 kHz) hold two periods of anything above 43 Hz: cello and left hand.
+		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
 		aubio_pitch_set_unit(pitch, "midi");
 		tracker_out = new_fvec(1);
 	}
@@ -279,7 +283,7 @@ void AudioAnalyzer::compute_frame() {
 
 	const int64_t now = frame_end(next_frame_);
 	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
-	f[Channel::Beat] = beat_since_frame_ ? 1.0f : 0.0f;
+	f[Channel::Beat] = beat_since_frame_ && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;
 	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_tempo_get_confidence(a.tempo), 0.0f), 0.0f, 1.0f);
 	f[Channel::BeatAccent] = beat_accent_;

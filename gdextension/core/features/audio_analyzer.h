@@ -8,7 +8,8 @@
 //
 // Timing: frame k uses the audio before time k / frame_rate. Its short-time windows end there, so
 // they describe the sound about half a window earlier (window_seconds() / 2). With centred MFCC
-// deltas a frame also waits for the two frames after it (lookahead_frames()).
+// deltas a frame also waits for the two frames after it (lookahead_frames()). Beat flags come on
+// time (aubio predicts them); onset flags come 40-50 ms after the onset (aubio's peak picking).
 #pragma once
 
 #include "core/features/feature_schema.h"

@@ -4,9 +4,50 @@
 
 #include <aubio/aubio.h>
 
+#include <cstring>
+#include <fstream>
 #include <memory>
 
 namespace cadenza::features {
+
+namespace {
+
+uint32_t little_endian(const unsigned char *p, int bytes) {
+	uint32_t value = 0;
+	for (int i = bytes - 1; i >= 0; --i) {
+		value = value << 8 | p[i];
+	}
+	return value;
+}
+
+// The sample frames a WAV file's header promises, or -1 when it is no WAV. Decoders read a cut-off
+// WAV without complaint, so this is how a truncated one is told from a short one.
+int64_t wav_declared_frames(const std::string &path) {
+	std::ifstream in(path, std::ios::binary);
+	unsigned char head[12];
+	if (!in.read(reinterpret_cast<char *>(head), 12) || std::memcmp(head, "RIFF", 4) != 0 ||
+			std::memcmp(head + 8, "WAVE", 4) != 0) {
+		return -1;
+	}
+	uint32_t block_align = 0;
+	unsigned char chunk[8];
+	while (in.read(reinterpret_cast<char *>(chunk), 8)) {
+		const uint32_t size = little_endian(chunk + 4, 4);
+		if (std::memcmp(chunk, "fmt ", 4) == 0 && size >= 16) {
+			unsigned char fmt[16];
+			in.read(reinterpret_cast<char *>(fmt), 16);
+			block_align = little_endian(fmt + 12, 2);
+			in.seekg(size - 16 + (size & 1), std::ios::cur);
+		} else if (std::memcmp(chunk, "data", 4) == 0) {
+			return block_align > 0 && size != 0xffffffffu ? size / block_align : -1;
+		} else {
+			in.seekg(size + (size & 1), std::ios::cur);
+		}
+	}
+	return -1;
+}
+
+} // namespace
 
 bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode delta,
 		const std::function<void(const Frame &)> &on_frame, const std::function<void(double)> &progress,
@@ -50,6 +91,13 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	result.window_seconds = analyzer->window_seconds();
 	if (summary) {
 		*summary = result;
+	}
+	// A file shorter than its header says was cut off: its features would be silently short.
+	const int64_t declared = wav_declared_frames(path);
+	if (declared > result.samples) {
+		*error = "'" + path + "' is cut off: its header promises " + std::to_string(declared) + " samples, only " +
+				 std::to_string(result.samples) + " are there";
+		return false;
 	}
 	if (result.samples == 0) {
 		const std::string reason = take_aubio_errors();

@@ -1,0 +1,215 @@
+#!/usr/bin/env python3
+"""Benchmarks Cadenza's feature engine against the thesis's librosa pipeline on the same audio.
+
+    tools/cadenza exec python3 training/benchmark_features.py [--minutes 10] [--out build/benchmark]
+
+Prints figures; it is not a test and asserts nothing. In one run, on one synthesised piece of music:
+
+  - the C++ engine through the release CLI (`cadenza-cli features`, every feature on, 100 frames/s):
+    wall and CPU time of a run over the whole file minus a run over its first second, so process
+    start, aubio's set-up and file opening cancel out (decoding the WAV and writing the .npy stay in);
+    the best of --repeats runs. From that: cost per 10 ms frame (us), offline real-time factor, and the
+    share of one core a live stream at the file's rate (48 kHz by default) takes: CPU seconds per second
+    of audio.
+  - the thesis's pipeline, librosa: load (resampled to 22050 Hz, librosa.load's default), MFCC x16 with
+    40 mel bands, their delta, RMS, beat_track, and pitch with pyin (and, as the cheap alternative, yin),
+    all at 100 frames/s. pyin is slow, so the librosa side runs on the first --librosa-seconds (60 by
+    default) and is scaled linearly to the whole length; the output says so. numba-compiled parts are
+    warmed up on 2 s of audio first, which is not timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def load_validator():
+    spec = importlib.util.spec_from_file_location("validate_features", REPO / "training" / "validate_features.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+V = load_validator()
+
+
+def make_music(path: Path, sr: int, seconds: float, seed: int = 7) -> None:
+    """Minutes of the validation's synthetic band (drums, bass, chords, lead, swing, drift), made one
+    minute at a time with a fresh seed and tempo so the audio does not repeat."""
+    if path.exists():
+        import wave
+
+        with wave.open(str(path)) as w:
+            if w.getframerate() == sr and w.getnframes() == int(seconds * sr):
+                return
+    rng = np.random.default_rng(seed)
+    parts = []
+    left = seconds
+    while left > 0:
+        d = min(60.0, left)
+        beats = V.tempo_curve_beats(d, float(rng.uniform(85, 135)), 0.03, 40.0)
+        score = V.band_score(beats, rng, swing=float(rng.choice([0.5, 0.58, 0.62])), duration=d)
+        parts.append(V.synth_band(sr, score, d, rng))
+        left -= d
+    y = np.concatenate(parts)[: int(seconds * sr)]
+    V.write_wav(path, y, sr)
+
+
+def excerpt(src: Path, dst: Path, seconds: float) -> None:
+    import wave
+
+    with wave.open(str(src)) as r:
+        params = r.getparams()
+        frames = r.readframes(int(seconds * params.framerate))
+    with wave.open(str(dst), "wb") as w:
+        w.setparams(params)
+        w.writeframes(frames)
+
+
+def timed_cli(cli: Path, wav: Path, out: Path) -> tuple[float, float]:
+    """(wall s, CPU s of the child) of one `cadenza-cli features` run."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run([str(cli), "features", str(wav), "--out", str(out), "--quiet"], check=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
+
+
+def bench_engine(cli: Path, long_wav: Path, short_wav: Path, work: Path, repeats: int) -> dict:
+    timed_cli(cli, short_wav, work / "warm.npy")  # page cache, dynamic loader
+    runs = {"long": [], "short": []}
+    for _ in range(repeats):
+        runs["short"].append(timed_cli(cli, short_wav, work / "short.npy"))
+        runs["long"].append(timed_cli(cli, long_wav, work / "long.npy"))
+    best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in runs.items()}
+    for name in ("warm", "short", "long"):
+        for suffix in (".npy", ".schema.json"):
+            (work / (name + suffix)).unlink(missing_ok=True)
+    return {"runs": runs, "wall": best["long"][0] - best["short"][0], "cpu": best["long"][1] - best["short"][1],
+            "short_wall": best["short"][0], "long_wall": best["long"][0]}
+
+
+def bench_librosa(wav: Path, seconds: float, sr: int, fps: int) -> dict:
+    import librosa
+
+    hop = int(round(sr / fps))
+    warm = np.random.default_rng(0).standard_normal(2 * sr).astype(np.float32) * 0.1
+    librosa.beat.beat_track(y=warm, sr=sr, hop_length=hop)
+    librosa.pyin(warm, fmin=65.4, fmax=2093.0, sr=sr, hop_length=hop)
+    librosa.yin(warm, fmin=65.4, fmax=2093.0, sr=sr, hop_length=hop)
+    librosa.feature.mfcc(y=warm, sr=sr, n_mfcc=16, n_mels=40, hop_length=hop)
+
+    steps = {}
+
+    def step(name, fn):
+        w0, c0 = time.perf_counter(), time.process_time()
+        value = fn()
+        steps[name] = {"wall": time.perf_counter() - w0, "cpu": time.process_time() - c0}
+        return value
+
+    y, _ = step("load + resample", lambda: librosa.load(str(wav), sr=sr, duration=seconds))
+    mfcc = step("mfcc x16 (40 mel)", lambda: librosa.feature.mfcc(y=y, sr=sr, n_mfcc=16, n_mels=40, hop_length=hop))
+    step("mfcc delta", lambda: librosa.feature.delta(mfcc, width=5))
+    step("rms", lambda: librosa.feature.rms(y=y, hop_length=hop))
+    step("beat_track", lambda: librosa.beat.beat_track(y=y, sr=sr, hop_length=hop))
+    step("pyin", lambda: librosa.pyin(y, fmin=65.4, fmax=2093.0, sr=sr, hop_length=hop))
+    step("yin", lambda: librosa.yin(y, fmin=65.4, fmax=2093.0, sr=sr, hop_length=hop))
+    return {"seconds": len(y) / sr, "sr": sr, "hop": hop, "steps": steps}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cli", type=Path, default=REPO / "build" / "template_release" / "cadenza-cli")
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--sr", type=int, default=48000, help="sample rate of the audio (and the live stream)")
+    parser.add_argument("--librosa-seconds", type=float, default=60.0,
+                        help="how much of the audio the librosa pipeline runs on (scaled to the whole)")
+    parser.add_argument("--librosa-sr", type=int, default=22050, help="rate librosa.load resamples to")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--out", type=Path, default=REPO / "build" / "benchmark")
+    args = parser.parse_args(argv)
+    if not args.cli.exists():
+        print(f"benchmark_features: no CLI at {args.cli}; build it with "
+              "tools/cadenza build target=template_release", file=sys.stderr)
+        return 1
+    out = args.out if args.out.is_absolute() else Path.cwd() / args.out
+    out.mkdir(parents=True, exist_ok=True)
+    total = args.minutes * 60.0
+    long_wav, short_wav = out / f"music_{args.sr}.wav", out / f"music_{args.sr}_1s.wav"
+    print(f"benchmark_features: {args.minutes:g} min of synthetic music at {args.sr} Hz in {long_wav}")
+    t0 = time.perf_counter()
+    make_music(long_wav, args.sr, total)
+    excerpt(long_wav, short_wav, 1.0)
+    print(f"  audio ready ({time.perf_counter() - t0:.1f} s)")
+
+    print(f"  C++ engine: {args.cli} ({args.repeats} runs of {args.minutes:g} min and of 1 s)")
+    engine = bench_engine(args.cli, long_wav, short_wav, out, args.repeats)
+    analysed = total - 1.0
+    lib_seconds = min(args.librosa_seconds, total)
+    print(f"  librosa pipeline on the first {lib_seconds:g} s, resampled to {args.librosa_sr} Hz")
+    lib = bench_librosa(long_wav, lib_seconds, args.librosa_sr, 100)
+    scale = total / lib["seconds"]
+
+    import librosa
+
+    rows = []
+
+    def row(name, wall, cpu, seconds, note=""):
+        rows.append({"name": name, "wall": wall, "cpu": cpu, "audio_seconds": seconds,
+                     "x_real_time": seconds / wall if wall > 0 else float("inf"),
+                     "us_per_10ms": 1e6 * cpu / (seconds * 100), "core_share": cpu / seconds, "note": note})
+
+    row("Cadenza engine, C++ (every feature)", engine["wall"], engine["cpu"], analysed,
+        f"{args.minutes:g} min minus 1 s run")
+    steps = lib["steps"]
+    for name, s in steps.items():
+        row(f"  librosa {name}", s["wall"] * scale, s["cpu"] * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
+    base = [k for k in steps if k not in ("pyin", "yin")]
+    for tracker in ("pyin", "yin"):
+        keys = base + [tracker]
+        row(f"thesis pipeline, librosa, with {tracker}", sum(steps[k]["wall"] for k in keys) * scale,
+            sum(steps[k]["cpu"] for k in keys) * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
+
+    print()
+    print(f"{'':44s} {'audio s':>8s} {'wall s':>9s} {'CPU s':>9s} {'x real time':>12s} {'us/10 ms':>10s} "
+          f"{'core share':>10s}  note")
+    for r in rows:
+        print(f"{r['name']:44s} {r['audio_seconds']:8.0f} {r['wall']:9.3f} {r['cpu']:9.3f} {r['x_real_time']:12.1f} "
+              f"{r['us_per_10ms']:10.1f} {100 * r['core_share']:9.3f}%  {r['note']}")
+    e = rows[0]
+    thesis = rows[-2]
+    print()
+    print(f"C++ engine: {e['us_per_10ms']:.1f} us of CPU per 10 ms frame, {e['x_real_time']:.0f}x real time offline, "
+          f"{100 * e['core_share']:.3f}% of one core for a live {args.sr} Hz stream "
+          f"(targets: >= 1000x, < 1%)")
+    print(f"the thesis pipeline (pyin) takes {thesis['wall']:.0f} s for {total:.0f} s of audio "
+          f"({thesis['x_real_time']:.2f}x real time); the engine is {thesis['wall'] / e['wall']:.0f}x faster")
+    print(f"engine runs: {args.minutes:g} min best {engine['long_wall']:.3f} s wall, 1 s best "
+          f"{engine['short_wall']:.3f} s wall; CLI time includes decoding the WAV and writing the .npy")
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; Python "
+          f"{platform.python_version()}, numpy {np.__version__}, librosa {librosa.__version__}")
+    report = {"cli": str(args.cli), "minutes": args.minutes, "sr": args.sr, "librosa": lib, "engine": engine,
+              "rows": rows, "cpus": os.cpu_count(), "librosa_version": librosa.__version__}
+    (out / "benchmark.json").write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {out / 'benchmark.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -97,7 +97,8 @@ else:
     env.Append(CCFLAGS=["-O2", "-g"])
 if env["fuzz"]:
     env.Replace(CC="clang", CXX="clang++")
-    env.Append(CCFLAGS=["-fsanitize=fuzzer-no-link,address,undefined", "-fno-omit-frame-pointer", "-O1", "-g"])
+    env.Append(CCFLAGS=["-fsanitize=fuzzer-no-link,address,undefined", "-fno-sanitize-recover=undefined",
+                        "-fno-omit-frame-pointer", "-O1", "-g"])
 if env["asan"]:
     sanitizers = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=undefined"]
     env.Append(CCFLAGS=sanitizers, LINKFLAGS=sanitizers)
@@ -148,7 +149,7 @@ unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/u
 
 if env["fuzz"]:
     # One fuzzer per tests/fuzz/fuzz_*.cpp; tools/run_tests.py runs each for a bounded time.
-    fuzz_link = ["-fsanitize=fuzzer,address,undefined"]
+    fuzz_link = ["-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=undefined"]
     Default([env.Program(f"{build_dir}/{os.path.splitext(os.path.basename(str(s)))[0]}", objects([s]),
                          LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
 else:

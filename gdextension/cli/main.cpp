@@ -1,16 +1,21 @@
 // cadenza-cli: the command line of Cadenza's core, what the training pipeline calls.
 //
-//   cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv] [--quiet]
+//   cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]
+//                        [--render] [--quiet]
 //
-// Writes the feature frames of the audio file IN to OUT (.npy with OUT.schema.json beside it, or
-// CSV), computed by the same feature engine the Godot node runs.
+// Writes the feature frames of the audio or MIDI file IN to OUT (.npy with OUT.schema.json beside
+// it, or CSV), computed by the same feature engine the Godot node runs.
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
+#include "core/midi/midi_render.h"
+#include "core/midi/smf_reader.h"
+#include "core/midi/symbolic_analyzer.h"
 
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -19,12 +24,15 @@ namespace {
 using namespace cadenza;
 
 constexpr const char *usage_text =
-		"usage: cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv] [--quiet]\n"
-		"  IN      an audio file (WAV, FLAC, OGG, MP3, ...)\n"
+		"usage: cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]\n"
+		"                            [--render] [--quiet]\n"
+		"  IN      an audio file (WAV, FLAC, OGG, MP3, ...) or a Standard MIDI File\n"
 		"  --out   where to write: OUT.npy (with OUT.schema.json) or OUT.csv\n"
 		"  --fps   feature frames per second (default 100)\n"
 		"  --delta MFCC deltas: causal (default, no look-ahead) or centred (the thesis's, 2 frames ahead)\n"
-		"  --format npy or csv (default: from OUT's extension, else npy)\n";
+		"  --format npy or csv (default: from OUT's extension, else npy)\n"
+		"  --render MIDI only: play it with FluidSynth (FluidR3 GM) and analyse that audio, so models\n"
+		"          trained on audio see the features they know; without it, features come from the notes\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -34,6 +42,47 @@ int usage(const char *problem) {
 bool ends_with(const std::string &s, const char *suffix) {
 	const size_t n = std::strlen(suffix);
 	return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+bool is_midi_file(const std::string &path) {
+	std::ifstream in(path, std::ios::binary);
+	char magic[4] = {};
+	return in.read(magic, 4) && std::memcmp(magic, "MThd", 4) == 0;
+}
+
+// The frames of a MIDI file: from its notes, or from FluidSynth's rendering of it.
+bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delta, bool render,
+		std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata, std::string *error) {
+	midi::SmfResult smf = midi::read_smf_file(path);
+	if (!smf.ok()) {
+		*error = "'" + path + "' is not a readable MIDI file: " + smf.error.describe();
+		return false;
+	}
+	metadata->source_kind = render ? "midi-rendered" : "midi";
+	if (!render) {
+		midi::SymbolicConfig config;
+		config.frame_rate = static_cast<int>(fps);
+		*frames = midi::analyze_file(*smf.file, config);
+		metadata->provided = midi::SymbolicAnalyzer::provided_channels();
+		return true;
+	}
+	const midi::RenderResult audio = midi::render_midi(*smf.file);
+	if (!audio.ok()) {
+		*error = "cannot render '" + path + "': " + audio.error;
+		return false;
+	}
+	auto analyzer = features::AudioAnalyzer::create({audio.sample_rate, fps, delta}, error);
+	if (!analyzer) {
+		return false;
+	}
+	auto keep = [&](const features::Frame &f) { frames->push_back(f); };
+	analyzer->push(audio.samples.data(), static_cast<int64_t>(audio.frames()), audio.channels, keep);
+	analyzer->flush(keep);
+	metadata->sample_rate = audio.sample_rate;
+	metadata->lookahead_frames = analyzer->lookahead_frames();
+	metadata->window_seconds = analyzer->window_seconds();
+	metadata->provided = analyzer->provided_channels();
+	return true;
 }
 
 class ProgressBar {
@@ -64,7 +113,7 @@ int features_command(int argc, char **argv) {
 	std::string in, out, format;
 	long fps = 100;
 	features::DeltaMode delta = features::DeltaMode::Causal;
-	bool quiet = false;
+	bool quiet = false, render = false;
 	for (int i = 0; i < argc; ++i) {
 		const std::string arg = argv[i];
 		auto value = [&]() -> const char * { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -98,6 +147,8 @@ int features_command(int argc, char **argv) {
 			format = v;
 		} else if (arg == "--quiet") {
 			quiet = true;
+		} else if (arg == "--render") {
+			render = true;
 		} else if (!arg.empty() && arg[0] == '-') {
 			return usage(("unknown option " + arg).c_str());
 		} else if (in.empty()) {
@@ -114,30 +165,40 @@ int features_command(int argc, char **argv) {
 	}
 
 	std::vector<features::Frame> frames;
-	ProgressBar bar(!quiet && isatty(STDERR_FILENO));
-	features::AudioFileSummary summary;
-	std::string error;
-	const bool read = features::analyse_audio_file(
-			in, fps, delta, [&](const features::Frame &f) { frames.push_back(f); },
-			[&](double fraction) { bar.show(fraction); }, &summary, &error);
-	bar.done();
-	if (!read) {
-		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
-		return 1;
-	}
-	if (summary.sanitized_samples > 0) {
-		std::fprintf(stderr, "cadenza-cli: warning: %lld NaN or infinite samples in '%s' were read as silence\n",
-				static_cast<long long>(summary.sanitized_samples), in.c_str());
-	}
 	cli::FeatureMetadata metadata;
 	metadata.source = in;
-	metadata.source_kind = "audio";
-	metadata.sample_rate = summary.sample_rate;
 	metadata.frame_rate = fps;
 	metadata.delta = delta == features::DeltaMode::Centred ? "centred" : "causal";
-	metadata.lookahead_frames = delta == features::DeltaMode::Centred ? 2 : 0;
-	metadata.window_seconds = summary.window_seconds;
-	metadata.provided.set();
+	std::string error;
+	if (is_midi_file(in)) {
+		if (!analyse_midi(in, fps, delta, render, &frames, &metadata, &error)) {
+			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+			return 1;
+		}
+	} else {
+		if (render) {
+			return usage("--render is for MIDI input");
+		}
+		ProgressBar bar(!quiet && isatty(STDERR_FILENO));
+		features::AudioFileSummary summary;
+		const bool read = features::analyse_audio_file(
+				in, fps, delta, [&](const features::Frame &f) { frames.push_back(f); },
+				[&](double fraction) { bar.show(fraction); }, &summary, &error);
+		bar.done();
+		if (!read) {
+			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+			return 1;
+		}
+		if (summary.sanitized_samples > 0) {
+			std::fprintf(stderr, "cadenza-cli: warning: %lld NaN or infinite samples in '%s' were read as silence\n",
+					static_cast<long long>(summary.sanitized_samples), in.c_str());
+		}
+		metadata.source_kind = "audio";
+		metadata.sample_rate = summary.sample_rate;
+		metadata.lookahead_frames = delta == features::DeltaMode::Centred ? 2 : 0;
+		metadata.window_seconds = summary.window_seconds;
+		metadata.provided.set();
+	}
 
 	bool written = false;
 	if (format == "csv") {
@@ -156,10 +217,9 @@ int features_command(int argc, char **argv) {
 		return 1;
 	}
 	if (!quiet) {
-		std::fprintf(stderr, "cadenza-cli: %lld frames of %s (%.1f s at %lld Hz) -> %s\n",
-				static_cast<long long>(frames.size()), in.c_str(),
-				static_cast<double>(summary.samples) / static_cast<double>(summary.sample_rate),
-				static_cast<long long>(summary.sample_rate), out.c_str());
+		std::fprintf(stderr, "cadenza-cli: %lld frames (%.2f s, %s) of %s -> %s\n",
+				static_cast<long long>(frames.size()), static_cast<double>(frames.size()) / static_cast<double>(fps),
+				metadata.source_kind.c_str(), in.c_str(), out.c_str());
 	}
 	return 0;
 }

@@ -26,7 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 	data += 4;
 	size -= 4;
 	std::vector<float> samples(size / sizeof(float));
-	std::memcpy(samples.data(), data, samples.size() * sizeof(float));
+	if (!samples.empty()) {
+		std::memcpy(samples.data(), data, samples.size() * sizeof(float));
+	}
 
 	std::string error;
 	auto analyzer = AudioAnalyzer::create(settings, &error);

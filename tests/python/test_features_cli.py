@@ -71,7 +71,7 @@ def features(cli, wav, out, *options):
 
 
 def expected_frames(n_samples, sr, fps):
-    """Frame k stands for instant k/fps and needs the samples before floor(k*sr/fps): frames 0..floor(n*fps/sr)."""
+    """Frame k stands for instant k/fps and needs the samples before ceil(k*sr/fps): frames 0..floor(n*fps/sr)."""
     return n_samples * fps // sr + 1
 
 
@@ -421,3 +421,82 @@ def test_bad_options_exit_2_with_the_usage_and_write_nothing(cli, tmp_path, args
 def test_help_prints_the_usage_and_succeeds(cli):
     proc = run(cli, "--help")
     assert proc.returncode == 0 and proc.stdout.startswith("usage: cadenza-cli features")
+
+
+def midi_file(path, notes, bpm=120.0, ticks=480):
+    """A type-0 SMF: `notes` are (beat, length in beats, key, velocity) at a constant tempo."""
+    def varlen(n):
+        out = [n & 0x7F]
+        n >>= 7
+        while n:
+            out.insert(0, (n & 0x7F) | 0x80)
+            n >>= 7
+        return bytes(out)
+
+    events = []
+    for beat, length, key, velocity in notes:
+        events.append((round(beat * ticks), bytes([0x90, key, velocity])))
+        events.append((round((beat + length) * ticks), bytes([0x80, key, 0])))
+    events.sort(key=lambda e: e[0])
+    tempo = round(60_000_000 / bpm)
+    track = b"\x00\xff\x51\x03" + tempo.to_bytes(3, "big")
+    now = 0
+    for tick, message in events:
+        track += varlen(tick - now) + message
+        now = tick
+    track += b"\x00\xff\x2f\x00"
+    path.write_bytes(b"MThd" + (6).to_bytes(4, "big") + (0).to_bytes(2, "big") + (1).to_bytes(2, "big")
+                     + ticks.to_bytes(2, "big") + b"MTrk" + len(track).to_bytes(4, "big") + track)
+    return path
+
+
+def test_midi_file_gives_symbolic_features_on_the_same_clock(cli, tmp_path):
+    melody = [(beat, 0.5, 60 + (beat % 4) * 2, 100) for beat in range(16)]  # C D E F#, 120 BPM
+    path = midi_file(tmp_path / "melody.mid", melody)
+    proc = run(cli, "features", path, "--out", tmp_path / "m.npy", "--fps", "100")
+    assert proc.returncode == 0, proc.stderr
+    frames = np.load(tmp_path / "m.npy")
+    schema = json.loads((tmp_path / "m.schema.json").read_text())
+    assert schema["source_kind"] == "midi"
+    provided = {c["name"] for c in schema["channels"] if c["provided"]}
+    assert "pitch" in provided and "beat" in provided and "mfcc_0" not in provided
+    names = [c["name"] for c in schema["channels"]]
+    pitch, beat, tempo = (frames[:, names.index(n)] for n in ("pitch", "beat", "tempo"))
+    # Beat b at b * 0.5 s: pitch is the note held then, beats fall on the frames of the notes.
+    for b in range(1, 15):
+        assert pitch[round(b * 50) + 10] == 60 + (b % 4) * 2
+    beat_frames = np.flatnonzero(beat > 0)
+    assert len(beat_frames) >= 14
+    assert np.all(np.abs((beat_frames / 100.0) / 0.5 - np.round((beat_frames / 100.0) / 0.5)) * 0.5 <= 0.011)
+    assert np.allclose(tempo[60:], 120.0)
+
+
+def test_rendered_midi_gives_audio_features_that_follow_the_notes(cli, tmp_path):
+    melody = [(beat, 0.9, 69 if beat % 2 == 0 else 72, 110) for beat in range(20)]
+    path = midi_file(tmp_path / "m.mid", melody)
+    proc = run(cli, "features", path, "--out", tmp_path / "r.npy", "--render")
+    assert proc.returncode == 0, proc.stderr
+    frames = np.load(tmp_path / "r.npy")
+    schema = json.loads((tmp_path / "r.schema.json").read_text())
+    assert schema["source_kind"] == "midi-rendered" and schema["sample_rate"] > 0
+    assert all(c["provided"] for c in schema["channels"])
+    names = [c["name"] for c in schema["channels"]]
+    pitch, voiced, rms = (frames[:, names.index(n)] for n in ("pitch", "voiced", "rms"))
+    assert rms[100:900].mean() > 0.003, "FluidSynth made sound (about -40 dBFS at its default gain)"
+    heard = np.round(pitch[(voiced > 0)][20:])
+    assert np.mean(np.isin(heard, [69, 72])) > 0.8
+
+
+def test_corrupt_midi_fails_with_the_byte_offset_and_writes_nothing(cli, tmp_path):
+    good = midi_file(tmp_path / "good.mid", [(0, 1, 60, 100)]).read_bytes()
+    bad = tmp_path / "bad.mid"
+    bad.write_bytes(good[:20])
+    before = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
+    proc = run(cli, "features", bad, "--out", tmp_path / "bad.npy")
+    assert_failed_cleanly(proc, tmp_path, before, mention="byte ")
+
+
+def test_render_needs_midi_input(cli, tmp_path):
+    path = write_wav(tmp_path / "t.wav", tone(44100, 0.5), 44100)
+    proc = run(cli, "features", path, "--out", tmp_path / "t.npy", "--render")
+    assert proc.returncode == 2 and "--render is for MIDI" in proc.stderr

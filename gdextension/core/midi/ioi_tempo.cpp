@@ -1,0 +1,174 @@
+#include "core/midi/ioi_tempo.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cadenza::midi {
+
+namespace {
+
+constexpr int max_beats_per_interval = 4;
+constexpr int neighbours = 4; // each onset pairs with this many before it
+
+// How well `period` explains an interval: the beats it spans and the Gaussian weight of its
+// relative timing error, divided by the beats (0 when it spans none, or too many).
+struct Fit {
+	int beats;
+	double error;
+};
+
+Fit fit(double interval, double period) {
+	const int beats = static_cast<int>(std::lround(interval / period));
+	return {beats, beats >= 1 ? (interval / beats - period) / period : 1.0};
+}
+
+} // namespace
+
+TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempoConfig &config) {
+	const size_t count = std::min(onset_times.size(), IoiBeatTracker::max_onsets);
+	if (count < 3) {
+		return {};
+	}
+	onset_times = onset_times.last(count);
+	const double longest = max_beats_per_interval * 60.0 / config.min_bpm;
+	std::array<double, IoiBeatTracker::max_onsets * neighbours> intervals;
+	size_t interval_count = 0;
+	for (size_t i = 1; i < count; ++i) {
+		for (size_t j = i; j-- > 0 && j + neighbours >= i;) {
+			const double interval = onset_times[i] - onset_times[j];
+			if (interval > 0.0 && interval <= longest) {
+				intervals[interval_count++] = interval;
+			}
+		}
+	}
+	const double sigma = config.timing_sigma;
+	auto score = [&](double period) {
+		double total = 0.0;
+		for (size_t i = 0; i < interval_count; ++i) {
+			const Fit f = fit(intervals[i], period);
+			if (f.beats >= 1 && f.beats <= max_beats_per_interval && std::fabs(f.error) < 3.0 * sigma) {
+				total += std::exp(-0.5 * (f.error / sigma) * (f.error / sigma)) / f.beats;
+			}
+		}
+		return total;
+	};
+
+	double best_bpm = 0.0, best_score = 0.0;
+	for (double bpm = config.min_bpm; bpm <= config.max_bpm; bpm += 1.0) {
+		const double octaves = std::log2(bpm / config.prior_centre_bpm) / config.prior_octaves;
+		const double weighted = score(60.0 / bpm) * std::exp(-0.5 * octaves * octaves);
+		if (weighted > best_score) {
+			best_score = weighted;
+			best_bpm = bpm;
+		}
+	}
+	if (best_score <= 0.0) {
+		return {};
+	}
+
+	// Refine: the weighted mean beat length of the intervals the best period explains.
+	double period = 60.0 / best_bpm, sum_weights = 0.0, sum_periods = 0.0;
+	for (size_t i = 0; i < interval_count; ++i) {
+		const Fit f = fit(intervals[i], period);
+		if (f.beats >= 1 && f.beats <= max_beats_per_interval && std::fabs(f.error) < 2.0 * sigma) {
+			sum_weights += 1.0 / f.beats;
+			sum_periods += intervals[i] / (f.beats * f.beats);
+		}
+	}
+	if (sum_weights > 0.0) {
+		period = sum_periods / sum_weights;
+	}
+
+	double possible = 0.0;
+	for (size_t i = 0; i < interval_count; ++i) {
+		const Fit f = fit(intervals[i], period);
+		if (f.beats <= max_beats_per_interval) {
+			possible += 1.0 / std::max(1, f.beats);
+		}
+	}
+	const double explained = possible > 0.0 ? std::min(1.0, score(period) / possible) : 0.0;
+	const double evidence = std::min(1.0, static_cast<double>(count - 1) / 6.0);
+	return {60.0 / period, explained * evidence};
+}
+
+void IoiBeatTracker::add_onset(double time) {
+	if (onset_count_ > 0) {
+		time = std::max(time, last_onset_); // out-of-order times are taken as "now"
+	}
+	if (onset_count_ == max_onsets) {
+		std::copy(onsets_.begin() + 1, onsets_.end(), onsets_.begin());
+		--onset_count_;
+	}
+	onsets_[onset_count_++] = time;
+	size_t stale = 0;
+	while (stale < onset_count_ && onsets_[stale] < time - config_.window_seconds) {
+		++stale;
+	}
+	std::copy(onsets_.begin() + static_cast<ptrdiff_t>(stale), onsets_.begin() + static_cast<ptrdiff_t>(onset_count_),
+			onsets_.begin());
+	onset_count_ -= stale;
+	last_onset_ = time;
+
+	const TempoEstimate estimate = estimate_tempo(std::span(onsets_.data(), onset_count_), config_);
+	if (estimate.bpm > 0.0) {
+		estimate_ = estimate;
+	} else {
+		estimate_.confidence = 0.0;
+	}
+	if (estimate_.bpm <= 0.0) {
+		return;
+	}
+	const double period = 60.0 / estimate_.bpm;
+	if (!beating_) {
+		if (estimate_.confidence >= config_.anchor_confidence) {
+			beating_ = beat_due_now_ = true;
+			next_beat_ = time;
+		}
+		return;
+	}
+	if (beat_due_now_) {
+		return; // anchored on an onset this very frame
+	}
+	const double tolerance = 0.25 * period;
+	next_beat_ = latest_beat_ + period;
+	if (std::fabs(time - next_beat_) <= tolerance) {
+		next_beat_ += 0.5 * (time - next_beat_);
+	} else if (std::fabs(time - latest_beat_) <= tolerance) {
+		latest_beat_ += 0.5 * (time - latest_beat_);
+		next_beat_ = latest_beat_ + period;
+	}
+}
+
+bool IoiBeatTracker::advance(double time, double half_frame) {
+	if (!beating_) {
+		return false;
+	}
+	const double period = 60.0 / estimate_.bpm;
+	if (time - last_onset_ > std::max(4.0 * period, 2.0)) {
+		beating_ = beat_due_now_ = false;
+		return false;
+	}
+	if (beat_due_now_) {
+		beat_due_now_ = false;
+		latest_beat_ = next_beat_;
+		next_beat_ = latest_beat_ + period;
+		return true;
+	}
+	if (next_beat_ >= time + half_frame) {
+		return false;
+	}
+	while (next_beat_ < time + half_frame) { // one flag even if a long frame skipped beats
+		latest_beat_ = next_beat_;
+		next_beat_ += period;
+	}
+	return true;
+}
+
+double IoiBeatTracker::phase(double time) const {
+	if (!beating_ || beat_due_now_ || next_beat_ <= latest_beat_) {
+		return 0.0;
+	}
+	return std::clamp((time - latest_beat_) / (next_beat_ - latest_beat_), 0.0, std::nextafter(1.0, 0.0));
+}
+
+} // namespace cadenza::midi

@@ -1,0 +1,78 @@
+// Tempo and beats of live playing, from the intervals between onsets (IOIs), when no tempo map says
+// where the beats are.
+//
+// Tempo: every onset is paired with the up to 4 before it (of the last 32, within 8 s), giving intervals
+// that are whole numbers of beats on a steady pulse. Each candidate beat period from 40 to 240 BPM
+// (1 BPM steps) scores the intervals it explains: an interval of m beats (m = 1..4, rounded) counts
+// 1/m times a Gaussian of its relative timing error (sigma 4%), so a period explaining the intervals
+// directly beats its own halves, which explain them too at twice the m. A broad prior (log-normal,
+// one octave wide, centred on 100 BPM) settles the remaining factor-of-two choice, e.g. eighths at
+// 100 BPM heard as 100 rather than 200. The best candidate is then refined to the weighted mean of
+// interval / m over the intervals it explains, so a steady pulse gives its tempo exactly.
+// Confidence is the share of the intervals' weight the period explains, times how much evidence
+// there is (full from 7 onsets on).
+//
+// Beats: once the tempo is confident enough, the next onset anchors a beat; beats are then
+// predicted one period apart and flagged on the frame nearest each. An onset within a quarter
+// period of a beat pulls that beat half-way to itself (phase correction); onsets between beats
+// leave it. After 4 beat periods (at least 2 s) with no onset the beats stop, with the tempo kept
+// and its confidence 0, until playing resumes.
+//
+// Fixed size, no allocation: it runs on the live path. The estimate is redone on each onset, at
+// most 124 intervals against 201 candidates (about 0.15 ms at -O2 on the project's machine).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+
+namespace cadenza::midi {
+
+struct IoiTempoConfig {
+	double min_bpm = 40.0, max_bpm = 240.0;
+	double window_seconds = 8.0; // onsets older than this (before the newest) are forgotten
+	double timing_sigma = 0.04;	 // relative
+	double prior_centre_bpm = 100.0;
+	double prior_octaves = 1.0;
+	double anchor_confidence = 0.3; // beats start once the tempo is this confident
+};
+
+struct TempoEstimate {
+	double bpm = 0.0;		 // 0: no estimate yet
+	double confidence = 0.0; // 0..1
+};
+
+// Onset times ascending, in seconds. Needs at least 3 onsets; otherwise no estimate.
+TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempoConfig &config = {});
+
+class IoiBeatTracker {
+public:
+	static constexpr size_t max_onsets = 32; // 3 s of sixteenths at 150 BPM; bounds the cost per onset
+
+	explicit IoiBeatTracker(const IoiTempoConfig &config = {}) : config_(config) {}
+
+	// An onset (one per chord: callers merge near-simultaneous notes), times ascending.
+	void add_onset(double time);
+	// Moves to the frame at `time`; true when a beat is flagged on it (the frame within
+	// `half_frame` of the beat, or the first frame after an anchoring onset).
+	bool advance(double time, double half_frame);
+
+	double bpm() const { return estimate_.bpm; }
+	double confidence() const { return beating_ ? estimate_.confidence : 0.0; }
+	bool beating() const { return beating_; }
+	double latest_beat() const { return latest_beat_; } // valid once a beat was flagged
+	// 0 at a beat rising to 1 at the next; 0 while not beating.
+	double phase(double time) const;
+
+private:
+	IoiTempoConfig config_;
+	std::array<double, max_onsets> onsets_{};
+	size_t onset_count_ = 0;
+	TempoEstimate estimate_;
+	bool beating_ = false;
+	bool beat_due_now_ = false; // an anchoring onset: flag the beat on the next frame
+	double latest_beat_ = 0.0, next_beat_ = 0.0;
+	double last_onset_ = 0.0;
+};
+
+} // namespace cadenza::midi

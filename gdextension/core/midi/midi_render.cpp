@@ -1,0 +1,142 @@
+#include "core/midi/midi_render.h"
+
+#include "core/midi/smf_reader.h"
+
+#include <fluidsynth.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+namespace cadenza::midi {
+
+namespace {
+
+struct SettingsDeleter {
+	void operator()(fluid_settings_t *settings) const { delete_fluid_settings(settings); }
+};
+struct SynthDeleter {
+	void operator()(fluid_synth_t *synth) const { delete_fluid_synth(synth); }
+};
+
+void send(fluid_synth_t *synth, const Event &event) {
+	const int channel = event.channel & 15;
+	switch (event.type) {
+		case EventType::NoteOn:
+			fluid_synth_noteon(synth, channel, event.number, event.value);
+			break;
+		case EventType::NoteOff:
+			fluid_synth_noteoff(synth, channel, event.number);
+			break;
+		case EventType::PolyPressure:
+			fluid_synth_key_pressure(synth, channel, event.number, event.value);
+			break;
+		case EventType::ControlChange:
+			fluid_synth_cc(synth, channel, event.number, event.value);
+			break;
+		case EventType::ProgramChange:
+			fluid_synth_program_change(synth, channel, event.number);
+			break;
+		case EventType::ChannelPressure:
+			fluid_synth_channel_pressure(synth, channel, event.value);
+			break;
+		case EventType::PitchBend:
+			fluid_synth_pitch_bend(synth, channel, std::clamp(event.bend + 8192, 0, 16383));
+			break;
+	}
+}
+
+} // namespace
+
+RenderResult render_midi(std::span<const Event> events, double duration, const RenderOptions &options) {
+	RenderResult result;
+	if (options.channels != 1 && options.channels != 2) {
+		result.error = "render_midi: channels must be 1 or 2, not " + std::to_string(options.channels);
+		return result;
+	}
+	std::error_code error;
+	if (!std::filesystem::is_regular_file(options.soundfont, error)) {
+		result.error = "render_midi: soundfont not found: " + options.soundfont +
+					   (options.soundfont == default_soundfont ? " (Debian package fluid-soundfont-gm)" : "");
+		return result;
+	}
+	const double seconds = std::max(0.0, duration) + std::max(0.0, options.tail_seconds);
+	if (!(seconds <= options.max_seconds)) {
+		result.error = "render_midi: " + std::to_string(seconds) + " s is longer than max_seconds (" +
+					   std::to_string(options.max_seconds) + ")";
+		return result;
+	}
+
+	// Creating settings probes FluidSynth's audio drivers, which warns about ones it cannot use (SDL3
+	// without SDL_Init); no driver is used here, so those warnings are held back.
+	const fluid_log_function_t warn = fluid_set_log_function(FLUID_WARN, nullptr, nullptr);
+	std::unique_ptr<fluid_settings_t, SettingsDeleter> settings(new_fluid_settings());
+	fluid_set_log_function(FLUID_WARN, warn, nullptr);
+	if (!settings) {
+		result.error = "render_midi: FluidSynth could not create its settings";
+		return result;
+	}
+	double lowest = 0, highest = 0;
+	fluid_settings_getnum_range(settings.get(), "synth.sample-rate", &lowest, &highest);
+	if (options.sample_rate < lowest || options.sample_rate > highest) {
+		result.error = "render_midi: FluidSynth renders at " + std::to_string(static_cast<int>(lowest)) + " to " +
+					   std::to_string(static_cast<int>(highest)) + " Hz, not " + std::to_string(options.sample_rate);
+		return result;
+	}
+	fluid_settings_setnum(settings.get(), "synth.sample-rate", options.sample_rate);
+	fluid_settings_setnum(settings.get(), "synth.gain", options.gain);
+	fluid_settings_setint(settings.get(), "synth.reverb.active", options.effects);
+	fluid_settings_setint(settings.get(), "synth.chorus.active", options.effects);
+	fluid_settings_setint(settings.get(), "synth.threadsafe-api", 0); // one thread drives it
+	// Loads only the samples the music uses: the GM soundfont is 140 MB.
+	fluid_settings_setint(settings.get(), "synth.dynamic-sample-loading", 1);
+
+	std::unique_ptr<fluid_synth_t, SynthDeleter> synth(new_fluid_synth(settings.get()));
+	if (!synth) {
+		result.error = "render_midi: FluidSynth could not create a synthesizer";
+		return result;
+	}
+	if (fluid_synth_sfload(synth.get(), options.soundfont.c_str(), 1) == FLUID_FAILED) {
+		result.error = "render_midi: FluidSynth could not load the soundfont " + options.soundfont;
+		return result;
+	}
+
+	const auto total = static_cast<int64_t>(std::ceil(seconds * options.sample_rate));
+	result.sample_rate = options.sample_rate;
+	result.channels = options.channels;
+	result.samples.resize(static_cast<size_t>(total) * static_cast<size_t>(options.channels));
+	constexpr int block = 4096;
+	std::vector<float> left(block), right(block);
+	int64_t rendered = 0;
+	auto render_to = [&](int64_t end) {
+		while (rendered < end) {
+			const int count = static_cast<int>(std::min<int64_t>(block, end - rendered));
+			fluid_synth_write_float(synth.get(), count, left.data(), 0, 1, right.data(), 0, 1);
+			float *out = result.samples.data() + rendered * options.channels;
+			for (int i = 0; i < count; ++i) {
+				if (options.channels == 1) {
+					out[i] = 0.5f * (left[static_cast<size_t>(i)] + right[static_cast<size_t>(i)]);
+				} else {
+					out[2 * i] = left[static_cast<size_t>(i)];
+					out[2 * i + 1] = right[static_cast<size_t>(i)];
+				}
+			}
+			rendered += count;
+		}
+	};
+	for (const Event &event : events) {
+		const double time = std::isfinite(event.time) ? event.time : 0.0;
+		render_to(std::clamp<int64_t>(
+				std::llround(std::clamp(time, 0.0, seconds) * options.sample_rate), rendered, total));
+		send(synth.get(), event);
+	}
+	render_to(total);
+	return result;
+}
+
+RenderResult render_midi(const MidiFile &file, const RenderOptions &options) {
+	return render_midi(file.events, file.duration, options);
+}
+
+} // namespace cadenza::midi

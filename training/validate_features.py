@@ -61,7 +61,7 @@ MFCC_DIFFERENCES = [
     "clips at top_db=80 below the loudest frame",
     "mel filters: both use the Slaney mel scale with area-normalised (slaney) triangles over 0..8000 Hz; "
     "aubio's triangles treat bins at the band edges slightly differently",
-    "framing: the engine's window ends at the frame's instant, sample floor(k*sr/fps) (causal); librosa "
+    "framing: the engine's window ends at the frame's instant, sample ceil(k*sr/fps) (causal); librosa "
     "centres frames (center=True) with zero padding; the standard comparison shifts librosa by the half "
     "window to line frames up, which leaves a sub-hop offset",
     "window: the engine uses a periodic Hann window of 2*hop samples (1024 at 44.1/48 kHz, hop = power of "
@@ -142,7 +142,7 @@ def frame_ends(n_frames: int, sr: int, fps: int) -> np.ndarray:
 
 
 def engine_windows(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
-    """The engine's analysis windows: frame k's 2*hop samples end at (exclude) sample floor(k*sr/fps);
+    """The engine's analysis windows: frame k's 2*hop samples end at (exclude) sample ceil(k*sr/fps);
     samples before the start are zeros."""
     window = 2 * hop_for(sr)
     padded = np.concatenate([np.zeros(window), y])
@@ -533,7 +533,7 @@ def mfcc_standard(y: np.ndarray, sr: int, fps: int, n_frames: int) -> tuple[np.n
     hop = sr // fps
     m = librosa.feature.mfcc(y=y.astype(np.float32), sr=sr, n_mfcc=MFCC_COUNT, n_fft=window, hop_length=hop,
                              n_mels=MEL_BANDS, fmin=0.0, fmax=min(MEL_MAX_HZ, sr / 2 - 1)).T
-    # librosa frame j is centred on sample j*hop; the engine's frame k on floor(k*sr/fps) - window/2.
+    # librosa frame j is centred on sample j*hop; the engine's frame k on ceil(k*sr/fps) - window/2.
     shift = int(round(window / 2 / hop))
     return align(m, shift, n_frames), shift
 

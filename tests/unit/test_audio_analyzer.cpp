@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -222,5 +223,24 @@ TEST_CASE("a sample-rate change mid-stream continues the frames where they were"
 		}
 		CHECK(frames[90][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
 		CHECK(frames[190][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
+	}
+}
+
+TEST_CASE("DC offset and hard clipping leave the features finite and the pitch found") {
+	std::vector<float> offset(44100 * 2), clipped(44100 * 2);
+	for (size_t i = 0; i < offset.size(); ++i) {
+		const float s = static_cast<float>(std::sin(2 * std::numbers::pi * 440.0 * i / 44100.0));
+		offset[i] = 0.3f + 0.4f * s;
+		clipped[i] = std::clamp(3.0f * s, -1.0f, 1.0f); // a tone driven far into clipping
+	}
+	for (const auto *audio : {&offset, &clipped}) {
+		const auto frames = analyse({44100, 100, DeltaMode::Causal}, *audio, {1000});
+		for (const Frame &f : frames) {
+			for (float v : f.values) {
+				REQUIRE(std::isfinite(v));
+			}
+		}
+		CHECK(frames[150][Channel::Voiced] == 1.0f);
+		CHECK(frames[150][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
 	}
 }

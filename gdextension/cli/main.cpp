@@ -1,7 +1,7 @@
 // cadenza-cli: the command line of Cadenza's core, what the training pipeline calls.
 //
 //   cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]
-//                        [--render] [--quiet]
+//                        [--render] [--beats-from-onsets] [--quiet]
 //
 // Writes the feature frames of the audio or MIDI file IN to OUT (.npy with OUT.schema.json beside
 // it, or CSV), computed by the same feature engine the Godot node runs.
@@ -25,14 +25,16 @@ using namespace cadenza;
 
 constexpr const char *usage_text =
 		"usage: cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]\n"
-		"                            [--render] [--quiet]\n"
+		"                            [--render] [--beats-from-onsets] [--quiet]\n"
 		"  IN      an audio file (WAV, FLAC, OGG, MP3, ...) or a Standard MIDI File\n"
 		"  --out   where to write: OUT.npy (with OUT.schema.json) or OUT.csv\n"
 		"  --fps   feature frames per second (default 100)\n"
 		"  --delta MFCC deltas: causal (default, no look-ahead) or centred (the thesis's, 2 frames ahead)\n"
 		"  --format npy or csv (default: from OUT's extension, else npy)\n"
 		"  --render MIDI only: play it with FluidSynth (FluidR3 GM) and analyse that audio, so models\n"
-		"          trained on audio see the features they know; without it, features come from the notes\n";
+		"          trained on audio see the features they know; without it, features come from the notes\n"
+		"  --beats-from-onsets  MIDI only: beats from the notes' timing, not the file's tempo map (for\n"
+		"          performances recorded without a click, whose map says nothing about the music)\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -51,7 +53,7 @@ bool is_midi_file(const std::string &path) {
 }
 
 // The frames of a MIDI file: from its notes, or from FluidSynth's rendering of it.
-bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delta, bool render,
+bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delta, bool render, bool beats_from_onsets,
 		std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata, std::string *error) {
 	midi::SmfResult smf = midi::read_smf_file(path);
 	if (!smf.ok()) {
@@ -62,6 +64,7 @@ bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delt
 	if (!render) {
 		midi::SymbolicConfig config;
 		config.frame_rate = static_cast<int>(fps);
+		config.beats_from_onsets = beats_from_onsets;
 		*frames = midi::analyze_file(*smf.file, config);
 		metadata->provided = midi::SymbolicAnalyzer::provided_channels();
 		return true;
@@ -113,7 +116,7 @@ int features_command(int argc, char **argv) {
 	std::string in, out, format;
 	long fps = 100;
 	features::DeltaMode delta = features::DeltaMode::Causal;
-	bool quiet = false, render = false;
+	bool quiet = false, render = false, beats_from_onsets = false;
 	for (int i = 0; i < argc; ++i) {
 		const std::string arg = argv[i];
 		auto value = [&]() -> const char * { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -149,6 +152,8 @@ int features_command(int argc, char **argv) {
 			quiet = true;
 		} else if (arg == "--render") {
 			render = true;
+		} else if (arg == "--beats-from-onsets") {
+			beats_from_onsets = true;
 		} else if (!arg.empty() && arg[0] == '-') {
 			return usage(("unknown option " + arg).c_str());
 		} else if (in.empty()) {
@@ -171,13 +176,13 @@ int features_command(int argc, char **argv) {
 	metadata.delta = delta == features::DeltaMode::Centred ? "centred" : "causal";
 	std::string error;
 	if (is_midi_file(in)) {
-		if (!analyse_midi(in, fps, delta, render, &frames, &metadata, &error)) {
+		if (!analyse_midi(in, fps, delta, render, beats_from_onsets, &frames, &metadata, &error)) {
 			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
 			return 1;
 		}
 	} else {
-		if (render) {
-			return usage("--render is for MIDI input");
+		if (render || beats_from_onsets) {
+			return usage(render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
 		}
 		ProgressBar bar(!quiet && isatty(STDERR_FILENO));
 		features::AudioFileSummary summary;

@@ -500,3 +500,16 @@ def test_render_needs_midi_input(cli, tmp_path):
     path = write_wav(tmp_path / "t.wav", tone(44100, 0.5), 44100)
     proc = run(cli, "features", path, "--out", tmp_path / "t.npy", "--render")
     assert proc.returncode == 2 and "--render is for MIDI" in proc.stderr
+
+
+def test_beats_from_onsets_ignore_a_tempo_map_that_says_nothing(cli, tmp_path):
+    # Played at 90 BPM but saved with the default 120 BPM map: the notes, not the map, hold the beat.
+    pulse = [(beat * 120 / 90, 0.2, 60, 100) for beat in range(40)]
+    path = midi_file(tmp_path / "live.mid", pulse, bpm=120.0)
+    for flag, expected in (([], 120.0), (["--beats-from-onsets"], 90.0)):
+        proc = run(cli, "features", path, "--out", tmp_path / "b.npy", *flag)
+        assert proc.returncode == 0, proc.stderr
+        frames = np.load(tmp_path / "b.npy")
+        names = [c["name"] for c in json.loads((tmp_path / "b.schema.json").read_text())["channels"]]
+        tempo = frames[:, names.index("tempo")]
+        assert abs(np.median(tempo[-300:]) - expected) <= 2.0, (flag, np.median(tempo[-300:]))

@@ -117,11 +117,21 @@ int64_t Array::size() const {
 }
 
 Variant Array::get(int64_t index) const {
-	return *static_cast<const Variant *>(api::array_operator_index_const(ptr(), index));
+	const auto *element = static_cast<const Variant *>(api::array_operator_index_const(ptr(), index));
+	if (element == nullptr) {
+		GD_ERROR("Array index " + std::to_string(index) + " is out of range.");
+		return Variant();
+	}
+	return *element;
 }
 
 void Array::set(int64_t index, const Variant &value) {
-	*static_cast<Variant *>(api::array_operator_index(ptr(), index)) = value;
+	auto *element = static_cast<Variant *>(api::array_operator_index(ptr(), index));
+	if (element == nullptr) {
+		GD_ERROR("Array index " + std::to_string(index) + " is out of range.");
+		return;
+	}
+	*element = value;
 }
 
 void Array::append(const Variant &value) {

@@ -184,6 +184,7 @@ public:
 	void resize(int64_t count) { call_int(resize_method(), this->ptr(), count); }
 	Element *data() { return size() ? static_cast<Element *>(Index(this->ptr(), 0)) : nullptr; }
 	const Element *data() const { return size() ? static_cast<const Element *>(IndexConst(this->ptr(), 0)) : nullptr; }
+	// Unchecked, like std::vector's: the index must be below size().
 	Element &operator[](int64_t i) { return *static_cast<Element *>(Index(this->ptr(), i)); }
 	const Element &operator[](int64_t i) const { return *static_cast<const Element *>(IndexConst(this->ptr(), i)); }
 

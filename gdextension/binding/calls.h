@@ -29,9 +29,9 @@ protected:
 void reference(GDExtensionObjectPtr object);
 bool unreference(GDExtensionObjectPtr object);
 
-// Interned names live until the extension unloads; static StringNames would outlive the engine.
+// Interned names are never destroyed: static StringNames would be destroyed after the engine, and
+// references to them are kept in function-local statics. A few dozen names leak at exit.
 const StringName &intern(const char *name);
-void release_interned();
 
 GDExtensionMethodBindPtr method_bind(const StringName &class_name, const char *method, GDExtensionInt hash);
 GDExtensionObjectPtr singleton(const char *name);
@@ -49,7 +49,8 @@ struct VirtualId {
 template <typename T> class Ref {
 public:
 	Ref() = default;
-	// Takes a new reference on the object behind `handle`.
+	// Takes a new reference on the object behind `handle`, which the engine already holds (a
+	// freshly constructed RefCounted would need init_ref() instead; Cadenza makes none).
 	explicit Ref(const T &handle) : handle_(handle) {
 		if (handle_) {
 			detail::reference(handle_.ptr());
@@ -190,7 +191,8 @@ template <typename T> T Variant::as() const {
 			if (!source->is_nil()) {
 				detail::variant_to_type[Tr::variant_type](&object, const_cast<GDExtensionVariantPtr>(source->ptr()));
 			}
-			return Tr::load(object);
+			// An object of another class reads as null, never as a T it is not.
+			return Tr::load(detail::cast_to(object, Tr::class_name()));
 		} else if constexpr (std::is_class_v<typename Tr::Storage> &&
 							 std::is_constructible_v<typename Tr::Storage, detail::Uninitialized>) {
 			typename Tr::Storage storage{detail::Uninitialized{}};

@@ -16,7 +16,8 @@ std::deque<ClassData> classes;
 std::vector<std::unique_ptr<MethodBinding>> bindings;
 
 std::mutex interned_mutex;
-std::deque<std::pair<const char *, StringName>> interned;
+// Allocated once and never freed: see intern() in calls.h.
+std::deque<std::pair<std::string, StringName>> &interned = *new std::deque<std::pair<std::string, StringName>>();
 
 // GDExtensionPropertyInfo borrows its names; this keeps them alive for one registration call.
 struct PropertyInfoHolder {
@@ -56,16 +57,11 @@ void call_virtual_with_data(GDExtensionClassInstancePtr instance, GDExtensionCon
 const StringName &intern(const char *name) {
 	std::lock_guard lock(interned_mutex);
 	for (const auto &[key, value] : interned) {
-		if (key == name || std::strcmp(key, name) == 0) {
+		if (key == name) {
 			return value;
 		}
 	}
 	return interned.emplace_back(name, StringName(name)).second;
-}
-
-void release_interned() {
-	std::lock_guard lock(interned_mutex);
-	interned.clear();
 }
 
 GDExtensionMethodBindPtr method_bind(const StringName &class_name, const char *method, GDExtensionInt hash) {
@@ -229,7 +225,6 @@ void unregister_classes() {
 	}
 	detail::classes.clear();
 	detail::bindings.clear();
-	detail::release_interned();
 }
 
 void load_class_docs(const char *xml, size_t length) {

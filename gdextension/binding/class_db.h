@@ -100,6 +100,22 @@ void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExten
 void notify_postinitialize(GDExtensionObjectPtr object);
 bool check_argument(const Variant &value, GDExtensionVariantType expected, int32_t index, GDExtensionCallError *error);
 
+// check_argument, and for objects that the object is of the argument's class (or null).
+template <typename T> bool check_typed_argument(const Variant &value, int32_t index, GDExtensionCallError *error) {
+	if (!check_argument(value, Traits<T>::variant_type, index, error)) {
+		return false;
+	}
+	if constexpr (Traits<T>::variant_type == GDEXTENSION_VARIANT_TYPE_OBJECT) {
+		if (!value.is_nil() && value.as<T>().ptr() == nullptr) {
+			error->error = GDEXTENSION_CALL_ERROR_INVALID_ARGUMENT;
+			error->argument = index;
+			error->expected = GDEXTENSION_VARIANT_TYPE_OBJECT;
+			return false;
+		}
+	}
+	return true;
+}
+
 // Reading one argument the engine passes by pointer (ptrcalls and virtuals).
 template <typename T> decltype(auto) read_ptr_arg(GDExtensionConstTypePtr p) {
 	using Tr = Traits<T>;
@@ -194,10 +210,9 @@ template <typename F> struct BoundMethod : MethodBinding {
 												  : self->defaults[i - required];
 		};
 		[&]<size_t... I>(std::index_sequence<I...>) {
-			const bool valid =
-					(check_argument(value(I), Traits<std::tuple_element_t<I, typename S::Args>>::variant_type,
-							 static_cast<int32_t>(I), error) &&
-							...);
+			const bool valid = (check_typed_argument<std::tuple_element_t<I, typename S::Args>>(
+										value(I), static_cast<int32_t>(I), error) &&
+								...);
 			if (!valid) {
 				return;
 			}

@@ -277,3 +277,11 @@ func test_bone_map_resource_property_maps_rig_names_to_canonical_joints():
 	var references := bone_map.get_reference_count()
 	modifier.bone_map = null
 	assert_eq(bone_map.get_reference_count(), references - 1, "the modifier releases its reference")
+
+
+func test_an_object_of_the_wrong_class_is_refused_not_reinterpreted():
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	var not_a_bone_map := Animation.new()
+	expect_engine_error("set_bone_map")
+	modifier.call("set_bone_map", not_a_bone_map)
+	assert_null(modifier.bone_map, "the resource was not taken as a BoneMap")

@@ -135,7 +135,9 @@ std::unique_ptr<AudioAnalyzer> AudioAnalyzer::create(const AudioAnalyzerSettings
 }
 
 AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings, std::unique_ptr<Aubio> aubio) :
-		settings_(settings), clock_(settings.sample_rate, settings.frame_rate), aubio_(std::move(aubio)) {}
+		settings_(settings), clock_(settings.sample_rate, settings.frame_rate), aubio_(std::move(aubio)) {
+	std::fill(std::begin(onset_samples_), std::end(onset_samples_), -1);
+}
 
 bool AudioAnalyzer::prepare_sample_rate(int64_t sample_rate, std::string *error) {
 	prepared_ = make_aubio(sample_rate, error);
@@ -154,8 +156,9 @@ void AudioAnalyzer::switch_sample_rate() {
 	last_beat_sample_ = -1;
 	beat_since_frame_ = onset_since_frame_ = false;
 	onset_strength_since_frame_ = 0.0f;
-	std::fill(std::begin(onset_samples_), std::end(onset_samples_), 0);
-	flush_limit_ = -1;
+	std::fill(std::begin(onset_samples_), std::end(onset_samples_), -1);
+	// What the old stream's trackers said does not describe the new audio.
+	pitch_ = pitch_confidence_ = beat_accent_ = 0.0f;
 }
 
 AudioAnalyzer::~AudioAnalyzer() = default;
@@ -273,10 +276,9 @@ void AudioAnalyzer::compute_frame() {
 
 	const bool voiced = pitch_confidence_ >= voiced_confidence && rms >= voiced_rms && pitch_ > 0.0f;
 	if (voiced) {
-		f[Channel::PitchChange] = was_voiced_ || held_pitch_ > 0.0f ? pitch_ - held_pitch_ : 0.0f;
+		f[Channel::PitchChange] = held_pitch_ > 0.0f ? pitch_ - held_pitch_ : 0.0f;
 		held_pitch_ = pitch_;
 	}
-	was_voiced_ = voiced;
 	f[Channel::Pitch] = held_pitch_;
 	f[Channel::PitchConfidence] = pitch_confidence_;
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
@@ -297,7 +299,7 @@ void AudioAnalyzer::compute_frame() {
 	int recent = 0;
 	const auto window = static_cast<int64_t>(note_density_window_s * sr);
 	for (const int64_t onset : onset_samples_) {
-		recent += onset > 0 && onset > now - window && onset <= now;
+		recent += onset >= 0 && onset > now - window && onset <= now;
 	}
 	f[Channel::NoteDensity] = static_cast<float>(recent / note_density_window_s);
 
@@ -307,12 +309,8 @@ void AudioAnalyzer::compute_frame() {
 	++computed_;
 }
 
-void AudioAnalyzer::begin_flush() {
-	flush_limit_ = computed_;
-}
-
 const Frame *AudioAnalyzer::pop_frame() {
-	const int64_t ready = flush_limit_ >= 0 ? computed_ : computed_ - lookahead_frames();
+	const int64_t ready = flushing_ ? computed_ : computed_ - lookahead_frames();
 	if (emitted_ >= ready) {
 		return nullptr;
 	}

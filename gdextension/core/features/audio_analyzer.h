@@ -1,13 +1,15 @@
 // Streaming music analysis with aubio: PCM in, feature frames (feature_schema.h) out, on the frame
-// clock of frame_clock.h. The same code serves the live audio thread, the Godot node and the
-// training data tools, so a model never sees features computed another way.
+// clock of frame_clock.h. It is the one feature engine: the training data tools (cadenza-cli) use
+// it, and so will the Godot node's live audio path, so a model never sees features computed
+// another way.
 //
 // Real time: every buffer and aubio object is made by create(); push() and flush() never allocate,
 // lock or do I/O. Chunking does not matter: the same audio pushed whole or in any pieces gives the
 // same frames, bit for bit.
 //
 // Timing: frame k uses the audio before time k / frame_rate. Its short-time windows end there, so
-// they describe the sound about half a window earlier (window_seconds() / 2). With centred MFCC
+// they describe the sound about half a window earlier (window_seconds() / 2); pitch, onsets and
+// beats come from the last complete hop, up to one hop (11.6 ms) older. With centred MFCC
 // deltas a frame also waits for the two frames after it (lookahead_frames()). Beat flags come on
 // time (aubio predicts them); onset flags come 40-50 ms after the onset (aubio's peak picking).
 #pragma once
@@ -55,12 +57,13 @@ public:
 	}
 
 	// Emits the frames still held for look-ahead at the end of a stream, with the last frame's
-	// values standing in for the frames after it.
+	// values standing in for the frames after it. Audio pushed afterwards goes on as a new stretch.
 	template <typename OnFrame> void flush(OnFrame &&on_frame) {
-		begin_flush();
+		flushing_ = true;
 		while (const Frame *frame = pop_frame()) {
 			on_frame(*frame);
 		}
+		flushing_ = false;
 	}
 
 	// Continues the stream at another sample rate (an output device changed, say): the frames held
@@ -96,7 +99,6 @@ private:
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
-	void begin_flush();
 	void analyse_hop();
 	void compute_frame();
 	void finish_frame(Frame &frame);
@@ -122,12 +124,13 @@ private:
 	float beat_accent_ = 0.0f;
 	float pitch_ = 0.0f, pitch_confidence_ = 0.0f;
 	float held_pitch_ = 0.0f; // last voiced pitch, what Pitch shows while unvoiced
-	bool was_voiced_ = false;
 	float envelope_ = 0.0f;
 
-	// Onset times of the last seconds, for note density (fixed capacity, oldest overwritten).
+	// Onset times of the last seconds, for note density (fixed capacity, oldest overwritten; -1
+	// is empty). aubio counts samples in 32 bits: a stream longer than 2^32 samples (27 h at
+	// 44.1 kHz) wraps beat phase and note density.
 	static constexpr int onset_history = 128;
-	int64_t onset_samples_[onset_history] = {};
+	int64_t onset_samples_[onset_history];
 	int onset_next_ = 0;
 
 	// Frames computed but not emitted: the look-ahead of centred deltas, newest last.
@@ -135,7 +138,7 @@ private:
 	Frame history_[pending_capacity]; // the last five computed frames, ring
 	int64_t computed_ = 0;			  // frames computed so far
 	int64_t emitted_ = 0;			  // frames handed out so far
-	int64_t flush_limit_ = -1;		  // frames that exist when flushing
+	bool flushing_ = false;			  // emit held frames without waiting for their look-ahead
 	Frame out_;
 };
 

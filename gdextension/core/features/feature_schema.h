@@ -24,7 +24,7 @@ enum class Channel : uint16_t {
 	PitchConfidence,
 	PitchChange, // semitones from the previous voiced note; 0 while unvoiced
 	Voiced,		 // 1 when the pitch is trusted this frame
-	Beat,		 // 1 on the frame nearest a beat
+	Beat,		 // 1 on the first frame at or after a beat
 	BeatPhase,	 // 0 at a beat, rising to 1 at the next
 	Tempo,		 // beats per minute
 	TempoConfidence,

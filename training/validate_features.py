@@ -474,6 +474,16 @@ def fluidsynth_usable() -> bool:
         return False
 
 
+def rendered(events, duration: float, sr: int, peak: float, rng) -> np.ndarray:
+    """FluidSynth's rendering of `events`, scaled to `peak`, over a -70 dBFS noise floor."""
+    synth = FluidSynth(sr)
+    try:
+        y = synth.render(events, duration)
+    finally:
+        synth.close()
+    return peak * y / max(np.max(np.abs(y)), 1e-9) + noise_floor(len(y), rng, -70.0)
+
+
 def sampled_band(sr: int, notes: list[Note], duration: float, rng) -> np.ndarray:
     channels = {"lead": 0, "bass": 1, "pad": 2}
     events = [(0.0, ch, "program", GM_PROGRAMS[part], 0) for part, ch in channels.items()]
@@ -484,24 +494,14 @@ def sampled_band(sr: int, notes: list[Note], duration: float, rng) -> np.ndarray
         else:
             ch = channels[note.part]
             events += [(note.start, ch, "on", note.pitch, note.velocity), (note.end, ch, "off", note.pitch, 0)]
-    synth = FluidSynth(sr)
-    try:
-        y = synth.render(events, duration)
-    finally:
-        synth.close()
-    return 0.89 * y / max(np.max(np.abs(y)), 1e-9) + noise_floor(len(y), rng, -70.0)
+    return rendered(events, duration, sr, 0.89, rng)
 
 
 def sampled_melody(sr: int, notes: list[Note], duration: float, program: int, rng) -> np.ndarray:
     events = [(0.0, 0, "program", program, 0)]
     for note in notes:
         events += [(note.start, 0, "on", note.pitch, note.velocity), (note.end, 0, "off", note.pitch, 0)]
-    synth = FluidSynth(sr)
-    try:
-        y = synth.render(events, duration)
-    finally:
-        synth.close()
-    return 0.7 * y / max(np.max(np.abs(y)), 1e-9) + noise_floor(len(y), rng, -70.0)
+    return rendered(events, duration, sr, 0.7, rng)
 
 
 # ----------------------------------------------------------------------------------------------

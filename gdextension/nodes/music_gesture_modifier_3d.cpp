@@ -169,7 +169,7 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	if (chest < 0) {
 		return;
 	}
-	const float angle = breathing_.angle(time_) * static_cast<float>(expressiveness_);
+	const float angle = gestures::breathing_angle(breathing_, time_) * static_cast<float>(expressiveness_);
 	const Quat lift = Quat::from_axis_angle({1, 0, 0}, -angle);
 	skeleton.set_bone_pose_rotation(chest, to_godot(from_godot(skeleton.get_bone_pose_rotation(chest)) * lift));
 }

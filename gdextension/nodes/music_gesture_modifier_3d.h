@@ -42,7 +42,7 @@ private:
 	gd::String skeleton_bone_name(const body::JointInfo &joint) const;
 
 	double expressiveness_ = 1.0;
-	gestures::Breathing breathing_;
+	gestures::BreathingParameters breathing_;
 	gd::Ref<gd::BoneMap> bone_map_;
 	double time_ = 0.0;
 

@@ -50,4 +50,24 @@ Vec3 rest_position(Joint joint, float height) {
 	return position * (height / reference_height);
 }
 
+std::array<Vec3, joint_count> posed_positions(const std::array<Quat, joint_count> &local_rotations, Vec3 root_offset,
+		float height) {
+	// The table lists every parent before its children, so one pass composes the chain.
+	std::array<Quat, joint_count> world_rotations;
+	std::array<Vec3, joint_count> positions;
+	const float scale = height / reference_height;
+	for (size_t i = 0; i < table.size(); ++i) {
+		const int parent = table[i].parent;
+		if (parent < 0) {
+			positions[i] = table[i].rest_offset * scale + root_offset;
+			world_rotations[i] = local_rotations[i];
+			continue;
+		}
+		const auto p = static_cast<size_t>(parent);
+		positions[i] = positions[p] + world_rotations[p].rotate(table[i].rest_offset * scale);
+		world_rotations[i] = world_rotations[p] * local_rotations[i];
+	}
+	return positions;
+}
+
 } // namespace cadenza::body

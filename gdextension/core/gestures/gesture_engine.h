@@ -1,0 +1,95 @@
+// The procedural gesture engine: every primitive, driven by the feature frames, mixed into one set
+// of body offsets.
+//
+// It steps once per feature frame, at the feature rate, whatever the display's frame rate; a
+// renderer asks for the offsets at its own time and gets them interpolated between the last two
+// steps. So the same music gives the same motion at 30, 60 or 144 fps, one feature frame behind
+// the features (10 ms at 100 frames/s).
+//
+// The mix: each primitive's offsets times its weight, times the region's mask and the global
+// expressiveness (and the performance arc), plus breathing, which only its own depth scales. Every
+// weight, mask and the expressiveness is followed through critical damping, so dragging a slider
+// never makes the body jump; each primitive keeps its own output continuous. A soft limit keeps
+// every joint within `joint_limit` whatever the music and the settings.
+#pragma once
+
+#include "core/features/feature_schema.h"
+#include "core/gestures/accent_shrug.h"
+#include "core/gestures/body_offsets.h"
+#include "core/gestures/gesture_profile.h"
+#include "core/gestures/head_bob.h"
+#include "core/gestures/music_state.h"
+#include "core/gestures/performance_arc.h"
+#include "core/gestures/phrase_shift.h"
+#include "core/gestures/pitch_follow.h"
+#include "core/gestures/sustain_lift.h"
+#include "core/gestures/torso_sway.h"
+
+#include <array>
+
+namespace cadenza::gestures {
+
+// The largest rotation the engine gives a joint, radians; the root moves at most
+// `root_position_limit` metres.
+float joint_limit(Joint joint);
+inline constexpr float root_position_limit = 0.05f;
+
+// What happened in the music on the latest step, for gameplay hooks.
+struct GestureEvents {
+	bool beat = false;
+	float beat_strength = 0.0f;
+	bool onset = false;
+	float onset_strength = 0.0f;
+	bool phrase_started = false;
+};
+
+class GestureEngine {
+public:
+	explicit GestureEngine(double frame_rate = 100.0, const GestureProfile &profile = {});
+
+	// Takes a new profile (clamped to the fields' ranges); weights and masks glide to it.
+	void set_profile(const GestureProfile &profile);
+	const GestureProfile &profile() const { return profile_; }
+	// The length of the performance when it is known (offline, baking), for the arc's end; 0: live.
+	void set_performance_length(double seconds) { performance_length_ = seconds; }
+	// Back to the state before any music, keeping the profile.
+	void reset();
+
+	// Advances one feature frame, 1 / frame_rate seconds.
+	void step(const features::Frame &frame);
+
+	double frame_rate() const { return frame_rate_; }
+	// Seconds since the first step, at the latest step.
+	double time() const { return music_.time(); }
+	const BodyOffsets &offsets() const { return current_; }
+	// Offsets at `seconds`, linearly between the last two steps (held outside them).
+	BodyOffsets offsets_at(double seconds) const;
+	const GestureEvents &events() const { return events_; }
+	const MusicState &music() const { return music_; }
+
+private:
+	enum Gain { HeadBobGain, SwayGain, LiftGain, PitchGain, PhraseGain, ShrugGain, HeadMask, TorsoMask, LeftArmMask, RightArmMask, Overall, GainCount };
+	std::array<double, GainCount> gain_targets() const;
+	void mix(const std::array<double, GainCount> &gains);
+
+	double frame_rate_;
+	GestureProfile profile_;
+	double performance_length_ = 0.0;
+
+	MusicState music_;
+	HeadBob head_bob_;
+	TorsoSway sway_;
+	SustainLift lift_;
+	PitchFollow pitch_follow_;
+	PhraseShift phrase_;
+	AccentShrug shrug_;
+	PerformanceArc arc_;
+	std::array<DampedSpring, GainCount> gains_;
+
+	std::array<BodyOffsets, 6> parts_{}; // each primitive's own offsets, this step
+	BodyOffsets previous_, current_;
+	double previous_time_ = 0.0;
+	GestureEvents events_;
+};
+
+} // namespace cadenza::gestures

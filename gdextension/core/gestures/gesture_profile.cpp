@@ -1,0 +1,257 @@
+#include "core/gestures/gesture_profile.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+namespace cadenza::gestures {
+
+namespace {
+
+constexpr int text_version = 1;
+
+#define CADENZA_FIELD(section, name, minimum, maximum, step, unit)                                          \
+	ProfileField {                                                                                          \
+		#section, #name, minimum, maximum, step, unit, [](GestureProfile &p) -> float & { return p.section.name; }, \
+				[](const GestureProfile &p) { return p.section.name; }                                      \
+	}
+
+const std::array fields = {
+		CADENZA_FIELD(mix, expressiveness, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, head, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, torso, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, left_arm, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, right_arm, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, response_seconds, 0.0f, 2.0f, 0.0f, "s"),
+		CADENZA_FIELD(dynamics, quiet_db, -100.0f, -10.0f, 0.0f, "dB"),
+		CADENZA_FIELD(dynamics, loud_db, -60.0f, 0.0f, 0.0f, "dB"),
+		CADENZA_FIELD(head_bob, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(head_bob, depth_degrees, 0.0f, 20.0f, 0.0f, "°"),
+		CADENZA_FIELD(head_bob, lead_seconds, 0.0f, 0.1f, 0.0f, "s"),
+		CADENZA_FIELD(head_bob, accent_weight, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(sway, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(sway, amplitude_degrees, 0.0f, 15.0f, 0.0f, "°"),
+		CADENZA_FIELD(sway, period_beats, 0.0f, 4.0f, 1.0f, "beats"),
+		CADENZA_FIELD(sway, free_period_seconds, 1.0f, 12.0f, 0.0f, "s"),
+		CADENZA_FIELD(sway, twist, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(lift, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(lift, lean_degrees, 0.0f, 15.0f, 0.0f, "°"),
+		CADENZA_FIELD(lift, rise_centimetres, 0.0f, 5.0f, 0.0f, "cm"),
+		CADENZA_FIELD(lift, hold_seconds, 0.1f, 3.0f, 0.0f, "s"),
+		CADENZA_FIELD(lift, threshold, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(lift, response_seconds, 0.1f, 3.0f, 0.0f, "s"),
+		CADENZA_FIELD(pitch_follow, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(pitch_follow, head_degrees_per_octave, 0.0f, 20.0f, 0.0f, "°"),
+		CADENZA_FIELD(pitch_follow, shoulder_degrees_per_octave, 0.0f, 20.0f, 0.0f, "°"),
+		CADENZA_FIELD(pitch_follow, memory_seconds, 0.2f, 10.0f, 0.0f, "s"),
+		CADENZA_FIELD(phrase, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(phrase, amplitude_degrees, 0.0f, 10.0f, 0.0f, "°"),
+		CADENZA_FIELD(phrase, silence_seconds, 0.1f, 5.0f, 0.0f, "s"),
+		CADENZA_FIELD(phrase, onset_strength, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(phrase, settle_seconds, 0.1f, 5.0f, 0.0f, "s"),
+		CADENZA_FIELD(phrase, seed, 0.0f, 1000000.0f, 1.0f, ""),
+		CADENZA_FIELD(shrug, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(shrug, lift_degrees, 0.0f, 15.0f, 0.0f, "°"),
+		CADENZA_FIELD(shrug, threshold, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(shrug, release_seconds, 0.05f, 2.0f, 0.0f, "s"),
+		CADENZA_FIELD(breathing, depth_degrees, 0.0f, 10.0f, 0.0f, "°"),
+		CADENZA_FIELD(breathing, breaths_per_minute, 4.0f, 30.0f, 0.0f, "/min"),
+		CADENZA_FIELD(arc, weight, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(arc, ramp_in_seconds, 0.0f, 120.0f, 0.0f, "s"),
+		CADENZA_FIELD(arc, ramp_out_seconds, 0.0f, 120.0f, 0.0f, "s"),
+		CADENZA_FIELD(arc, start_scale, 0.0f, 1.0f, 0.0f, ""),
+};
+
+#undef CADENZA_FIELD
+
+std::string key_of(const ProfileField &field) {
+	return std::string(field.section) + "." + std::string(field.name);
+}
+
+std::string_view trim(std::string_view s) {
+	const auto first = s.find_first_not_of(" \t\r");
+	if (first == std::string_view::npos) {
+		return {};
+	}
+	return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
+}
+
+std::optional<float> parse_number(std::string_view text) {
+	float value = 0.0f;
+	const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+	if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+		return std::nullopt;
+	}
+	return value;
+}
+
+std::string format_number(float value) {
+	char buffer[32];
+	const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+	return ec == std::errc() ? std::string(buffer, end) : std::string("0");
+}
+
+GestureProfile make_still() {
+	GestureProfile p;
+	p.mix.expressiveness = 0.35f;
+	p.sway.weight = 0.5f;
+	p.phrase.weight = 0.4f;
+	p.shrug.weight = 0.3f;
+	p.breathing.depth_degrees = 1.5f;
+	return p;
+}
+
+GestureProfile make_exaggerated() {
+	GestureProfile p;
+	p.mix.expressiveness = 1.6f;
+	p.head_bob.depth_degrees = 8.0f;
+	p.sway.amplitude_degrees = 5.0f;
+	p.lift.lean_degrees = 8.0f;
+	p.lift.rise_centimetres = 2.0f;
+	p.pitch_follow.head_degrees_per_octave = 9.0f;
+	p.phrase.amplitude_degrees = 5.0f;
+	p.shrug.lift_degrees = 6.0f;
+	p.breathing.depth_degrees = 2.5f;
+	return p;
+}
+
+GestureProfile make_rhythmic() {
+	GestureProfile p;
+	p.head_bob.depth_degrees = 10.0f;
+	p.head_bob.accent_weight = 0.8f;
+	p.sway.period_beats = 1.0f;
+	p.sway.amplitude_degrees = 4.0f;
+	p.shrug.threshold = 0.4f;
+	p.shrug.lift_degrees = 5.0f;
+	p.lift.weight = 0.3f;
+	p.pitch_follow.weight = 0.5f;
+	return p;
+}
+
+constexpr std::array<std::string_view, 4> names = {"still", "normal", "exaggerated", "rhythmic"};
+
+} // namespace
+
+bool operator==(const GestureProfile &a, const GestureProfile &b) {
+	return std::ranges::all_of(fields, [&](const ProfileField &f) { return f.read(a) == f.read(b); });
+}
+
+std::span<const ProfileField> profile_fields() {
+	return fields;
+}
+
+const ProfileField *find_profile_field(std::string_view key) {
+	for (const ProfileField &field : fields) {
+		if (key.size() == field.section.size() + 1 + field.name.size() && key.starts_with(field.section) &&
+				key[field.section.size()] == '.' && key.ends_with(field.name)) {
+			return &field;
+		}
+	}
+	return nullptr;
+}
+
+void clamp_profile(GestureProfile &profile) {
+	for (const ProfileField &field : fields) {
+		float &value = field.value(profile);
+		value = std::isfinite(value) ? std::clamp(value, field.minimum, field.maximum) : field.read(GestureProfile{});
+		if (field.step > 0.0f) {
+			value = field.minimum + std::round((value - field.minimum) / field.step) * field.step;
+		}
+	}
+	// The sway's period is a whole bar division: 3 beats would drift against 4/4 bars.
+	float &period = profile.sway.period_beats;
+	period = period >= 3.0f ? 4.0f : period;
+}
+
+std::string profile_to_text(const GestureProfile &profile) {
+	std::string text = "# Cadenza gesture profile\nversion = " + std::to_string(text_version) + "\n";
+	std::string_view section;
+	for (const ProfileField &field : fields) {
+		if (field.section != section) {
+			section = field.section;
+			text += "\n";
+		}
+		text += key_of(field) + " = " + format_number(field.read(profile)) + "\n";
+	}
+	return text;
+}
+
+std::optional<GestureProfile> profile_from_text(std::string_view text, std::string *error) {
+	GestureProfile profile;
+	bool versioned = false;
+	int line_number = 0;
+	auto fail = [&](const std::string &why) {
+		if (error) {
+			*error = "line " + std::to_string(line_number) + ": " + why;
+		}
+		return std::nullopt;
+	};
+	while (!text.empty()) {
+		++line_number;
+		const auto end = text.find('\n');
+		std::string_view line = text.substr(0, end);
+		text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
+		line = trim(line.substr(0, line.find('#')));
+		if (line.empty()) {
+			continue;
+		}
+		const auto equals = line.find('=');
+		if (equals == std::string_view::npos) {
+			return fail("expected \"name = value\", got \"" + std::string(line) + "\"");
+		}
+		const std::string_view key = trim(line.substr(0, equals)), value_text = trim(line.substr(equals + 1));
+		const auto value = parse_number(value_text);
+		if (!value) {
+			return fail("\"" + std::string(value_text) + "\" is not a number");
+		}
+		if (key == "version") {
+			if (*value != static_cast<float>(text_version)) {
+				return fail("profile version " + std::string(value_text) + " is not supported (this is version " +
+						std::to_string(text_version) + ")");
+			}
+			versioned = true;
+			continue;
+		}
+		if (!versioned) {
+			return fail("a profile starts with \"version = " + std::to_string(text_version) + "\"");
+		}
+		const ProfileField *field = find_profile_field(key);
+		if (!field) {
+			return fail("unknown parameter \"" + std::string(key) + "\"");
+		}
+		if (*value < field->minimum || *value > field->maximum) {
+			return fail(std::string(key) + " = " + std::string(value_text) + " is outside " +
+					format_number(field->minimum) + ".." + format_number(field->maximum));
+		}
+		field->value(profile) = *value;
+	}
+	if (!versioned) {
+		return fail("empty profile: it needs at least \"version = " + std::to_string(text_version) + "\"");
+	}
+	clamp_profile(profile);
+	return profile;
+}
+
+std::span<const std::string_view> preset_names() {
+	return names;
+}
+
+std::optional<GestureProfile> preset(std::string_view name) {
+	if (name == "still") {
+		return make_still();
+	}
+	if (name == "normal") {
+		return GestureProfile{};
+	}
+	if (name == "exaggerated") {
+		return make_exaggerated();
+	}
+	if (name == "rhythmic") {
+		return make_rhythmic();
+	}
+	return std::nullopt;
+}
+
+} // namespace cadenza::gestures

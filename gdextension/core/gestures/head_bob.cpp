@@ -1,0 +1,39 @@
+#include "core/gestures/head_bob.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace cadenza::gestures {
+
+namespace {
+constexpr double down_stroke_beats = 0.2;
+constexpr float head_share = 0.6f; // the rest bends the neck
+
+// 0 to 1 with zero speed at both ends and the most speed halfway.
+double ease(double s) {
+	return s - std::sin(2.0 * std::numbers::pi * s) / (2.0 * std::numbers::pi);
+}
+} // namespace
+
+void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters, double dt, BodyOffsets &out) {
+	using features::Channel;
+	const features::BeatClock &clock = music.clock();
+	if (music.frame()[Channel::Beat] > 0.0f) {
+		accent_ = music.frame()[Channel::BeatAccent];
+	}
+	const double accent = 1.0 - parameters.accent_weight + parameters.accent_weight * accent_;
+	const double target = clock.rate() > 0.0 ? parameters.depth_degrees * accent * music.level() : 0.0;
+	const double depth = depth_.step(target, dt) * std::numbers::pi / 180.0;
+	// A quick nod down into the beat and a slow rise after it. The down-stroke takes
+	// down_stroke_beats and is fastest at its middle, which sits lead_seconds before the beat:
+	// a sharp speed peak, so the nod reads as landing on the beat.
+	double u = clock.phase() + clock.rate() * parameters.lead_seconds + 0.5 * down_stroke_beats;
+	u -= std::floor(u);
+	const double shape = u < down_stroke_beats ? ease(u / down_stroke_beats)
+											   : 1.0 - ease((u - down_stroke_beats) / (1.0 - down_stroke_beats));
+	const auto nod = static_cast<float>(depth * shape);
+	out[Joint::Head] += pitch_forward(head_share * nod);
+	out[Joint::Neck] += pitch_forward((1.0f - head_share) * nod);
+}
+
+} // namespace cadenza::gestures

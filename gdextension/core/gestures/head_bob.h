@@ -1,0 +1,23 @@
+// Head bob: a nod into every beat. The head's downward speed peaks `lead_seconds` before the beat,
+// as a player's does, rather than reacting after it; depth follows the beat's accent and the level.
+#pragma once
+
+#include "core/gestures/body_offsets.h"
+#include "core/gestures/damped_spring.h"
+#include "core/gestures/gesture_profile.h"
+#include "core/gestures/music_state.h"
+
+namespace cadenza::gestures {
+
+class HeadBob {
+public:
+	// Writes the nod into `out`: Head and Neck pitch, positive forward.
+	void step(const MusicState &music, const HeadBobParameters &parameters, double dt, BodyOffsets &out);
+	void reset() { *this = HeadBob{}; }
+
+private:
+	DampedSpring depth_{0.5};
+	double accent_ = 0.0; // of the latest beat, held until the next
+};
+
+} // namespace cadenza::gestures

@@ -1,0 +1,45 @@
+// What the gestures know about the music at one step, derived once from the feature frame for all
+// of them: the beat clock, a loudness level, how long it has been quiet, and the frame itself.
+#pragma once
+
+#include "core/features/beat_clock.h"
+#include "core/features/feature_schema.h"
+#include "core/gestures/damped_spring.h"
+#include "core/gestures/gesture_profile.h"
+
+#include <algorithm>
+
+namespace cadenza::gestures {
+
+class MusicState {
+public:
+	void update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt);
+	void reset() { *this = MusicState{}; }
+
+	const features::Frame &frame() const { return frame_; }
+	const features::BeatClock &clock() const { return clock_; }
+	double time() const { return time_; }
+	// 0 (quiet) to 1 (loud), from the envelope, smoothed so gesture sizes do not pulse with notes.
+	double level() const { return std::clamp(level_.value(), 0.0, 1.0); }
+	// The level without that smoothing, for gestures that react to single notes.
+	double instant_level() const { return instant_level_; }
+	// Seconds since the music was last above the quiet level; 0 while it plays.
+	double silent_seconds() const { return silent_seconds_; }
+	// True until the music has been heard, and after a long silence: the performance has not begun.
+	bool playing() const { return played_ && silent_seconds_ < 2.0; }
+
+private:
+	features::Frame frame_{};
+	features::BeatClock clock_;
+	DampedSpring level_{0.3};
+	double instant_level_ = 0.0;
+	bool started_ = false;
+	double time_ = 0.0; // of the latest frame
+	double silent_seconds_ = 0.0;
+	bool played_ = false;
+};
+
+// Level of a linear envelope, 0 at or below `quiet_db`, 1 at or above `loud_db`, linear in dB between.
+double loudness_level(double envelope, const DynamicsParameters &dynamics);
+
+} // namespace cadenza::gestures

@@ -1,0 +1,34 @@
+// Phrase-start posture shift: when the music starts again after a silence, or an onset much
+// stronger than the ones before marks a new phrase, the body settles into a new posture (a lean,
+// a turn, a head tilt), chosen from a seeded sequence so the same music gives the same postures.
+// In a long silence the posture returns to neutral.
+#pragma once
+
+#include "core/gestures/body_offsets.h"
+#include "core/gestures/damped_spring.h"
+#include "core/gestures/gesture_profile.h"
+#include "core/gestures/music_state.h"
+
+#include <array>
+#include <cstdint>
+
+namespace cadenza::gestures {
+
+class PhraseShift {
+public:
+	void step(const MusicState &music, const PhraseParameters &parameters, double dt, BodyOffsets &out);
+	void reset() { *this = PhraseShift{}; }
+	// True on the step a phrase started.
+	bool started() const { return started_; }
+	int phrase_count() const { return phrases_; }
+
+private:
+	double quiet_seconds_ = 0.0;
+	bool started_ = false;
+	int phrases_ = 0;
+	double onset_peak_ = 0.0;				// recent onset strength, decaying, to judge "much stronger"
+	std::array<float, 3> target_{};			// lean forward, turn left, head tilt right: -1..1
+	std::array<DampedSpring, 3> posture_; // followed over settle_seconds
+};
+
+} // namespace cadenza::gestures

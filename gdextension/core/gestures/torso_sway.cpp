@@ -1,0 +1,36 @@
+#include "core/gestures/torso_sway.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace cadenza::gestures {
+
+namespace {
+// How the sway is shared along the spine, bottom to top, and how much of it the head undoes.
+constexpr float spine_share = 0.4f, chest_share = 0.35f, upper_chest_share = 0.25f;
+constexpr float head_counter = 0.5f;
+// How quickly the sway's position is pulled onto the bar (2- and 4-beat sways start on a beat
+// count that is a multiple of the period), as a share of its speed.
+constexpr double bar_pull = 0.1;
+} // namespace
+
+void TorsoSway::step(const MusicState &music, const SwayParameters &parameters, double dt, BodyOffsets &out) {
+	const features::BeatClock &clock = music.clock();
+	const bool on_beats = parameters.period_beats > 0.0f && clock.rate() > 0.0;
+	double speed = 1.0 / parameters.free_period_seconds;
+	if (on_beats) {
+		speed = clock.rate() / parameters.period_beats;
+		const double error = clock.beats() / parameters.period_beats - cycles_;
+		speed *= 1.0 + bar_pull * (error - std::round(error));
+	}
+	cycles_ += speed * dt;
+	const double amplitude = amplitude_.step(parameters.amplitude_degrees * music.level(), dt) * std::numbers::pi / 180.0;
+	const auto lean = static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * cycles_));
+	const float tilt = (1.0f - parameters.twist) * lean, turn = parameters.twist * lean;
+	out[Joint::Spine] += tilt_right(spine_share * tilt) + turn_left(spine_share * turn);
+	out[Joint::Chest] += tilt_right(chest_share * tilt) + turn_left(chest_share * turn);
+	out[Joint::UpperChest] += tilt_right(upper_chest_share * tilt) + turn_left(upper_chest_share * turn);
+	out[Joint::Head] += tilt_right(-head_counter * tilt);
+}
+
+} // namespace cadenza::gestures

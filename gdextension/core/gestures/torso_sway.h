@@ -1,0 +1,24 @@
+// Torso sway: the upper body rocks side to side over a whole number of beats (or freely), with an
+// amplitude that follows the smoothed level; the head tilts back against it to keep the gaze level.
+#pragma once
+
+#include "core/gestures/body_offsets.h"
+#include "core/gestures/damped_spring.h"
+#include "core/gestures/gesture_profile.h"
+#include "core/gestures/music_state.h"
+
+namespace cadenza::gestures {
+
+class TorsoSway {
+public:
+	void step(const MusicState &music, const SwayParameters &parameters, double dt, BodyOffsets &out);
+	void reset() { *this = TorsoSway{}; }
+
+private:
+	// Cycles, continuous; it runs at the beat clock's rate over the period so the sway follows
+	// tempo changes without jumps, and a period change changes its speed, not its position.
+	double cycles_ = 0.0;
+	DampedSpring amplitude_{1.0};
+};
+
+} // namespace cadenza::gestures

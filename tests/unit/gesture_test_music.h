@@ -1,0 +1,55 @@
+// Music for the gesture tests, analysed by the real feature engine.
+#pragma once
+
+#include "core/features/audio_analyzer.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace cadenza::test {
+
+inline constexpr int64_t test_sample_rate = 44100;
+
+// A click track: a 20 ms decaying noise burst on every beat, over a quiet noise floor, `gain` loud.
+inline std::vector<float> click_track(double bpm, double seconds, float gain = 1.0f) {
+	std::mt19937 rng(7);
+	std::normal_distribution<float> noise(0.0f, 1.0f);
+	std::vector<float> out(static_cast<size_t>(seconds * test_sample_rate));
+	const double period = 60.0 / bpm * test_sample_rate;
+	for (size_t i = 0; i < out.size(); ++i) {
+		const double since = std::fmod(static_cast<double>(i), period);
+		const float burst = since < 0.02 * test_sample_rate
+									? 0.6f * std::exp(-static_cast<float>(since) / (0.004f * test_sample_rate))
+									: 0.0f;
+		out[i] = gain * (burst + 0.001f) * noise(rng);
+	}
+	return out;
+}
+
+// A sine tone gliding from `from_note` to `to_note` (MIDI numbers), `gain` loud.
+inline std::vector<float> tone(double from_note, double to_note, double seconds, float gain = 0.3f) {
+	std::vector<float> out(static_cast<size_t>(seconds * test_sample_rate));
+	double phase = 0.0;
+	for (size_t i = 0; i < out.size(); ++i) {
+		const double note = from_note + (to_note - from_note) * static_cast<double>(i) / static_cast<double>(out.size());
+		phase += 440.0 * std::pow(2.0, (note - 69.0) / 12.0) / test_sample_rate;
+		out[i] = gain * static_cast<float>(std::sin(2.0 * M_PI * phase));
+	}
+	return out;
+}
+
+inline std::vector<features::Frame> analyse(const std::vector<float> &audio, int64_t fps = 100) {
+	std::string error;
+	auto analyzer = features::AudioAnalyzer::create({test_sample_rate, fps, features::DeltaMode::Causal}, &error);
+	REQUIRE(analyzer);
+	std::vector<features::Frame> frames;
+	auto keep = [&](const features::Frame &f) { frames.push_back(f); };
+	analyzer->push(audio.data(), static_cast<int64_t>(audio.size()), 1, keep);
+	analyzer->flush(keep);
+	return frames;
+}
+
+} // namespace cadenza::test

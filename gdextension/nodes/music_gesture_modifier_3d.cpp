@@ -61,19 +61,19 @@ double MusicGestureModifier3D::get_expressiveness() const {
 }
 
 void MusicGestureModifier3D::set_breathing_depth(double degrees) {
-	breathing_.depth_degrees = static_cast<float>(std::clamp(degrees, 0.0, 10.0));
+	breathing_parameters_.depth_degrees = static_cast<float>(std::clamp(degrees, 0.0, 10.0));
 }
 
 double MusicGestureModifier3D::get_breathing_depth() const {
-	return breathing_.depth_degrees;
+	return breathing_parameters_.depth_degrees;
 }
 
 void MusicGestureModifier3D::set_breathing_rate(double breaths_per_minute) {
-	breathing_.breaths_per_minute = static_cast<float>(std::clamp(breaths_per_minute, 4.0, 30.0));
+	breathing_parameters_.breaths_per_minute = static_cast<float>(std::clamp(breaths_per_minute, 4.0, 30.0));
 }
 
 double MusicGestureModifier3D::get_breathing_rate() const {
-	return breathing_.breaths_per_minute;
+	return breathing_parameters_.breaths_per_minute;
 }
 
 void MusicGestureModifier3D::set_bone_map(const gd::Ref<gd::BoneMap> &bone_map) {
@@ -110,7 +110,7 @@ gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 }
 
 void MusicGestureModifier3D::reset() {
-	time_ = 0.0;
+	breathing_.reset();
 	bound_skeleton_ = nullptr;
 }
 
@@ -164,12 +164,11 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	if (skeleton.ptr() != bound_skeleton_ || skeleton.get_bone_count() != bound_bone_count_) {
 		bind_bones(skeleton);
 	}
-	time_ += delta;
 	const int32_t chest = bones_[static_cast<size_t>(body::Joint::Chest)];
 	if (chest < 0) {
 		return;
 	}
-	const float angle = gestures::breathing_angle(breathing_, time_) * static_cast<float>(expressiveness_);
+	const float angle = breathing_.step(breathing_parameters_, delta) * static_cast<float>(expressiveness_);
 	const Quat lift = Quat::from_axis_angle({1, 0, 0}, -angle);
 	skeleton.set_bone_pose_rotation(chest, to_godot(from_godot(skeleton.get_bone_pose_rotation(chest)) * lift));
 }

@@ -42,9 +42,9 @@ private:
 	gd::String skeleton_bone_name(const body::JointInfo &joint) const;
 
 	double expressiveness_ = 1.0;
-	gestures::BreathingParameters breathing_;
+	gestures::BreathingParameters breathing_parameters_;
+	gestures::Breathing breathing_;
 	gd::Ref<gd::BoneMap> bone_map_;
-	double time_ = 0.0;
 
 	GDExtensionObjectPtr bound_skeleton_ = nullptr;
 	int64_t bound_bone_count_ = -1;

@@ -10,6 +10,8 @@ namespace {
 constexpr double pull_seconds = 0.6;
 // The most it speeds up or slows down to do so, as a share of the tempo: bounded nod speed.
 constexpr double max_pull = 0.15;
+// The clock's speed follows a new target over about this long, so it never changes abruptly.
+constexpr double speed_seconds = 0.1;
 // A heard beat this far (in beats) from the grid's prediction starts a new grid: the tempo changed.
 constexpr double regrid_error = 0.3;
 // A gap longer than this many beats without a detected beat starts a new grid too.
@@ -97,7 +99,8 @@ void BeatClock::update(double dt, double tempo_bpm, std::optional<double> beat_s
 	}
 	const double error = wrap_half((time_ - anchor_) / period_ - beats_);
 	const double pull = std::clamp(error * period_ / pull_seconds, -max_pull, max_pull);
-	rate_ = (1.0 + pull) / period_;
+	const double target = (1.0 + pull) / period_;
+	rate_ = rate_ > 0.0 ? rate_ + (target - rate_) * (1.0 - std::exp(-dt / speed_seconds)) : target;
 }
 
 } // namespace cadenza::features

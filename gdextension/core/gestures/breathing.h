@@ -1,30 +1,26 @@
 // Breathing idle: the slow chest rise that keeps a character alive in silence or with every
-// gesture off. A pure function of time, so any frame rate sees the same motion.
+// gesture off. Its phase advances with time at the set rate, so changing the rate changes the
+// speed of breathing, never its position.
 #pragma once
 
 #include "core/gestures/body_offsets.h"
 #include "core/gestures/gesture_profile.h"
 
-#include <cmath>
-#include <numbers>
-
 namespace cadenza::gestures {
 
-// How far the chest has risen at `seconds`, radians, from 0 (breathed out) to depth_degrees.
-inline float breathing_angle(const BreathingParameters &parameters, double seconds) {
-	const double phase = 2.0 * std::numbers::pi * parameters.breaths_per_minute / 60.0 * seconds;
-	return static_cast<float>(parameters.depth_degrees * std::numbers::pi / 180.0 * 0.5 * (1.0 - std::cos(phase)));
-}
+class Breathing {
+public:
+	// Advances `dt` seconds; returns how far the chest has risen, radians, from 0 (breathed out)
+	// to depth_degrees, starting breathed out.
+	float step(const BreathingParameters &parameters, double dt);
+	// Writes a rise into `out`: the chest and upper chest lean back as they rise, the shoulders
+	// lift a little with them and the neck keeps the head level.
+	static void apply(float rise, BodyOffsets &out);
+	void reset() { *this = Breathing{}; }
 
-// Writes the breath into `out`: the chest and upper chest lean back as they rise, the shoulders
-// lift a little with them and the head keeps level.
-inline void breathe(const BreathingParameters &parameters, double seconds, BodyOffsets &out) {
-	const float rise = breathing_angle(parameters, seconds);
-	out[Joint::Chest] += pitch_forward(-0.6f * rise);
-	out[Joint::UpperChest] += pitch_forward(-0.4f * rise);
-	out[Joint::Neck] += pitch_forward(rise);
-	out[Joint::LeftShoulder] += shoulder_raise(Joint::LeftShoulder, 0.3f * rise);
-	out[Joint::RightShoulder] += shoulder_raise(Joint::RightShoulder, 0.3f * rise);
-}
+private:
+	bool started_ = false;
+	double breaths_ = 0.0;
+};
 
 } // namespace cadenza::gestures

@@ -1,7 +1,6 @@
 #include "core/gestures/gesture_engine.h"
 
-#include "core/gestures/breathing.h"
-
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -13,10 +12,14 @@ constexpr float degrees(float d) {
 	return d * std::numbers::pi_v<float> / 180.0f;
 }
 
-// Smoothly saturates `v`'s length at `limit`: nearly linear well below it, never beyond it.
+// Saturates `v`'s length smoothly at `limit`: unchanged up to half of it, never beyond it, with a
+// continuous slope in between so motion through the knee stays smooth.
 Vec3 soft_limit(Vec3 v, float limit) {
-	const float length = v.length();
-	return length > 0.0f ? v * (limit * std::tanh(length / limit) / length) : v;
+	const float knee = 0.5f * limit, length = v.length();
+	if (length <= knee) {
+		return v;
+	}
+	return v * ((knee + (limit - knee) * std::tanh((length - knee) / (limit - knee))) / length);
 }
 
 } // namespace
@@ -41,14 +44,15 @@ float joint_limit(Joint joint) {
 	}
 }
 
-GestureEngine::GestureEngine(double frame_rate, const GestureProfile &profile) : frame_rate_(frame_rate) {
+GestureEngine::GestureEngine(double frame_rate, const GestureProfile &profile) :
+		frame_rate_(frame_rate), glides_(profile_fields().size()) {
 	set_profile(profile);
 	reset();
 }
 
 void GestureEngine::set_profile(const GestureProfile &profile) {
-	profile_ = profile;
-	clamp_profile(profile_);
+	target_ = profile;
+	clamp_profile(target_);
 }
 
 void GestureEngine::reset() {
@@ -59,20 +63,26 @@ void GestureEngine::reset() {
 	pitch_follow_.reset();
 	phrase_.reset();
 	shrug_.reset();
+	breathing_.reset();
 	arc_.reset();
-	const auto targets = gain_targets();
-	for (size_t i = 0; i < gains_.size(); ++i) {
-		gains_[i].reset(targets[i]);
+	profile_ = target_;
+	const auto fields = profile_fields();
+	for (size_t i = 0; i < fields.size(); ++i) {
+		glides_[i].reset(fields[i].read(target_));
 	}
+	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
 	previous_ = current_ = {};
 	previous_time_ = 0.0;
 	events_ = {};
 }
 
-std::array<double, GestureEngine::GainCount> GestureEngine::gain_targets() const {
-	const GestureProfile &p = profile_;
-	return {p.head_bob.weight, p.sway.weight, p.lift.weight, p.pitch_follow.weight, p.phrase.weight, p.shrug.weight,
-			p.mix.head, p.mix.torso, p.mix.left_arm, p.mix.right_arm, p.mix.expressiveness};
+void GestureEngine::glide(double dt) {
+	const auto fields = profile_fields();
+	for (size_t i = 0; i < fields.size(); ++i) {
+		glides_[i].set_response(target_.mix.response_seconds);
+		fields[i].value(profile_) = static_cast<float>(glides_[i].step(fields[i].read(target_), dt));
+	}
+	clamp_profile(profile_); // a glide may overshoot a range's end by a hair
 }
 
 void GestureEngine::step(const features::Frame &frame) {
@@ -80,26 +90,25 @@ void GestureEngine::step(const features::Frame &frame) {
 	const double dt = 1.0 / frame_rate_;
 	previous_ = current_;
 	previous_time_ = music_.time();
+	glide(dt);
 	music_.update(frame, profile_.dynamics, dt);
 
 	for (BodyOffsets &part : parts_) {
 		part.clear();
 	}
-	head_bob_.step(music_, profile_.head_bob, dt, parts_[HeadBobGain]);
-	sway_.step(music_, profile_.sway, dt, parts_[SwayGain]);
-	lift_.step(music_, profile_.lift, dt, parts_[LiftGain]);
-	pitch_follow_.step(music_, profile_.pitch_follow, dt, parts_[PitchGain]);
-	phrase_.step(music_, profile_.phrase, dt, parts_[PhraseGain]);
-	shrug_.step(music_, profile_.shrug, dt, parts_[ShrugGain]);
-
-	auto targets = gain_targets();
-	targets[Overall] *= arc_.step(music_, profile_.arc, performance_length_);
-	std::array<double, GainCount> gains;
-	for (size_t i = 0; i < gains_.size(); ++i) {
-		gains_[i].set_response(profile_.mix.response_seconds);
-		gains[i] = gains_[i].step(targets[i], dt);
+	head_bob_.step(music_, profile_.head_bob, dt, parts_[HeadBobPart]);
+	sway_.step(music_, profile_.sway, dt, parts_[SwayPart]);
+	lift_.step(music_, profile_.lift, dt, parts_[LiftPart]);
+	pitch_follow_.step(music_, profile_.pitch_follow, dt, parts_[PitchPart]);
+	phrase_.step(music_, profile_.phrase, dt, parts_[PhrasePart]);
+	shrug_.step(music_, profile_.shrug, dt, parts_[ShrugPart]);
+	arc_scale_.set_response(std::max(0.5f, profile_.mix.response_seconds));
+	mix(arc_scale_.step(arc_.step(music_, profile_.arc, performance_length_), dt));
+	Breathing::apply(breathing_.step(profile_.breathing, dt), current_);
+	for (size_t j = 0; j < current_.rotation.size(); ++j) {
+		current_.rotation[j] = soft_limit(current_.rotation[j], joint_limit(static_cast<Joint>(j)));
 	}
-	mix(gains);
+	current_.root_position = soft_limit(current_.root_position, root_position_limit);
 
 	events_.beat = frame[Channel::Beat] > 0.0f;
 	events_.beat_strength = events_.beat ? frame[Channel::BeatAccent] : 0.0f;
@@ -108,23 +117,23 @@ void GestureEngine::step(const features::Frame &frame) {
 	events_.phrase_started = phrase_.started();
 }
 
-void GestureEngine::mix(const std::array<double, GainCount> &gains) {
+void GestureEngine::mix(double arc) {
+	const GestureProfile &p = profile_;
+	const std::array<float, PartCount> weights = {p.head_bob.weight, p.sway.weight, p.lift.weight,
+			p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
 	BodyOffsets gestures;
-	for (size_t p = 0; p < parts_.size(); ++p) {
-		gestures.add(parts_[p], static_cast<float>(gains[p]));
+	for (size_t i = 0; i < parts_.size(); ++i) {
+		gestures.add(parts_[i], weights[i]);
 	}
-	const std::array<double, 4> masks = {gains[TorsoMask], gains[HeadMask], gains[LeftArmMask], gains[RightArmMask]};
+	// Indexed by body::Region.
+	const std::array<float, 4> masks = {p.mix.torso, p.mix.head, p.mix.left_arm, p.mix.right_arm};
+	const auto overall = static_cast<float>(p.mix.expressiveness * arc);
 	current_ = {};
 	for (size_t j = 0; j < current_.rotation.size(); ++j) {
 		const auto region = static_cast<size_t>(body::joints()[j].region);
-		current_.rotation[j] = gestures.rotation[j] * static_cast<float>(masks[region] * gains[Overall]);
+		current_.rotation[j] = gestures.rotation[j] * (masks[region] * overall);
 	}
-	current_.root_position = gestures.root_position * static_cast<float>(masks[0] * gains[Overall]);
-	breathe(profile_.breathing, music_.time(), current_);
-	for (size_t j = 0; j < current_.rotation.size(); ++j) {
-		current_.rotation[j] = soft_limit(current_.rotation[j], joint_limit(static_cast<Joint>(j)));
-	}
-	current_.root_position = soft_limit(current_.root_position, root_position_limit);
+	current_.root_position = gestures.root_position * (masks[0] * overall);
 }
 
 BodyOffsets GestureEngine::offsets_at(double seconds) const {

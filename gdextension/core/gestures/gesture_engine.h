@@ -7,15 +7,23 @@
 // the features (10 ms at 100 frames/s).
 //
 // The mix: each primitive's offsets times its weight, times the region's mask and the global
-// expressiveness (and the performance arc), plus breathing, which only its own depth scales. Every
-// weight, mask and the expressiveness is followed through critical damping, so dragging a slider
-// never makes the body jump; each primitive keeps its own output continuous. A soft limit keeps
-// every joint within `joint_limit` whatever the music and the settings.
+// expressiveness (and the performance arc), plus breathing, which only its own depth scales. The
+// primitives see every profile value glide to a new setting through critical damping (over
+// mix.response_seconds), so dragging a slider never makes the body jump; each primitive keeps its
+// own output continuous in position and velocity when the features jump. A soft limit keeps every
+// joint within `joint_limit` whatever the music and the settings.
+//
+// Bounds, per rotation component at 100 frames/s, for any features and any settings in range
+// (tests/unit/test_gesture_engine.cpp checks them on random streams): acceleration at most
+// `max_acceleration`, jerk at most `max_jerk` (the test prints the worst it finds, about half of
+// each). The fastest gestures set them: a nod at full depth, weight and expressiveness at 400 BPM,
+// whose down-stroke is never shorter than 80 ms.
 #pragma once
 
 #include "core/features/feature_schema.h"
 #include "core/gestures/accent_shrug.h"
 #include "core/gestures/body_offsets.h"
+#include "core/gestures/breathing.h"
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/head_bob.h"
 #include "core/gestures/music_state.h"
@@ -26,6 +34,7 @@
 #include "core/gestures/torso_sway.h"
 
 #include <array>
+#include <vector>
 
 namespace cadenza::gestures {
 
@@ -33,6 +42,8 @@ namespace cadenza::gestures {
 // `root_position_limit` metres.
 float joint_limit(Joint joint);
 inline constexpr float root_position_limit = 0.05f;
+inline constexpr double max_acceleration = 1500.0; // rad/s^2
+inline constexpr double max_jerk = 2.5e5;		   // rad/s^3
 
 // What happened in the music on the latest step, for gameplay hooks.
 struct GestureEvents {
@@ -47,9 +58,9 @@ class GestureEngine {
 public:
 	explicit GestureEngine(double frame_rate = 100.0, const GestureProfile &profile = {});
 
-	// Takes a new profile (clamped to the fields' ranges); weights and masks glide to it.
+	// Takes a new profile (clamped to the fields' ranges); the gestures glide to it.
 	void set_profile(const GestureProfile &profile);
-	const GestureProfile &profile() const { return profile_; }
+	const GestureProfile &profile() const { return target_; }
 	// The length of the performance when it is known (offline, baking), for the arc's end; 0: live.
 	void set_performance_length(double seconds) { performance_length_ = seconds; }
 	// Back to the state before any music, keeping the profile.
@@ -68,12 +79,14 @@ public:
 	const MusicState &music() const { return music_; }
 
 private:
-	enum Gain { HeadBobGain, SwayGain, LiftGain, PitchGain, PhraseGain, ShrugGain, HeadMask, TorsoMask, LeftArmMask, RightArmMask, Overall, GainCount };
-	std::array<double, GainCount> gain_targets() const;
-	void mix(const std::array<double, GainCount> &gains);
+	enum Part { HeadBobPart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };
+	void glide(double dt);
+	void mix(double arc);
 
 	double frame_rate_;
-	GestureProfile profile_;
+	GestureProfile target_;	 // as set
+	GestureProfile profile_; // what the gestures use now: every value gliding toward target_
+	std::vector<DampedSpring> glides_; // one per profile field
 	double performance_length_ = 0.0;
 
 	MusicState music_;
@@ -83,10 +96,11 @@ private:
 	PitchFollow pitch_follow_;
 	PhraseShift phrase_;
 	AccentShrug shrug_;
+	Breathing breathing_;
 	PerformanceArc arc_;
-	std::array<DampedSpring, GainCount> gains_;
+	DampedSpring arc_scale_;
 
-	std::array<BodyOffsets, 6> parts_{}; // each primitive's own offsets, this step
+	std::array<BodyOffsets, PartCount> parts_{}; // each primitive's own offsets, this step
 	BodyOffsets previous_, current_;
 	double previous_time_ = 0.0;
 	GestureEvents events_;

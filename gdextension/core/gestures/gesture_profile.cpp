@@ -24,7 +24,7 @@ const std::array fields = {
 		CADENZA_FIELD(mix, torso, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, left_arm, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, right_arm, 0.0f, 1.0f, 0.0f, ""),
-		CADENZA_FIELD(mix, response_seconds, 0.0f, 2.0f, 0.0f, "s"),
+		CADENZA_FIELD(mix, response_seconds, 0.05f, 2.0f, 0.0f, "s"),
 		CADENZA_FIELD(dynamics, quiet_db, -100.0f, -10.0f, 0.0f, "dB"),
 		CADENZA_FIELD(dynamics, loud_db, -60.0f, 0.0f, 0.0f, "dB"),
 		CADENZA_FIELD(head_bob, weight, 0.0f, 2.0f, 0.0f, ""),

@@ -1,12 +1,16 @@
 #include "core/gestures/head_bob.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 namespace cadenza::gestures {
 
 namespace {
+// The nod down takes a fifth of a beat, and never less than a human nod's 80 ms, so fast tempi
+// give shallower, not violent, nods.
 constexpr double down_stroke_beats = 0.2;
+constexpr double shortest_down_stroke_seconds = 0.08;
 constexpr float head_share = 0.6f; // the rest bends the neck
 
 // 0 to 1 with zero speed at both ends and the most speed halfway.
@@ -27,10 +31,12 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	// A quick nod down into the beat and a slow rise after it. The down-stroke takes
 	// down_stroke_beats and is fastest at its middle, which sits lead_seconds before the beat:
 	// a sharp speed peak, so the nod reads as landing on the beat.
-	double u = clock.phase() + clock.rate() * parameters.lead_seconds + 0.5 * down_stroke_beats;
+	// Lead and stroke length in beats follow the tempo slowly, so a tempo jump cannot whip the nod.
+	const double rate = tempo_.step(clock.rate(), dt);
+	const double down = std::min(0.5, std::max(down_stroke_beats, shortest_down_stroke_seconds * rate));
+	double u = clock.phase() + rate * parameters.lead_seconds + 0.5 * down;
 	u -= std::floor(u);
-	const double shape = u < down_stroke_beats ? ease(u / down_stroke_beats)
-											   : 1.0 - ease((u - down_stroke_beats) / (1.0 - down_stroke_beats));
+	const double shape = u < down ? ease(u / down) : 1.0 - ease((u - down) / (1.0 - down));
 	const auto nod = static_cast<float>(depth * shape);
 	out[Joint::Head] += pitch_forward(head_share * nod);
 	out[Joint::Neck] += pitch_forward((1.0f - head_share) * nod);

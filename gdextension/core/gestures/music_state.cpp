@@ -12,17 +12,27 @@ double loudness_level(double envelope, const DynamicsParameters &dynamics) {
 }
 
 void MusicState::update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt) {
+	using features::Channel;
+	// A broken source must not poison the motion: values outside their meaning are brought into it.
 	frame_ = frame;
+	for (float &value : frame_.values) {
+		value = std::isfinite(value) ? value : 0.0f;
+	}
+	for (const Channel unit : {Channel::Beat, Channel::BeatPhase, Channel::BeatAccent, Channel::Onset,
+				 Channel::OnsetStrength, Channel::Voiced, Channel::PitchConfidence}) {
+		frame_[unit] = std::clamp(frame_[unit], 0.0f, 1.0f);
+	}
+	frame_[Channel::Pitch] = std::clamp(frame_[Channel::Pitch], 0.0f, 127.0f);
 	time_ = started_ ? time_ + dt : 0.0;
 	started_ = true;
-	using features::Channel;
-	const double tempo = frame[Channel::Tempo];
+	// A tempo no music has is no tempo: it would make the beat clock spin or stall.
+	const double tempo = frame_[Channel::Tempo] >= 20.0f && frame_[Channel::Tempo] <= 400.0f ? frame_[Channel::Tempo] : 0.0;
 	std::optional<double> beat_seconds_ago;
-	if (frame[Channel::Beat] > 0.0f && tempo > 0.0) {
-		beat_seconds_ago = frame[Channel::BeatPhase] * 60.0 / tempo; // beats are flagged up to a frame late
+	if (frame_[Channel::Beat] > 0.0f && tempo > 0.0) {
+		beat_seconds_ago = frame_[Channel::BeatPhase] * 60.0 / tempo; // beats are flagged up to a frame late
 	}
 	clock_.update(dt, tempo, beat_seconds_ago);
-	instant_level_ = loudness_level(frame[Channel::Envelope], dynamics);
+	instant_level_ = loudness_level(frame_[Channel::Envelope], dynamics);
 	level_.step(instant_level_, dt);
 	if (instant_level_ > 0.0) {
 		silent_seconds_ = 0.0;

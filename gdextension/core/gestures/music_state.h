@@ -13,6 +13,7 @@ namespace cadenza::gestures {
 
 class MusicState {
 public:
+	// Non-finite feature values count as 0.
 	void update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt);
 	void reset() { *this = MusicState{}; }
 

@@ -29,11 +29,23 @@ void PhraseShift::step(const MusicState &music, const PhraseParameters &paramete
 	const features::Frame &frame = music.frame();
 	const bool onset = frame[Channel::Onset] > 0.0f;
 	const double strength = frame[Channel::OnsetStrength];
-	const bool after_silence = onset && quiet_seconds_ >= parameters.silence_seconds;
+	// The level rises a frame or two before the onset is flagged, so the silence is remembered
+	// until the first onset of the sound that ended it.
+	if (music.instant_level() > 0.0) {
+		if (quiet_seconds_ > 0.0) {
+			silence_before_ = quiet_seconds_;
+		}
+		quiet_seconds_ = 0.0;
+	} else {
+		quiet_seconds_ += dt;
+	}
+	const bool after_silence = onset && silence_before_ >= parameters.silence_seconds;
 	const bool accented = onset && strength >= parameters.onset_strength && strength > 1.5 * onset_peak_;
 	started_ = after_silence || accented;
+	if (onset) {
+		silence_before_ = 0.0;
+	}
 	onset_peak_ = std::max(onset ? strength : 0.0, onset_peak_ * std::exp(-dt / onset_memory_seconds));
-	quiet_seconds_ = music.instant_level() > 0.0 ? 0.0 : quiet_seconds_ + dt;
 	if (started_) {
 		++phrases_;
 		for (int part = 0; part < 3; ++part) {

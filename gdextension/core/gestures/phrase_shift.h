@@ -24,6 +24,7 @@ public:
 
 private:
 	double quiet_seconds_ = 0.0;
+	double silence_before_ = 1e9; // of the silence before the current sound; the start counts as one
 	bool started_ = false;
 	int phrases_ = 0;
 	double onset_peak_ = 0.0;				// recent onset strength, decaying, to judge "much stronger"

@@ -1,0 +1,170 @@
+// The primitives one at a time, each on music made for it and analysed by the real feature engine.
+#include "core/gestures/accent_shrug.h"
+#include "core/gestures/performance_arc.h"
+#include "core/gestures/phrase_shift.h"
+#include "core/gestures/pitch_follow.h"
+#include "core/gestures/sustain_lift.h"
+#include "core/gestures/torso_sway.h"
+#include "gesture_test_music.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace cadenza;
+using features::Channel;
+using gestures::BodyOffsets;
+using gestures::Joint;
+
+namespace {
+
+// Runs one primitive over the frames; returns its offsets per frame.
+template <typename Primitive, typename Parameters>
+std::vector<BodyOffsets> run(const std::vector<features::Frame> &frames, const Parameters &parameters,
+		Primitive *primitive = nullptr, std::vector<bool> *started = nullptr) {
+	Primitive own;
+	Primitive &p = primitive ? *primitive : own;
+	gestures::MusicState music;
+	std::vector<BodyOffsets> out;
+	for (const features::Frame &frame : frames) {
+		music.update(frame, {}, 0.01);
+		BodyOffsets pose;
+		p.step(music, parameters, 0.01, pose);
+		out.push_back(pose);
+		if constexpr (std::is_same_v<Primitive, gestures::PhraseShift>) {
+			if (started) {
+				started->push_back(p.started());
+			}
+		}
+	}
+	return out;
+}
+
+std::vector<float> join(std::vector<float> a, const std::vector<float> &b) {
+	a.insert(a.end(), b.begin(), b.end());
+	return a;
+}
+
+// Skeleton-space hand height with these offsets on the canonical T-pose.
+float hand_height(const BodyOffsets &pose) {
+	std::array<Quat, body::joint_count> rotations;
+	for (size_t j = 0; j < rotations.size(); ++j) {
+		rotations[j] = Quat::from_rotation_vector(pose.rotation[j]);
+	}
+	return body::posed_positions(rotations)[static_cast<size_t>(Joint::LeftHand)].y;
+}
+
+} // namespace
+
+TEST_CASE("pitch following: a rising melody lifts head and hands, a falling one lowers them") {
+	const auto rising = test::analyse(test::tone(55, 67, 3.0));
+	const auto falling = test::analyse(test::tone(67, 55, 3.0));
+	const auto up = run<gestures::PitchFollow>(rising, gestures::PitchFollowParameters{});
+	const auto down = run<gestures::PitchFollow>(falling, gestures::PitchFollowParameters{});
+	const size_t late = up.size() - 20;
+	CHECK(up[late][Joint::Head].x < -0.002f);	// chin up
+	CHECK(down[late][Joint::Head].x > 0.002f); // chin down
+	const float rest = hand_height(BodyOffsets{});
+	CHECK(hand_height(up[late]) > rest + 0.002f);
+	CHECK(hand_height(down[late]) < rest - 0.002f);
+}
+
+TEST_CASE("pitch following is relative: a steady note, high or low, settles back to neutral") {
+	for (const double note : {48.0, 84.0}) {
+		const auto pose = run<gestures::PitchFollow>(test::analyse(test::tone(note, note, 8.0)), gestures::PitchFollowParameters{});
+		CHECK(std::abs(pose.back()[Joint::Head].x) < 1e-3f);
+	}
+}
+
+TEST_CASE("lift: a sustained loud note lifts and leans back; repeated notes do not") {
+	const auto held = run<gestures::SustainLift>(test::analyse(test::tone(70, 70, 4.0, 0.5f)), gestures::LiftParameters{});
+	CHECK(held.back()[Joint::Spine].x < -0.5f * 2.5f * M_PI / 180.0f); // leaning back
+	CHECK(held.back().root_position.y > 0.004f);						 // risen
+	const auto repeated = run<gestures::SustainLift>(test::analyse(test::click_track(300.0, 4.0, 1.0f)), gestures::LiftParameters{});
+	for (const BodyOffsets &pose : repeated) {
+		CHECK(pose.root_position.y < 0.001f);
+	}
+	const auto quiet = run<gestures::SustainLift>(test::analyse(test::tone(70, 70, 4.0, 0.01f)), gestures::LiftParameters{});
+	CHECK(quiet.back().root_position.y == 0.0f);
+}
+
+TEST_CASE("phrase shift: music after a silence starts a phrase and a new posture, reproducibly") {
+	const auto music = test::click_track(100.0, 3.0, 0.5f);
+	const auto frames = test::analyse(join(join(music, std::vector<float>(test::test_sample_rate * 2, 0.0f)), music));
+	std::vector<bool> started;
+	const gestures::PhraseParameters parameters;
+	const auto poses = run<gestures::PhraseShift>(frames, parameters, nullptr, &started);
+	std::vector<double> starts;
+	for (size_t k = 0; k < started.size(); ++k) {
+		if (started[k]) {
+			starts.push_back(frames[k].time);
+		}
+	}
+	REQUIRE(starts.size() >= 1);
+	CHECK(std::count_if(starts.begin(), starts.end(), [](double t) { return t > 4.9 && t < 5.2; }) == 1);
+	const BodyOffsets settled = poses[static_cast<size_t>(7.5 * 100)];
+	CHECK((settled[Joint::Spine] + settled[Joint::Head]).length() > 0.1f * 3.0f * M_PI / 180.0f);
+	// The same seed gives the same postures; another seed others.
+	const auto again = run<gestures::PhraseShift>(frames, parameters);
+	CHECK(again[750][Joint::Head] == settled[Joint::Head]);
+	gestures::PhraseParameters other = parameters;
+	other.seed = 2.0f;
+	CHECK(run<gestures::PhraseShift>(frames, other)[750][Joint::Head] != settled[Joint::Head]);
+	// In the silence the posture went back toward neutral.
+	const BodyOffsets silent = poses[static_cast<size_t>(4.9 * 100)];
+	CHECK(silent[Joint::Head].length() < poses[290][Joint::Head].length() + 1e-6f);
+}
+
+TEST_CASE("shrug: shoulders lift on accents and sink back between them") {
+	const auto poses = run<gestures::AccentShrug>(test::analyse(test::click_track(60.0, 10.0)), gestures::ShrugParameters{});
+	float highest = 0.0f, lowest = 1.0f;
+	for (size_t k = 500; k < 900; ++k) {
+		highest = std::max(highest, poses[k][Joint::LeftShoulder].z);
+		lowest = std::min(lowest, poses[k][Joint::LeftShoulder].z);
+		CHECK(poses[k][Joint::RightShoulder].z == doctest::Approx(-poses[k][Joint::LeftShoulder].z));
+	}
+	CHECK(highest > 0.3f * 4.0f * M_PI / 180.0f);
+	CHECK(lowest < 0.1f * highest); // released within a beat of a second
+}
+
+TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat") {
+	const auto frames = test::analyse(test::click_track(120.0, 16.0));
+	const auto poses = run<gestures::TorsoSway>(frames, gestures::SwayParameters{});
+	int crossings = 0;
+	for (size_t k = 801; k < 1401; ++k) { // 6 s, 12 beats
+		crossings += (poses[k][Joint::Spine].z > 0.0f) != (poses[k - 1][Joint::Spine].z > 0.0f);
+	}
+	CHECK(crossings >= 11);
+	CHECK(crossings <= 13);
+	gestures::SwayParameters free;
+	free.period_beats = 0.0f; // every 4 s
+	const auto loose = run<gestures::TorsoSway>(frames, free);
+	crossings = 0;
+	for (size_t k = 801; k < 1401; ++k) {
+		crossings += (loose[k][Joint::Spine].z > 0.0f) != (loose[k - 1][Joint::Spine].z > 0.0f);
+	}
+	CHECK(crossings >= 2);
+	CHECK(crossings <= 4);
+}
+
+TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {
+	const auto frames = test::analyse(test::click_track(100.0, 30.0));
+	gestures::ArcParameters arc;
+	arc.weight = 1.0f;
+	gestures::PerformanceArc performance;
+	gestures::MusicState music;
+	std::vector<double> scale;
+	for (const features::Frame &frame : frames) {
+		music.update(frame, {}, 0.01);
+		scale.push_back(performance.step(music, arc, 30.0));
+	}
+	CHECK(scale[100] < 0.5);
+	CHECK(scale[1500] == doctest::Approx(1.0));
+	CHECK(scale[2950] < 0.45);
+	for (size_t k = 1; k < scale.size(); ++k) {
+		CHECK(std::abs(scale[k] - scale[k - 1]) < 0.01);
+	}
+	arc.weight = 0.0f;
+	CHECK(performance.step(music, arc, 30.0) == 1.0);
+}

@@ -1,8 +1,10 @@
-// Writes feature frames for the training pipeline: a float32 .npy matrix (frames x channels) with
-// the schema as JSON beside it, or CSV. Files appear whole or not at all (written aside, renamed).
+// Writes what the command line computes: feature frames for the training pipeline (a float32 .npy
+// matrix, frames x channels, with the schema as JSON beside it, or CSV) and gesture offsets (CSV).
+// Files appear whole or not at all (written aside, renamed).
 #pragma once
 
 #include "core/features/feature_schema.h"
+#include "core/gestures/body_offsets.h"
 
 #include <string>
 #include <vector>
@@ -24,6 +26,10 @@ struct FeatureMetadata {
 std::string schema_path_for(const std::string &features_path);
 bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
 bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
+// time, beat, rms, loudness_db, then per joint <Joint>_x/_y/_z (rotation vector, degrees) and
+// root_x/_y/_z (cm).
+bool write_gesture_csv(const std::string &path, const std::vector<features::Frame> &frames,
+		const std::vector<gestures::BodyOffsets> &poses, std::string *error);
 bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
 
 } // namespace cadenza::cli

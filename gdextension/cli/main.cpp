@@ -2,11 +2,14 @@
 //
 //   cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]
 //                        [--render] [--beats-from-onsets] [--quiet]
+//   cadenza-cli gestures IN --out OUT.csv [--profile NAME|FILE] [--fps N] [--render] ...
 //
-// Writes the feature frames of the audio or MIDI file IN to OUT (.npy with OUT.schema.json beside
-// it, or CSV), computed by the same feature engine the Godot node runs.
+// `features` writes the feature frames of the audio or MIDI file IN to OUT (.npy with
+// OUT.schema.json beside it, or CSV), computed by the same feature engine the Godot node runs.
+// `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame.
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
+#include "core/gestures/gesture_engine.h"
 #include "core/midi/midi_render.h"
 #include "core/midi/smf_reader.h"
 #include "core/midi/symbolic_analyzer.h"
@@ -16,6 +19,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +39,12 @@ constexpr const char *usage_text =
 		"  --render MIDI only: play it with FluidSynth (FluidR3 GM) and analyse that audio, so models\n"
 		"          trained on audio see the features they know; without it, features come from the notes\n"
 		"  --beats-from-onsets  MIDI only: beats from the notes' timing, not the file's tempo map (for\n"
-		"          performances recorded without a click, whose map says nothing about the music)\n";
+		"          performances recorded without a click, whose map says nothing about the music)\n"
+		"\n"
+		"usage: cadenza-cli gestures IN --out OUT.csv [--profile NAME|FILE] and the options above\n"
+		"  the procedural gestures' offsets for every frame of IN: per joint, a rotation vector in\n"
+		"  degrees (x: forward pitch, y: turn left, z: tilt right), and the root's displacement in cm\n"
+		"  --profile a preset (still, normal, exaggerated, rhythmic; default normal) or a profile file\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -112,11 +122,16 @@ private:
 	int shown_ = -1;
 };
 
-int features_command(int argc, char **argv) {
-	std::string in, out, format;
+struct Options {
+	std::string in, out, format, profile = "normal";
 	long fps = 100;
 	features::DeltaMode delta = features::DeltaMode::Causal;
 	bool quiet = false, render = false, beats_from_onsets = false;
+};
+
+// Returns 0 when the options are good, else the exit status after saying what is wrong.
+int parse_options(int argc, char **argv, bool gestures, Options *options) {
+	Options &o = *options;
 	for (int i = 0; i < argc; ++i) {
 		const std::string arg = argv[i];
 		auto value = [&]() -> const char * { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -125,94 +140,116 @@ int features_command(int argc, char **argv) {
 			if (!v) {
 				return usage("--out needs a path");
 			}
-			out = v;
+			o.out = v;
 		} else if (arg == "--fps") {
 			const char *v = value();
 			char *end = nullptr;
-			fps = v ? std::strtol(v, &end, 10) : 0;
-			if (!v || *end != '\0' || fps < 1 || fps > 1000) {
+			o.fps = v ? std::strtol(v, &end, 10) : 0;
+			if (!v || *end != '\0' || o.fps < 1 || o.fps > 1000) {
 				return usage("--fps needs a whole number from 1 to 1000");
 			}
 		} else if (arg == "--delta") {
 			const char *v = value();
 			if (v && std::strcmp(v, "causal") == 0) {
-				delta = features::DeltaMode::Causal;
+				o.delta = features::DeltaMode::Causal;
 			} else if (v && std::strcmp(v, "centred") == 0) {
-				delta = features::DeltaMode::Centred;
+				o.delta = features::DeltaMode::Centred;
 			} else {
 				return usage("--delta is causal or centred");
 			}
-		} else if (arg == "--format") {
+		} else if (arg == "--format" && !gestures) {
 			const char *v = value();
 			if (!v || (std::strcmp(v, "npy") != 0 && std::strcmp(v, "csv") != 0)) {
 				return usage("--format is npy or csv");
 			}
-			format = v;
+			o.format = v;
+		} else if (arg == "--profile" && gestures) {
+			const char *v = value();
+			if (!v) {
+				return usage("--profile needs a preset name or a file");
+			}
+			o.profile = v;
 		} else if (arg == "--quiet") {
-			quiet = true;
+			o.quiet = true;
 		} else if (arg == "--render") {
-			render = true;
+			o.render = true;
 		} else if (arg == "--beats-from-onsets") {
-			beats_from_onsets = true;
+			o.beats_from_onsets = true;
 		} else if (!arg.empty() && arg[0] == '-') {
 			return usage(("unknown option " + arg).c_str());
-		} else if (in.empty()) {
-			in = arg;
+		} else if (o.in.empty()) {
+			o.in = arg;
 		} else {
 			return usage("more than one input");
 		}
 	}
-	if (in.empty() || out.empty()) {
-		return usage("features needs IN and --out OUT");
+	if (o.in.empty() || o.out.empty()) {
+		return usage(gestures ? "gestures needs IN and --out OUT" : "features needs IN and --out OUT");
 	}
-	if (format.empty()) {
-		format = ends_with(out, ".csv") ? "csv" : "npy";
+	if (o.format.empty()) {
+		o.format = ends_with(o.out, ".csv") ? "csv" : "npy";
 	}
+	return 0;
+}
 
+// The feature frames of the input, audio or MIDI; on failure says why and returns false.
+bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata) {
+	metadata->source = o.in;
+	metadata->frame_rate = o.fps;
+	metadata->delta = o.delta == features::DeltaMode::Centred ? "centred" : "causal";
+	std::string error;
+	if (is_midi_file(o.in)) {
+		if (!analyse_midi(o.in, o.fps, o.delta, o.render, o.beats_from_onsets, frames, metadata, &error)) {
+			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+			return false;
+		}
+		return true;
+	}
+	if (o.render || o.beats_from_onsets) {
+		usage(o.render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
+		return false;
+	}
+	ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
+	features::AudioFileSummary summary;
+	const bool read = features::analyse_audio_file(
+			o.in, o.fps, o.delta, [&](const features::Frame &f) { frames->push_back(f); },
+			[&](double fraction) { bar.show(fraction); }, &summary, &error);
+	bar.done();
+	if (!read) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return false;
+	}
+	if (summary.sanitized_samples > 0) {
+		std::fprintf(stderr, "cadenza-cli: warning: %lld NaN or infinite samples in '%s' were read as silence\n",
+				static_cast<long long>(summary.sanitized_samples), o.in.c_str());
+	}
+	metadata->source_kind = "audio";
+	metadata->sample_rate = summary.sample_rate;
+	metadata->lookahead_frames = o.delta == features::DeltaMode::Centred ? 2 : 0;
+	metadata->window_seconds = summary.window_seconds;
+	metadata->provided.set();
+	return true;
+}
+
+int features_command(int argc, char **argv) {
+	Options o;
+	if (const int status = parse_options(argc, argv, false, &o)) {
+		return status;
+	}
 	std::vector<features::Frame> frames;
 	cli::FeatureMetadata metadata;
-	metadata.source = in;
-	metadata.frame_rate = fps;
-	metadata.delta = delta == features::DeltaMode::Centred ? "centred" : "causal";
-	std::string error;
-	if (is_midi_file(in)) {
-		if (!analyse_midi(in, fps, delta, render, beats_from_onsets, &frames, &metadata, &error)) {
-			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
-			return 1;
-		}
-	} else {
-		if (render || beats_from_onsets) {
-			return usage(render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
-		}
-		ProgressBar bar(!quiet && isatty(STDERR_FILENO));
-		features::AudioFileSummary summary;
-		const bool read = features::analyse_audio_file(
-				in, fps, delta, [&](const features::Frame &f) { frames.push_back(f); },
-				[&](double fraction) { bar.show(fraction); }, &summary, &error);
-		bar.done();
-		if (!read) {
-			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
-			return 1;
-		}
-		if (summary.sanitized_samples > 0) {
-			std::fprintf(stderr, "cadenza-cli: warning: %lld NaN or infinite samples in '%s' were read as silence\n",
-					static_cast<long long>(summary.sanitized_samples), in.c_str());
-		}
-		metadata.source_kind = "audio";
-		metadata.sample_rate = summary.sample_rate;
-		metadata.lookahead_frames = delta == features::DeltaMode::Centred ? 2 : 0;
-		metadata.window_seconds = summary.window_seconds;
-		metadata.provided.set();
+	if (!analyse_input(o, &frames, &metadata)) {
+		return 1;
 	}
-
+	std::string error;
 	bool written = false;
-	if (format == "csv") {
-		written = cli::write_csv(out, frames, &error);
+	if (o.format == "csv") {
+		written = cli::write_csv(o.out, frames, &error);
 	} else {
 		// The schema first: features never stand without the description of their columns.
-		const std::string schema = cli::schema_path_for(out);
+		const std::string schema = cli::schema_path_for(o.out);
 		written = cli::write_schema(schema, metadata, static_cast<int64_t>(frames.size()), &error);
-		if (written && !cli::write_npy(out, frames, &error)) {
+		if (written && !cli::write_npy(o.out, frames, &error)) {
 			std::remove(schema.c_str());
 			written = false;
 		}
@@ -221,10 +258,63 @@ int features_command(int argc, char **argv) {
 		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
 		return 1;
 	}
-	if (!quiet) {
+	if (!o.quiet) {
 		std::fprintf(stderr, "cadenza-cli: %lld frames (%.2f s, %s) of %s -> %s\n",
-				static_cast<long long>(frames.size()), static_cast<double>(frames.size()) / static_cast<double>(fps),
-				metadata.source_kind.c_str(), in.c_str(), out.c_str());
+				static_cast<long long>(frames.size()), static_cast<double>(frames.size()) / static_cast<double>(o.fps),
+				metadata.source_kind.c_str(), o.in.c_str(), o.out.c_str());
+	}
+	return 0;
+}
+
+// A preset's name, or a profile file.
+std::optional<gestures::GestureProfile> load_profile(const std::string &name_or_path, std::string *error) {
+	if (auto profile = gestures::preset(name_or_path)) {
+		return profile;
+	}
+	std::ifstream in(name_or_path, std::ios::binary);
+	if (!in) {
+		*error = "'" + name_or_path + "' is neither a preset (still, normal, exaggerated, rhythmic) nor a readable file";
+		return std::nullopt;
+	}
+	const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+	auto profile = gestures::profile_from_text(text, error);
+	if (!profile) {
+		*error = "'" + name_or_path + "', " + *error;
+	}
+	return profile;
+}
+
+int gestures_command(int argc, char **argv) {
+	Options o;
+	if (const int status = parse_options(argc, argv, true, &o)) {
+		return status;
+	}
+	std::string error;
+	const auto profile = load_profile(o.profile, &error);
+	if (!profile) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	std::vector<features::Frame> frames;
+	cli::FeatureMetadata metadata;
+	if (!analyse_input(o, &frames, &metadata)) {
+		return 1;
+	}
+	gestures::GestureEngine engine(static_cast<double>(o.fps), *profile);
+	engine.set_performance_length(static_cast<double>(frames.size()) / static_cast<double>(o.fps));
+	std::vector<gestures::BodyOffsets> poses;
+	poses.reserve(frames.size());
+	for (const features::Frame &frame : frames) {
+		engine.step(frame);
+		poses.push_back(engine.offsets());
+	}
+	if (!cli::write_gesture_csv(o.out, frames, poses, &error)) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	if (!o.quiet) {
+		std::fprintf(stderr, "cadenza-cli: gestures (%s) for %lld frames of %s -> %s\n", o.profile.c_str(),
+				static_cast<long long>(frames.size()), o.in.c_str(), o.out.c_str());
 	}
 	return 0;
 }
@@ -234,6 +324,9 @@ int features_command(int argc, char **argv) {
 int main(int argc, char **argv) {
 	if (argc >= 2 && std::strcmp(argv[1], "features") == 0) {
 		return features_command(argc - 2, argv + 2);
+	}
+	if (argc >= 2 && std::strcmp(argv[1], "gestures") == 0) {
+		return gestures_command(argc - 2, argv + 2);
 	}
 	if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
 		std::fputs(usage_text, stdout);

@@ -34,7 +34,8 @@ inline std::vector<float> tone(double from_note, double to_note, double seconds,
 	std::vector<float> out(static_cast<size_t>(seconds * test_sample_rate));
 	double phase = 0.0;
 	for (size_t i = 0; i < out.size(); ++i) {
-		const double note = from_note + (to_note - from_note) * static_cast<double>(i) / static_cast<double>(out.size());
+		const double note =
+				from_note + (to_note - from_note) * static_cast<double>(i) / static_cast<double>(out.size());
 		phase += 440.0 * std::pow(2.0, (note - 69.0) / 12.0) / test_sample_rate;
 		out[i] = gain * static_cast<float>(std::sin(2.0 * M_PI * phase));
 	}

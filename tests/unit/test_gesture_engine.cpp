@@ -54,7 +54,9 @@ std::vector<float> band(double seconds) {
 		const double t = static_cast<double>(i) / test::test_sample_rate;
 		const double note = notes[static_cast<size_t>(t / 0.8) % 12];
 		const bool pause = std::fmod(t, 12.0) > 10.0;
-		audio[i] = pause ? 0.0f : audio[i] + 0.2f * static_cast<float>(std::sin(2 * M_PI * 440 * std::pow(2, (note - 69) / 12) * t));
+		audio[i] = pause ? 0.0f
+						 : audio[i] + 0.2f * static_cast<float>(
+													 std::sin(2 * M_PI * 440 * std::pow(2, (note - 69) / 12) * t));
 	}
 	return audio;
 }

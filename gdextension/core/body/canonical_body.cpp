@@ -50,8 +50,8 @@ Vec3 rest_position(Joint joint, float height) {
 	return position * (height / reference_height);
 }
 
-std::array<Vec3, joint_count> posed_positions(const std::array<Quat, joint_count> &local_rotations, Vec3 root_offset,
-		float height) {
+std::array<Vec3, joint_count> posed_positions(
+		const std::array<Quat, joint_count> &local_rotations, Vec3 root_offset, float height) {
 	// The table lists every parent before its children, so one pass composes the chain.
 	std::array<Quat, joint_count> world_rotations;
 	std::array<Vec3, joint_count> positions;

@@ -54,7 +54,7 @@ Vec3 rest_position(Joint joint, float height = reference_height);
 
 // Skeleton-space positions of every joint when each turns by `local_rotations` from its rest pose
 // and the root moves by `root_offset`: forward kinematics, for checking what gestures do to a body.
-std::array<Vec3, joint_count> posed_positions(const std::array<Quat, joint_count> &local_rotations,
-		Vec3 root_offset = {}, float height = reference_height);
+std::array<Vec3, joint_count> posed_positions(
+		const std::array<Quat, joint_count> &local_rotations, Vec3 root_offset = {}, float height = reference_height);
 
 } // namespace cadenza::body

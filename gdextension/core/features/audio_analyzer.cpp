@@ -154,6 +154,7 @@ void AudioAnalyzer::switch_sample_rate() {
 	samples_ = 0;
 	hop_fill_ = 0;
 	last_beat_sample_ = -1;
+	beat_clock_.reset();
 	beat_since_frame_ = onset_since_frame_ = false;
 	onset_strength_since_frame_ = 0.0f;
 	std::fill(std::begin(onset_samples_), std::end(onset_samples_), -1);
@@ -285,13 +286,20 @@ void AudioAnalyzer::compute_frame() {
 
 	const int64_t now = frame_end(next_frame_);
 	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
-	f[Channel::Beat] = beat_since_frame_ && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
+	// aubio places beats on its hop grid and re-phases them every 1.5 s, so they jitter and drift by
+	// 10-30 ms against the music; the frames report the steady grid fitted to them (beat_clock.h).
+	const bool heard = beat_since_frame_ && envelope_ >= beat_gate_rms && last_beat_sample_ >= 0;
+	const double beats_before = beat_clock_.beats();
+	beat_clock_.update(1.0 / static_cast<double>(settings_.frame_rate), bpm,
+			heard ? std::optional<double>(static_cast<double>(now - last_beat_sample_) / static_cast<double>(sr))
+				  : std::nullopt);
+	const bool on_grid = beat_clock_.rate() > 0.0 && std::floor(beat_clock_.beats()) > std::floor(beats_before);
+	f[Channel::Beat] = on_grid && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;
 	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_tempo_get_confidence(a.tempo), 0.0f), 0.0f, 1.0f);
 	f[Channel::BeatAccent] = beat_accent_;
-	if (last_beat_sample_ >= 0 && bpm > 0.0f) {
-		const double phase = static_cast<double>(now - last_beat_sample_) / (60.0 / bpm * sr);
-		f[Channel::BeatPhase] = static_cast<float>(phase - std::floor(phase));
+	if (beat_clock_.rate() > 0.0) {
+		f[Channel::BeatPhase] = static_cast<float>(beat_clock_.phase());
 	}
 
 	f[Channel::Onset] = onset_since_frame_ ? 1.0f : 0.0f;

@@ -14,6 +14,7 @@
 // time (aubio predicts them); onset flags come 40-50 ms after the onset (aubio's peak picking).
 #pragma once
 
+#include "core/features/beat_clock.h"
 #include "core/features/feature_schema.h"
 #include "core/features/frame_clock.h"
 
@@ -117,6 +118,7 @@ private:
 
 	// Results of the hop-rate analysers since the previous frame.
 	int64_t last_beat_sample_ = -1;
+	BeatClock beat_clock_; // the grid the frames' beats are reported on
 	bool beat_since_frame_ = false;
 	bool onset_since_frame_ = false;
 	float onset_strength_since_frame_ = 0.0f;

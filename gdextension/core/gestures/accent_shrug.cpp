@@ -21,8 +21,8 @@ void AccentShrug::step(const MusicState &music, const ShrugParameters &parameter
 		const double over = (accent - parameters.threshold) / std::max(1e-3f, 1.0f - parameters.threshold);
 		impulse_ = std::max(impulse_, (0.5 + 0.5 * std::min(over, 1.0)) * music.instant_level());
 	}
-	const auto lift = static_cast<float>(lift_.step(impulse_, dt)) * parameters.lift_degrees *
-			std::numbers::pi_v<float> / 180.0f;
+	const auto lift =
+			static_cast<float>(lift_.step(impulse_, dt)) * parameters.lift_degrees * std::numbers::pi_v<float> / 180.0f;
 	out[Joint::LeftShoulder] += shoulder_raise(Joint::LeftShoulder, lift);
 	out[Joint::RightShoulder] += shoulder_raise(Joint::RightShoulder, lift);
 }

@@ -15,7 +15,7 @@ public:
 	void reset() { *this = AccentShrug{}; }
 
 private:
-	double impulse_ = 0.0;	// the latest accent's strength, decaying
+	double impulse_ = 0.0;	  // the latest accent's strength, decaying
 	DampedSpring lift_{0.12}; // the shoulders' quick rise toward it
 };
 

@@ -119,8 +119,8 @@ void GestureEngine::step(const features::Frame &frame) {
 
 void GestureEngine::mix(double arc) {
 	const GestureProfile &p = profile_;
-	const std::array<float, PartCount> weights = {p.head_bob.weight, p.sway.weight, p.lift.weight,
-			p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
+	const std::array<float, PartCount> weights = {
+			p.head_bob.weight, p.sway.weight, p.lift.weight, p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
 	BodyOffsets gestures;
 	for (size_t i = 0; i < parts_.size(); ++i) {
 		gestures.add(parts_[i], weights[i]);

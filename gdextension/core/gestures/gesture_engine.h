@@ -84,8 +84,8 @@ private:
 	void mix(double arc);
 
 	double frame_rate_;
-	GestureProfile target_;	 // as set
-	GestureProfile profile_; // what the gestures use now: every value gliding toward target_
+	GestureProfile target_;			   // as set
+	GestureProfile profile_;		   // what the gestures use now: every value gliding toward target_
 	std::vector<DampedSpring> glides_; // one per profile field
 	double performance_length_ = 0.0;
 

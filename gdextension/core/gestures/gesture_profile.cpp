@@ -12,10 +12,10 @@ namespace {
 
 constexpr int text_version = 1;
 
-#define CADENZA_FIELD(section, name, minimum, maximum, step, unit)                                          \
-	ProfileField {                                                                                          \
-		#section, #name, minimum, maximum, step, unit, [](GestureProfile &p) -> float & { return p.section.name; }, \
-				[](const GestureProfile &p) { return p.section.name; }                                      \
+#define CADENZA_FIELD(section, name, minimum, maximum, step, unit)                                                     \
+	ProfileField {                                                                                                     \
+		#section, #name, minimum, maximum, step, unit, [](GestureProfile &p) -> float & { return p.section.name; },    \
+				[](const GestureProfile &p) { return p.section.name; }                                                 \
 	}
 
 const std::array fields = {
@@ -209,7 +209,7 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 		if (key == "version") {
 			if (*value != static_cast<float>(text_version)) {
 				return fail("profile version " + std::string(value_text) + " is not supported (this is version " +
-						std::to_string(text_version) + ")");
+							std::to_string(text_version) + ")");
 			}
 			versioned = true;
 			continue;
@@ -223,7 +223,7 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 		}
 		if (*value < field->minimum || *value > field->maximum) {
 			return fail(std::string(key) + " = " + std::string(value_text) + " is outside " +
-					format_number(field->minimum) + ".." + format_number(field->maximum));
+						format_number(field->minimum) + ".." + format_number(field->maximum));
 		}
 		field->value(profile) = *value;
 	}

@@ -49,8 +49,8 @@ struct LiftParameters {
 	float weight = 1.0f;
 	float lean_degrees = 5.0f;
 	float rise_centimetres = 1.0f;
-	float hold_seconds = 0.4f;	// how long a note must ring, with no new onset, to count as sustained
-	float threshold = 0.6f;		// level above which it counts as loud
+	float hold_seconds = 0.4f; // how long a note must ring, with no new onset, to count as sustained
+	float threshold = 0.6f;	   // level above which it counts as loud
 	float response_seconds = 0.8f;
 };
 

@@ -18,7 +18,7 @@ public:
 private:
 	DampedSpring depth_{0.5};
 	DampedSpring tempo_{1.0}; // beats per second, smoothed
-	double accent_ = 0.0; // of the latest beat, held until the next
+	double accent_ = 0.0;	  // of the latest beat, held until the next
 };
 
 } // namespace cadenza::gestures

@@ -26,7 +26,8 @@ void MusicState::update(const features::Frame &frame, const DynamicsParameters &
 	time_ = started_ ? time_ + dt : 0.0;
 	started_ = true;
 	// A tempo no music has is no tempo: it would make the beat clock spin or stall.
-	const double tempo = frame_[Channel::Tempo] >= 20.0f && frame_[Channel::Tempo] <= 400.0f ? frame_[Channel::Tempo] : 0.0;
+	const double tempo =
+			frame_[Channel::Tempo] >= 20.0f && frame_[Channel::Tempo] <= 400.0f ? frame_[Channel::Tempo] : 0.0;
 	std::optional<double> beat_seconds_ago;
 	if (frame_[Channel::Beat] > 0.0f && tempo > 0.0) {
 		beat_seconds_ago = frame_[Channel::BeatPhase] * 60.0 / tempo; // beats are flagged up to a frame late

@@ -20,10 +20,11 @@ double PerformanceArc::step(const MusicState &music, const ArcParameters &parame
 	}
 	double arc = 0.0;
 	if (start_time_ >= 0.0) {
-		const double in = parameters.ramp_in_seconds > 0.0 ? (music.time() - start_time_) / parameters.ramp_in_seconds : 1.0;
+		const double in =
+				parameters.ramp_in_seconds > 0.0 ? (music.time() - start_time_) / parameters.ramp_in_seconds : 1.0;
 		const double out = length_seconds > 0.0 && parameters.ramp_out_seconds > 0.0
-				? (length_seconds - music.time()) / parameters.ramp_out_seconds
-				: 1.0;
+								   ? (length_seconds - music.time()) / parameters.ramp_out_seconds
+								   : 1.0;
 		arc = smoothstep(std::min(in, out));
 	}
 	const double shaped = parameters.start_scale + (1.0 - parameters.start_scale) * arc;

@@ -27,8 +27,8 @@ private:
 	double silence_before_ = 1e9; // of the silence before the current sound; the start counts as one
 	bool started_ = false;
 	int phrases_ = 0;
-	double onset_peak_ = 0.0;				// recent onset strength, decaying, to judge "much stronger"
-	std::array<float, 3> target_{};			// lean forward, turn left, head tilt right: -1..1
+	double onset_peak_ = 0.0;			  // recent onset strength, decaying, to judge "much stronger"
+	std::array<float, 3> target_{};		  // lean forward, turn left, head tilt right: -1..1
 	std::array<DampedSpring, 3> posture_; // followed over settle_seconds
 };
 

@@ -24,7 +24,8 @@ void TorsoSway::step(const MusicState &music, const SwayParameters &parameters, 
 		speed *= 1.0 + bar_pull * (error - std::round(error));
 	}
 	cycles_ += speed * dt;
-	const double amplitude = amplitude_.step(parameters.amplitude_degrees * music.level(), dt) * std::numbers::pi / 180.0;
+	const double amplitude =
+			amplitude_.step(parameters.amplitude_degrees * music.level(), dt) * std::numbers::pi / 180.0;
 	const auto lean = static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * cycles_));
 	const float tilt = (1.0f - parameters.twist) * lean, turn = parameters.twist * lean;
 	out[Joint::Spine] += tilt_right(spine_share * tilt) + turn_left(spine_share * turn);

@@ -186,6 +186,9 @@ int parse_options(int argc, char **argv, bool gestures, Options *options) {
 	if (o.in.empty() || o.out.empty()) {
 		return usage(gestures ? "gestures needs IN and --out OUT" : "features needs IN and --out OUT");
 	}
+	if ((o.render || o.beats_from_onsets) && !is_midi_file(o.in)) {
+		return usage(o.render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
+	}
 	if (o.format.empty()) {
 		o.format = ends_with(o.out, ".csv") ? "csv" : "npy";
 	}
@@ -204,10 +207,6 @@ bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::
 			return false;
 		}
 		return true;
-	}
-	if (o.render || o.beats_from_onsets) {
-		usage(o.render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
-		return false;
 	}
 	ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
 	features::AudioFileSummary summary;

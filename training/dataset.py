@@ -11,7 +11,7 @@ everything else runs in the toolchain root through `tools/cadenza exec`.
     python3 -m training.dataset sarasua RECORDING_DIR
 
 Each writes build/dataset/takes/NAME/ (the take, training.take) and then build/dataset/NAME/ (the
-training set, training.preprocess); `--takes-only` stops after the take, and
+training set, training.preprocess); MediaPipe's output goes to build/dataset/pose/NAME/; `--takes-only` stops after the take, and
 `python3 -m training.dataset combine TAKE_DIR... --name ALL` makes one set from several takes.
 """
 
@@ -40,7 +40,7 @@ def in_root(*command):
     run([REPO / "tools" / "cadenza", "exec", *command], cwd=REPO)
 
 
-def _runs(python, code):
+def _python_succeeds(python, code):
     return subprocess.run([str(python), "-c", code], capture_output=True).returncode == 0
 
 
@@ -49,17 +49,26 @@ def pose_python() -> Path:
     venv = CACHE / "pose-venv"
     python = venv / "bin" / "python"
     wanted = MEDIAPIPE.split("==")[1]
-    if python.exists() and _runs(python, f"import mediapipe; assert mediapipe.__version__ == {wanted!r}"):
+    if python.exists() and _python_succeeds(python, f"import mediapipe; assert mediapipe.__version__ == {wanted!r}"):
         return python
     supported = "import sys; assert (3, 9) <= sys.version_info[:2] <= (3, 12)"
     candidates = [os.environ.get("CADENZA_POSE_PYTHON"), sys.executable, *map(shutil.which, POSE_PYTHONS)]
-    host = next((p for p in candidates if p and _runs(p, supported)), None)
+    host = next((p for p in candidates if p and _python_succeeds(p, supported)), None)
     if not host:
         raise SystemExit(f"MediaPipe pose needs Python 3.9-3.12 for {MEDIAPIPE}; found none (tried this Python and "
                          f"{', '.join(POSE_PYTHONS)}); set CADENZA_POSE_PYTHON=/path/to/python3.x")
     run([host, "-m", "venv", "--clear", venv])
     run([python, "-m", "pip", "install", "-q", MEDIAPIPE])
     return python
+
+
+def c3d_as_csv(c3d: Path, out: Path) -> Path:
+    """Converts a C3D file to a positions CSV in the pose venv, where pip can install `c3d`."""
+    python = pose_python()
+    if not _python_succeeds(python, "import c3d"):
+        run([python, "-m", "pip", "install", "-q", "c3d"])
+    run([python, "-m", "training.adapters.c3d_file", c3d, out], cwd=REPO)
+    return out
 
 
 def extract_pose(video: Path, pose_dir: Path):
@@ -89,6 +98,7 @@ def main(argv=None):
         sources[kind].add_argument("source", type=Path)
         sources[kind].add_argument("--audio", type=Path, required=True)
         sources[kind].add_argument("--fps", type=float, help="frame rate (positions files only)")
+        sources[kind].add_argument("--scale", type=float, help="metres per file unit (default: from the body's size)")
     sources["sarasua"] = sub.add_parser("sarasua", help="a recording folder of the Sarasua et al. layout")
     sources["sarasua"].add_argument("source", type=Path)
     sources["combine"] = sub.add_parser("combine", help="one training set from several take folders")
@@ -115,15 +125,19 @@ def main(argv=None):
             else:
                 video = args.source.resolve()
                 media = (args.audio or args.source).resolve()
-            extract_pose(video, take / "pose")
-            in_root("python3", "-m", "training.takes", "video", take / "pose", media, "--out", take,
+            pose = out / "pose" / name
+            extract_pose(video, pose)
+            in_root("python3", "-m", "training.takes", "video", pose, media, "--out", take,
                     "--min-visibility", getattr(args, "min_visibility", 0.3),
                     *(["--mirrored"] if getattr(args, "mirrored", False) else []))
         elif args.kind == "sarasua":
             in_root("python3", "-m", "training.takes", "sarasua", args.source.resolve(), "--out", take)
         else:
-            in_root("python3", "-m", "training.takes", args.kind, args.source.resolve(), args.audio.resolve(),
-                    "--out", take, *(["--fps", args.fps] if args.fps else []))
+            kind, motion = args.kind, args.source.resolve()
+            if kind == "c3d":
+                kind, motion = "positions", c3d_as_csv(motion, out / "converted" / f"{name}.csv")
+            in_root("python3", "-m", "training.takes", kind, motion, args.audio.resolve(),
+                    "--out", take, *(["--fps", args.fps] if args.fps else []), *(["--scale", args.scale] if args.scale else []))
         takes = [take]
     if not args.takes_only:
         in_root("python3", "-m", "training.preprocess", *takes, "--out", out / name, *args.preprocess)

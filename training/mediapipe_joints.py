@@ -34,7 +34,8 @@ longer gaps (and at the ends with no frame to interpolate from) are marked inval
 
 import numpy as np
 
-from .skeleton import JOINT_INDEX, JOINTS, rest_positions
+from .gaps import fill_gaps, runs
+from .skeleton import JOINT_INDEX, JOINTS, heading_rotation, rest_positions
 
 NOSE, LEFT_EAR, RIGHT_EAR = 0, 7, 8
 LEFT_SHOULDER, RIGHT_SHOULDER, LEFT_ELBOW, RIGHT_ELBOW, LEFT_WRIST, RIGHT_WRIST = 11, 12, 13, 14, 15, 16
@@ -60,38 +61,10 @@ NECK_FRACTION = (_REST[JOINT_INDEX["Neck"], 1] - SHOULDER_LINE_HEIGHT) / (_REST[
 CLAVICLE_FRACTION = _REST[JOINT_INDEX["LeftShoulder"], 0] / _REST[JOINT_INDEX["LeftUpperArm"], 0]
 
 
-def fill_gaps(values, missing, max_gap):
-    """Linear interpolation over runs of `missing` frames no longer than `max_gap` that have a
-    present frame on both sides. values: (frames, ...); missing: (frames,) bool. Returns the filled
-    copy and the mask of frames still missing."""
-    values = np.array(values, dtype=np.float64)
-    still_missing = missing.copy()
-    frames = len(missing)
-    i = 0
-    while i < frames:
-        if not missing[i]:
-            i += 1
-            continue
-        end = i
-        while end < frames and missing[end]:
-            end += 1
-        if i > 0 and end < frames and end - i <= max_gap:
-            t = (np.arange(i, end) - (i - 1)) / (end - (i - 1))
-            shape = (-1,) + (1,) * (values.ndim - 1)
-            values[i:end] = values[i - 1] + (values[end] - values[i - 1]) * t.reshape(shape)
-            still_missing[i:end] = False
-        i = end
-    return values, still_missing
-
-
 def to_godot_axes(world):
     """MediaPipe world (x right, y down, z away from the camera) -> Godot (X left of a performer
     facing the camera, Y up, Z towards the camera)."""
     return np.asarray(world, dtype=np.float64) * np.array([1.0, -1.0, -1.0])
-
-
-def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
 def labels_contradict_facing(landmarks):
@@ -102,15 +75,6 @@ def labels_contradict_facing(landmarks):
     facing = landmarks[:, NOSE] - 0.5 * (landmarks[:, LEFT_EAR] + landmarks[:, RIGHT_EAR])
     handedness = np.einsum("ij,ij->i", np.cross(left, up), facing)
     return bool(np.nanmedian(handedness) < 0)
-
-
-def heading_rotation(joints):
-    """Rotation about Y (3x3) that turns the take's median left direction (shoulders and hips) to +X."""
-    left = (joints[:, JOINT_INDEX["LeftUpperArm"]] - joints[:, JOINT_INDEX["RightUpperArm"]])
-    left = np.nanmedian(_unit(left * np.array([1.0, 0.0, 1.0])), axis=0)
-    angle = np.arctan2(left[2], left[0])  # from +X towards +Z
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def landmarks_to_joints(landmarks):
@@ -169,7 +133,7 @@ def map_pose(world, visibility, min_visibility=0.3, max_gap=8, mirrored_video=Fa
     report.update({
         "frames_interpolated": int((frames_missing & ~still_missing).sum()),
         "frames_invalid": int(still_missing.sum()),
-        "long_gaps": _runs(still_missing),
+        "long_gaps": [list(run) for run in runs(still_missing)],
         "mirrored_video": mirrored_video,
         "labels_swapped": swapped,
         "heading_turn_degrees": round(float(np.degrees(np.arctan2(rotation[0, 2], rotation[0, 0]))), 1),
@@ -179,9 +143,3 @@ def map_pose(world, visibility, min_visibility=0.3, max_gap=8, mirrored_video=Fa
                              ("hips", [LEFT_HIP, RIGHT_HIP]))},
     })
     return joints.astype(np.float32), ~still_missing, report
-
-
-def _runs(mask):
-    """[start, end) of each run of True in `mask`."""
-    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return [[int(s), int(e)] for s, e in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))]

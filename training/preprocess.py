@@ -30,20 +30,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import save_npz, write_json
+from .atomic import replacing_dir, save_npz, write_json
 from .engine_features import engine_features, extract_audio
+from .gaps import runs
 from .skeleton import COORDINATE_NAMES, JOINT_INDEX, JOINTS, mirror_left_right
 from .take import load_take, resample_frames
 
 
 def hip_centred(joints):
     return joints - joints[:, JOINT_INDEX["Hips"]][:, None, :]
-
-
-def runs(mask):
-    """[start, end) of each run of True in `mask`."""
-    edges = np.diff(np.concatenate([[0], np.asarray(mask, dtype=np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1).tolist(), np.flatnonzero(edges == -1).tolist()))
 
 
 def split_by_time(valid, segment_frames, gap_frames, test_fraction, rng):
@@ -100,7 +95,8 @@ class MinMaxScaler:
 
 def stretched_take(take_dir, arrays, meta, rate, cli=None):
     """The take played `rate` times faster: features re-analysed from time-stretched audio by the
-    CLI, joints resampled at original frame k * rate. Returns (joints, valid, features)."""
+    CLI, joints resampled at original frame k * rate. Returns (joints, valid, features, frames of the
+    stretched take per original frame)."""
     fps = meta["fps"]
     with tempfile.TemporaryDirectory() as scratch:
         audio = extract_audio(Path(take_dir) / "audio.wav", Path(scratch) / "stretched.wav", tempo=rate)
@@ -156,41 +152,41 @@ def build_dataset(take_dirs, out_dir, segment_seconds=10.0, test_fraction=0.2, g
     joint_scaler = MinMaxScaler.fit(np.concatenate([j.reshape(len(j), -1) for _, j, _ in train]))
     scaled = [(record, joint_scaler.transform(j.reshape(len(j), -1)).astype(np.float32),
                feature_scaler.transform(f).astype(np.float32)) for record, j, f in pieces]
-    out_dir = Path(out_dir)
-    for split in ("train", "test"):
-        xs, ys, segment_ids, starts = [], [], [], []
-        for segment_id, (record, y, x) in enumerate(scaled):
-            if record["split"] != split:
-                continue
-            for start in range(0, len(y) - slice_frames + 1, slice_frames):
-                xs.append(x[start:start + slice_frames])
-                ys.append(y[start:start + slice_frames])
-                segment_ids.append(segment_id)
-                starts.append(start)
-        save_npz(out_dir / f"{split}.npz",
-                 x=np.asarray(xs, dtype=np.float32).reshape(-1, slice_frames, len(feature_names)),
-                 y=np.asarray(ys, dtype=np.float32).reshape(-1, slice_frames, len(COORDINATE_NAMES)),
-                 segment=np.asarray(segment_ids, dtype=np.int32), start=np.asarray(starts, dtype=np.int32))
-    save_npz(out_dir / "frames.npz", x=np.concatenate([x for _, _, x in scaled]),
-             y=np.concatenate([y for _, y, _ in scaled]),
-             segment=np.concatenate([np.full(len(y), i, dtype=np.int32) for i, (_, y, _) in enumerate(scaled)]))
-    train_frames = sum(len(j) for _, j, _ in train)
-    write_json(out_dir / "scaler.json", {
-        "range": [-1.0, 1.0], "fitted_on": f"training segments with their augmentations ({train_frames} frames)",
-        "features": feature_scaler.to_json(feature_names), "joints": joint_scaler.to_json(COORDINATE_NAMES)})
-    manifest = {
-        "fps": fps, "slice_frames": slice_frames, "joints": list(JOINTS), "coordinates": list(COORDINATE_NAMES),
-        "features": feature_names, "feature_schema": takes[0][2]["feature_schema"],
-        "hip_centred": "per frame", "axes": "metres before scaling; Godot: Y up, character faces +Z, left +X",
-        "split": {"segment_seconds": segment_seconds, "test_fraction": test_fraction, "gap_seconds": gap_seconds,
-                  "seed": seed},
-        "augmentation": {"stretch_rates": list(stretch_rates), "mirror": mirror},
-        "takes": [{"dir": str(d), "source": m["source"], "frames": m["frames"]} for d, _, m in takes],
-        "segments": [record for record, _, _ in scaled],
-        "counts": {split: {"segments": sum(r["split"] == split for r, _, _ in scaled),
-                           "frames": sum(len(y) for r, y, _ in scaled if r["split"] == split)} for split in ("train", "test")},
-    }
-    write_json(out_dir / "manifest.json", manifest)
+    with replacing_dir(out_dir) as staging:
+        for split in ("train", "test"):
+            xs, ys, segment_ids, starts = [], [], [], []
+            for segment_id, (record, y, x) in enumerate(scaled):
+                if record["split"] != split:
+                    continue
+                for start in range(0, len(y) - slice_frames + 1, slice_frames):
+                    xs.append(x[start:start + slice_frames])
+                    ys.append(y[start:start + slice_frames])
+                    segment_ids.append(segment_id)
+                    starts.append(start)
+            save_npz(staging / f"{split}.npz",
+                     x=np.asarray(xs, dtype=np.float32).reshape(-1, slice_frames, len(feature_names)),
+                     y=np.asarray(ys, dtype=np.float32).reshape(-1, slice_frames, len(COORDINATE_NAMES)),
+                     segment=np.asarray(segment_ids, dtype=np.int32), start=np.asarray(starts, dtype=np.int32))
+        save_npz(staging / "frames.npz", x=np.concatenate([x for _, _, x in scaled]),
+                 y=np.concatenate([y for _, y, _ in scaled]),
+                 segment=np.concatenate([np.full(len(y), i, dtype=np.int32) for i, (_, y, _) in enumerate(scaled)]))
+        train_frames = sum(len(j) for _, j, _ in train)
+        write_json(staging / "scaler.json", {
+            "range": [-1.0, 1.0], "fitted_on": f"training segments with their augmentations ({train_frames} frames)",
+            "features": feature_scaler.to_json(feature_names), "joints": joint_scaler.to_json(COORDINATE_NAMES)})
+        manifest = {
+            "fps": fps, "slice_frames": slice_frames, "joints": list(JOINTS), "coordinates": list(COORDINATE_NAMES),
+            "features": feature_names, "feature_schema": takes[0][2]["feature_schema"],
+            "hip_centred": "per frame", "axes": "metres before scaling; Godot: Y up, character faces +Z, left +X",
+            "split": {"segment_seconds": segment_seconds, "test_fraction": test_fraction, "gap_seconds": gap_seconds,
+                      "seed": seed},
+            "augmentation": {"stretch_rates": list(stretch_rates), "mirror": mirror},
+            "takes": [{"dir": str(d), "source": m["source"], "frames": m["frames"]} for d, _, m in takes],
+            "segments": [record for record, _, _ in scaled],
+            "counts": {split: {"segments": sum(r["split"] == split for r, _, _ in scaled),
+                               "frames": sum(len(y) for r, y, _ in scaled if r["split"] == split)} for split in ("train", "test")},
+        }
+        write_json(staging / "manifest.json", manifest)
     return manifest
 
 

@@ -26,7 +26,6 @@ JOINT_TABLE = (
 REFERENCE_HEIGHT = 1.75
 
 JOINTS = tuple(name for name, _, _ in JOINT_TABLE)
-PARENTS = tuple(parent for _, parent, _ in JOINT_TABLE)
 JOINT_INDEX = {name: i for i, name in enumerate(JOINTS)}
 COORDINATE_NAMES = tuple(f"{name}.{axis}" for name in JOINTS for axis in "xyz")
 
@@ -56,3 +55,13 @@ def mirror_left_right(joints):
     mirrored = np.asarray(joints)[..., MIRROR, :]  # fancy indexing copies
     mirrored[..., 0] *= -1.0
     return mirrored
+
+
+def heading_rotation(joints):
+    """Rotation about Y (3x3) that turns the take's median left direction (from the right upper arm
+    to the left one, in the ground plane) to +X, so the body faces +Z. joints: (frames, 14, 3)."""
+    left = (joints[:, JOINT_INDEX["LeftUpperArm"]] - joints[:, JOINT_INDEX["RightUpperArm"]]) * np.array([1.0, 0.0, 1.0])
+    left = np.nanmedian(left / np.linalg.norm(left, axis=-1, keepdims=True), axis=0)
+    angle = np.arctan2(left[2], left[0])  # from +X towards +Z
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])

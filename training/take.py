@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import save_npz, write_json
+from .atomic import replacing_dir, save_npz, write_json
 from .engine_features import engine_features, extract_audio, pair_frames, stream_start_times
 from .skeleton import JOINTS
 
@@ -42,33 +42,33 @@ def build_take(out_dir: Path, joints, valid, pose_fps: float, media: Path, sourc
     writes the take folder. Frame rates that are not whole numbers are resampled to the nearest one
     (the CLI takes whole frames per second). `pose_start` is when pose frame 0 is in `media`'s
     timeline (default: the video stream's start time, 0 for an audio file)."""
-    out_dir = Path(out_dir)
     joints, valid = np.asarray(joints, dtype=np.float64), np.asarray(valid, dtype=bool)
     if joints.ndim != 3 or joints.shape[1:] != (len(JOINTS), 3) or valid.shape != joints.shape[:1]:
         raise ValueError(f"expected joints (frames, {len(JOINTS)}, 3) and valid (frames,), got {joints.shape}, {valid.shape}")
     if not np.isfinite(joints[valid]).all():
         raise ValueError("joints marked valid contain NaN or infinity")
     fps = int(round(pose_fps))
-    if abs(fps - pose_fps) > 1e-6:
+    if abs(fps - pose_fps) > 1e-3:  # BVH frame times like 0.0083333 are whole rates
         duration_frames = (len(joints) - 1) * fps / pose_fps
         joints, valid = resample_frames(joints, valid, np.arange(int(duration_frames) + 1) * pose_fps / fps)
-    starts = stream_start_times(media)
-    if "audio" not in starts:
-        raise ValueError(f"{media} has no audio stream")
-    pose_start = starts.get("video", 0.0) if pose_start is None else pose_start
-    audio = extract_audio(media, out_dir / "audio.wav")
-    features, schema = engine_features(audio, out_dir / "features.npy", fps, cli)
-    pose_index, feature_index, pairing = pair_frames(len(joints), len(features), fps, pose_start, starts["audio"])
-    joints, valid = joints[pose_index], valid[pose_index]
-    save_npz(out_dir / "take.npz", joints=joints.astype(np.float32), valid=valid,
-             features=features[feature_index].astype(np.float32), time=pose_start + pose_index / fps)
-    meta = {
-        "fps": fps, "frames": int(len(joints)), "valid_frames": int(valid.sum()),
-        "joints": list(JOINTS), "features": [c["name"] for c in schema["channels"]],
-        "feature_schema": {k: v for k, v in schema.items() if k != "source"},
-        "source": source, "pairing": pairing,
-    }
-    write_json(out_dir / "take.json", meta)
+    with replacing_dir(out_dir) as staging:
+        starts = stream_start_times(media)
+        if "audio" not in starts:
+            raise ValueError(f"{media} has no audio stream")
+        pose_start = starts.get("video", 0.0) if pose_start is None else pose_start
+        audio = extract_audio(media, staging / "audio.wav")
+        features, schema = engine_features(audio, staging / "features.npy", fps, cli)
+        pose_index, feature_index, pairing = pair_frames(len(joints), len(features), fps, pose_start, starts["audio"])
+        joints, valid = joints[pose_index], valid[pose_index]
+        save_npz(staging / "take.npz", joints=joints.astype(np.float32), valid=valid,
+                 features=features[feature_index].astype(np.float32), time=pose_start + pose_index / fps)
+        meta = {
+            "fps": fps, "frames": int(len(joints)), "valid_frames": int(valid.sum()),
+            "joints": list(JOINTS), "features": [c["name"] for c in schema["channels"]],
+            "feature_schema": {k: v for k, v in schema.items() if k != "source"},
+            "source": source, "pairing": pairing,
+        }
+        write_json(staging / "take.json", meta)
     return meta
 
 

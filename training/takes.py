@@ -29,10 +29,10 @@ def video_take(pose_dir: Path, media: Path, out: Path, min_visibility: float, ma
     return build_take(out, joints, valid, pose["fps"], media, source, cli)
 
 
-def motion_take(kind: str, motion: Path, media: Path, out: Path, fps: float | None, cli=None):
+def motion_take(kind: str, motion: Path, media: Path, out: Path, fps: float | None, scale: float | None = None, cli=None):
     from . import adapters
 
-    joints, valid, motion_fps, report = adapters.load(kind, motion, fps)
+    joints, valid, motion_fps, report = adapters.load(kind, motion, fps, scale)
     return build_take(out, joints, valid, motion_fps, media, {"kind": kind, "motion": str(motion),
                                                                 "media": str(media), "adapter": report}, cli,
                       pose_start=0.0)
@@ -52,6 +52,7 @@ def main(argv=None):
         p.add_argument("motion", type=Path)
         p.add_argument("media", type=Path, help="the audio (or video with audio) recorded with the motion")
         p.add_argument("--fps", type=float, help="frame rate (positions files only; BVH and C3D carry theirs)")
+        p.add_argument("--scale", type=float, help="metres per file unit (default: read from the body's size)")
     sarasua = sub.add_parser("sarasua", help="one recording folder of the Sarasua et al. 2017 layout")
     sarasua.add_argument("recording", type=Path)
     for p in sub.choices.values():
@@ -60,12 +61,13 @@ def main(argv=None):
     if args.kind == "video":
         meta = video_take(args.pose_dir, args.media, args.out, args.min_visibility, args.max_gap, args.mirrored)
     elif args.kind == "sarasua":
-        from .adapters.sarasua import recording_files
+        from .adapters.sarasua import SARASUA_FPS, recording_files
 
         motion, media = recording_files(args.recording)
-        meta = motion_take("c3d" if motion.suffix.lower() == ".c3d" else "positions", motion, media, args.out, None)
+        kind = "c3d" if motion.suffix.lower() == ".c3d" else "positions"
+        meta = motion_take(kind, motion, media, args.out, SARASUA_FPS if kind == "positions" else None)
     else:
-        meta = motion_take(args.kind, args.motion, args.media, args.out, args.fps)
+        meta = motion_take(args.kind, args.motion, args.media, args.out, args.fps, args.scale)
     print(f"{args.out}: {meta['frames']} frames at {meta['fps']} fps, {meta['valid_frames']} valid, pairing {meta['pairing']}")
     return 0
 

@@ -11,13 +11,14 @@ import pytest
 
 from training.atomic import save_npy
 from training.engine_features import pair_frames
-from training.mediapipe_joints import LABEL_SWAP, fill_gaps, map_pose
+from training.gaps import fill_gaps
+from training.mediapipe_joints import LABEL_SWAP, map_pose
 from training.preprocess import MinMaxScaler, build_dataset, hip_centred, split_by_time
 from training.skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS, MIRROR, mirror_left_right, rest_positions
 from training.take import build_take, load_take, resample_frames
 
 REPO = Path(__file__).resolve().parents[2]
-PIANIST_POSE = REPO / "build" / "dataset" / "takes" / "pianist" / "pose"
+PIANIST_POSE = REPO / "build" / "dataset" / "pose" / "pianist"
 PIANIST_VIDEO = REPO / "build" / "dataset" / "sources" / "pianist.avi"
 
 
@@ -295,6 +296,14 @@ def test_a_failed_write_leaves_no_file(tmp_path):
     with pytest.raises(RuntimeError):
         save_npy(tmp_path / "out.npy", Unsaveable())
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_take_leaves_neither_a_take_nor_its_staging_folder(tmp_path):
+    (tmp_path / "not_audio.wav").write_bytes(b"RIFF" + b"\0" * 40)
+    joints = np.repeat(rest_positions()[None], 10, axis=0)
+    with pytest.raises(RuntimeError, match="ffprobe|ffmpeg|cadenza-cli"):
+        build_take(tmp_path / "take", joints, np.ones(10, dtype=bool), 30, tmp_path / "not_audio.wav", {"kind": "test"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not_audio.wav"]
 
 
 # --- the real pianist ------------------------------------------------------------------------------

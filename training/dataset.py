@@ -78,6 +78,26 @@ def extract_pose(video: Path, pose_dir: Path):
     run([pose_python(), "-m", "training.pose_extract", video, pose_dir], cwd=REPO)
 
 
+def within_checkout(path: Path, sources: Path) -> Path:
+    """`path` itself if it lies inside the repository, else a copy in `sources`: the toolchain root
+    sees only the repository (bind-mounted), not the rest of the host's files."""
+    path = path.resolve()
+    if not path.exists():
+        raise SystemExit(f"{path} does not exist")
+    if path.is_relative_to(REPO):
+        return path
+    copy = sources / path.name
+    if not copy.exists() or copy.stat().st_mtime < path.stat().st_mtime:
+        print(f"copying {path} to {copy} (the toolchain root sees only the repository)")
+        sources.mkdir(parents=True, exist_ok=True)
+        if path.is_dir():
+            shutil.rmtree(copy, ignore_errors=True)
+            shutil.copytree(path, copy)
+        else:
+            shutil.copy2(path, copy)
+    return copy
+
+
 def build_cli():
     """The features CLI the takes are analysed with (the debug variant, which tools/cadenza test builds too)."""
     in_root("scons", "-Q", f"-j{os.cpu_count() or 2}", "build/template_debug/cadenza-cli")
@@ -87,23 +107,23 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter,
                                      epilog=__doc__.split("\n\n", 1)[1])
     sub = parser.add_subparsers(dest="kind", required=True)
-    sources = {"pianist": sub.add_parser("pianist", help="fetch musicalgestures' pianist.avi (GPL-3.0) and use it"),
+    parsers = {"pianist": sub.add_parser("pianist", help="fetch musicalgestures' pianist.avi (GPL-3.0) and use it"),
                "video": sub.add_parser("video", help="a video of a performer, with its audio")}
-    sources["video"].add_argument("source", type=Path)
-    sources["video"].add_argument("--audio", type=Path, help="audio recorded separately (default: the video's own)")
-    sources["video"].add_argument("--min-visibility", type=float, default=0.3)
-    sources["video"].add_argument("--mirrored", action="store_true", help="the video is a mirror image (a selfie camera)")
+    parsers["video"].add_argument("source", type=Path)
+    parsers["video"].add_argument("--audio", type=Path, help="audio recorded separately (default: the video's own)")
+    parsers["video"].add_argument("--min-visibility", type=float, default=0.3)
+    parsers["video"].add_argument("--mirrored", action="store_true", help="the video is a mirror image (a selfie camera)")
     for kind in ("bvh", "positions", "c3d"):
-        sources[kind] = sub.add_parser(kind)
-        sources[kind].add_argument("source", type=Path)
-        sources[kind].add_argument("--audio", type=Path, required=True)
-        sources[kind].add_argument("--fps", type=float, help="frame rate (positions files only)")
-        sources[kind].add_argument("--scale", type=float, help="metres per file unit (default: from the body's size)")
-    sources["sarasua"] = sub.add_parser("sarasua", help="a recording folder of the Sarasua et al. layout")
-    sources["sarasua"].add_argument("source", type=Path)
-    sources["combine"] = sub.add_parser("combine", help="one training set from several take folders")
-    sources["combine"].add_argument("source", type=Path, nargs="+")
-    for p in sources.values():
+        parsers[kind] = sub.add_parser(kind)
+        parsers[kind].add_argument("source", type=Path)
+        parsers[kind].add_argument("--audio", type=Path, required=True)
+        parsers[kind].add_argument("--fps", type=float, help="frame rate (positions files only)")
+        parsers[kind].add_argument("--scale", type=float, help="metres per file unit (default: from the body's size)")
+    parsers["sarasua"] = sub.add_parser("sarasua", help="a recording folder of the Sarasua et al. layout")
+    parsers["sarasua"].add_argument("source", type=Path)
+    parsers["combine"] = sub.add_parser("combine", help="one training set from several take folders")
+    parsers["combine"].add_argument("source", type=Path, nargs="+")
+    for p in parsers.values():
         p.add_argument("--name", help="name of the take / set (default: from the source)")
         p.add_argument("--out", type=Path, default=REPO / "build" / "dataset")
         p.add_argument("--takes-only", action="store_true", help="make the take, not the training set")
@@ -111,32 +131,33 @@ def main(argv=None):
                        help="options passed on to training.preprocess (must come last)")
     args = parser.parse_args(argv)
     out = args.out.resolve()
+    if not out.is_relative_to(REPO):
+        raise SystemExit(f"--out {out} must be inside the repository ({REPO}): the toolchain root sees only it")
     if args.kind == "combine":
-        takes = [t.resolve() for t in args.source]
+        takes = [within_checkout(t, out / "takes") for t in args.source]
         name = args.name or "combined"
     else:
         name = args.name or ("pianist" if args.kind == "pianist" else args.source.stem)
         take = out / "takes" / name
         build_cli()
+        sources = out / "sources"
         if args.kind in ("pianist", "video"):
             if args.kind == "pianist":
-                video = extract_pianist(download_package(CACHE / "downloads"), out / "sources" / "pianist.avi")
-                media = video
+                video = media = extract_pianist(download_package(CACHE / "downloads"), sources / "pianist.avi")
             else:
                 video = args.source.resolve()
-                media = (args.audio or args.source).resolve()
+                media = within_checkout(args.audio or args.source, sources)
             pose = out / "pose" / name
             extract_pose(video, pose)
             in_root("python3", "-m", "training.takes", "video", pose, media, "--out", take,
-                    "--min-visibility", getattr(args, "min_visibility", 0.3),
-                    *(["--mirrored"] if getattr(args, "mirrored", False) else []))
+                    "--min-visibility", args.min_visibility, *(["--mirrored"] if args.mirrored else []))
         elif args.kind == "sarasua":
-            in_root("python3", "-m", "training.takes", "sarasua", args.source.resolve(), "--out", take)
+            in_root("python3", "-m", "training.takes", "sarasua", within_checkout(args.source, sources), "--out", take)
         else:
-            kind, motion = args.kind, args.source.resolve()
+            kind, motion = args.kind, within_checkout(args.source, sources)
             if kind == "c3d":
                 kind, motion = "positions", c3d_as_csv(motion, out / "converted" / f"{name}.csv")
-            in_root("python3", "-m", "training.takes", kind, motion, args.audio.resolve(),
+            in_root("python3", "-m", "training.takes", kind, motion, within_checkout(args.audio, sources),
                     "--out", take, *(["--fps", args.fps] if args.fps else []), *(["--scale", args.scale] if args.scale else []))
         takes = [take]
     if not args.takes_only:

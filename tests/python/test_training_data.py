@@ -306,6 +306,21 @@ def test_a_failed_take_leaves_neither_a_take_nor_its_staging_folder(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["not_audio.wav"]
 
 
+def test_files_outside_the_checkout_are_copied_in_for_the_toolchain_root(tmp_path):
+    from training.dataset import REPO as checkout, within_checkout
+
+    outside = tmp_path / "performance.wav"
+    outside.write_bytes(b"audio")
+    sources = checkout / "build" / "test-sources"
+    try:
+        copy = within_checkout(outside, sources)
+        assert copy == sources / "performance.wav" and copy.read_bytes() == b"audio"
+        assert within_checkout(copy, sources / "elsewhere") == copy  # already inside: used where it is
+    finally:
+        import shutil
+        shutil.rmtree(sources, ignore_errors=True)
+
+
 # --- the real pianist ------------------------------------------------------------------------------
 
 @pytest.mark.skipif(not (PIANIST_POSE / "world.npy").exists() or not PIANIST_VIDEO.exists(),

@@ -4,6 +4,7 @@ cached MediaPipe output when `python3 -m training.dataset pianist` has been run 
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ from training.atomic import save_npy
 from training.engine_features import pair_frames
 from training.gaps import fill_gaps
 from training.mediapipe_joints import LABEL_SWAP, map_pose
-from training.preprocess import MinMaxScaler, build_dataset, hip_centred, split_by_time
+from training.preprocess import MinMaxScaler, build_dataset, hip_centred, split_by_time, stretched_take
 from training.skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS, MIRROR, mirror_left_right, rest_positions
 from training.take import build_take, load_take, resample_frames
 
@@ -317,7 +318,6 @@ def test_files_outside_the_checkout_are_copied_in_for_the_toolchain_root(tmp_pat
         assert copy == sources / "performance.wav" and copy.read_bytes() == b"audio"
         assert within_checkout(copy, sources / "elsewhere") == copy  # already inside: used where it is
     finally:
-        import shutil
         shutil.rmtree(sources, ignore_errors=True)
 
 
@@ -342,3 +342,9 @@ def test_pianist_pipeline_on_the_cached_pose(tmp_path):
     assert 0.4 < mean[JOINT_INDEX["Head"]][1] < 0.7  # head above the hips, metres
     manifest = build_dataset([tmp_path / "take"], tmp_path / "set", stretch_rates=(), mirror=True)
     assert manifest["counts"]["test"]["frames"] == 600 and manifest["counts"]["train"]["frames"] >= 2 * 2200
+    # time-stretched by 1.1: the re-analysed RMS lines up with the original's at frame k * 1.1, not a frame off
+    _, _, features, _ = stretched_take(tmp_path / "take", arrays, meta, 1.1)
+    rms = meta["features"].index("rms")
+    original = np.interp(np.arange(len(features)) * 1.1, np.arange(len(arrays["features"])), arrays["features"][:, rms])
+    correlation = {lag: np.corrcoef(original[10 + lag:-10 + lag], features[10:-10, rms])[0, 1] for lag in (-2, 0, 2)}
+    assert correlation[0] > 0.9 and correlation[0] > max(correlation[-2], correlation[2])

@@ -111,7 +111,9 @@ def main(argv=None):
                "video": sub.add_parser("video", help="a video of a performer, with its audio")}
     parsers["video"].add_argument("source", type=Path)
     parsers["video"].add_argument("--audio", type=Path, help="audio recorded separately (default: the video's own)")
-    parsers["video"].add_argument("--min-visibility", type=float, default=0.3)
+    for kind in ("pianist", "video"):
+        parsers[kind].add_argument("--min-visibility", type=float, default=0.3,
+                                   help="landmarks less visible than this count as missing (default 0.3)")
     parsers["video"].add_argument("--mirrored", action="store_true", help="the video is a mirror image (a selfie camera)")
     for kind in ("bvh", "positions", "c3d"):
         parsers[kind] = sub.add_parser(kind)
@@ -150,7 +152,7 @@ def main(argv=None):
             pose = out / "pose" / name
             extract_pose(video, pose)
             in_root("python3", "-m", "training.takes", "video", pose, media, "--out", take,
-                    "--min-visibility", args.min_visibility, *(["--mirrored"] if args.mirrored else []))
+                    "--min-visibility", args.min_visibility, *(["--mirrored"] if getattr(args, "mirrored", False) else []))
         elif args.kind == "sarasua":
             in_root("python3", "-m", "training.takes", "sarasua", within_checkout(args.source, sources), "--out", take)
         else:

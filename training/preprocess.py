@@ -111,6 +111,7 @@ def stretched_take(take_dir, arrays, meta, rate, cli=None):
 
 def build_dataset(take_dirs, out_dir, segment_seconds=10.0, test_fraction=0.2, gap_seconds=1.0,
                   slice_seconds=1.0, stretch_rates=(0.9, 1.1), mirror=True, seed=0, cli=None):
+    """Writes the training set of `take_dirs` to `out_dir` (see the module's doc); returns its manifest."""
     rng = np.random.default_rng(seed)
     takes = [(Path(d), *load_take(d)) for d in take_dirs]
     if not takes:
@@ -145,7 +146,6 @@ def build_dataset(take_dirs, out_dir, segment_seconds=10.0, test_fraction=0.2, g
                     pieces.append((record, mirror_left_right(segment_joints) if flipped else segment_joints,
                                    v_features[start:end]))
     train = [p for p in pieces if p[0]["split"] == "train"]
-    test = [p for p in pieces if p[0]["split"] == "test"]
     if not train:
         raise ValueError("the split left no training frames")
     feature_scaler = MinMaxScaler.fit(np.concatenate([f for _, _, f in train]))

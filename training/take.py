@@ -28,8 +28,9 @@ def resample_frames(values, valid, positions):
     lower = np.clip(np.floor(positions).astype(int), 0, len(values) - 1)
     upper = np.clip(lower + 1, 0, len(values) - 1)
     weight = (positions - lower).reshape((-1,) + (1,) * (values.ndim - 1))
-    out = values[lower] * (1 - weight) + values[upper] * weight
     exact = weight.reshape(-1) == 0
+    # on an exact frame the neighbour after it may be invalid (NaN): leave it out of the sum
+    out = np.where(weight > 0, values[lower] * (1 - weight) + values[upper] * weight, values[lower])
     inside = (positions >= 0) & (positions <= len(values) - 1)
     new_valid = inside & valid[lower] & (valid[upper] | exact)
     out[~new_valid] = np.nan

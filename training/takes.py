@@ -68,7 +68,12 @@ def main(argv=None):
         meta = motion_take(kind, motion, media, args.out, SARASUA_FPS if kind == "positions" else None)
     else:
         meta = motion_take(args.kind, args.motion, args.media, args.out, args.fps, args.scale)
-    print(f"{args.out}: {meta['frames']} frames at {meta['fps']} fps, {meta['valid_frames']} valid, pairing {meta['pairing']}")
+    report = meta["source"].get("mapping") or meta["source"].get("adapter")
+    print(f"{args.out}: {meta['frames']} frames at {meta['fps']} fps, {meta['valid_frames']} valid; "
+          f"{'mapping' if args.kind == 'video' else 'adapter'} {report}; pairing {meta['pairing']}")
+    if meta["valid_frames"] < meta["frames"]:
+        print(f"warning: {meta['frames'] - meta['valid_frames']} frames are invalid (gaps too long to interpolate); "
+              "segments and slices leave them out", file=sys.stderr)
     return 0
 
 

@@ -155,9 +155,11 @@ def test_resampling_interpolates_and_never_bridges_an_invalid_frame():
     values = np.arange(10, dtype=float)[:, None]
     valid = np.ones(10, dtype=bool)
     valid[5] = False
-    out, out_valid = resample_frames(values, valid, np.array([0.5, 2.25, 4.5, 5.5, 6.0, 9.0]))
-    assert out[[0, 1, 4, 5], 0] == pytest.approx([0.5, 2.25, 6.0, 9.0])
-    assert out_valid.tolist() == [True, True, False, False, True, True]
+    values[5] = np.nan  # an invalid frame holds NaN, as in a take
+    out, out_valid = resample_frames(values, valid, np.array([0.5, 2.25, 4.0, 4.5, 5.5, 6.0, 9.0]))
+    assert out[[0, 1, 2, 5, 6], 0] == pytest.approx([0.5, 2.25, 4.0, 6.0, 9.0])
+    assert out_valid.tolist() == [True, True, True, False, False, True, True]
+    assert np.isnan(out[[3, 4], 0]).all()
 
 
 # --- split, scaling ---------------------------------------------------------------------------
@@ -218,6 +220,8 @@ def synthetic_dataset(tmp_path_factory):
     fps = 30
     joints = swaying_joints(40 * fps, fps)
     valid = np.ones(len(joints), dtype=bool)
+    valid[400:460] = False  # a long pose gap: NaN, as mapping leaves it
+    joints[~valid] = np.nan
     meta = build_take(work / "take", joints, valid, fps, write_tone(work / "tone.wav", 40.0), {"kind": "test"})
     manifest = build_dataset([work / "take"], work / "set", segment_seconds=5.0, test_fraction=0.25,
                              gap_seconds=1.0, slice_seconds=1.0, stretch_rates=(1.25,), mirror=True, seed=3)
@@ -229,6 +233,7 @@ def test_take_pairs_every_pose_frame_with_the_cli_frames(synthetic_dataset):
     arrays, saved = load_take(work / "take")
     schema = json.loads((work / "take" / "features.schema.json").read_text())
     assert saved == meta and meta["frames"] == 1200 and meta["features"] == [c["name"] for c in schema["channels"]]
+    assert meta["valid_frames"] == 1140 and not arrays["valid"][400:460].any()
     assert arrays["features"] == pytest.approx(np.load(work / "take" / "features.npy")[:1200])
     assert meta["pairing"]["feature_frames_unused"] == 1  # the CLI's frame at exactly 40 s
 
@@ -259,6 +264,10 @@ def test_dataset_split_augmentations_and_slices(synthetic_dataset):
     for a, b in train_seconds:
         for c, d in test_seconds:
             assert b <= c - 1.0 + 0.05 or a >= d + 1.0 - 0.05, (a, b, c, d)
+    for s in segments:  # the pose gap at frames 400-460 (320-368 once stretched) is in no segment
+        gap = (320, 368) if s["variant"].startswith("stretch") else (400, 460)
+        assert s["end"] <= gap[0] or s["start"] >= gap[1], s
+    assert np.isfinite(np.load(work / "set" / "frames.npz")["y"]).all()
     stretched = [s for s in segments if s["variant"] == "stretch1.25"]
     assert sum(s["end"] - s["start"] for s in stretched) == pytest.approx(
         sum(s["end"] - s["start"] for s in segments if s["variant"] == "original" and s["split"] == "train") / 1.25, rel=0.02)

@@ -48,16 +48,11 @@ for _left, _right in ((1, 4), (2, 5), (3, 6), (7, 8), (9, 10), (11, 12), (13, 14
     LABEL_SWAP[_left], LABEL_SWAP[_right] = _right, _left
 
 
-def _rest_fraction(joint, start, end):
-    """Where `joint` lies between joints `start` and `end` in the rest pose, by height."""
-    rest = rest_positions()
-    return (rest[JOINT_INDEX[joint], 1] - rest[JOINT_INDEX[start], 1]) / (rest[JOINT_INDEX[end], 1] - rest[JOINT_INDEX[start], 1])
-
-
 _REST = rest_positions()
-SPINE_FRACTIONS = {name: _rest_fraction(name, "Hips", "Neck") for name in ("Spine", "Chest", "UpperChest")}
-SHOULDER_LINE_HEIGHT = _REST[JOINT_INDEX["LeftUpperArm"], 1]
-NECK_FRACTION = (_REST[JOINT_INDEX["Neck"], 1] - SHOULDER_LINE_HEIGHT) / (_REST[JOINT_INDEX["Head"], 1] - SHOULDER_LINE_HEIGHT)
+_HEIGHT = {name: _REST[JOINT_INDEX[name], 1] for name in JOINTS}
+SPINE_FRACTIONS = {name: (_HEIGHT[name] - _HEIGHT["Hips"]) / (_HEIGHT["Neck"] - _HEIGHT["Hips"])
+                   for name in ("Spine", "Chest", "UpperChest")}
+NECK_FRACTION = (_HEIGHT["Neck"] - _HEIGHT["LeftUpperArm"]) / (_HEIGHT["Head"] - _HEIGHT["LeftUpperArm"])
 CLAVICLE_FRACTION = _REST[JOINT_INDEX["LeftShoulder"], 0] / _REST[JOINT_INDEX["LeftUpperArm"], 0]
 
 

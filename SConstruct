@@ -89,8 +89,11 @@ env.Append(
 # The engine's header is not ours to keep warning-free.
 env.Append(CCFLAGS=["-isystem", api_dir])
 # The core's native libraries: aubio (audio features; libavutil to quiet the decoder it uses),
-# FluidSynth (MIDI to audio).
-env.ParseConfig("pkg-config --libs aubio fluidsynth libavutil")
+# FluidSynth (MIDI to audio), onnxruntime (learned gestures; its headers are not ours to keep
+# warning-free either).
+env.ParseConfig("pkg-config --libs aubio fluidsynth libavutil libonnxruntime")
+for include in subprocess.check_output(["pkg-config", "--cflags-only-I", "libonnxruntime"], text=True).split():
+    env.Append(CCFLAGS=["-isystem", include[2:]])
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:

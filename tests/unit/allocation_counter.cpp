@@ -1,0 +1,58 @@
+// malloc and its relatives are interposed here, in the executable, so calls from shared libraries
+// (onnxruntime, aubio, libstdc++'s operator new) land here too and are passed on to glibc. Under
+// AddressSanitizer, which owns malloc, the sanitizer's allocation hook counts instead.
+#include "allocation_counter.h"
+
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+
+namespace {
+std::atomic<long> count{0};
+} // namespace
+
+long cadenza::test::allocations() {
+	return count.load();
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+		void (*malloc_hook)(const volatile void *, size_t), void (*free_hook)(const volatile void *));
+namespace {
+[[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(
+		[](const volatile void *, size_t) { ++count; }, [](const volatile void *) {});
+} // namespace
+#else
+extern "C" {
+void *__libc_malloc(size_t);
+void *__libc_calloc(size_t, size_t);
+void *__libc_realloc(void *, size_t);
+void *__libc_memalign(size_t, size_t);
+
+void *malloc(size_t size) {
+	++count;
+	return __libc_malloc(size);
+}
+void *calloc(size_t n, size_t size) {
+	++count;
+	return __libc_calloc(n, size);
+}
+void *realloc(void *memory, size_t size) {
+	++count;
+	return __libc_realloc(memory, size);
+}
+void *memalign(size_t alignment, size_t size) {
+	++count;
+	return __libc_memalign(alignment, size);
+}
+void *aligned_alloc(size_t alignment, size_t size) {
+	++count;
+	return __libc_memalign(alignment, size);
+}
+int posix_memalign(void **memory, size_t alignment, size_t size) {
+	++count;
+	*memory = __libc_memalign(alignment, size);
+	return *memory || size == 0 ? 0 : ENOMEM;
+}
+}
+#endif

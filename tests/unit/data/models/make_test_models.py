@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Writes the tiny ONNX models the C++ model runtime's tests load (tests/unit/test_gesture_model.cpp).
+
+    tools/cadenza exec python3 tests/unit/data/models/make_test_models.py [OUT_DIR]
+
+They are made with onnx's helper, not trained: `linear.onnx` follows models/FORMAT.md with known
+arithmetic (joints = rest pose + features x W + sum(state) / 10, state_out = state / 2 +
+[features, 1]) so a test can check every number, and each other file breaks one rule of the format. The files are committed;
+tests/python/test_test_models.py checks that this script still makes exactly them.
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import onnx
+from onnx import TensorProto, helper, numpy_helper
+
+JOINTS = ("Hips,Spine,Chest,UpperChest,Neck,Head,LeftShoulder,LeftUpperArm,LeftLowerArm,LeftHand,"
+          "RightShoulder,RightUpperArm,RightLowerArm,RightHand")
+CHANNELS = "rms,beat"
+REST_POSE = np.round(np.linspace(-0.5, 0.5, 42), 4)
+WEIGHTS = np.round(np.arange(84, dtype=np.float32).reshape(2, 42) / 100.0, 2).astype(np.float32)
+
+
+def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]), joints=("joints", [1, 42]),
+          state_out=("state_out", [1, 3]), metadata=None, poison=False):
+    meta = {
+        "cadenza.format": "1",
+        "cadenza.schema_version": "1",
+        "cadenza.channels": CHANNELS,
+        "cadenza.frame_rate": "100",
+        "cadenza.joints": JOINTS,
+        "cadenza.rest_pose": ",".join(f"{v:g}" for v in REST_POSE),
+        "cadenza.name": name,
+        "cadenza.description": "a test model with known arithmetic, not trained",
+        "cadenza.licence": "GPL-2.0-or-later",
+    }
+    meta.update(metadata or {})
+    meta = {k: v for k, v in meta.items() if v is not None}
+    width = joints[1][1]
+    nodes = [
+        helper.make_node("MatMul", [features[0], "weights"], ["moved"]),
+        helper.make_node("Add", ["moved", "rest"], ["placed"]),
+        helper.make_node("ReduceSum", [state[0]], ["total"], keepdims=1),
+        helper.make_node("Mul", ["total", "tenth"], ["drift"]),
+        helper.make_node("Add", ["placed", "drift"], ["posed"]),
+        helper.make_node("Div" if poison else "Identity", ["posed", "zero"] if poison else ["posed"], [joints[0]]),
+        helper.make_node("Mul", [state[0], "half"], ["halved"]),
+        helper.make_node("Concat", [features[0], "one"], ["fed"], axis=1),
+        helper.make_node("Add", ["halved", "fed"], [state_out[0]]),
+    ]
+    initializers = [
+        numpy_helper.from_array(np.ascontiguousarray(WEIGHTS[:, :width]), "weights"),
+        numpy_helper.from_array(REST_POSE[:width].astype(np.float32).reshape(1, width), "rest"),
+        numpy_helper.from_array(np.zeros((1, width), np.float32), "zero"),
+        numpy_helper.from_array(np.array([0.5], np.float32), "half"),
+        numpy_helper.from_array(np.array([0.1], np.float32), "tenth"),
+        numpy_helper.from_array(np.ones((1, 1), np.float32), "one"),
+    ]
+    graph = helper.make_graph(
+        nodes, name,
+        [helper.make_tensor_value_info(n, TensorProto.FLOAT, s) for n, s in (features, state)],
+        [helper.make_tensor_value_info(n, TensorProto.FLOAT, s) for n, s in (joints, state_out)],
+        initializers)
+    m = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)], producer_name="cadenza-tests",
+                          ir_version=8)
+    helper.set_model_props(m, meta)
+    onnx.checker.check_model(m)
+    return m
+
+
+def models():
+    return {
+        "linear.onnx": model(),
+        "poisoned.onnx": model("poisoned", poison=True),
+        "misnamed.onnx": model("misnamed", features=("x", [1, 2])),
+        "dynamic.onnx": model("dynamic", features=("features", ["batch", 2])),
+        "short_joints.onnx": model("short", joints=("joints", [1, 39])),
+        "no_rest_pose.onnx": model("no_rest_pose", metadata={"cadenza.rest_pose": None}),
+        "unknown_channel.onnx": model("unknown_channel", metadata={"cadenza.channels": "rms,loudnesss"}),
+        "future_schema.onnx": model("future_schema", metadata={"cadenza.schema_version": "2"}),
+        "shuffled_joints.onnx": model("shuffled", metadata={"cadenza.joints": JOINTS.replace("Neck,Head", "Head,Neck")}),
+    }
+
+
+def main():
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent
+    out.mkdir(parents=True, exist_ok=True)
+    for name, m in models().items():
+        partial = out / (name + ".partial")
+        partial.write_bytes(m.SerializeToString())
+        partial.replace(out / name)
+    print(f"wrote {len(models())} models to {out}")
+
+
+if __name__ == "__main__":
+    main()

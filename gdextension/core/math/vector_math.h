@@ -42,6 +42,35 @@ struct Quat {
 		return {a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y + a.y * b.w + a.z * b.x - a.x * b.z,
 				a.w * b.z + a.z * b.w + a.x * b.y - a.y * b.x, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
 	}
+	// The shortest rotation turning direction `from` onto direction `to` (neither need be unit).
+	static Quat between(Vec3 from, Vec3 to) {
+		const float lengths = std::sqrt(from.dot(from) * to.dot(to));
+		if (lengths == 0.0f) {
+			return {};
+		}
+		const float w = lengths + from.dot(to);
+		if (w < 1e-6f * lengths) { // opposite: a half turn about any axis across `from`
+			const Vec3 axis = std::fabs(from.x) > std::fabs(from.z) ? Vec3{-from.y, from.x, 0.0f} : Vec3{0.0f, -from.z, from.y};
+			return from_axis_angle(axis * (1.0f / axis.length()), 3.14159265358979f);
+		}
+		const Vec3 c = from.cross(to);
+		return Quat{c.x, c.y, c.z, w}.normalized();
+	}
+	Quat normalized() const {
+		const float n = std::sqrt(x * x + y * y + z * z + w * w);
+		return {x / n, y / n, z / n, w / n};
+	}
+	Quat inverse() const { return {-x, -y, -z, w}; } // of a unit quaternion
+	// The rotation vector (axis times angle, angle in [0, pi]): the inverse of from_rotation_vector.
+	Vec3 rotation_vector() const {
+		const Quat q = w < 0.0f ? Quat{-x, -y, -z, -w} : *this;
+		const float s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+		if (s < 1e-12f) {
+			return {2.0f * q.x, 2.0f * q.y, 2.0f * q.z};
+		}
+		const float angle = 2.0f * std::atan2(s, q.w);
+		return Vec3{q.x, q.y, q.z} * (angle / s);
+	}
 	Vec3 rotate(Vec3 v) const {
 		const Vec3 u{x, y, z};
 		const Vec3 t = u.cross(v) * 2.0f;

@@ -50,7 +50,7 @@ template <typename T> class Ref {
 public:
 	Ref() = default;
 	// Takes a new reference on the object behind `handle`, which the engine already holds (a
-	// freshly constructed RefCounted would need init_ref() instead; Cadenza makes none).
+	// freshly constructed RefCounted needs init_ref() instead: see create_ref).
 	explicit Ref(const T &handle) : handle_(handle) {
 		if (handle_) {
 			detail::reference(handle_.ptr());

@@ -9,6 +9,14 @@ namespace gd {
 
 namespace detail {
 
+// Objects of other classes get no binding; Cadenza's own are set when they are created and freed
+// with their instance.
+const GDExtensionInstanceBindingCallbacks own_instance_callbacks = {
+		[](void *, void *) -> void * { return nullptr; },
+		[](void *, void *, void *) {},
+		[](void *, void *, GDExtensionBool) -> GDExtensionBool { return true; },
+};
+
 namespace {
 
 // Registration state, filled at initialisation and read-only afterwards.
@@ -175,7 +183,7 @@ void register_method(ClassData &cls, const char *name, MethodBinding *binding, G
 	}
 }
 
-void register_property(ClassData &cls, PropertyInfo info, const char *setter, const char *getter) {
+void register_property(ClassData &cls, PropertyInfo info, const char *setter, const char *getter, int64_t index) {
 	const PropertyInfo *getter_return = nullptr;
 	for (const auto &[method, ret] : cls.returns) {
 		if (method == getter) {
@@ -195,8 +203,13 @@ void register_property(ClassData &cls, PropertyInfo info, const char *setter, co
 	}
 	const PropertyInfoHolder holder(info);
 	const StringName setter_name(setter), getter_name(getter);
-	api::classdb_register_extension_class_property(
-			api::library, cls.name.ptr(), &holder.info, setter_name.ptr(), getter_name.ptr());
+	if (index < 0) {
+		api::classdb_register_extension_class_property(
+				api::library, cls.name.ptr(), &holder.info, setter_name.ptr(), getter_name.ptr());
+	} else {
+		api::classdb_register_extension_class_property_indexed(
+				api::library, cls.name.ptr(), &holder.info, setter_name.ptr(), getter_name.ptr(), index);
+	}
 }
 
 void register_group(ClassData &cls, const char *name, const char *prefix, bool subgroup) {

@@ -92,7 +92,7 @@ void keep(std::unique_ptr<MethodBinding> binding);
 void register_method(ClassData &cls, const char *name, MethodBinding *binding, GDExtensionClassMethodCall call,
 		GDExtensionClassMethodPtrCall ptrcall, uint32_t flags, const PropertyInfo *ret,
 		const std::vector<PropertyInfo> &args);
-void register_property(ClassData &cls, PropertyInfo info, const char *setter, const char *getter);
+void register_property(ClassData &cls, PropertyInfo info, const char *setter, const char *getter, int64_t index = -1);
 void register_group(ClassData &cls, const char *name, const char *prefix, bool subgroup);
 void register_signal(ClassData &cls, const char *name, const std::vector<PropertyInfo> &args);
 void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExtensionClassCreateInstance2 create,
@@ -239,6 +239,10 @@ template <typename T> PropertyInfo return_info() {
 	}
 }
 
+// Cadenza's instances are also bound to their engine objects under the library's token, so an
+// object the engine hands back (a resource in a property, say) leads to its C++ instance.
+extern const GDExtensionInstanceBindingCallbacks own_instance_callbacks;
+
 } // namespace detail
 
 template <typename T> void register_class(ClassKind kind = ClassKind::Concrete, bool runs_in_editor = true);
@@ -259,6 +263,7 @@ private:
 		T *self = new T();
 		self->object_ = object;
 		api::object_set_instance(object, T::get_class_static().ptr(), self);
+		api::object_set_instance_binding(object, api::library, self, &detail::own_instance_callbacks);
 		if (notify_postinitialize) {
 			detail::notify_postinitialize(object);
 		}
@@ -271,6 +276,22 @@ private:
 		}
 	}
 };
+
+// The C++ instance of a Cadenza class behind an engine object, or null if the object is not a T.
+template <typename T> T *instance_of(GDExtensionObjectPtr object) {
+	if (!detail::cast_to(object, T::get_class_static())) {
+		return nullptr;
+	}
+	return static_cast<T *>(api::object_get_instance_binding(object, api::library, &detail::own_instance_callbacks));
+}
+
+// A new RefCounted object of class `class_name` (an engine class or a Cadenza one), held through the
+// engine class handle `Handle` (for a Cadenza class, its engine parent; instance_of finds the C++).
+template <typename Handle> Ref<Handle> create_ref(const StringName &class_name) {
+	GDExtensionObjectPtr object = api::classdb_construct_object2(class_name.ptr());
+	RefCounted(object).init_ref();
+	return Ref<Handle>::adopt(object);
+}
 
 template <typename T> class ClassBinder {
 public:
@@ -304,6 +325,12 @@ public:
 	// A property over an already bound setter and getter; its type is the getter's return type.
 	ClassBinder &property(PropertyInfo info, const char *setter, const char *getter) {
 		detail::register_property(cls_, std::move(info), setter, getter);
+		return *this;
+	}
+	// One of many properties over a shared setter(index, value) and getter(index): the engine
+	// passes `index` first. Its type is the getter's return type.
+	ClassBinder &indexed_property(PropertyInfo info, const char *setter, const char *getter, int64_t index) {
+		detail::register_property(cls_, std::move(info), setter, getter, index);
 		return *this;
 	}
 	ClassBinder &group(const char *name, const char *prefix = "") {

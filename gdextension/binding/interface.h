@@ -56,6 +56,7 @@
 	X(classdb_register_extension_class5, ClassdbRegisterExtensionClass5)                                               \
 	X(classdb_register_extension_class_method, ClassdbRegisterExtensionClassMethod)                                    \
 	X(classdb_register_extension_class_property, ClassdbRegisterExtensionClassProperty)                                \
+	X(classdb_register_extension_class_property_indexed, ClassdbRegisterExtensionClassPropertyIndexed)                 \
 	X(classdb_register_extension_class_property_group, ClassdbRegisterExtensionClassPropertyGroup)                     \
 	X(classdb_register_extension_class_property_subgroup, ClassdbRegisterExtensionClassPropertySubgroup)               \
 	X(classdb_register_extension_class_signal, ClassdbRegisterExtensionClassSignal)                                    \

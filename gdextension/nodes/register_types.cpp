@@ -3,6 +3,7 @@
 #include "binding/errors.h"
 #include "class_docs.gen.h"
 #include "nodes/cadenza_humanoid.h"
+#include "nodes/gesture_profile.h"
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include <string>
@@ -13,6 +14,7 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 	if (level == GDEXTENSION_INITIALIZATION_SCENE) {
 		gd::detail::load_builtins();
 		gd::register_class<cadenza::CadenzaHumanoid>(gd::ClassKind::Abstract);
+		gd::register_class<cadenza::GestureProfile>();
 		gd::register_class<cadenza::MusicGestureModifier3D>();
 	} else if (level == GDEXTENSION_INITIALIZATION_EDITOR) {
 		for (const cadenza::ClassDoc &doc : cadenza::class_docs) {

@@ -1,8 +1,8 @@
 // The learned model's runtime on the tiny ONNX models of data/models/ (made by
 // make_test_models.py, with known arithmetic), run by the real onnxruntime.
+#include "allocation_counter.h"
 #include "core/model/gesture_model.h"
 #include "core/model/model_worker.h"
-#include "allocation_counter.h"
 
 #include <doctest/doctest.h>
 

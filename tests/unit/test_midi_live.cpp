@@ -1,8 +1,8 @@
 // Live MIDI input: raw messages to events, the sounding-note state with the sustain pedal, the
 // fixed-capacity queue, and the promise that nothing on the live path allocates.
+#include "allocation_counter.h"
 #include "core/midi/note_state.h"
 #include "core/midi/symbolic_analyzer.h"
-#include "allocation_counter.h"
 
 #include <doctest/doctest.h>
 

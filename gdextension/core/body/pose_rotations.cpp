@@ -7,12 +7,11 @@ namespace {
 constexpr int none = -1;
 
 // The child each joint aims its bone at.
-constexpr std::array<int, joint_count> aim_child = {
-		static_cast<int>(Joint::Spine), static_cast<int>(Joint::Chest), static_cast<int>(Joint::UpperChest),
-		static_cast<int>(Joint::Neck), static_cast<int>(Joint::Head), none,
-		static_cast<int>(Joint::LeftUpperArm), static_cast<int>(Joint::LeftLowerArm),
-		static_cast<int>(Joint::LeftHand), none, static_cast<int>(Joint::RightUpperArm),
-		static_cast<int>(Joint::RightLowerArm), static_cast<int>(Joint::RightHand), none};
+constexpr std::array<int, joint_count> aim_child = {static_cast<int>(Joint::Spine), static_cast<int>(Joint::Chest),
+		static_cast<int>(Joint::UpperChest), static_cast<int>(Joint::Neck), static_cast<int>(Joint::Head), none,
+		static_cast<int>(Joint::LeftUpperArm), static_cast<int>(Joint::LeftLowerArm), static_cast<int>(Joint::LeftHand),
+		none, static_cast<int>(Joint::RightUpperArm), static_cast<int>(Joint::RightLowerArm),
+		static_cast<int>(Joint::RightHand), none};
 
 Vec3 at(const Positions &p, Joint j) {
 	return p[static_cast<size_t>(j)];

@@ -50,7 +50,8 @@ struct Quat {
 		}
 		const float w = lengths + from.dot(to);
 		if (w < 1e-6f * lengths) { // opposite: a half turn about any axis across `from`
-			const Vec3 axis = std::fabs(from.x) > std::fabs(from.z) ? Vec3{-from.y, from.x, 0.0f} : Vec3{0.0f, -from.z, from.y};
+			const Vec3 axis =
+					std::fabs(from.x) > std::fabs(from.z) ? Vec3{-from.y, from.x, 0.0f} : Vec3{0.0f, -from.z, from.y};
 			return from_axis_angle(axis * (1.0f / axis.length()), 3.14159265358979f);
 		}
 		const Vec3 c = from.cross(to);

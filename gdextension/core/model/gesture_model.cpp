@@ -28,7 +28,8 @@ std::vector<std::string_view> split(std::string_view text, char separator) {
 	size_t start = 0;
 	while (true) {
 		const size_t end = text.find(separator, start);
-		std::string_view part = text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+		std::string_view part =
+				text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
 		while (!part.empty() && part.front() == ' ') {
 			part.remove_prefix(1);
 		}
@@ -142,15 +143,15 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		if (!fixed_row(*features_shape) || !fixed_row(*state_shape) || !fixed_row(*joints_shape) ||
 				!fixed_row(*state_out_shape)) {
 			return fail("every input and output is a float32 tensor of shape [1, N] with a fixed N (features " +
-					shape_text(*features_shape) + ", state " + shape_text(*state_shape) + ", joints " +
-					shape_text(*joints_shape) + ", state_out " + shape_text(*state_out_shape) + ")");
+						shape_text(*features_shape) + ", state " + shape_text(*state_shape) + ", joints " +
+						shape_text(*joints_shape) + ", state_out " + shape_text(*state_out_shape) + ")");
 		}
 		if ((*joints_shape)[1] != output_size) {
 			return fail("joints must be [1, 42] (14 joints, x y z), not " + shape_text(*joints_shape));
 		}
 		if ((*state_shape)[1] != (*state_out_shape)[1]) {
 			return fail("state " + shape_text(*state_shape) + " and state_out " + shape_text(*state_out_shape) +
-					" must have the same size");
+						" must have the same size");
 		}
 
 		const Ort::ModelMetadata metadata = s->session.GetModelMetadata();
@@ -166,11 +167,11 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		}
 		if (number(*meta("cadenza.format")) != format_version) {
 			return fail("model format " + *meta("cadenza.format") + " is not supported (this is format " +
-					std::to_string(format_version) + ")");
+						std::to_string(format_version) + ")");
 		}
 		if (number(*meta("cadenza.schema_version")) != features::schema_version) {
 			return fail("the model was trained on feature schema " + *meta("cadenza.schema_version") +
-					"; this engine computes schema " + std::to_string(features::schema_version));
+						"; this engine computes schema " + std::to_string(features::schema_version));
 		}
 		ModelInfo info;
 		info.name = meta("cadenza.name").value_or("unnamed");
@@ -185,14 +186,14 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		for (const std::string_view name : split(channel_list, ',')) {
 			const auto channel = features::find_channel(name);
 			if (!channel) {
-				return fail("the model reads a feature channel '" + std::string(name) +
-						"' that feature schema " + std::to_string(features::schema_version) + " does not have");
+				return fail("the model reads a feature channel '" + std::string(name) + "' that feature schema " +
+							std::to_string(features::schema_version) + " does not have");
 			}
 			info.channels.push_back(*channel);
 		}
 		if (static_cast<int64_t>(info.channels.size()) != (*features_shape)[1]) {
 			return fail("cadenza.channels names " + std::to_string(info.channels.size()) +
-					" channels but features is " + shape_text(*features_shape));
+						" channels but features is " + shape_text(*features_shape));
 		}
 		const std::string joint_list = *meta("cadenza.joints");
 		const auto joint_names = split(joint_list, ',');
@@ -212,7 +213,7 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 			const auto value = number(rest[i]);
 			if (!value) {
 				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
-						"') is not a finite number");
+							"') is not a finite number");
 			}
 			float *joint = &info.rest_pose[i / 3].x;
 			joint[i % 3] = static_cast<float>(*value);

@@ -1,0 +1,185 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<class name="GestureProfile" inherits="Resource" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="https://raw.githubusercontent.com/godotengine/godot/master/doc/class.xsd">
+	<brief_description>
+		Every parameter of Cadenza's procedural gestures, as a resource designers keep and share.
+	</brief_description>
+	<description>
+		A GestureProfile holds the settings of every procedural gesture (head bob, sway, lift, pitch following, phrase postures, shrugs, breathing, the arc over a performance) and of how they are mixed. Assign one to a [MusicGestureModifier3D] to tune a character; the shipped presets are in [code]res://addons/cadenza/presets/[/code] and from [method preset]. Every value is kept within its range. The same parameters, with the same names, are what profile texts and [code]cadenza-cli gestures --profile[/code] use.
+	</description>
+	<tutorials>
+	</tutorials>
+	<methods>
+		<method name="get_parameter" qualifiers="const">
+			<return type="float" />
+			<param index="0" name="index" type="int" />
+			<description>
+				The parameter at [param index] in the order of the properties. The properties are the way to read parameters by name.
+			</description>
+		</method>
+		<method name="get_preset_names" qualifiers="static">
+			<return type="PackedStringArray" />
+			<description>
+				The names of the shipped presets: [code]still[/code] (only necessary motion), [code]normal[/code], [code]exaggerated[/code] and [code]rhythmic[/code] (for strongly rhythmic music).
+			</description>
+		</method>
+		<method name="load_text">
+			<return type="int" />
+			<param index="0" name="text" type="String" />
+			<description>
+				Replaces every parameter from a profile text (see [method to_text]). A text that is not a valid profile changes nothing, prints why in the Output panel (with the line) and returns [constant ERR_PARSE_ERROR].
+			</description>
+		</method>
+		<method name="preset" qualifiers="static">
+			<return type="Resource" />
+			<param index="0" name="name" type="String" />
+			<description>
+				A new profile holding the preset [param name] (see [method get_preset_names]). For an unknown name prints an error and returns [code]null[/code].
+			</description>
+		</method>
+		<method name="set_parameter">
+			<return type="void" />
+			<param index="0" name="index" type="int" />
+			<param index="1" name="value" type="float" />
+			<description>
+				Sets the parameter at [param index] in the order of the properties, clamped to its range. The properties are the way to set parameters by name.
+			</description>
+		</method>
+		<method name="to_text" qualifiers="const">
+			<return type="String" />
+			<description>
+				The profile as text: a version line, then one [code]section.name = value[/code] line per parameter, as [code]cadenza-cli gestures --profile FILE[/code] reads it.
+			</description>
+		</method>
+	</methods>
+	<members>
+		<member name="arc_ramp_in_seconds" type="float" setter="set_parameter" getter="get_parameter" default="10.0">
+			How long gestures take to grow from [member arc_start_scale] to full size after the music starts.
+		</member>
+		<member name="arc_ramp_out_seconds" type="float" setter="set_parameter" getter="get_parameter" default="10.0">
+			How long before the end of a performance of known length (baking, offline) gestures shrink back. Live performances have no known end.
+		</member>
+		<member name="arc_start_scale" type="float" setter="set_parameter" getter="get_parameter" default="0.4">
+			How big gestures are at the start (and end) of a performance, as a share of their full size.
+		</member>
+		<member name="arc_weight" type="float" setter="set_parameter" getter="get_parameter" default="0.0">
+			How much the arc over a performance shapes the gestures: 0 turns it off, 1 applies it fully.
+		</member>
+		<member name="breathing_breaths_per_minute" type="float" setter="set_parameter" getter="get_parameter" default="14.0">
+			Breathing rate. Changing it changes the speed of breathing, never where the chest is.
+		</member>
+		<member name="breathing_depth_degrees" type="float" setter="set_parameter" getter="get_parameter" default="2.0">
+			How far the chest rises with each breath. Breathing is independent of the mix: only 0 here stops it, so a character is never frozen.
+		</member>
+		<member name="dynamics_loud_db" type="float" setter="set_parameter" getter="get_parameter" default="-12.0">
+			The envelope level, in dBFS, at and above which gestures have their full size.
+		</member>
+		<member name="dynamics_quiet_db" type="float" setter="set_parameter" getter="get_parameter" default="-50.0">
+			The envelope level, in dBFS, at and below which the music counts as quiet: gestures that follow loudness are still.
+		</member>
+		<member name="head_bob_accent_weight" type="float" setter="set_parameter" getter="get_parameter" default="0.5">
+			0: every beat gets the same nod; 1: the nod's depth is proportional to the beat's accent.
+		</member>
+		<member name="head_bob_depth_degrees" type="float" setter="set_parameter" getter="get_parameter" default="6.0">
+			How far the head nods into a beat at full accent and loudness.
+		</member>
+		<member name="head_bob_lead_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.015">
+			How far ahead of the beat the nod moves fastest: players anticipate the beat rather than react to it.
+		</member>
+		<member name="head_bob_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The head bob's share of the mix.
+		</member>
+		<member name="lift_hold_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.4">
+			How long a loud note must ring, with no new onset, before the body lifts.
+		</member>
+		<member name="lift_lean_degrees" type="float" setter="set_parameter" getter="get_parameter" default="5.0">
+			How far the torso leans back (and the chin rises) on a sustained loud note.
+		</member>
+		<member name="lift_response_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.8">
+			How quickly the body rises into the lift and settles out of it.
+		</member>
+		<member name="lift_rise_centimetres" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			How far the whole body rises on a sustained loud note.
+		</member>
+		<member name="lift_threshold" type="float" setter="set_parameter" getter="get_parameter" default="0.6">
+			The loudness level (0 to 1, see the dynamics settings) above which a held note counts as loud.
+		</member>
+		<member name="lift_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The lift's share of the mix.
+		</member>
+		<member name="mix_expressiveness" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			Scales every gesture except breathing: 0 is still, 1 as set, 2 twice as large.
+		</member>
+		<member name="mix_head" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			How much the gestures move the head and neck.
+		</member>
+		<member name="mix_left_arm" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			How much the gestures move the left shoulder and arm.
+		</member>
+		<member name="mix_response_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.25">
+			How quickly the body follows a change of any setting, so dragging a slider never makes it jump.
+		</member>
+		<member name="mix_right_arm" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			How much the gestures move the right shoulder and arm.
+		</member>
+		<member name="mix_torso" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			How much the gestures move the hips, spine and chest.
+		</member>
+		<member name="phrase_amplitude_degrees" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
+			How far a new phrase's posture (a lean, a turn, a head tilt) can be from neutral.
+		</member>
+		<member name="phrase_onset_strength" type="float" setter="set_parameter" getter="get_parameter" default="0.95">
+			An onset at least this strong (0 to 1), and much stronger than the ones before, starts a new phrase.
+		</member>
+		<member name="phrase_seed" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			Which postures the phrases take; the same seed and music give the same postures.
+		</member>
+		<member name="phrase_settle_seconds" type="float" setter="set_parameter" getter="get_parameter" default="1.2">
+			How long the body takes to settle into a new phrase's posture.
+		</member>
+		<member name="phrase_silence_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.8">
+			A silence at least this long before a sound starts a new phrase; a silence this long also returns the posture to neutral.
+		</member>
+		<member name="phrase_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The phrase posture shifts' share of the mix.
+		</member>
+		<member name="pitch_follow_head_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="6.0">
+			How far the head tilts up for a melody an octave above the recent notes (and down for one below).
+		</member>
+		<member name="pitch_follow_memory_seconds" type="float" setter="set_parameter" getter="get_parameter" default="2.0">
+			How far back the recent notes that pitch is compared with reach.
+		</member>
+		<member name="pitch_follow_shoulder_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
+			How far the shoulders rise for a melody an octave above the recent notes.
+		</member>
+		<member name="pitch_follow_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			Pitch following's share of the mix.
+		</member>
+		<member name="shrug_lift_degrees" type="float" setter="set_parameter" getter="get_parameter" default="4.0">
+			How far the shoulders lift on a strong accent in loud music.
+		</member>
+		<member name="shrug_release_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.35">
+			How long the shoulders take to sink back after an accent.
+		</member>
+		<member name="shrug_threshold" type="float" setter="set_parameter" getter="get_parameter" default="0.6">
+			The accent or onset strength (0 to 1) that starts a shrug.
+		</member>
+		<member name="shrug_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The shoulder shrugs' share of the mix.
+		</member>
+		<member name="sway_amplitude_degrees" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
+			How far the torso sways to each side in loud music; quieter music sways less.
+		</member>
+		<member name="sway_free_period_seconds" type="float" setter="set_parameter" getter="get_parameter" default="4.0">
+			The sway's period when [member sway_period_beats] is 0.
+		</member>
+		<member name="sway_period_beats" type="float" setter="set_parameter" getter="get_parameter" default="2.0">
+			The sway's period in beats: 1, 2 or 4 (3 counts as 4, so sways stay on the bar); 0 sways freely every [member sway_free_period_seconds].
+		</member>
+		<member name="sway_twist" type="float" setter="set_parameter" getter="get_parameter" default="0.3">
+			The share of the sway that turns the torso rather than tilting it sideways.
+		</member>
+		<member name="sway_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The torso sway's share of the mix.
+		</member>
+	</members>
+</class>

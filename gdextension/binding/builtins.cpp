@@ -28,6 +28,7 @@ void load_builtins() {
 	load_lifecycle(GDEXTENSION_VARIANT_TYPE_PACKED_STRING_ARRAY, layout::PackedStringArray_copy_constructor);
 	load_lifecycle(GDEXTENSION_VARIANT_TYPE_PACKED_FLOAT32_ARRAY, layout::PackedFloat32Array_copy_constructor);
 	load_lifecycle(GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY, layout::PackedInt32Array_copy_constructor);
+	load_lifecycle(GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR2_ARRAY, layout::PackedVector2Array_copy_constructor);
 	load_lifecycle(GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY, layout::PackedVector3Array_copy_constructor);
 	for (int type = GDEXTENSION_VARIANT_TYPE_NIL + 1; type < GDEXTENSION_VARIANT_TYPE_VARIANT_MAX; ++type) {
 		const auto t = static_cast<GDExtensionVariantType>(type);

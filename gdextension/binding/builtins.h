@@ -167,6 +167,8 @@ constexpr PackedHashes packed_hashes(GDExtensionVariantType type) {
 			return {PackedFloat32Array_size, PackedFloat32Array_resize};
 		case GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY:
 			return {PackedInt32Array_size, PackedInt32Array_resize};
+		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR2_ARRAY:
+			return {PackedVector2Array_size, PackedVector2Array_resize};
 		case GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY:
 			return {PackedVector3Array_size, PackedVector3Array_resize};
 		default:
@@ -218,6 +220,9 @@ using PackedFloat32Array =
 				api::packed_float32_array_operator_index, api::packed_float32_array_operator_index_const>;
 using PackedInt32Array = detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_INT32_ARRAY, layout::PackedInt32Array_size,
 		int32_t, api::packed_int32_array_operator_index, api::packed_int32_array_operator_index_const>;
+using PackedVector2Array =
+		detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR2_ARRAY, layout::PackedVector2Array_size, Vector2,
+				api::packed_vector2_array_operator_index, api::packed_vector2_array_operator_index_const>;
 using PackedVector3Array =
 		detail::PackedArray<GDEXTENSION_VARIANT_TYPE_PACKED_VECTOR3_ARRAY, layout::PackedVector3Array_size, Vector3,
 				api::packed_vector3_array_operator_index, api::packed_vector3_array_operator_index_const>;

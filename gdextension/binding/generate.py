@@ -17,7 +17,7 @@ from pathlib import Path
 BUILTINS = {
     "String", "StringName", "NodePath", "Variant", "Array", "Dictionary",
     "PackedByteArray", "PackedStringArray", "PackedFloat32Array", "PackedInt32Array",
-    "PackedVector3Array", "Vector2", "Vector3", "Quaternion", "Basis", "Transform3D", "Color",
+    "PackedVector2Array", "PackedVector3Array", "Vector2", "Vector3", "Quaternion", "Basis", "Transform3D", "Color",
 }
 CPP_KEYWORDS = {"class", "default", "delete", "new", "operator", "template", "this", "char",
                 "enum", "namespace", "typename", "union", "export", "register", "bool", "int",

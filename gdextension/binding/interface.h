@@ -36,6 +36,8 @@
 	X(packed_float32_array_operator_index_const, PackedFloat32ArrayOperatorIndexConst)                                 \
 	X(packed_int32_array_operator_index, PackedInt32ArrayOperatorIndex)                                                \
 	X(packed_int32_array_operator_index_const, PackedInt32ArrayOperatorIndexConst)                                     \
+	X(packed_vector2_array_operator_index, PackedVector2ArrayOperatorIndex)                                            \
+	X(packed_vector2_array_operator_index_const, PackedVector2ArrayOperatorIndexConst)                                 \
 	X(packed_vector3_array_operator_index, PackedVector3ArrayOperatorIndex)                                            \
 	X(packed_vector3_array_operator_index_const, PackedVector3ArrayOperatorIndexConst)                                 \
 	X(object_method_bind_call, ObjectMethodBindCall)                                                                   \

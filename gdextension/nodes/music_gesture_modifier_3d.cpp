@@ -1,16 +1,37 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
+#include "binding/errors.h"
+#include "nodes/gesture_profile.h"
+
 #include <algorithm>
+#include <cmath>
 
 namespace cadenza {
 
 namespace {
 
-gd::Quaternion to_godot(Quat q) {
-	return {q.x, q.y, q.z, q.w};
+// After a seek, the gestures are run over this much music before the new position, silently, so
+// the beat clock and the smoothed levels are where they would have been.
+constexpr int64_t warmup_frames = 2 * MusicGestureModifier3D::frame_rate;
+
+// What the modifier needs of a player, 2D-less or 3D.
+struct PlayerState {
+	bool playing = false;
+	gd::Ref<gd::AudioStream> stream;
+	double position = 0.0;
+};
+
+PlayerState state_of(const gd::Node &node) {
+	PlayerState state;
+	if (auto player = object_cast<gd::AudioStreamPlayer>(node)) {
+		state = {player.is_playing(), player.get_stream(), player.get_playback_position()};
+	} else if (auto player3d = object_cast<gd::AudioStreamPlayer3D>(node)) {
+		state = {player3d.is_playing(), player3d.get_stream(), player3d.get_playback_position()};
+	}
+	return state;
 }
 
-Quat from_godot(gd::Quaternion q) {
+gd::Quaternion to_godot(Quat q) {
 	return {q.x, q.y, q.z, q.w};
 }
 
@@ -18,31 +39,33 @@ Quat from_godot(gd::Quaternion q) {
 
 void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D> &b) {
 	using Self = MusicGestureModifier3D;
+	b.method("set_source", &Self::set_source, {"source"});
+	b.method("get_source", &Self::get_source);
+	b.method("set_profile", &Self::set_profile, {"profile"});
+	b.method("get_profile", &Self::get_profile);
 	b.method("set_expressiveness", &Self::set_expressiveness, {"expressiveness"});
 	b.method("get_expressiveness", &Self::get_expressiveness);
-	b.method("set_breathing_depth", &Self::set_breathing_depth, {"degrees"});
-	b.method("get_breathing_depth", &Self::get_breathing_depth);
-	b.method("set_breathing_rate", &Self::set_breathing_rate, {"breaths_per_minute"});
-	b.method("get_breathing_rate", &Self::get_breathing_rate);
 	b.method("set_bone_map", &Self::set_bone_map, {"bone_map"});
 	b.method("get_bone_map", &Self::get_bone_map);
 	b.method("get_missing_bones", &Self::get_missing_bones);
+	b.method("get_features", &Self::get_features);
 	b.method("reset", &Self::reset);
+	b.method("bake_animation", &Self::bake_animation, {"stream", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
 	b.method("_get_configuration_warnings", &Self::_get_configuration_warnings);
 
+	b.group("Source");
+	b.property({"source", gd::PROPERTY_HINT_NODE_PATH_VALID_TYPES, "AudioStreamPlayer,AudioStreamPlayer3D"},
+			"set_source", "get_source");
 	b.group("Mix");
+	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE, "GestureProfile"}, "set_profile", "get_profile");
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
-	b.group("Gestures");
-	b.subgroup("Breathing", "breathing_");
-	b.property({"breathing_depth", gd::PROPERTY_HINT_RANGE, "0,10,0.1,suffix:°"}, "set_breathing_depth",
-			"get_breathing_depth");
-	b.property({"breathing_rate", gd::PROPERTY_HINT_RANGE, "4,30,0.5,suffix:/min"}, "set_breathing_rate",
-			"get_breathing_rate");
-
 	b.group("Body");
 	b.property({"bone_map", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_bone_map", "get_bone_map");
 
+	b.signal("beat", {gd::arg<int64_t>("index"), gd::arg<double>("strength")});
+	b.signal("onset", {gd::arg<double>("strength")});
+	b.signal("phrase_started", {});
 	b.signal(
 			"skeleton_bound", {gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
 
@@ -50,6 +73,27 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.override_virtual<&Self::_skeleton_changed>(gd::SkeletonModifier3D::Virtuals::_skeleton_changed);
 	b.override_virtual<&Self::_process_modification_with_delta>(
 			gd::SkeletonModifier3D::Virtuals::_process_modification_with_delta);
+}
+
+void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
+	source_ = source;
+	update_configuration_warnings();
+}
+
+gd::NodePath MusicGestureModifier3D::get_source() const {
+	return source_;
+}
+
+void MusicGestureModifier3D::set_profile(const gd::Ref<gd::Resource> &profile) {
+	if (profile.is_valid() && !gd::instance_of<GestureProfile>(profile.ptr())) {
+		GD_ERROR("MusicGestureModifier3D: profile must be a GestureProfile");
+		return;
+	}
+	profile_ = profile;
+}
+
+gd::Ref<gd::Resource> MusicGestureModifier3D::get_profile() const {
+	return profile_;
 }
 
 void MusicGestureModifier3D::set_expressiveness(double value) {
@@ -60,25 +104,9 @@ double MusicGestureModifier3D::get_expressiveness() const {
 	return expressiveness_;
 }
 
-void MusicGestureModifier3D::set_breathing_depth(double degrees) {
-	breathing_parameters_.depth_degrees = static_cast<float>(std::clamp(degrees, 0.0, 10.0));
-}
-
-double MusicGestureModifier3D::get_breathing_depth() const {
-	return breathing_parameters_.depth_degrees;
-}
-
-void MusicGestureModifier3D::set_breathing_rate(double breaths_per_minute) {
-	breathing_parameters_.breaths_per_minute = static_cast<float>(std::clamp(breaths_per_minute, 4.0, 30.0));
-}
-
-double MusicGestureModifier3D::get_breathing_rate() const {
-	return breathing_parameters_.breaths_per_minute;
-}
-
 void MusicGestureModifier3D::set_bone_map(const gd::Ref<gd::BoneMap> &bone_map) {
 	bone_map_ = bone_map;
-	bound_skeleton_ = nullptr;
+	retarget_.unbind();
 	update_configuration_warnings();
 }
 
@@ -86,37 +114,53 @@ gd::Ref<gd::BoneMap> MusicGestureModifier3D::get_bone_map() const {
 	return bone_map_;
 }
 
-gd::String MusicGestureModifier3D::skeleton_bone_name(const body::JointInfo &joint) const {
-	const gd::String canonical(joint.name);
-	if (bone_map_.is_valid()) {
-		gd::String mapped(bone_map_->get_skeleton_bone_name(gd::StringName(canonical)));
-		if (mapped.length() > 0) {
-			return mapped;
-		}
-	}
-	return canonical;
-}
-
 gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 	gd::PackedStringArray missing;
 	// The parent, not get_skeleton(): that is only set once the modifier has processed.
 	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
 	for (const body::JointInfo &joint : body::joints()) {
-		if (!skeleton || skeleton.find_bone(skeleton_bone_name(joint)) < 0) {
+		if (!skeleton || skeleton.find_bone(SkeletonRetarget::bone_name(joint, bone_map_)) < 0) {
 			missing.push_back(gd::String(joint.name));
 		}
 	}
 	return missing;
 }
 
+gd::Dictionary MusicGestureModifier3D::get_features() const {
+	gd::Dictionary features;
+	for (int c = 0; c < features::channel_count; ++c) {
+		const auto channel = static_cast<features::Channel>(c);
+		features.set(gd::Variant(gd::String(features::info(channel).name)), gd::Variant(double{last_frame_[channel]}));
+	}
+	return features;
+}
+
 void MusicGestureModifier3D::reset() {
-	breathing_.reset();
-	bound_skeleton_ = nullptr;
+	engine_.reset();
+	retarget_.unbind();
+	next_frame_ = 0;
+	silent_clock_ = 0.0;
+	beats_ = 0;
+	last_frame_ = {};
+}
+
+gestures::GestureProfile MusicGestureModifier3D::effective_profile() const {
+	const auto *profile = gd::instance_of<GestureProfile>(profile_.ptr());
+	gestures::GestureProfile values = profile ? profile->values() : gestures::GestureProfile{};
+	values.mix.expressiveness *= static_cast<float>(expressiveness_);
+	return values;
+}
+
+gd::Node MusicGestureModifier3D::source_player() const {
+	if (source_.to_string().length() == 0) {
+		return gd::Node();
+	}
+	return get_node_or_null(source_);
 }
 
 void MusicGestureModifier3D::_notification(int what) {
 	if (what == gd::Node::NOTIFICATION_PARENTED || what == gd::Node::NOTIFICATION_UNPARENTED) {
-		bound_skeleton_ = nullptr;
+		retarget_.unbind();
 		update_configuration_warnings();
 	}
 }
@@ -137,23 +181,74 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 									  " (SkeletonProfileHumanoid names, or the names bone_map gives them); gestures on "
 									  "them are skipped."));
 	}
+	if (source_.to_string().length() == 0) {
+		warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
+						   "character only breathes.");
+	} else {
+		const gd::Node node = source_player();
+		if (!node) {
+			warnings.push_back(gd::String("source '" + source_.to_string().utf8() + "' finds no node."));
+		} else if (!object_cast<gd::AudioStreamPlayer>(node) && !object_cast<gd::AudioStreamPlayer3D>(node)) {
+			warnings.push_back("source must be an AudioStreamPlayer or AudioStreamPlayer3D.");
+		} else {
+			const PlayerState player = state_of(node);
+			if (player.stream.is_valid() && !(player.stream->get_length() > 0.0)) {
+				warnings.push_back("The source's stream has no length (a generator or microphone?): only streams "
+								   "with a length can be analysed so far.");
+			}
+		}
+	}
 	return warnings;
 }
 
 void MusicGestureModifier3D::_skeleton_changed(gd::Skeleton3D, gd::Skeleton3D) {
-	bound_skeleton_ = nullptr;
+	retarget_.unbind();
 	update_configuration_warnings();
 }
 
-void MusicGestureModifier3D::bind_bones(gd::Skeleton3D skeleton) {
-	int64_t mapped = 0;
-	for (size_t i = 0; i < body::joints().size(); ++i) {
-		bones_[i] = static_cast<int32_t>(skeleton.find_bone(skeleton_bone_name(body::joints()[i])));
-		mapped += bones_[i] >= 0;
+void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
+	retarget_.bind(skeleton, bone_map_);
+	emit_signal(gd::detail::intern("skeleton_bound"), int64_t{retarget_.mapped_count()}, get_missing_bones());
+}
+
+void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signals) {
+	engine_.step(frame);
+	last_frame_ = frame;
+	const gestures::GestureEvents &events = engine_.events();
+	if (events.beat) {
+		++beats_;
 	}
-	bound_skeleton_ = skeleton.ptr();
-	bound_bone_count_ = skeleton.get_bone_count();
-	emit_signal(gd::detail::intern("skeleton_bound"), mapped, get_missing_bones());
+	if (!with_signals) {
+		return;
+	}
+	if (events.beat) {
+		emit_signal(gd::detail::intern("beat"), beats_, double{events.beat_strength});
+	}
+	if (events.onset) {
+		emit_signal(gd::detail::intern("onset"), double{events.onset_strength});
+	}
+	if (events.phrase_started) {
+		emit_signal(gd::detail::intern("phrase_started"));
+	}
+}
+
+void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *analysis) {
+	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate)));
+	if (target < next_frame_ - 1 || target - next_frame_ > warmup_frames) {
+		engine_.reset(); // a seek: start over just before the new position
+		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
+	}
+	const int64_t available = analysis ? analysis->ready() : 0;
+	const bool complete = analysis && analysis->finished();
+	for (; next_frame_ <= target; ++next_frame_) {
+		if (next_frame_ < available) {
+			step(analysis->frame(next_frame_), target - next_frame_ < 2);
+		} else if (complete || !analysis) {
+			step(features::Frame{next_frame_, static_cast<double>(next_frame_) / frame_rate, {}}, false);
+		} else {
+			return; // the analysis has not got this far yet: wait for it
+		}
+	}
 }
 
 void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
@@ -161,16 +256,96 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	if (!skeleton) {
 		return;
 	}
-	if (skeleton.ptr() != bound_skeleton_ || skeleton.get_bone_count() != bound_bone_count_) {
-		bind_bones(skeleton);
+	if (!retarget_.bound_to(skeleton)) {
+		bind_skeleton(skeleton);
 	}
-	const int32_t chest = bones_[static_cast<size_t>(body::Joint::Chest)];
-	if (chest < 0) {
-		return;
+	engine_.set_profile(effective_profile());
+
+	const PlayerState player = state_of(source_player());
+	double heard = 0.0;
+	if (player.playing && player.stream.is_valid() && player.stream->get_length() > 0.0) {
+		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
+			analysis_ = std::make_unique<StreamAnalysis>(
+					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+		}
+		const gd::AudioServer audio = gd::AudioServer::singleton();
+		// What the listener hears now: the last mix, plus the time since, minus the output latency.
+		heard = player.position + audio.get_time_since_last_mix() - audio.get_output_latency();
+		advance_to(heard, analysis_.get());
+		silent_clock_ = 0.0;
+	} else {
+		silent_clock_ += delta;
+		heard = static_cast<double>(next_frame_) / frame_rate + silent_clock_;
+		advance_to(heard, nullptr);
+		silent_clock_ = heard - static_cast<double>(next_frame_) / frame_rate;
 	}
-	const float angle = breathing_.step(breathing_parameters_, delta) * static_cast<float>(expressiveness_);
-	const Quat lift = Quat::from_axis_angle({1, 0, 0}, -angle);
-	skeleton.set_bone_pose_rotation(chest, to_godot(from_godot(skeleton.get_bone_pose_rotation(chest)) * lift));
+	retarget_.apply(skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
+}
+
+gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
+	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
+	if (!skeleton) {
+		GD_ERROR("MusicGestureModifier3D.bake_animation: the modifier must be a child of a Skeleton3D");
+		return {};
+	}
+	if (stream.is_null() || !(stream->get_length() > 0.0)) {
+		GD_ERROR("MusicGestureModifier3D.bake_animation: the stream is missing or has no length");
+		return {};
+	}
+	if (fps < 1 || fps > 1000) {
+		GD_ERROR("MusicGestureModifier3D.bake_animation: fps must be 1 to 1000, not " + std::to_string(fps));
+		return {};
+	}
+	SkeletonRetarget retarget;
+	retarget.bind(skeleton, bone_map_);
+	StreamAnalysis analysis(stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+	analysis.wait();
+	if (!analysis.error().empty()) {
+		GD_ERROR("MusicGestureModifier3D.bake_animation: " + analysis.error());
+		return {};
+	}
+	gestures::GestureEngine engine(static_cast<double>(frame_rate), effective_profile());
+	engine.set_performance_length(analysis.length_seconds());
+
+	auto animation = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
+	animation->set_length(static_cast<float>(analysis.length_seconds()));
+	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
+	const gd::Node owner = skeleton.get_owner();
+	const std::string skeleton_path = owner ? owner.get_path_to(skeleton).to_string().utf8() : ".";
+	std::array<int64_t, body::joint_count> tracks;
+	tracks.fill(-1);
+	for (size_t j = 0; j < tracks.size(); ++j) {
+		const int32_t bone = retarget.bone(static_cast<body::Joint>(j));
+		if (bone >= 0) {
+			tracks[j] = animation->add_track(gd::Animation::TYPE_ROTATION_3D);
+			animation->track_set_path(tracks[j], gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
+		}
+	}
+	const int32_t hips = retarget.bone(body::Joint::Hips);
+	int64_t hips_position = -1;
+	if (hips >= 0) {
+		hips_position = animation->add_track(gd::Animation::TYPE_POSITION_3D);
+		animation->track_set_path(hips_position, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(hips).utf8())));
+	}
+	int64_t next = 0;
+	const auto keys = static_cast<int64_t>(std::floor(analysis.length_seconds() * static_cast<double>(fps))) + 1;
+	for (int64_t key = 0; key < keys; ++key) {
+		const double t = static_cast<double>(key) / static_cast<double>(fps);
+		for (; next < analysis.ready() && analysis.frame(next).time <= t + 1e-9; ++next) {
+			engine.step(analysis.frame(next));
+		}
+		const gestures::BodyOffsets offsets = engine.offsets_at(t - 1.0 / frame_rate);
+		for (size_t j = 0; j < tracks.size(); ++j) {
+			if (tracks[j] >= 0) {
+				animation->rotation_track_insert_key(tracks[j], t, to_godot(retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets)));
+			}
+		}
+		if (hips_position >= 0) {
+			const Vec3 p = retarget.rest_position_with(offsets);
+			animation->position_track_insert_key(hips_position, t, {p.x, p.y, p.z});
+		}
+	}
+	return animation;
 }
 
 } // namespace cadenza

@@ -1,12 +1,18 @@
 // MusicGestureModifier3D: moves the upper body of its parent Skeleton3D to music. It runs after any
-// AnimationPlayer/AnimationTree on the skeleton and applies the engine's `influence`.
+// AnimationPlayer/AnimationTree on the skeleton, adds the procedural gestures to whatever pose they
+// set, and applies the engine's `influence`.
+//
+// Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
+// is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
+// to the position the listener hears. Without music the character breathes.
 #pragma once
 
 #include "binding/class_db.h"
-#include "core/body/canonical_body.h"
-#include "core/gestures/breathing.h"
+#include "core/gestures/gesture_engine.h"
+#include "nodes/skeleton_retarget.h"
+#include "nodes/stream_analysis.h"
 
-#include <array>
+#include <memory>
 
 namespace cadenza {
 
@@ -15,40 +21,54 @@ public:
 	static constexpr const char *class_name = "MusicGestureModifier3D";
 	static void bind_members(gd::ClassBinder<MusicGestureModifier3D> &b);
 
+	void set_source(const gd::NodePath &source);
+	gd::NodePath get_source() const;
+	void set_profile(const gd::Ref<gd::Resource> &profile);
+	gd::Ref<gd::Resource> get_profile() const;
 	void set_expressiveness(double value);
 	double get_expressiveness() const;
-	void set_breathing_depth(double degrees);
-	double get_breathing_depth() const;
-	void set_breathing_rate(double breaths_per_minute);
-	double get_breathing_rate() const;
 	void set_bone_map(const gd::Ref<gd::BoneMap> &bone_map);
 	gd::Ref<gd::BoneMap> get_bone_map() const;
 
 	// Canonical joints the skeleton lacks (empty when all 14 are mapped).
 	gd::PackedStringArray get_missing_bones() const;
-	// Back to the start of the performance: time zero, bones looked up again.
+	// The latest feature frame the gestures stepped on, by channel name.
+	gd::Dictionary get_features() const;
+	// Back to the start of a performance: gestures at rest, bones looked up again.
 	void reset();
+	// The gestures this modifier would make to `stream`, as an Animation with a rotation track per
+	// mapped bone (and the Hips position) keyed `fps` times a second, from the bones' rests.
+	gd::Ref<gd::Animation> bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps);
 
 	void _notification(int what);
 	gd::PackedStringArray _get_configuration_warnings() const;
 	void _skeleton_changed(gd::Skeleton3D old_skeleton, gd::Skeleton3D new_skeleton);
 	void _process_modification_with_delta(double delta);
 
-private:
-	// Looks the canonical joints up on `skeleton`; emits skeleton_bound. Not per frame: only when
-	// the skeleton or its bone count changed.
-	void bind_bones(gd::Skeleton3D skeleton);
-	// The skeleton's name for a canonical joint: through bone_map when it maps the joint.
-	gd::String skeleton_bone_name(const body::JointInfo &joint) const;
+	static constexpr int64_t frame_rate = 100; // feature frames per second
 
+private:
+	// The player `source` names, or a null handle.
+	gd::Node source_player() const;
+	// Steps the gestures through every frame up to `seconds` of `analysis` (silence where it has
+	// no frames yet, or when it is null), emitting the music's signals.
+	void advance_to(double seconds, const StreamAnalysis *analysis);
+	void step(const features::Frame &frame, bool with_signals);
+	gestures::GestureProfile effective_profile() const;
+	void bind_skeleton(const gd::Skeleton3D &skeleton);
+
+	gd::NodePath source_;
+	gd::Ref<gd::Resource> profile_;
 	double expressiveness_ = 1.0;
-	gestures::BreathingParameters breathing_parameters_;
-	gestures::Breathing breathing_;
 	gd::Ref<gd::BoneMap> bone_map_;
 
-	GDExtensionObjectPtr bound_skeleton_ = nullptr;
-	int64_t bound_bone_count_ = -1;
-	std::array<int32_t, body::joint_count> bones_{};
+	gestures::GestureEngine engine_{static_cast<double>(frame_rate)};
+	std::unique_ptr<StreamAnalysis> analysis_;
+	SkeletonRetarget retarget_;
+	int64_t next_frame_ = 0;	// index of the next frame to step on
+	double silent_clock_ = 0.0; // seconds, while no music plays
+	int64_t beats_ = 0;
+	features::Frame last_frame_{};
 };
 
 } // namespace cadenza

@@ -1,8 +1,11 @@
 #include "core/body/pose_rotations.h"
+#include "core/body/retarget.h"
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <random>
+#include <utility>
 
 using namespace cadenza;
 using body::Joint;
@@ -93,4 +96,38 @@ TEST_CASE("rotation vectors and quaternions convert both ways") {
 	}
 	const Quat half = Quat::between({1, 0, 0}, {-1, 0, 0});
 	CHECK(half.rotate({1, 0, 0}).x == doctest::Approx(-1.0f));
+}
+
+TEST_CASE("retargeting: rigs with different rest axes move the same in skeleton space") {
+	// Two two-bone chains with the same joint positions: one with identity rests, one whose bones
+	// have Blender-style axes (Y along the bone, rolled). The same canonical offsets on both must
+	// give the same skeleton-space rotation of each bone relative to its rest.
+	const Quat blender_parent = Quat::from_axis_angle({0, 0, 1}, 0.7f) * Quat::from_axis_angle({0, 1, 0}, 1.1f);
+	const Quat blender_child = Quat::from_axis_angle({1, 0, 0}, -0.4f) * blender_parent;
+	const Vec3 parent_offset{0.1f, -0.2f, 0.05f}, child_offset{-0.3f, 0.1f, 0.2f};
+	auto world = [&](Quat parent_rest, Quat child_rest) {
+		// Local rests as a rig stores them, posed at rest, then offset as the modifier does.
+		const Quat parent_local = body::offset_pose(parent_rest, parent_rest, parent_offset);
+		const Quat child_local = body::offset_pose(parent_rest.inverse() * child_rest, child_rest, child_offset);
+		const Quat parent_world = parent_local, child_world = parent_local * child_local;
+		// Motion relative to rest, in skeleton space.
+		return std::pair{parent_world * parent_rest.inverse(), child_world * child_rest.inverse()};
+	};
+	const auto [plain_parent, plain_child] = world({}, {});
+	const auto [rig_parent, rig_child] = world(blender_parent, blender_child);
+	for (const Vec3 probe : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
+		CHECK((plain_parent.rotate(probe) - rig_parent.rotate(probe)).length() < 1e-5f);
+		CHECK((plain_child.rotate(probe) - rig_child.rotate(probe)).length() < 1e-5f);
+	}
+	// And the identity rig turns exactly by the offsets.
+	CHECK((plain_parent.rotation_vector() - parent_offset).length() < 1e-5f);
+}
+
+TEST_CASE("a rotation matrix's quaternion, scale ignored") {
+	const Quat q = Quat::from_axis_angle(Vec3{1, 2, 3} * (1.0f / std::sqrt(14.0f)), 2.5f);
+	const Vec3 x = q.rotate({1, 0, 0}) * 2.0f, y = q.rotate({0, 1, 0}) * 0.5f, z = q.rotate({0, 0, 1}) * 3.0f;
+	const Quat back = Quat::from_rows({x.x, y.x, z.x}, {x.y, y.y, z.y}, {x.z, y.z, z.z});
+	for (const Vec3 probe : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0.3f, -0.2f, 0.9f}}) {
+		CHECK((back.rotate(probe) - q.rotate(probe)).length() < 1e-5f);
+	}
 }

@@ -7,10 +7,11 @@
 namespace cadenza::gestures {
 
 namespace {
-// The nod down takes a fifth of a beat, and never less than a human nod's 80 ms, so fast tempi
-// give shallower, not violent, nods.
-constexpr double down_stroke_beats = 0.2;
-constexpr double shortest_down_stroke_seconds = 0.08;
+// The nod down takes a fifth of a beat and the way back up a third, never less than a human nod's
+// 80 and 120 ms, so fast tempi give shallower, not violent, nods; the head then rests until the next.
+constexpr double down_stroke_beats = 0.2, up_stroke_beats = 0.35;
+constexpr double shortest_down_stroke_seconds = 0.08, shortest_up_stroke_seconds = 0.12;
+constexpr double longest_nod_beats = 0.9;
 constexpr float head_share = 0.6f; // the rest bends the neck
 
 // 0 to 1 with zero speed at both ends and the most speed halfway.
@@ -28,15 +29,18 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	const double accent = 1.0 - parameters.accent_weight + parameters.accent_weight * accent_;
 	const double target = clock.rate() > 0.0 ? parameters.depth_degrees * accent * music.level() : 0.0;
 	const double depth = depth_.step(target, dt) * std::numbers::pi / 180.0;
-	// A quick nod down into the beat and a slow rise after it. The down-stroke takes
-	// down_stroke_beats and is fastest at its middle, which sits lead_seconds before the beat:
-	// a sharp speed peak, so the nod reads as landing on the beat.
+	// A quick nod down into the beat and back, then rest. The down-stroke is fastest at its middle,
+	// which sits lead_seconds before the beat: a sharp speed peak, so the nod reads as landing on it.
 	// Lead and stroke length in beats follow the tempo slowly, so a tempo jump cannot whip the nod.
 	const double rate = tempo_.step(clock.rate(), dt);
-	const double down = std::min(0.5, std::max(down_stroke_beats, shortest_down_stroke_seconds * rate));
+	double down = std::max(down_stroke_beats, shortest_down_stroke_seconds * rate);
+	double up = std::max(up_stroke_beats, shortest_up_stroke_seconds * rate);
+	const double squeeze = std::min(1.0, longest_nod_beats / (down + up));
+	down *= squeeze;
+	up *= squeeze;
 	double u = clock.phase() + rate * parameters.lead_seconds + 0.5 * down;
 	u -= std::floor(u);
-	const double shape = u < down ? ease(u / down) : 1.0 - ease((u - down) / (1.0 - down));
+	const double shape = u < down ? ease(u / down) : u < down + up ? 1.0 - ease((u - down) / up) : 0.0;
 	const auto nod = static_cast<float>(depth * shape);
 	out[Joint::Head] += pitch_forward(head_share * nod);
 	out[Joint::Neck] += pitch_forward((1.0f - head_share) * nod);

@@ -57,6 +57,30 @@ struct Quat {
 		const Vec3 c = from.cross(to);
 		return Quat{c.x, c.y, c.z, w}.normalized();
 	}
+	// The rotation of a matrix given by its rows (any scale in it is ignored).
+	static Quat from_rows(Vec3 r0, Vec3 r1, Vec3 r2) {
+		// Columns are the rotated axes; normalise them so scaled bones still give a rotation.
+		Vec3 c0{r0.x, r1.x, r2.x}, c1{r0.y, r1.y, r2.y}, c2{r0.z, r1.z, r2.z};
+		c0 = c0 * (1.0f / c0.length());
+		c1 = c1 * (1.0f / c1.length());
+		c2 = c2 * (1.0f / c2.length());
+		const float trace = c0.x + c1.y + c2.z;
+		Quat q;
+		if (trace > 0.0f) {
+			const float s = 0.5f / std::sqrt(trace + 1.0f);
+			q = {(c1.z - c2.y) * s, (c2.x - c0.z) * s, (c0.y - c1.x) * s, 0.25f / s};
+		} else if (c0.x > c1.y && c0.x > c2.z) {
+			const float s = 2.0f * std::sqrt(1.0f + c0.x - c1.y - c2.z);
+			q = {0.25f * s, (c1.x + c0.y) / s, (c2.x + c0.z) / s, (c1.z - c2.y) / s};
+		} else if (c1.y > c2.z) {
+			const float s = 2.0f * std::sqrt(1.0f + c1.y - c0.x - c2.z);
+			q = {(c1.x + c0.y) / s, 0.25f * s, (c2.y + c1.z) / s, (c2.x - c0.z) / s};
+		} else {
+			const float s = 2.0f * std::sqrt(1.0f + c2.z - c0.x - c1.y);
+			q = {(c2.x + c0.z) / s, (c2.y + c1.z) / s, 0.25f * s, (c0.y - c1.x) / s};
+		}
+		return q.normalized();
+	}
 	Quat normalized() const {
 		const float n = std::sqrt(x * x + y * y + z * z + w * w);
 		return {x / n, y / n, z / n, w / n};

@@ -1,0 +1,79 @@
+#include "nodes/stream_analysis.h"
+
+#include "core/features/audio_analyzer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cadenza {
+
+namespace {
+constexpr int64_t chunk_frames = 4096; // what the audio server mixes at a time headless
+} // namespace
+
+StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) :
+		stream_(stream), frame_rate_(frame_rate), length_seconds_(std::min(stream->get_length(), max_seconds)) {
+	frames_.resize(static_cast<size_t>(std::ceil(length_seconds_ * static_cast<double>(frame_rate_))) + 1);
+	worker_ = std::thread([this, sample_rate] { run(sample_rate); });
+}
+
+StreamAnalysis::~StreamAnalysis() {
+	stopping_.store(true, std::memory_order_release);
+	wait();
+}
+
+void StreamAnalysis::wait() {
+	if (worker_.joinable()) {
+		worker_.join();
+	}
+}
+
+void StreamAnalysis::run(double sample_rate) {
+	const auto finish = [&](std::string why) {
+		error_ = std::move(why);
+		finished_.store(true, std::memory_order_release);
+	};
+	if (!(length_seconds_ > 0.0)) {
+		return finish("the stream has no length (a generator or microphone?): it can only be listened to live");
+	}
+	std::string error;
+	auto analyzer = features::AudioAnalyzer::create(
+			{static_cast<int64_t>(std::lround(sample_rate)), frame_rate_, features::DeltaMode::Causal}, &error);
+	if (!analyzer) {
+		return finish(error);
+	}
+	gd::Ref<gd::AudioStreamPlayback> playback = stream_->instantiate_playback();
+	if (playback.is_null()) {
+		return finish("the stream gives no playback to analyse");
+	}
+	playback->start(0.0);
+	const auto total = static_cast<int64_t>(std::ceil(length_seconds_ * sample_rate));
+	std::vector<float> interleaved(static_cast<size_t>(2 * chunk_frames));
+	int64_t made = 0;
+	auto keep = [&](const features::Frame &f) {
+		if (made < static_cast<int64_t>(frames_.size())) {
+			frames_[static_cast<size_t>(made)] = f;
+			ready_.store(++made, std::memory_order_release);
+		}
+	};
+	for (int64_t mixed = 0; mixed < total && !stopping_.load(std::memory_order_acquire);) {
+		const int64_t want = std::min(chunk_frames, total - mixed);
+		const gd::PackedVector2Array chunk = playback->mix_audio(1.0f, want);
+		const int64_t got = chunk.size();
+		if (got <= 0) {
+			break;
+		}
+		const gd::Vector2 *samples = chunk.data();
+		for (int64_t i = 0; i < got; ++i) {
+			interleaved[static_cast<size_t>(2 * i)] = samples[i].x;
+			interleaved[static_cast<size_t>(2 * i + 1)] = samples[i].y;
+		}
+		analyzer->push(interleaved.data(), got, 2, keep);
+		mixed += got;
+	}
+	playback->stop();
+	analyzer->flush(keep);
+	finish("");
+}
+
+} // namespace cadenza

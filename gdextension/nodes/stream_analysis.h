@@ -1,0 +1,56 @@
+// The features of an AudioStream, computed ahead of its playback on a thread of its own.
+//
+// A private playback of the stream is mixed in chunks (what the audio server does for players)
+// and fed to the one feature engine; frames become readable as they are made, so a modifier reads
+// the frame for whatever position the listener hears, seeks included, with nothing computed on
+// the per-frame path. Streams without a length (generators, microphones) need live capture instead.
+#pragma once
+
+#include "binding/class_db.h"
+#include "core/features/feature_schema.h"
+
+#include <atomic>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cadenza {
+
+class StreamAnalysis {
+public:
+	// `sample_rate`: the rate the stream's playback mixes at (the audio server's mix rate).
+	StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate);
+	~StreamAnalysis(); // stops the worker
+	StreamAnalysis(const StreamAnalysis &) = delete;
+	StreamAnalysis &operator=(const StreamAnalysis &) = delete;
+
+	// Blocks until every frame is made (for baking).
+	void wait();
+
+	GDExtensionObjectPtr stream() const { return stream_.ptr(); }
+	int64_t frame_rate() const { return frame_rate_; }
+	double length_seconds() const { return length_seconds_; }
+	// Frames made so far; frame(i) may be read for i < ready() from any thread.
+	int64_t ready() const { return ready_.load(std::memory_order_acquire); }
+	const features::Frame &frame(int64_t i) const { return frames_[static_cast<size_t>(i)]; }
+	bool finished() const { return finished_.load(std::memory_order_acquire); }
+	// Why the analysis stopped early; read once finished() is true. Empty when all went well.
+	const std::string &error() const { return error_; }
+
+	// The longest stream analysed; 30 min of frames is about 40 MB.
+	static constexpr double max_seconds = 30.0 * 60.0;
+
+private:
+	void run(double sample_rate);
+
+	gd::Ref<gd::AudioStream> stream_;
+	int64_t frame_rate_;
+	double length_seconds_;
+	std::vector<features::Frame> frames_; // reserved once: readers never see it move
+	std::atomic<int64_t> ready_{0};
+	std::atomic<bool> finished_{false}, stopping_{false};
+	std::string error_;
+	std::thread worker_;
+};
+
+} // namespace cadenza

@@ -44,13 +44,22 @@ void GestureProfile::bind_members(gd::ClassBinder<GestureProfile> &b) {
 	b.method("get_preset_names", &Self::get_preset_names);
 	b.method("to_text", &Self::to_text);
 	b.method("load_text", &Self::load_text, {"text"});
+	// Mix and Dynamics are groups of their own; every gesture is a subgroup of Gestures.
 	std::string_view section;
 	int64_t index = 0;
 	for (const gestures::ProfileField &field : gestures::profile_fields()) {
 		if (field.section != section) {
+			const bool gesture = field.section != "mix" && field.section != "dynamics";
+			if (gesture && (section == "mix" || section == "dynamics")) {
+				b.group("Gestures");
+			}
 			section = field.section;
 			const std::string prefix = std::string(section) + "_";
-			b.group(title(section).c_str(), prefix.c_str());
+			if (gesture) {
+				b.subgroup(title(section).c_str(), prefix.c_str());
+			} else {
+				b.group(title(section).c_str(), prefix.c_str());
+			}
 		}
 		const std::string name = std::string(field.section) + "_" + std::string(field.name);
 		b.indexed_property(

@@ -136,7 +136,7 @@ gd::Dictionary MusicGestureModifier3D::get_features() const {
 }
 
 void MusicGestureModifier3D::reset() {
-	engine_.reset();
+	started_ = false;
 	retarget_.unbind();
 	next_frame_ = 0;
 	silent_clock_ = 0.0;
@@ -233,7 +233,8 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 }
 
 void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *analysis) {
-	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate)));
+	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
+	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
 	if (target < next_frame_ - 1 || target - next_frame_ > warmup_frames) {
 		engine_.reset(); // a seek: start over just before the new position
 		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
@@ -260,6 +261,10 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 		bind_skeleton(skeleton);
 	}
 	engine_.set_profile(effective_profile());
+	if (!started_) { // a performance starts at the settings, not gliding to them from the defaults
+		engine_.reset();
+		started_ = true;
+	}
 
 	const PlayerState player = state_of(source_player());
 	double heard = 0.0;

@@ -65,6 +65,7 @@ private:
 	gestures::GestureEngine engine_{static_cast<double>(frame_rate)};
 	std::unique_ptr<StreamAnalysis> analysis_;
 	SkeletonRetarget retarget_;
+	bool started_ = false;		// the engine has been reset to the settings since reset()
 	int64_t next_frame_ = 0;	// index of the next frame to step on
 	double silent_clock_ = 0.0; // seconds, while no music plays
 	int64_t beats_ = 0;

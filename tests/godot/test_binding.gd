@@ -99,9 +99,15 @@ func test_property_list_has_range_hints_groups_and_subgroups():
 	assert_ne(expressiveness.usage & PROPERTY_USAGE_STORAGE, 0, "saved in scenes")
 	assert_ne(expressiveness.usage & PROPERTY_USAGE_EDITOR, 0, "shown in the inspector")
 	assert_eq(_group_of(modifier, "expressiveness"), ["Mix", ""])
-	assert_eq(_group_of(modifier, "breathing_depth"), ["Gestures", "Breathing"])
-	assert_eq(_property(modifier, "breathing_rate").hint_string, "4,30,0.5,suffix:/min")
-	assert_eq(_property(modifier, "Breathing").hint_string, "breathing_", "subgroup prefix")
+	assert_eq(_group_of(modifier, "source"), ["Source", ""])
+	var profile := GestureProfile.new()
+	assert_eq(_group_of(profile, "mix_head"), ["Mix", ""])
+	assert_eq(_group_of(profile, "breathing_depth_degrees"), ["Gestures", "Breathing"])
+	assert_eq(
+		_property(profile, "breathing_breaths_per_minute").hint_string,
+		"4.000000,30.000000,0.001000,suffix:/min"
+	)
+	assert_eq(_property(profile, "Breathing").hint_string, "breathing_", "subgroup prefix")
 
 
 func test_methods_have_typed_arguments_and_defaults():
@@ -195,7 +201,7 @@ func test_missing_bones_are_named_in_the_signal_and_the_configuration_warnings()
 	assert_eq(received[0][0], 12)
 	assert_eq(received[0][1], PackedStringArray(["Head", "LeftHand"]))
 	var warnings: PackedStringArray = modifier._get_configuration_warnings()
-	assert_eq(warnings.size(), 1)
+	assert_eq(warnings.size(), 2, "missing bones, and no source")
 	assert_true("Head, LeftHand" in warnings[0], warnings[0])
 
 
@@ -212,8 +218,10 @@ func test_configuration_warning_without_a_skeleton_parent():
 func test_process_modification_virtual_moves_the_chest_and_respects_influence():
 	var skeleton := _humanoid()
 	var modifier := MusicGestureModifier3D.new()
-	modifier.breathing_depth = 10.0
-	modifier.breathing_rate = 30.0  # one breath in 2 s: the chest peaks at 1 s
+	var profile := GestureProfile.new()
+	profile.breathing_depth_degrees = 10.0
+	profile.breathing_breaths_per_minute = 30.0  # one breath in 2 s: the chest peaks at 1 s
+	modifier.profile = profile
 	skeleton.add_child(modifier)
 	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
 	add_child_autofree(skeleton)
@@ -227,12 +235,13 @@ func test_process_modification_virtual_moves_the_chest_and_respects_influence():
 		skeleton.advance(0.1)  # the modifiers run at the end of the frame, with this delta
 		await wait_frames(1)
 	assert_true(angles.size() >= 10, "updated every frame (%d)" % angles.size())
-	assert_almost_eq(angles[-1], deg_to_rad(10.0), 1e-3, "peak depth at the peak of the breath")
+	# The chest takes 60 % of the breath (the upper chest the rest).
+	assert_almost_eq(angles[-1], deg_to_rad(6.0), 1e-3, "peak depth at the peak of the breath")
 	assert_true(angles[-6] < angles[-1], "the chest rises over the first half breath")
 	modifier.influence = 0.5
 	skeleton.advance(0.0)
 	await wait_frames(1)
-	assert_almost_eq(angles[-1], deg_to_rad(5.0), 1e-3, "the engine applies influence")
+	assert_almost_eq(angles[-1], deg_to_rad(3.0), 1e-3, "the engine applies influence")
 
 
 func test_moving_to_another_skeleton_binds_its_bones_again():
@@ -270,7 +279,9 @@ func test_bone_map_resource_property_maps_rig_names_to_canonical_joints():
 	modifier.skeleton_bound.connect(func(count, missing): received.append(count))
 	modifier.bone_map = bone_map
 	assert_eq(modifier.get_missing_bones(), PackedStringArray())
-	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
+	var warnings: PackedStringArray = modifier._get_configuration_warnings()
+	assert_eq(warnings.size(), 1, "every bone found: only the missing source is left")
+	assert_true("No source" in warnings[0], warnings[0])
 	await wait_frames(2)
 	assert_eq(received, [14])
 	assert_eq(modifier.bone_map, bone_map, "the getter returns the same resource")

@@ -20,10 +20,12 @@ func test_properties_are_grouped_ranged_and_clamped() -> void:
 	assert_almost_eq(profile.head_bob_depth_degrees, 6.0, 1e-6)
 	var groups := []
 	for property in profile.get_property_list():
-		if property.usage & PROPERTY_USAGE_GROUP:
+		if property.usage & (PROPERTY_USAGE_GROUP | PROPERTY_USAGE_SUBGROUP):
 			groups.append([property.name, property.hint_string])
 		if property.name == "head_bob_depth_degrees":
 			assert_eq(property.hint_string, "0.000000,20.000000,0.001000,suffix:°")
+	assert_has(groups, ["Mix", "mix_"])
+	assert_has(groups, ["Gestures", ""])
 	assert_has(groups, ["Head Bob", "head_bob_"])
 	assert_has(groups, ["Pitch Follow", "pitch_follow_"])
 	profile.head_bob_depth_degrees = 8.5

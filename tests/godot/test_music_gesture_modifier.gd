@@ -1,0 +1,315 @@
+extends "../godot_runner/test_case.gd"
+## MusicGestureModifier3D on a humanoid, with music the test makes: a click track as an
+## AudioStreamWAV, analysed by the real feature engine through the stream's own playback.
+
+const BPM := 120.0
+const SECONDS := 10.0
+const RATE := 44100
+
+var _clicks: AudioStreamWAV
+
+
+func before_all() -> void:
+	_clicks = _click_track(BPM, SECONDS)
+
+
+## Clicks (20 ms noise bursts) on every beat over a faint noise floor, 16-bit mono.
+func _click_track(bpm: float, seconds: float) -> AudioStreamWAV:
+	var count := int(seconds * RATE)
+	var period := int(60.0 / bpm * RATE)
+	var rng := RandomNumberGenerator.new()
+	rng.seed = 7
+	var data := PackedByteArray()
+	data.resize(count * 2)
+	for i in count:
+		var since := i % period
+		var value := 0.001 * rng.randfn()
+		if since < 882:
+			value += 0.6 * exp(-since / 176.4) * rng.randfn()
+		data.encode_s16(i * 2, clampi(int(value * 32767.0), -32768, 32767))
+	var wav := AudioStreamWAV.new()
+	wav.format = AudioStreamWAV.FORMAT_16_BITS
+	wav.mix_rate = RATE
+	wav.data = data
+	return wav
+
+
+func _humanoid() -> Skeleton3D:
+	var skeleton := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(skeleton, 1.75)
+	return skeleton
+
+
+func _rigged(profile: Resource = null) -> MusicGestureModifier3D:
+	var skeleton := _humanoid()
+	var modifier := MusicGestureModifier3D.new()
+	modifier.profile = profile
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	return modifier
+
+
+## A profile with every gesture and breathing off, then `weights` turned on.
+func _only(weights: Dictionary) -> Resource:
+	var profile: Resource = GestureProfile.new()
+	for name in ["head_bob", "sway", "lift", "pitch_follow", "phrase", "shrug"]:
+		profile.set(name + "_weight", 0.0)
+	profile.breathing_depth_degrees = 0.0
+	for name in weights:
+		profile.set(name, weights[name])
+	return profile
+
+
+func _track(animation: Animation, bone: String) -> int:
+	for t in animation.get_track_count():
+		if str(animation.track_get_path(t)).ends_with(":" + bone):
+			if animation.track_get_type(t) == Animation.TYPE_ROTATION_3D:
+				return t
+	return -1
+
+
+## Angle of each key of a rotation track away from the bone's rest rotation.
+func _angles(animation: Animation, skeleton: Skeleton3D, bone: String) -> PackedFloat64Array:
+	var track := _track(animation, bone)
+	var rest := skeleton.get_bone_rest(skeleton.find_bone(bone)).basis.get_rotation_quaternion()
+	var angles := PackedFloat64Array()
+	for k in animation.track_get_key_count(track):
+		var key: Quaternion = animation.track_get_key_value(track, k)
+		angles.append((rest.inverse() * key).get_angle())
+	return angles
+
+
+func _motion(animation: Animation, skeleton: Skeleton3D) -> float:
+	var total := 0.0
+	for bone in ["Spine", "Chest", "Neck", "Head", "LeftShoulder", "RightShoulder"]:
+		var angles := _angles(animation, skeleton, bone)
+		for k in range(1, angles.size()):
+			total += absf(angles[k] - angles[k - 1])
+	return total
+
+
+func test_bake_gives_a_track_per_mapped_bone_and_the_same_keys_every_time() -> void:
+	var modifier := _rigged()
+	var first: Animation = modifier.bake_animation(_clicks, 30)
+	assert_not_null(first)
+	assert_almost_eq(first.length, SECONDS, 1e-3)
+	assert_eq(first.get_track_count(), 15, "14 rotation tracks and the hips' position")
+	for t in first.get_track_count():
+		assert_eq(first.track_get_key_count(t), int(SECONDS * 30) + 1)
+	var second: Animation = modifier.bake_animation(_clicks, 30)
+	for t in first.get_track_count():
+		for k in first.track_get_key_count(t):
+			assert_eq(second.track_get_key_value(t, k), first.track_get_key_value(t, k))
+
+
+func test_the_head_nods_on_the_beats_and_rests_between_them() -> void:
+	var modifier := _rigged(_only({"head_bob_weight": 1.0}))
+	var skeleton := modifier.get_parent() as Skeleton3D
+	var angles := _angles(modifier.bake_animation(_clicks, 100), skeleton, "Head")
+	var period := 60.0 / BPM
+	var beats := 0
+	var on_time := 0
+	var resting := 0
+	var peak := 0.0
+	for k in angles.size():
+		peak = maxf(peak, angles[k])
+	for b in range(int(3.0 / period), int((SECONDS - 0.5) / period)):
+		var click := b * period
+		var fastest := 0.0
+		var when := 0.0
+		for k in range(int((click - period / 2) * 100), int((click + period / 2) * 100)):
+			var speed := absf(angles[k + 1] - angles[k])
+			if speed > fastest:
+				fastest = speed
+				when = (k + 0.5) / 100.0
+		beats += 1
+		on_time += int(absf(when - click) <= 0.040)
+		resting += int(angles[int((click + 0.6 * period) * 100)] < 0.1 * peak)
+	assert_true(peak > deg_to_rad(1.0), "the head nods (%f rad)" % peak)
+	assert_true(
+		on_time >= 0.9 * beats, "%d of %d nods within 40 ms of the click" % [on_time, beats]
+	)
+	assert_true(resting >= 0.9 * beats, "%d of %d at rest between beats" % [resting, beats])
+
+
+func test_with_every_weight_at_zero_the_bake_is_the_rest_pose() -> void:
+	var modifier := _rigged(_only({}))
+	var skeleton := modifier.get_parent() as Skeleton3D
+	var animation: Animation = modifier.bake_animation(_clicks, 30)
+	for t in animation.get_track_count():
+		var bone := skeleton.find_bone(str(animation.track_get_path(t)).get_slice(":", 1))
+		var rest := skeleton.get_bone_rest(bone)
+		for k in range(0, animation.track_get_key_count(t), 37):
+			var value = animation.track_get_key_value(t, k)
+			if animation.track_get_type(t) == Animation.TYPE_ROTATION_3D:
+				var turn: Quaternion = rest.basis.get_rotation_quaternion().inverse() * value
+				assert_almost_eq(turn.get_angle(), 0.0, 1e-5)
+			else:
+				assert_true((value - rest.origin).length() < 1e-6)
+
+
+func test_expressiveness_scales_the_motion() -> void:
+	var modifier := _rigged()
+	var skeleton := modifier.get_parent() as Skeleton3D
+	var motion := []
+	for expressiveness in [0.25, 0.5, 1.0]:
+		modifier.expressiveness = expressiveness
+		motion.append(_motion(modifier.bake_animation(_clicks, 30), skeleton))
+	assert_true(motion[0] * 1.3 < motion[1], str(motion))
+	assert_true(motion[1] * 1.3 < motion[2], str(motion))
+
+
+func test_30_60_and_144_fps_give_the_same_pose_at_common_times() -> void:
+	var modifier := _rigged()
+	var bakes := {}
+	for fps in [30, 60, 144]:
+		bakes[fps] = modifier.bake_animation(_clicks, fps)
+	var worst := 0.0
+	var where := ""
+	for sixth in range(0, int(SECONDS * 6)):
+		for t in bakes[30].get_track_count():
+			if bakes[30].track_get_type(t) != Animation.TYPE_ROTATION_3D:
+				continue
+			var reference: Quaternion = bakes[30].track_get_key_value(t, sixth * 5)
+			for fps in [60, 144]:
+				var other: Quaternion = bakes[fps].track_get_key_value(t, sixth * fps / 6)
+				# Component differences: get_angle() of a near-identity float quaternion is noise.
+				var d := minf((reference - other).length(), (reference + other).length())
+				if d > worst:
+					where = (
+						"at %.3f s, %s, %d fps" % [sixth / 6.0, bakes[30].track_get_path(t), fps]
+					)
+				worst = maxf(worst, d)
+	assert_true(worst < 1e-5, "largest difference %f %s" % [worst, where])
+
+
+## The same humanoid with every bone's rest axes turned (Blender-style rigs point Y along the
+## bone, others differ): joint positions unchanged, bone frames different.
+func _rig_with_other_rest_axes() -> Skeleton3D:
+	var plain := _humanoid()
+	var rig := Skeleton3D.new()
+	var rng := RandomNumberGenerator.new()
+	rng.seed = 3
+	var globals: Array[Transform3D] = []
+	for b in plain.get_bone_count():
+		rig.add_bone(plain.get_bone_name(b))
+		var axis := Vector3(rng.randf_range(-1, 1), rng.randf_range(-1, 1), 1).normalized()
+		var turned := Basis(axis, rng.randf_range(-2.5, 2.5))
+		globals.append(Transform3D(turned, plain.get_bone_global_rest(b).origin))
+		var parent := plain.get_bone_parent(b)
+		rig.set_bone_parent(b, parent)
+		var local := globals[b] if parent < 0 else globals[parent].affine_inverse() * globals[b]
+		rig.set_bone_rest(b, local)
+	rig.reset_bone_poses()
+	plain.free()
+	return rig
+
+
+## Skeleton-space rotation of `bone` from its rest, with the animation's keys at `key` applied.
+func _world_motion(skeleton: Skeleton3D, animation: Animation, key: int, bone: String) -> Basis:
+	skeleton.reset_bone_poses()
+	for t in animation.get_track_count():
+		if animation.track_get_type(t) == Animation.TYPE_ROTATION_3D:
+			var b := skeleton.find_bone(str(animation.track_get_path(t)).get_slice(":", 1))
+			skeleton.set_bone_pose_rotation(b, animation.track_get_key_value(t, key))
+	var b := skeleton.find_bone(bone)
+	return skeleton.get_bone_global_pose(b).basis * skeleton.get_bone_global_rest(b).basis.inverse()
+
+
+func test_rigs_with_other_rest_axes_move_the_same_in_skeleton_space() -> void:
+	var plain := _humanoid()
+	var rig := _rig_with_other_rest_axes()
+	var animations := []
+	for skeleton in [plain, rig]:
+		var modifier := MusicGestureModifier3D.new()
+		modifier.profile = GestureProfile.preset("exaggerated")
+		skeleton.add_child(modifier)
+		add_child_autofree(skeleton)
+		animations.append(modifier.bake_animation(_clicks, 10))
+	var worst := 0.0
+	var moved := 0.0
+	for key in range(0, int(SECONDS * 10), 3):
+		for bone in ["Head", "LeftHand", "UpperChest"]:
+			var a := _world_motion(plain, animations[0], key, bone)
+			var b := _world_motion(rig, animations[1], key, bone)
+			var qa := a.get_rotation_quaternion()
+			var qb := b.get_rotation_quaternion()
+			worst = maxf(worst, minf((qa - qb).length(), (qa + qb).length()))
+			moved = maxf(moved, a.get_rotation_quaternion().get_angle())
+	assert_true(moved > deg_to_rad(2.0), "the head moves (%f rad)" % moved)
+	assert_true(worst < 1e-4, "largest difference between the rigs %f" % worst)
+
+
+func test_without_weights_or_with_influence_zero_the_base_pose_stays() -> void:
+	var modifier := _rigged(_only({}))
+	var skeleton := modifier.get_parent() as Skeleton3D
+	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+	var head := skeleton.find_bone("Head")
+	var base := Quaternion(Vector3.UP, 0.4)
+	var seen: Array[Quaternion] = []
+	skeleton.skeleton_updated.connect(func(): seen.append(skeleton.get_bone_pose_rotation(head)))
+	for i in 5:
+		skeleton.set_bone_pose_rotation(head, base)  # what an AnimationPlayer would set
+		skeleton.advance(0.05)
+		await wait_frames(1)
+	modifier.profile = GestureProfile.preset("exaggerated")
+	modifier.influence = 0.0
+	for i in 5:
+		skeleton.set_bone_pose_rotation(head, base)
+		skeleton.advance(0.05)
+		await wait_frames(1)
+	assert_true(seen.size() >= 10)
+	for rotation in seen:
+		assert_almost_eq((base.inverse() * rotation).get_angle(), 0.0, 1e-5)
+
+
+func test_plays_live_with_an_audio_player_and_reports_beats() -> void:
+	var modifier := _rigged()
+	var skeleton := modifier.get_parent() as Skeleton3D
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	skeleton.add_child(player)
+	modifier.source = modifier.get_path_to(player)
+	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
+	var beats: Array = []
+	modifier.beat.connect(func(index, strength): beats.append([index, strength]))
+	var head := skeleton.find_bone("Head")
+	var turns: Array[float] = []
+	skeleton.skeleton_updated.connect(
+		func(): turns.append(skeleton.get_bone_pose_rotation(head).get_angle())
+	)
+	player.play()
+	await get_tree().create_timer(3.0).timeout
+	player.stop()
+	assert_true(beats.size() >= 2, "beats heard: %s" % [beats])
+	for k in range(1, beats.size()):
+		assert_eq(beats[k][0], beats[k - 1][0] + 1, "beats are counted")
+	assert_true(turns.max() - turns.min() > deg_to_rad(0.5), "the head moved")
+	assert_true(modifier.get_features()["tempo"] > 60.0, str(modifier.get_features()["tempo"]))
+
+
+func test_a_source_that_is_not_a_player_is_reported() -> void:
+	var modifier := _rigged()
+	var skeleton := modifier.get_parent()
+	var not_a_player := Node3D.new()
+	skeleton.add_child(not_a_player)
+	modifier.source = modifier.get_path_to(not_a_player)
+	assert_has(
+		modifier._get_configuration_warnings(),
+		"source must be an AudioStreamPlayer or AudioStreamPlayer3D."
+	)
+	modifier.source = NodePath("../Nowhere")
+	var warnings: PackedStringArray = modifier._get_configuration_warnings()
+	assert_true(warnings.size() == 1 and "finds no node" in warnings[0], str(warnings))
+
+
+func test_bake_refuses_what_it_cannot_bake() -> void:
+	var modifier := _rigged()
+	expect_engine_error("the stream is missing or has no length")
+	assert_null(modifier.bake_animation(null, 30))
+	expect_engine_error("fps must be 1 to 1000")
+	assert_null(modifier.bake_animation(_clicks, 0))
+	var loose := MusicGestureModifier3D.new()
+	expect_engine_error("must be a child of a Skeleton3D")
+	assert_null(loose.bake_animation(_clicks, 30))
+	loose.free()

@@ -270,7 +270,7 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	double heard = 0.0;
 	if (player.playing && player.stream.is_valid() && player.stream->get_length() > 0.0) {
 		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
-			analysis_ = std::make_unique<StreamAnalysis>(
+			analysis_ = StreamAnalysis::shared(
 					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
 		}
 		const gd::AudioServer audio = gd::AudioServer::singleton();

@@ -63,7 +63,7 @@ private:
 	gd::Ref<gd::BoneMap> bone_map_;
 
 	gestures::GestureEngine engine_{static_cast<double>(frame_rate)};
-	std::unique_ptr<StreamAnalysis> analysis_;
+	std::shared_ptr<StreamAnalysis> analysis_;
 	SkeletonRetarget retarget_;
 	bool started_ = false;		// the engine has been reset to the settings since reset()
 	int64_t next_frame_ = 0;	// index of the next frame to step on

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 
 namespace cadenza {
 
@@ -12,9 +14,26 @@ constexpr int64_t chunk_frames = 4096; // what the audio server mixes at a time 
 } // namespace
 
 StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) :
-		stream_(stream), frame_rate_(frame_rate), length_seconds_(std::min(stream->get_length(), max_seconds)) {
+		stream_(stream), frame_rate_(frame_rate), sample_rate_(sample_rate),
+		length_seconds_(std::min(stream->get_length(), max_seconds)) {
 	frames_.resize(static_cast<size_t>(std::ceil(length_seconds_ * static_cast<double>(frame_rate_))) + 1);
 	worker_ = std::thread([this, sample_rate] { run(sample_rate); });
+}
+
+std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate,
+		double sample_rate) {
+	// Taken when a modifier meets a new stream, never per frame.
+	static std::mutex mutex;
+	static std::map<GDExtensionObjectPtr, std::weak_ptr<StreamAnalysis>> analyses;
+	const std::lock_guard lock(mutex);
+	std::erase_if(analyses, [](const auto &entry) { return entry.second.expired(); });
+	if (auto existing = analyses[stream.ptr()].lock();
+			existing && existing->frame_rate_ == frame_rate && existing->sample_rate_ == sample_rate) {
+		return existing;
+	}
+	auto analysis = std::make_shared<StreamAnalysis>(stream, frame_rate, sample_rate);
+	analyses[stream.ptr()] = analysis;
+	return analysis;
 }
 
 StreamAnalysis::~StreamAnalysis() {

@@ -10,6 +10,7 @@
 #include "core/features/feature_schema.h"
 
 #include <atomic>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,6 +24,11 @@ public:
 	~StreamAnalysis(); // stops the worker
 	StreamAnalysis(const StreamAnalysis &) = delete;
 	StreamAnalysis &operator=(const StreamAnalysis &) = delete;
+
+	// The analysis of `stream` that every modifier listening to it shares (one feature engine per
+	// music source, however many characters): made on first use, freed with its last user.
+	static std::shared_ptr<StreamAnalysis> shared(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate,
+			double sample_rate);
 
 	// Blocks until every frame is made (for baking).
 	void wait();
@@ -45,6 +51,7 @@ private:
 
 	gd::Ref<gd::AudioStream> stream_;
 	int64_t frame_rate_;
+	double sample_rate_;
 	double length_seconds_;
 	std::vector<features::Frame> frames_; // reserved once: readers never see it move
 	std::atomic<int64_t> ready_{0};

@@ -1,0 +1,88 @@
+extends SceneTree
+## How much the modifier costs per frame for 1, 10 and 100 performers listening to one player:
+##   tools/cadenza build target=template_release
+##   tools/cadenza exec godot --headless --path godot_project -s ../tools/benchmark_performers.gd
+## Prints figures; asserts nothing. Each performer is a CadenzaHumanoid skeleton in manual update
+## mode; a frame is one advance(1/60 s) of every skeleton. In the same run, the same skeletons with
+## Godot's own LookAtModifier3D on the head give the peer figure, and without any modifier the
+## baseline that both are measured above.
+
+const FRAMES := 600
+const COUNTS := [1, 10, 100]
+
+
+func _clicks(seconds: float) -> AudioStreamWAV:
+	var rate := 44100
+	var data := PackedByteArray()
+	data.resize(int(seconds * rate) * 2)
+	var rng := RandomNumberGenerator.new()
+	rng.seed = 1
+	for i in int(seconds * rate):
+		var since := i % (rate / 2)
+		var value := 0.001 * rng.randfn()
+		if since < 882:
+			value += 0.6 * exp(-since / 176.4) * rng.randfn()
+		data.encode_s16(i * 2, clampi(int(value * 32767.0), -32768, 32767))
+	var wav := AudioStreamWAV.new()
+	wav.format = AudioStreamWAV.FORMAT_16_BITS
+	wav.mix_rate = rate
+	wav.data = data
+	return wav
+
+
+func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[Skeleton3D]:
+	var skeletons: Array[Skeleton3D] = []
+	for i in count:
+		var skeleton := Skeleton3D.new()
+		CadenzaHumanoid.build_skeleton(skeleton, 1.75)
+		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+		if kind == "cadenza":
+			skeleton.add_child(MusicGestureModifier3D.new())
+		elif kind == "look_at":
+			var look := LookAtModifier3D.new()
+			look.bone_name = "Head"
+			skeleton.add_child(look)
+		root.add_child(skeleton)
+		if kind == "cadenza":
+			var modifier: MusicGestureModifier3D = skeleton.get_child(0)
+			modifier.source = modifier.get_path_to(player)
+		skeletons.append(skeleton)
+	return skeletons
+
+
+## Microseconds per frame for every skeleton together.
+func _time(skeletons: Array[Skeleton3D]) -> float:
+	for skeleton in skeletons:  # warm up: bones bound, analysis made
+		skeleton.advance(1.0 / 60.0)
+	var start := Time.get_ticks_usec()
+	for frame in FRAMES:
+		for skeleton in skeletons:
+			skeleton.advance(1.0 / 60.0)
+	return float(Time.get_ticks_usec() - start) / FRAMES
+
+
+func _init() -> void:
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks(60.0)
+	root.add_child.call_deferred(player)
+	await process_frame
+	player.play()
+	await create_timer(0.5).timeout  # the shared analysis gets ahead of the listener
+	print("performers  cadenza ms/frame  look-at ms/frame  bare ms/frame  cadenza/look-at")
+	for count in COUNTS:
+		var result := {}
+		for kind in ["bare", "look_at", "cadenza"]:
+			var skeletons := _performers(count, kind, player)
+			await process_frame
+			result[kind] = _time(skeletons)
+			for skeleton in skeletons:
+				skeleton.free()
+		var cadenza: float = (result.cadenza - result.bare) / 1000.0
+		var look_at: float = (result.look_at - result.bare) / 1000.0
+		print(
+			(
+				"%10d  %16.3f  %16.3f  %13.3f  %15.1f"
+				% [count, cadenza, look_at, result.bare / 1000.0, cadenza / maxf(look_at, 1e-6)]
+			)
+		)
+	quit(0)

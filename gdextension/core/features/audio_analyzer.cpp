@@ -2,10 +2,14 @@
 
 #include "core/features/aubio_log.h"
 
+// For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
+#define AUBIO_UNSTABLE 1
 #include <aubio/aubio.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <vector>
 
 namespace cadenza::features {
 
@@ -20,6 +24,11 @@ constexpr double envelope_attack_s = 0.05, envelope_release_s = 0.5;
 constexpr double note_density_window_s = 2.0;
 constexpr float beat_gate_rms = 0.001f;		// -60 dBFS: beats in a quieter envelope are not music
 constexpr float onset_peak_decay = 0.9995f; // per hop: the accent scale forgets in ~20 s
+constexpr smpl_t onset_silence_db = -70.0f; // aubio_onset's default
+// aubio tests for silence on the hop after a beat, so a click track over digital silence loses
+// most beats; Cadenza gates beats on its own envelope instead (beat_gate_rms) and keeps only
+// aubio's test at a threshold that digital silence alone (-inf dB) fails.
+constexpr smpl_t tempo_silence_db = -1000.0f;
 
 // The analysis hop: the power of two nearest to 11.6 ms (512 samples at 44.1 kHz), so every
 // sample rate gets the time resolution aubio's trackers are tuned for.
@@ -34,22 +43,52 @@ float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
 }
 
+// aubio's ROUND, whose rounding the ported onset and tempo logic must keep.
+uint_t aubio_round(double x) {
+	return static_cast<uint_t>(std::floor(static_cast<float>(x + 0.5)));
+}
+
 } // namespace
 
 // The aubio objects and buffers, all made at creation.
+//
+// Onsets and tempo read one magnitude spectrum per hop, what aubio_onset and aubio_tempo would
+// each compute with their own phase vocoder (and its unused phases); their per-hop logic is
+// redone below around aubio's own descriptors, peak pickers and beat tracker, so the results are
+// those of aubio_onset "default" and aubio_tempo "default" bit for bit.
 struct AudioAnalyzer::Aubio {
-	uint_t hop, window;
+	uint_t hop, window, bins;
 	fvec_t *hop_buffer, *ring, *frame_window, *hann;
 	uint_t ring_pos = 0;
 	aubio_fft_t *fft;
 	fvec_t *complex_spectrum;
 	cvec_t *spectrum;
-	aubio_mfcc_t *mfcc;
-	fvec_t *mfcc_out;
+
+	// Frames: MFCC through a mel filter bank applied sparsely (each triangle touches a few bins,
+	// aubio multiplies the whole 40 x bins matrix), then aubio's log10 and DCT as aubio_mfcc_do.
+	aubio_filterbank_t *mel;
+	std::vector<uint_t> band_first;	 // first bin of each band, then its weights in mel_weights
+	std::vector<uint_t> band_offset; // mel_bands + 1 offsets into mel_weights
+	std::vector<smpl_t> mel_weights;
+	fvec_t *bands;
+	aubio_dct_t *dct;
+	fvec_t *cepstrum;
 	aubio_specdesc_t *centroid, *flux;
 	fvec_t *descriptor;
-	aubio_tempo_t *tempo;
-	aubio_onset_t *onset;
+
+	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
+	cvec_t *hop_spectrum, *compressed;
+	aubio_specdesc_t *onset_hfc, *tempo_flux;
+	aubio_peakpicker_t *onset_peaks, *tempo_peaks;
+	fvec_t *onset_value, *tempo_value, *peak;
+	uint_t onset_minioi, onset_delay;
+	uint_t onset_total = 0, onset_last = 0;
+	aubio_beattracking_t *beats;
+	fvec_t *tempo_frames, *tempo_candidates;
+	uint_t tempo_window, tempo_step;
+	sint_t tempo_block = 0;
+	uint_t tempo_total = 0, tempo_last = 0;
+
 	aubio_pitch_t *pitch;
 	fvec_t *tracker_out;
 
@@ -57,6 +96,7 @@ struct AudioAnalyzer::Aubio {
 		const auto sr = static_cast<uint_t>(sample_rate);
 		hop = hop_for(sample_rate);
 		window = 2 * hop;
+		bins = window / 2 + 1;
 		hop_buffer = new_fvec(hop);
 		ring = new_fvec(window);
 		frame_window = new_fvec(window);
@@ -64,47 +104,148 @@ struct AudioAnalyzer::Aubio {
 		fft = new_aubio_fft(window);
 		complex_spectrum = new_fvec(window);
 		spectrum = new_cvec(window);
-		mfcc = new_aubio_mfcc(window, mel_bands, mfcc_count, sr);
-		// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
-		aubio_mfcc_set_mel_coeffs(mfcc, 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
-		mfcc_out = new_fvec(mfcc_count);
+
+		mel = new_aubio_filterbank(mel_bands, window);
+		bands = new_fvec(mel_bands);
+		dct = new_aubio_dct(mel_bands);
+		cepstrum = new_fvec(mel_bands);
+		if (mel) {
+			// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
+			aubio_filterbank_set_mel_coeffs(mel, static_cast<smpl_t>(sr), 0.0f,
+					std::min(mfcc_max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
+			sparse_bands(aubio_filterbank_get_coeffs(mel));
+		}
 		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
 		flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
 		descriptor = new_fvec(1);
-		tempo = new_aubio_tempo("default", window, hop, sr);
-		// aubio tests for silence on the hop after a beat, so a click track over digital silence
-		// loses most beats; Cadenza gates beats on its own envelope instead (beat_gate_rms).
-		aubio_tempo_set_silence(tempo, -1000.0f);
-		onset = new_aubio_onset("default", window, hop, sr);
+
+		hop_spectrum = new_cvec(window);
+		compressed = new_cvec(window);
+		// aubio_onset "default": high-frequency content of log(1 + magnitude), threshold 0.058,
+		// 50 ms between onsets, -70 dB silence, onset times moved back by 4.3 hops.
+		onset_hfc = new_aubio_specdesc(const_cast<char_t *>("hfc"), window);
+		onset_peaks = new_aubio_peakpicker();
+		if (onset_peaks) {
+			aubio_peakpicker_set_threshold(onset_peaks, 0.058f);
+		}
+		onset_minioi = aubio_round(0.05f * static_cast<smpl_t>(sr));
+		onset_delay = static_cast<uint_t>(4.3 * hop);
+		// aubio_tempo "default": spectral flux, threshold 0.3, beats tracked on ~5.8 s of it.
+		tempo_flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
+		tempo_peaks = new_aubio_peakpicker();
+		if (tempo_peaks) {
+			aubio_peakpicker_set_threshold(tempo_peaks, 0.3f);
+		}
+		tempo_window = std::max<uint_t>(4, std::bit_ceil(static_cast<uint_t>(5.8 * sr / hop)));
+		tempo_step = tempo_window / 4;
+		tempo_frames = new_fvec(tempo_window);
+		tempo_candidates = new_fvec(tempo_step);
+		beats = new_aubio_beattracking(tempo_window, hop, sr);
+		onset_value = new_fvec(1);
+		tempo_value = new_fvec(1);
+		peak = new_fvec(1);
+
 		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
 		// Four hops (46 ms at 44.1 kHz) hold two periods of anything above 43 Hz: cello and left hand.
 		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
-		aubio_pitch_set_unit(pitch, "midi");
+		if (pitch) {
+			aubio_pitch_set_unit(pitch, "midi");
+		}
 		tracker_out = new_fvec(1);
 	}
 
 	~Aubio() {
-		del_fvec(tracker_out);
-		del_aubio_pitch(pitch);
-		del_aubio_onset(onset);
-		del_aubio_tempo(tempo);
-		del_fvec(descriptor);
-		del_aubio_specdesc(flux);
-		del_aubio_specdesc(centroid);
-		del_fvec(mfcc_out);
-		del_aubio_mfcc(mfcc);
-		del_cvec(spectrum);
-		del_fvec(complex_spectrum);
-		del_aubio_fft(fft);
-		del_fvec(hann);
-		del_fvec(frame_window);
-		del_fvec(ring);
-		del_fvec(hop_buffer);
+		auto del = [](auto *p, auto deleter) {
+			if (p) {
+				deleter(p);
+			}
+		};
+		del(tracker_out, del_fvec);
+		del(pitch, del_aubio_pitch);
+		del(peak, del_fvec);
+		del(tempo_value, del_fvec);
+		del(onset_value, del_fvec);
+		del(beats, del_aubio_beattracking);
+		del(tempo_candidates, del_fvec);
+		del(tempo_frames, del_fvec);
+		del(tempo_peaks, del_aubio_peakpicker);
+		del(tempo_flux, del_aubio_specdesc);
+		del(onset_peaks, del_aubio_peakpicker);
+		del(onset_hfc, del_aubio_specdesc);
+		del(compressed, del_cvec);
+		del(hop_spectrum, del_cvec);
+		del(descriptor, del_fvec);
+		del(flux, del_aubio_specdesc);
+		del(centroid, del_aubio_specdesc);
+		del(cepstrum, del_fvec);
+		del(dct, del_aubio_dct);
+		del(bands, del_fvec);
+		del(mel, del_aubio_filterbank);
+		del(spectrum, del_cvec);
+		del(complex_spectrum, del_fvec);
+		del(fft, del_aubio_fft);
+		del(hann, del_fvec);
+		del(frame_window, del_fvec);
+		del(ring, del_fvec);
+		del(hop_buffer, del_fvec);
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mfcc && mfcc_out &&
-			   centroid && flux && descriptor && tempo && onset && pitch && tracker_out;
+		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mel && bands &&
+			   dct && cepstrum && centroid && flux && descriptor && hop_spectrum && compressed && onset_hfc &&
+			   onset_peaks && tempo_flux && tempo_peaks && tempo_frames && tempo_candidates && beats && onset_value &&
+			   tempo_value && peak && pitch && tracker_out;
+	}
+
+	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
+	// does, the bands come out the same to the bit.
+	void sparse_bands(const fmat_t *coeffs) {
+		band_offset.push_back(0);
+		for (uint_t b = 0; b < mel_bands; ++b) {
+			const smpl_t *row = coeffs->data[b];
+			uint_t first = 0, end = 0;
+			for (uint_t k = 0; k < coeffs->length; ++k) {
+				if (row[k] != 0.0f) {
+					first = end == 0 ? k : first;
+					end = k + 1;
+				}
+			}
+			band_first.push_back(first);
+			mel_weights.insert(mel_weights.end(), row + first, row + std::max(first, end));
+			band_offset.push_back(static_cast<uint_t>(mel_weights.size()));
+		}
+	}
+
+	// The MFCC of `spectrum`, as aubio_mfcc_do computes them.
+	void cepstra() {
+		for (uint_t b = 0; b < mel_bands; ++b) {
+			const smpl_t *norm = spectrum->norm + band_first[b];
+			smpl_t sum = 0.0f;
+			for (uint_t i = band_offset[b]; i < band_offset[b + 1]; ++i) {
+				sum += *norm++ * mel_weights[i];
+			}
+			bands->data[b] = sum;
+		}
+		fvec_log10(bands);
+		aubio_dct_do(dct, bands, cepstrum);
+	}
+
+	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.
+	// `swap_halves` as aubio's phase vocoder does, for its rounding.
+	double magnitudes(cvec_t *out, bool swap_halves) {
+		double energy = 0.0;
+		for (uint_t i = 0; i < window; ++i) {
+			const float x = ring->data[(ring_pos + i) % window];
+			frame_window->data[i] = x * hann->data[i];
+			energy += static_cast<double>(x) * x;
+		}
+		if (swap_halves) {
+			fvec_shift(frame_window);
+		}
+		// Magnitudes only: aubio_fft_do would also compute every bin's phase, which nothing here reads.
+		aubio_fft_do_complex(fft, frame_window, complex_spectrum);
+		aubio_fft_get_norm(complex_spectrum, out);
+		return energy;
 	}
 };
 
@@ -209,27 +350,79 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 
 void AudioAnalyzer::analyse_hop() {
 	Aubio &a = *aubio_;
-	aubio_onset_do(a.onset, a.hop_buffer, a.tracker_out);
-	const bool onset = a.tracker_out->data[0] != 0.0f;
-	const float strength = std::max(0.0f, finite_or(aubio_onset_get_descriptor(a.onset), 0.0f));
+	a.magnitudes(a.hop_spectrum, true);
+	onset_hop(a);
+	tempo_hop(a);
+	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
+	pitch_ = finite_or(a.tracker_out->data[0], 0.0f);
+	pitch_confidence_ = std::clamp(finite_or(aubio_pitch_get_confidence(a.pitch), 0.0f), 0.0f, 1.0f);
+}
+
+// aubio_onset_do on the shared spectrum: a peak of the detection function is an onset unless the
+// hop is silent or it comes within minioi of the last one; onset times are moved back by the delay.
+void AudioAnalyzer::onset_hop(Aubio &a) {
+	std::copy_n(a.hop_spectrum->norm, a.bins, a.compressed->norm);
+	cvec_logmag(a.compressed, 1.0f);
+	aubio_specdesc_do(a.onset_hfc, a.compressed, a.onset_value);
+	aubio_peakpicker_do(a.onset_peaks, a.onset_value, a.peak);
+	bool onset = false;
+	if (a.peak->data[0] > 0.0f) {
+		const uint_t at = a.onset_total + aubio_round(a.peak->data[0] * a.hop);
+		if (!aubio_silence_detection(a.hop_buffer, onset_silence_db) && a.onset_last + a.onset_minioi < at &&
+				!(a.onset_last > 0 && a.onset_delay > at)) {
+			a.onset_last = std::max(a.onset_delay, at);
+			onset = true;
+		}
+	} else if (a.onset_total <= a.onset_delay && !aubio_silence_detection(a.hop_buffer, onset_silence_db) &&
+			   (a.onset_total == 0 || a.onset_last + a.onset_minioi < a.onset_total)) {
+		// Sound in the first hops, before an onset could be picked, is an onset where it begins.
+		onset = true;
+		a.onset_last = a.onset_total + a.onset_delay;
+	}
+	a.onset_total += a.hop;
+
+	const float strength = std::max(0.0f, finite_or(a.onset_value->data[0], 0.0f));
 	onset_strength_peak_ = std::max(strength, onset_strength_peak_ * onset_peak_decay);
 	onset_strength_since_frame_ = std::max(onset_strength_since_frame_, strength);
 	if (onset) {
 		onset_since_frame_ = true;
-		onset_samples_[onset_next_] = static_cast<int64_t>(aubio_onset_get_last(a.onset));
+		onset_samples_[onset_next_] = static_cast<int64_t>(a.onset_last - a.onset_delay);
 		onset_next_ = (onset_next_ + 1) % onset_history;
 	}
+}
 
-	aubio_tempo_do(a.tempo, a.hop_buffer, a.tracker_out);
-	if (a.tracker_out->data[0] != 0.0f) {
+// aubio_tempo_do on the shared spectrum: the peak-picked detection function fills a window that
+// the beat tracker reads every quarter window; a beat is due when the hop reaches a predicted one.
+void AudioAnalyzer::tempo_hop(Aubio &a) {
+	aubio_specdesc_do(a.tempo_flux, a.hop_spectrum, a.tempo_value);
+	if (a.tempo_block == static_cast<sint_t>(a.tempo_step) - 1) {
+		aubio_beattracking_do(a.beats, a.tempo_frames, a.tempo_candidates);
+		smpl_t *frames = a.tempo_frames->data;
+		std::copy(frames + a.tempo_step, frames + a.tempo_window, frames);
+		std::fill(frames + a.tempo_window - a.tempo_step, frames + a.tempo_window, 0.0f);
+		a.tempo_block = -1;
+	}
+	++a.tempo_block;
+	aubio_peakpicker_do(a.tempo_peaks, a.tempo_value, a.peak);
+	a.tempo_frames->data[a.tempo_window - a.tempo_step + a.tempo_block] =
+			aubio_peakpicker_get_thresholded_input(a.tempo_peaks)->data[0];
+	smpl_t beat = 0.0f;
+	const smpl_t *candidates = a.tempo_candidates->data;
+	for (uint_t i = 1; i < candidates[0]; ++i) {
+		if (a.tempo_block == static_cast<sint_t>(std::floor(candidates[i]))) {
+			beat = candidates[i] - std::floor(candidates[i]);
+			if (aubio_silence_detection(a.hop_buffer, tempo_silence_db)) {
+				beat = 0.0f;
+			}
+			a.tempo_last = a.tempo_total + aubio_round(beat * a.hop);
+		}
+	}
+	a.tempo_total += a.hop;
+	if (beat != 0.0f) {
 		beat_since_frame_ = true;
-		last_beat_sample_ = static_cast<int64_t>(aubio_tempo_get_last(a.tempo));
+		last_beat_sample_ = static_cast<int64_t>(a.tempo_last);
 		beat_accent_ = std::clamp(onset_strength_since_frame_ / onset_strength_peak_, 0.0f, 1.0f);
 	}
-
-	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
-	pitch_ = finite_or(a.tracker_out->data[0], 0.0f);
-	pitch_confidence_ = std::clamp(finite_or(aubio_pitch_get_confidence(a.pitch), 0.0f), 0.0f, 1.0f);
 }
 
 void AudioAnalyzer::compute_frame() {
@@ -241,25 +434,11 @@ void AudioAnalyzer::compute_frame() {
 	const double sr = static_cast<double>(settings_.sample_rate);
 	const double fps = static_cast<double>(settings_.frame_rate);
 
-	// The window ending at this frame's instant, oldest sample first.
-	double energy = 0.0;
-	for (uint_t i = 0; i < a.window; ++i) {
-		const float x = a.ring->data[(a.ring_pos + i) % a.window];
-		a.frame_window->data[i] = x * a.hann->data[i];
-		energy += static_cast<double>(x) * x;
-	}
-	// Magnitudes only: aubio_fft_do would also compute every bin's phase, which nothing here reads.
-	aubio_fft_do_complex(a.fft, a.frame_window, a.complex_spectrum);
-	const uint_t bins = a.window / 2 + 1;
-	const smpl_t *c = a.complex_spectrum->data;
-	a.spectrum->norm[0] = std::fabs(c[0]);
-	for (uint_t k = 1; k < bins - 1; ++k) {
-		a.spectrum->norm[k] = std::sqrt(c[k] * c[k] + c[a.window - k] * c[a.window - k]);
-	}
-	a.spectrum->norm[bins - 1] = std::fabs(c[a.window / 2]);
-	aubio_mfcc_do(a.mfcc, a.spectrum, a.mfcc_out);
+	// The window ending at this frame's instant.
+	const double energy = a.magnitudes(a.spectrum, false);
+	a.cepstra();
 	for (int i = 0; i < mfcc_count; ++i) {
-		f[mfcc(i)] = finite_or(a.mfcc_out->data[i], 0.0f);
+		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);
 	}
 	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
 	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
@@ -284,10 +463,10 @@ void AudioAnalyzer::compute_frame() {
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
 
 	const int64_t now = frame_end(next_frame_);
-	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
+	const float bpm = std::max(0.0f, finite_or(aubio_beattracking_get_bpm(a.beats), 0.0f));
 	f[Channel::Beat] = beat_since_frame_ && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;
-	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_tempo_get_confidence(a.tempo), 0.0f), 0.0f, 1.0f);
+	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_beattracking_get_confidence(a.beats), 0.0f), 0.0f, 1.0f);
 	f[Channel::BeatAccent] = beat_accent_;
 	if (last_beat_sample_ >= 0 && bpm > 0.0f) {
 		const double phase = static_cast<double>(now - last_beat_sample_) / (60.0 / bpm * sr);

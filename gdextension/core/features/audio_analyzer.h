@@ -100,6 +100,8 @@ private:
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
 	void analyse_hop();
+	void onset_hop(Aubio &a);
+	void tempo_hop(Aubio &a);
 	void compute_frame();
 	void finish_frame(Frame &frame);
 

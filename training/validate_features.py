@@ -133,8 +133,36 @@ def write_wav(path: Path, y: np.ndarray, sr: int) -> np.ndarray:
 
 
 def hop_for(sr: int) -> int:
-    """The engine's analysis hop: the power of two nearest 11.6 ms (audio_analyzer.cpp)."""
+    """The engine's analysis hop in samples of the input rate: the power of two nearest 11.6 ms
+    (audio_analyzer.cpp; at the analysis rate it is this over 2**halvings_for(sr))."""
     return int(2 ** round(math.log2(sr / 86.1328)))
+
+
+def halvings_for(sr: int) -> int:
+    """How often the engine halves the input rate before analysing it: until it is below 40 kHz."""
+    halvings = 0
+    while (sr >> halvings) >= 40000:
+        halvings += 1
+    return halvings
+
+
+def halfband_taps() -> np.ndarray:
+    """The engine's half-band low-pass (halfband.h): 47 taps, Kaiser window (beta 7.857), centre 1/2,
+    the side taps scaled to a gain of exactly 1 at 0 Hz."""
+    n = np.arange(-23, 24)
+    h = np.where(n == 0, 0.5, np.sin(np.pi * n / 2) / (np.pi * np.where(n == 0, 1, n))) * np.kaiser(47, 7.857)
+    side = n != 0
+    h[side] *= 0.25 / h[n > 0].sum()
+    return h
+
+
+def analysed_signal(y: np.ndarray, sr: int) -> np.ndarray:
+    """The engine's signal at its analysis rate: each halving filters with halfband_taps() (causal,
+    zeros before the start) and keeps the samples at odd indices, the second of every pair."""
+    h = halfband_taps()
+    for _ in range(halvings_for(sr)):
+        y = np.convolve(y, h)[: len(y)][1::2]
+    return y
 
 
 def frame_ends(n_frames: int, sr: int, fps: int) -> np.ndarray:
@@ -142,11 +170,12 @@ def frame_ends(n_frames: int, sr: int, fps: int) -> np.ndarray:
 
 
 def engine_windows(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
-    """The engine's analysis windows: frame k's 2*hop samples end at (exclude) sample ceil(k*sr/fps);
-    samples before the start are zeros."""
-    window = 2 * hop_for(sr)
+    """The engine's analysis windows: at the analysis rate, frame k's 2*hop samples end after the
+    samples made from the input up to sample ceil(k*sr/fps); samples before the start are zeros."""
+    y = analysed_signal(y, sr)
+    window = 2 * hop_for(sr) >> halvings_for(sr)
     padded = np.concatenate([np.zeros(window), y])
-    starts = frame_ends(n_frames, sr, fps)  # in padded coordinates the window starts where it ended
+    starts = frame_ends(n_frames, sr, fps) >> halvings_for(sr)  # in padded coordinates: where they end
     return padded[starts[:, None] + np.arange(window)[None, :]]
 
 
@@ -517,6 +546,7 @@ def mfcc_matched(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
     frames = engine_windows(y, sr, fps, n_frames)
     window = frames.shape[1]
     magnitude = np.abs(np.fft.rfft(frames * librosa.filters.get_window("hann", window, fftbins=True), axis=1))
+    sr = sr >> halvings_for(sr)  # the mel bands are laid out at the analysis rate
     basis = librosa.filters.mel(sr=sr, n_fft=window, n_mels=MEL_BANDS, fmin=0.0,
                                 fmax=min(MEL_MAX_HZ, sr / 2 - 1), htk=False, norm="slaney", dtype=np.float64)
     log_mel = np.log10(np.maximum(magnitude @ basis.T, AUBIO_LOG_FLOOR))
@@ -576,16 +606,12 @@ def compare_mfcc_rms(piece: Piece, feats: Features) -> dict:
         "standard_slope": [float(np.polyfit(standard[keep, i], engine[keep, i], 1)[0]) for i in range(MFCC_COUNT)],
         "standard_shift_frames": shift,
     }
-    # RMS: the engine's is over the unwindowed 2*hop samples ending at the frame instant
+    # RMS: the engine's is over the unwindowed 2*hop samples of the analysed signal ending at the
+    # frame instant; librosa is given exactly those windows, laid end to end.
     frames = engine_windows(y, sr, fps, n)
-    rms_matched = np.sqrt(np.mean(frames ** 2, axis=1))
     rms_engine = feats["rms"].astype(np.float64)
-    if sr % fps == 0:
-        padded = np.concatenate([np.zeros(window), y]).astype(np.float32)
-        rms_librosa = librosa.feature.rms(y=padded, frame_length=window, hop_length=sr // fps, center=False)[0][:n]
-        rms_librosa = np.pad(rms_librosa, (0, n - len(rms_librosa)), constant_values=np.nan)
-    else:
-        rms_librosa = rms_matched
+    rms_librosa = librosa.feature.rms(y=frames.ravel().astype(np.float32), frame_length=frames.shape[1],
+                                      hop_length=frames.shape[1], center=False)[0][:n]
     std_rms = librosa.feature.rms(y=y.astype(np.float32), frame_length=window, hop_length=sr // fps)[0]
     std_rms = align(std_rms[:, None], shift, n)[:, 0]
     rel = np.abs(rms_engine - rms_librosa) / np.maximum(rms_librosa, 1e-4)

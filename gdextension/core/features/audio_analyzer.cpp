@@ -1,6 +1,7 @@
 #include "core/features/audio_analyzer.h"
 
 #include "core/features/aubio_log.h"
+#include "core/features/halfband.h"
 
 // For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
 #define AUBIO_UNSTABLE 1
@@ -30,17 +31,46 @@ constexpr smpl_t onset_silence_db = -70.0f; // aubio_onset's default
 // aubio's test at a threshold that digital silence alone (-inf dB) fails.
 constexpr smpl_t tempo_silence_db = -1000.0f;
 
-// The analysis hop: the power of two nearest to 11.6 ms (512 samples at 44.1 kHz), so every
+// Halvings of the input rate before analysis: audio from 40 kHz up is analysed at 20..40 kHz.
+int halvings_for(int64_t sample_rate) {
+	int halvings = 0;
+	while ((sample_rate >> halvings) >= 40000) {
+		++halvings;
+	}
+	return halvings;
+}
+
+// The analysis hop: the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every
 // sample rate gets the time resolution aubio's trackers are tuned for.
-uint_t hop_for(int64_t sample_rate) {
-	const double ideal = static_cast<double>(sample_rate) / 86.1328;
-	return static_cast<uint_t>(std::exp2(std::round(std::log2(ideal))));
+uint_t hop_for(double analysis_rate) {
+	return static_cast<uint_t>(std::exp2(std::round(std::log2(analysis_rate / 86.1328))));
 }
 
 // aubio's trackers can answer NaN or infinity on pathological input (a lone spike, long silence
 // after a blast); such an answer carries no information, so it reads as `fallback`.
 float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
+}
+
+// aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
+// which it keeps. Branch-free, in aubio's order, so the sums are the same to the bit.
+smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
+	smpl_t sum = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		const smpl_t rise = spectrum->norm[k] - previous[k];
+		sum += rise > 0.0f ? rise : 0.0f;
+		previous[k] = spectrum->norm[k];
+	}
+	return sum;
+}
+
+// aubio's "hfc" descriptor: magnitudes weighted by bin number (from 1).
+smpl_t high_frequency_content(const cvec_t *spectrum) {
+	smpl_t sum = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		sum += static_cast<smpl_t>(k + 1) * spectrum->norm[k];
+	}
+	return sum;
 }
 
 // aubio's ROUND, whose rounding the ported onset and tempo logic must keep.
@@ -57,8 +87,13 @@ uint_t aubio_round(double x) {
 // redone below around aubio's own descriptors, peak pickers and beat tracker, so the results are
 // those of aubio_onset "default" and aubio_tempo "default" bit for bit.
 struct AudioAnalyzer::Aubio {
+	HalfbandDecimator decimator;
+	double rate; // the analysis rate, Hz
 	uint_t hop, window, bins;
-	fvec_t *hop_buffer, *ring, *frame_window, *hann;
+	int64_t analysed = 0; // samples at the analysis rate so far
+	fvec_t *hop_buffer, *frame_window, *hann;
+	// The last `window` samples, written twice so that they lie in order at ring[ring_pos..].
+	fvec_t *ring;
 	uint_t ring_pos = 0;
 	aubio_fft_t *fft;
 	fvec_t *complex_spectrum;
@@ -73,12 +108,13 @@ struct AudioAnalyzer::Aubio {
 	fvec_t *bands;
 	aubio_dct_t *dct;
 	fvec_t *cepstrum;
-	aubio_specdesc_t *centroid, *flux;
+	aubio_specdesc_t *centroid;
 	fvec_t *descriptor;
+	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
 
 	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
 	cvec_t *hop_spectrum, *compressed;
-	aubio_specdesc_t *onset_hfc, *tempo_flux;
+	std::vector<smpl_t> tempo_flux; // the previous hop's magnitudes
 	aubio_peakpicker_t *onset_peaks, *tempo_peaks;
 	fvec_t *onset_value, *tempo_value, *peak;
 	uint_t onset_minioi, onset_delay;
@@ -92,13 +128,15 @@ struct AudioAnalyzer::Aubio {
 	aubio_pitch_t *pitch;
 	fvec_t *tracker_out;
 
-	Aubio(int64_t sample_rate) {
-		const auto sr = static_cast<uint_t>(sample_rate);
-		hop = hop_for(sample_rate);
+	Aubio(int64_t sample_rate) :
+			decimator(halvings_for(sample_rate)),
+			rate(static_cast<double>(sample_rate) / static_cast<double>(1 << decimator.stages())) {
+		const auto sr = static_cast<uint_t>(std::lround(rate));
+		hop = hop_for(rate);
 		window = 2 * hop;
 		bins = window / 2 + 1;
 		hop_buffer = new_fvec(hop);
-		ring = new_fvec(window);
+		ring = new_fvec(2 * window);
 		frame_window = new_fvec(window);
 		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
 		fft = new_aubio_fft(window);
@@ -111,19 +149,18 @@ struct AudioAnalyzer::Aubio {
 		cepstrum = new_fvec(mel_bands);
 		if (mel) {
 			// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
-			aubio_filterbank_set_mel_coeffs(mel, static_cast<smpl_t>(sr), 0.0f,
-					std::min(mfcc_max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
+			aubio_filterbank_set_mel_coeffs(
+					mel, static_cast<smpl_t>(sr), 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sr) - 1.0f));
 			sparse_bands(aubio_filterbank_get_coeffs(mel));
 		}
 		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
-		flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
+		frame_flux.assign(bins, 0.0f);
 		descriptor = new_fvec(1);
 
 		hop_spectrum = new_cvec(window);
 		compressed = new_cvec(window);
 		// aubio_onset "default": high-frequency content of log(1 + magnitude), threshold 0.058,
 		// 50 ms between onsets, -70 dB silence, onset times moved back by 4.3 hops.
-		onset_hfc = new_aubio_specdesc(const_cast<char_t *>("hfc"), window);
 		onset_peaks = new_aubio_peakpicker();
 		if (onset_peaks) {
 			aubio_peakpicker_set_threshold(onset_peaks, 0.058f);
@@ -131,7 +168,7 @@ struct AudioAnalyzer::Aubio {
 		onset_minioi = aubio_round(0.05f * static_cast<smpl_t>(sr));
 		onset_delay = static_cast<uint_t>(4.3 * hop);
 		// aubio_tempo "default": spectral flux, threshold 0.3, beats tracked on ~5.8 s of it.
-		tempo_flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
+		tempo_flux.assign(bins, 0.0f);
 		tempo_peaks = new_aubio_peakpicker();
 		if (tempo_peaks) {
 			aubio_peakpicker_set_threshold(tempo_peaks, 0.3f);
@@ -169,13 +206,10 @@ struct AudioAnalyzer::Aubio {
 		del(tempo_candidates, del_fvec);
 		del(tempo_frames, del_fvec);
 		del(tempo_peaks, del_aubio_peakpicker);
-		del(tempo_flux, del_aubio_specdesc);
 		del(onset_peaks, del_aubio_peakpicker);
-		del(onset_hfc, del_aubio_specdesc);
 		del(compressed, del_cvec);
 		del(hop_spectrum, del_cvec);
 		del(descriptor, del_fvec);
-		del(flux, del_aubio_specdesc);
 		del(centroid, del_aubio_specdesc);
 		del(cepstrum, del_fvec);
 		del(dct, del_aubio_dct);
@@ -190,11 +224,19 @@ struct AudioAnalyzer::Aubio {
 		del(hop_buffer, del_fvec);
 	}
 
+	// Takes one sample at the analysis rate; true when it completes a hop.
+	bool add(float x, int &hop_fill) {
+		hop_buffer->data[hop_fill++] = x;
+		ring->data[ring_pos] = ring->data[ring_pos + window] = x;
+		ring_pos = ring_pos + 1 == window ? 0 : ring_pos + 1;
+		++analysed;
+		return hop_fill == static_cast<int>(hop);
+	}
+
 	bool complete() const {
 		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mel && bands &&
-			   dct && cepstrum && centroid && flux && descriptor && hop_spectrum && compressed && onset_hfc &&
-			   onset_peaks && tempo_flux && tempo_peaks && tempo_frames && tempo_candidates && beats && onset_value &&
-			   tempo_value && peak && pitch && tracker_out;
+			   dct && cepstrum && centroid && descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks &&
+			   tempo_frames && tempo_candidates && beats && onset_value && tempo_value && peak && pitch && tracker_out;
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -234,8 +276,9 @@ struct AudioAnalyzer::Aubio {
 	// `swap_halves` as aubio's phase vocoder does, for its rounding.
 	double magnitudes(cvec_t *out, bool swap_halves) {
 		double energy = 0.0;
+		const smpl_t *last = ring->data + ring_pos;
 		for (uint_t i = 0; i < window; ++i) {
-			const float x = ring->data[(ring_pos + i) % window];
+			const float x = last[i];
 			frame_window->data[i] = x * hann->data[i];
 			energy += static_cast<double>(x) * x;
 		}
@@ -310,7 +353,15 @@ ChannelSet AudioAnalyzer::provided_channels() const {
 }
 
 double AudioAnalyzer::window_seconds() const {
-	return static_cast<double>(aubio_->window) / static_cast<double>(settings_.sample_rate);
+	return static_cast<double>(aubio_->window) / aubio_->rate;
+}
+
+double AudioAnalyzer::analysis_rate() const {
+	return aubio_->rate;
+}
+
+double AudioAnalyzer::decimation_delay_seconds() const {
+	return aubio_->decimator.delay_samples() / static_cast<double>(settings_.sample_rate);
 }
 
 int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int channels) {
@@ -320,11 +371,11 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 		return 0;
 	}
 	Aubio &a = *aubio_;
-	const int64_t to_frame = frame_end(next_frame_) - samples_;
-	const int64_t to_hop = a.hop - hop_fill_;
-	const int64_t n = std::min({count, to_frame, to_hop});
+	const int64_t n = std::min(count, frame_end(next_frame_) - samples_);
 	const float scale = 1.0f / static_cast<float>(channels);
-	for (int64_t i = 0; i < n; ++i) {
+	bool hop_done = false;
+	int64_t i = 0;
+	while (i < n && !hop_done) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
@@ -335,17 +386,18 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 				++sanitized_samples_;
 			}
 		}
-		const float mono = sum * scale;
-		a.hop_buffer->data[hop_fill_++] = mono;
-		a.ring->data[a.ring_pos] = mono;
-		a.ring_pos = (a.ring_pos + 1) % a.window;
+		++i;
+		float analysed;
+		if (a.decimator.push(sum * scale, analysed)) {
+			hop_done = a.add(analysed, hop_fill_);
+		}
 	}
-	samples_ += n;
-	if (hop_fill_ == static_cast<int>(a.hop)) {
+	samples_ += i;
+	if (hop_done) {
 		analyse_hop();
 		hop_fill_ = 0;
 	}
-	return n;
+	return i;
 }
 
 void AudioAnalyzer::analyse_hop() {
@@ -363,7 +415,7 @@ void AudioAnalyzer::analyse_hop() {
 void AudioAnalyzer::onset_hop(Aubio &a) {
 	std::copy_n(a.hop_spectrum->norm, a.bins, a.compressed->norm);
 	cvec_logmag(a.compressed, 1.0f);
-	aubio_specdesc_do(a.onset_hfc, a.compressed, a.onset_value);
+	a.onset_value->data[0] = high_frequency_content(a.compressed);
 	aubio_peakpicker_do(a.onset_peaks, a.onset_value, a.peak);
 	bool onset = false;
 	if (a.peak->data[0] > 0.0f) {
@@ -394,7 +446,7 @@ void AudioAnalyzer::onset_hop(Aubio &a) {
 // aubio_tempo_do on the shared spectrum: the peak-picked detection function fills a window that
 // the beat tracker reads every quarter window; a beat is due when the hop reaches a predicted one.
 void AudioAnalyzer::tempo_hop(Aubio &a) {
-	aubio_specdesc_do(a.tempo_flux, a.hop_spectrum, a.tempo_value);
+	a.tempo_value->data[0] = spectral_flux(a.hop_spectrum, a.tempo_flux);
 	if (a.tempo_block == static_cast<sint_t>(a.tempo_step) - 1) {
 		aubio_beattracking_do(a.beats, a.tempo_frames, a.tempo_candidates);
 		smpl_t *frames = a.tempo_frames->data;
@@ -431,7 +483,7 @@ void AudioAnalyzer::compute_frame() {
 	f = Frame{};
 	f.index = next_frame_;
 	f.time = clock_.time(next_frame_);
-	const double sr = static_cast<double>(settings_.sample_rate);
+	const double sr = a.rate;
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
@@ -442,8 +494,7 @@ void AudioAnalyzer::compute_frame() {
 	}
 	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
 	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
-	aubio_specdesc_do(a.flux, a.spectrum, a.descriptor);
-	f[Channel::SpectralFlux] = finite_or(a.descriptor->data[0], 0.0f);
+	f[Channel::SpectralFlux] = finite_or(spectral_flux(a.spectrum, a.frame_flux), 0.0f);
 
 	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
 	f[Channel::Rms] = rms;
@@ -462,7 +513,7 @@ void AudioAnalyzer::compute_frame() {
 	f[Channel::PitchConfidence] = pitch_confidence_;
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
 
-	const int64_t now = frame_end(next_frame_);
+	const int64_t now = a.analysed;
 	const float bpm = std::max(0.0f, finite_or(aubio_beattracking_get_bpm(a.beats), 0.0f));
 	f[Channel::Beat] = beat_since_frame_ && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;

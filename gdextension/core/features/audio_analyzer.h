@@ -83,6 +83,10 @@ public:
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
 	double window_seconds() const;
+	// The rate the audio is analysed at: the input's, halved (by halfband.h) until below 40 kHz.
+	double analysis_rate() const;
+	// How much later than the input the analysed audio is, from the halving filters.
+	double decimation_delay_seconds() const;
 	// Samples that were NaN or infinite and were replaced by silence.
 	int64_t sanitized_samples() const { return sanitized_samples_; }
 
@@ -111,11 +115,11 @@ private:
 	std::unique_ptr<Aubio> prepared_; // for change_sample_rate(), between its two steps
 	int64_t prepared_rate_ = 0;
 
-	int64_t samples_ = 0;	   // mono samples consumed at the current sample rate
+	int64_t samples_ = 0;	   // mono samples consumed at the current (input) sample rate
 	int64_t origin_frame_ = 0; // the frame the current sample rate's clock counts from
 	int64_t next_frame_ = 0;   // index of the next frame to compute
 	int64_t sanitized_samples_ = 0;
-	int hop_fill_ = 0; // samples in the current hop buffer
+	int hop_fill_ = 0; // analysis-rate samples in the current hop buffer
 
 	// Results of the hop-rate analysers since the previous frame.
 	int64_t last_beat_sample_ = -1;

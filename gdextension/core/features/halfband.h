@@ -1,0 +1,109 @@
+// Halving the sample rate, streaming: each stage low-passes with a half-band FIR (47 taps,
+// Kaiser window, about 80 dB of stopband rejection) and keeps every second sample. Its state
+// carries from one sample to the next, so the output does not depend on how the input is cut up.
+//
+// The feature engine analyses audio from 40 kHz up at half (or a quarter, an eighth) of its rate,
+// 20..40 kHz, with FFTs half (...) as long. A stage passes 0..0.38 of its output rate (8.4 kHz at
+// 22.05 kHz, so all of the MFCC's 0..8 kHz) to within 1e-4, and rejects by 80 dB what would fold
+// onto it; 0.38..0.5 of the output rate keeps some aliased energy from just above it.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+namespace cadenza::features {
+
+class HalfbandDecimator {
+public:
+	static constexpr int taps = 47;				 // odd; the centre tap is 1/2, every other one 0
+	static constexpr int side = (taps + 1) / 4;	 // nonzero taps on each side of the centre
+	static constexpr int delay = (taps - 1) / 2; // in input samples of the stage
+	static constexpr double kaiser_beta = 7.857; // 80 dB: 0.1102 * (80 - 8.7)
+
+	// The nonzero coefficients beside the centre, nearest first: h[centre +- (2j + 1)].
+	static std::array<double, side> coefficients() {
+		std::array<double, side> h{};
+		auto bessel_i0 = [](double x) {
+			double sum = 1.0, term = 1.0;
+			for (int k = 1; k < 40; ++k) {
+				term *= (x / (2.0 * k)) * (x / (2.0 * k));
+				sum += term;
+			}
+			return sum;
+		};
+		for (int j = 0; j < side; ++j) {
+			const int n = 2 * j + 1;
+			const double r = static_cast<double>(n) / delay;
+			const double window = bessel_i0(kaiser_beta * std::sqrt(1.0 - r * r)) / bessel_i0(kaiser_beta);
+			h[static_cast<size_t>(j)] = std::sin(std::numbers::pi * n / 2.0) / (std::numbers::pi * n) * window;
+		}
+		// A gain of exactly 1 at 0 Hz: the side taps sum to 1/4 on each side of the centre's 1/2.
+		double sum = 0.0;
+		for (const double x : h) {
+			sum += x;
+		}
+		for (double &x : h) {
+			x *= 0.25 / sum;
+		}
+		return h;
+	}
+
+	// `stages` halvings (0 passes samples through). Allocates; push() does not.
+	explicit HalfbandDecimator(int stages) : stages_(static_cast<size_t>(stages)) {
+		const auto h = coefficients();
+		for (int j = 0; j < side; ++j) {
+			h_[static_cast<size_t>(j)] = static_cast<float>(h[static_cast<size_t>(j)]);
+		}
+	}
+
+	int stages() const { return static_cast<int>(stages_.size()); }
+	// Input samples by which the output lags, at the input rate.
+	double delay_samples() const {
+		double d = 0.0;
+		for (size_t s = 0; s < stages_.size(); ++s) {
+			d += static_cast<double>(delay) * static_cast<double>(1 << s);
+		}
+		return d;
+	}
+
+	// Takes one input sample; true, with the next output sample in `out`, when it completes one.
+	bool push(float x, float &out) {
+		for (Stage &stage : stages_) {
+			// Written twice, so the last `taps` samples are always contiguous at history[pos..].
+			stage.history[stage.pos] = stage.history[stage.pos + taps] = x;
+			stage.pos = stage.pos + 1 == taps ? 0 : stage.pos + 1;
+			stage.odd = !stage.odd;
+			if (stage.odd) {
+				return false;
+			}
+			x = filter(stage.history.data() + stage.pos);
+		}
+		out = x;
+		return true;
+	}
+
+private:
+	struct Stage {
+		std::array<float, 2 * taps> history{};
+		int pos = 0;
+		bool odd = false;
+	};
+
+	// The FIR output at the newest of `last` (taps samples, oldest first).
+	float filter(const float *last) const {
+		const float *centre = last + delay;
+		float sum = 0.5f * *centre;
+		for (int j = 0; j < side; ++j) {
+			sum += h_[static_cast<size_t>(j)] * (centre[-(2 * j + 1)] + centre[2 * j + 1]);
+		}
+		return sum;
+	}
+
+	std::vector<Stage> stages_;
+	std::array<float, side> h_{};
+};
+
+} // namespace cadenza::features

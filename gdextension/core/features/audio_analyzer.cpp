@@ -78,6 +78,125 @@ uint_t aubio_round(double x) {
 	return static_cast<uint_t>(std::floor(static_cast<float>(x + 0.5)));
 }
 
+// aubio's "yinfast" pitch tracker over the last four hops, with two FFTs a hop where aubio's takes
+// three. YIN's difference function needs r(tau), the correlation of the window's first half with the
+// whole window: the spectrum of the window is that of its first half plus (-1)^k times that of its
+// second half, each zero-padded, and the second half's is the first half's two hops later, so one
+// FFT of the newest half a hop is enough. The rest (cumulative mean normalisation, threshold 0.15,
+// first dip or global minimum, parabolic interpolation, -50 dB silence, confidence) is aubio's.
+class FastYin {
+public:
+	FastYin(uint_t hop, uint_t sample_rate) : hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate) {
+		fft_ = new_aubio_fft(size_);
+		window_ = new_fvec(size_);
+		padded_ = new_fvec(size_);
+		product_ = new_fvec(size_);
+		correlation_ = new_fvec(size_);
+		yin_ = new_fvec(half_);
+		for (fvec_t *&h : halves_) {
+			h = new_fvec(size_);
+		}
+		sqdiff_.assign(half_, 0.0f);
+	}
+	~FastYin() {
+		for (fvec_t *v : {window_, padded_, product_, correlation_, yin_, halves_[0], halves_[1], halves_[2]}) {
+			if (v) {
+				del_fvec(v);
+			}
+		}
+		if (fft_) {
+			del_aubio_fft(fft_);
+		}
+	}
+	FastYin(const FastYin &) = delete;
+	FastYin &operator=(const FastYin &) = delete;
+
+	bool complete() const {
+		return fft_ && window_ && padded_ && product_ && correlation_ && yin_ && halves_[0] && halves_[1] && halves_[2];
+	}
+
+	// Takes the newest hop; the pitch (MIDI note, 0 for none) and its confidence.
+	void push(const fvec_t *hop_samples, float &midi, float &confidence) {
+		smpl_t *x = window_->data;
+		std::copy(x + hop_, x + size_, x);
+		std::copy_n(hop_samples->data, hop_, x + size_ - hop_);
+
+		// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
+		std::copy_n(x + half_, half_, padded_->data);
+		newest_ = (newest_ + 1) % 3;
+		aubio_fft_do_complex(fft_, padded_, halves_[newest_]);
+		correlate(halves_[(newest_ + 1) % 3]->data, halves_[newest_]->data);
+
+		// sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W), for each lag tau < W.
+		smpl_t head = 0.0f;
+		for (uint_t j = 0; j < half_; ++j) {
+			head += x[j] * x[j];
+		}
+		smpl_t moving = head;
+		for (uint_t tau = 0; tau < half_; ++tau) {
+			if (tau > 0) {
+				moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
+			}
+			sqdiff_[tau] = head + moving;
+		}
+		smpl_t *yin = yin_->data;
+		for (uint_t tau = 0; tau < half_; ++tau) {
+			yin[tau] = sqdiff_[tau] - 2.0f * correlation_->data[tau];
+		}
+
+		const smpl_t period = dip(yin);
+		const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
+		midi = aubio_silence_detection(hop_samples, pitch_silence_db) ? 0.0f : aubio_freqtomidi(hz);
+		confidence = 1.0f - yin[peak_];
+	}
+
+private:
+	static constexpr smpl_t tolerance = 0.15f;
+	static constexpr smpl_t pitch_silence_db = -50.0f;
+
+	// r(tau) for tau < W: the inverse FFT of conj(F1) (F1 + (-1)^k F2), in FFTW's half-complex layout.
+	void correlate(const smpl_t *f1, const smpl_t *f2) {
+		smpl_t *p = product_->data;
+		const uint_t n = size_, nyquist = size_ / 2;
+		p[0] = f1[0] * (f1[0] + f2[0]);
+		p[nyquist] = f1[nyquist] * (f1[nyquist] + f2[nyquist]); // nyquist is even: (-1)^k = 1
+		for (uint_t k = 1; k < nyquist; ++k) {
+			const smpl_t sign = (k & 1) ? -1.0f : 1.0f;
+			const smpl_t ar = f1[k], ai = f1[n - k];
+			const smpl_t xr = ar + sign * f2[k], xi = ai + sign * f2[n - k];
+			p[k] = ar * xr + ai * xi;
+			p[n - k] = ar * xi - ai * xr;
+		}
+		aubio_fft_rdo_complex(fft_, product_, correlation_);
+	}
+
+	// The cumulative mean normalised difference, in place; the period at its first dip under the
+	// tolerance, else at its minimum, refined by a parabola (0 for none).
+	smpl_t dip(smpl_t *yin) {
+		smpl_t running = 0.0f;
+		yin[0] = 1.0f;
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			running += yin[tau];
+			yin[tau] = running != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running) : 1.0f;
+			const uint_t period = tau - 3;
+			if (tau > 4 && yin[period] < tolerance && yin[period] < yin[period + 1]) {
+				peak_ = period;
+				return fvec_quadratic_peak_pos(yin_, peak_);
+			}
+		}
+		peak_ = fvec_min_elem(yin_);
+		return fvec_quadratic_peak_pos(yin_, peak_);
+	}
+
+	uint_t hop_, size_, half_, rate_;
+	aubio_fft_t *fft_ = nullptr;
+	fvec_t *window_ = nullptr, *padded_ = nullptr, *product_ = nullptr, *correlation_ = nullptr, *yin_ = nullptr;
+	fvec_t *halves_[3] = {nullptr, nullptr, nullptr}; // spectra of the last three newest halves, ring
+	uint_t newest_ = 0;
+	std::vector<smpl_t> sqdiff_;
+	uint_t peak_ = 0;
+};
+
 } // namespace
 
 // The aubio objects and buffers, all made at creation.
@@ -90,6 +209,9 @@ struct AudioAnalyzer::Aubio {
 	HalfbandDecimator decimator;
 	double rate; // the analysis rate, Hz
 	uint_t hop, window, bins;
+	// YIN over four hops (46 ms at 44.1 kHz) holds two periods of anything above 43 Hz: cello and
+	// left hand. yinfast rather than yinfft, which in aubio 0.4.9 reports no confidence.
+	FastYin yin;
 	int64_t analysed = 0; // samples at the analysis rate so far
 	fvec_t *hop_buffer, *frame_window, *hann;
 	// The last `window` samples, written twice so that they lie in order at ring[ring_pos..].
@@ -125,16 +247,14 @@ struct AudioAnalyzer::Aubio {
 	sint_t tempo_block = 0;
 	uint_t tempo_total = 0, tempo_last = 0;
 
-	aubio_pitch_t *pitch;
-	fvec_t *tracker_out;
-
 	Aubio(int64_t sample_rate) :
 			decimator(halvings_for(sample_rate)),
-			rate(static_cast<double>(sample_rate) / static_cast<double>(1 << decimator.stages())) {
+			rate(static_cast<double>(sample_rate) / static_cast<double>(1 << decimator.stages())),
+			hop(hop_for(rate)),
+			window(2 * hop),
+			bins(hop + 1),
+			yin(hop, static_cast<uint_t>(std::lround(rate))) {
 		const auto sr = static_cast<uint_t>(std::lround(rate));
-		hop = hop_for(rate);
-		window = 2 * hop;
-		bins = window / 2 + 1;
 		hop_buffer = new_fvec(hop);
 		ring = new_fvec(2 * window);
 		frame_window = new_fvec(window);
@@ -181,14 +301,6 @@ struct AudioAnalyzer::Aubio {
 		onset_value = new_fvec(1);
 		tempo_value = new_fvec(1);
 		peak = new_fvec(1);
-
-		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
-		// Four hops (46 ms at 44.1 kHz) hold two periods of anything above 43 Hz: cello and left hand.
-		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
-		if (pitch) {
-			aubio_pitch_set_unit(pitch, "midi");
-		}
-		tracker_out = new_fvec(1);
 	}
 
 	~Aubio() {
@@ -197,8 +309,6 @@ struct AudioAnalyzer::Aubio {
 				deleter(p);
 			}
 		};
-		del(tracker_out, del_fvec);
-		del(pitch, del_aubio_pitch);
 		del(peak, del_fvec);
 		del(tempo_value, del_fvec);
 		del(onset_value, del_fvec);
@@ -236,7 +346,7 @@ struct AudioAnalyzer::Aubio {
 	bool complete() const {
 		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mel && bands &&
 			   dct && cepstrum && centroid && descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks &&
-			   tempo_frames && tempo_candidates && beats && onset_value && tempo_value && peak && pitch && tracker_out;
+			   tempo_frames && tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -405,9 +515,10 @@ void AudioAnalyzer::analyse_hop() {
 	a.magnitudes(a.hop_spectrum, true);
 	onset_hop(a);
 	tempo_hop(a);
-	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
-	pitch_ = finite_or(a.tracker_out->data[0], 0.0f);
-	pitch_confidence_ = std::clamp(finite_or(aubio_pitch_get_confidence(a.pitch), 0.0f), 0.0f, 1.0f);
+	float midi = 0.0f, confidence = 0.0f;
+	a.yin.push(a.hop_buffer, midi, confidence);
+	pitch_ = finite_or(midi, 0.0f);
+	pitch_confidence_ = std::clamp(finite_or(confidence, 0.0f), 0.0f, 1.0f);
 }
 
 // aubio_onset_do on the shared spectrum: a peak of the detection function is an onset unless the

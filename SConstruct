@@ -89,8 +89,9 @@ env.Append(
 # The engine's header is not ours to keep warning-free.
 env.Append(CCFLAGS=["-isystem", api_dir])
 # The core's native libraries: aubio (audio features; libavutil to quiet the decoder it uses),
+# FFTW's single-precision r2c/c2r (the analyser's FFTs: aubio 0.4.9 plans FFTW's slower r2r),
 # FluidSynth (MIDI to audio).
-env.ParseConfig("pkg-config --libs aubio fluidsynth libavutil")
+env.ParseConfig("pkg-config --libs aubio fftw3f fluidsynth libavutil")
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:

@@ -2,6 +2,7 @@
 
 #include "core/features/aubio_log.h"
 #include "core/features/halfband.h"
+#include "core/features/real_fft.h"
 
 // For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
 #define AUBIO_UNSTABLE 1
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <complex>
 #include <vector>
 
 namespace cadenza::features {
@@ -86,46 +88,39 @@ uint_t aubio_round(double x) {
 // first dip or global minimum, parabolic interpolation, -50 dB silence, confidence) is aubio's.
 class FastYin {
 public:
-	FastYin(uint_t hop, uint_t sample_rate) : hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate) {
-		fft_ = new_aubio_fft(size_);
-		window_ = new_fvec(size_);
-		padded_ = new_fvec(size_);
-		product_ = new_fvec(size_);
-		correlation_ = new_fvec(size_);
-		yin_ = new_fvec(half_);
-		for (fvec_t *&h : halves_) {
-			h = new_fvec(size_);
+	FastYin(uint_t hop, uint_t sample_rate) :
+			hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(static_cast<int>(4 * hop)) {
+		window_.assign(size_, 0.0f);
+		for (auto &h : halves_) {
+			h.assign(static_cast<size_t>(fft_.bins()), {});
 		}
 		sqdiff_.assign(half_, 0.0f);
+		yin_ = new_fvec(half_);
 	}
 	~FastYin() {
-		for (fvec_t *v : {window_, padded_, product_, correlation_, yin_, halves_[0], halves_[1], halves_[2]}) {
-			if (v) {
-				del_fvec(v);
-			}
-		}
-		if (fft_) {
-			del_aubio_fft(fft_);
+		if (yin_) {
+			del_fvec(yin_);
 		}
 	}
 	FastYin(const FastYin &) = delete;
 	FastYin &operator=(const FastYin &) = delete;
 
-	bool complete() const {
-		return fft_ && window_ && padded_ && product_ && correlation_ && yin_ && halves_[0] && halves_[1] && halves_[2];
-	}
+	bool complete() const { return fft_.valid() && yin_; }
 
 	// Takes the newest hop; the pitch (MIDI note, 0 for none) and its confidence.
 	void push(const fvec_t *hop_samples, float &midi, float &confidence) {
-		smpl_t *x = window_->data;
+		smpl_t *x = window_.data();
 		std::copy(x + hop_, x + size_, x);
 		std::copy_n(hop_samples->data, hop_, x + size_ - hop_);
 
 		// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
-		std::copy_n(x + half_, half_, padded_->data);
+		float *padded = fft_.samples();
+		std::copy_n(x + half_, half_, padded);
+		std::fill(padded + half_, padded + size_, 0.0f);
+		fft_.forward();
 		newest_ = (newest_ + 1) % 3;
-		aubio_fft_do_complex(fft_, padded_, halves_[newest_]);
-		correlate(halves_[(newest_ + 1) % 3]->data, halves_[newest_]->data);
+		std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
+		correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
 
 		// sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W), for each lag tau < W.
 		smpl_t head = 0.0f;
@@ -140,8 +135,10 @@ public:
 			sqdiff_[tau] = head + moving;
 		}
 		smpl_t *yin = yin_->data;
+		const smpl_t *correlation = fft_.samples(); // size_ times r(tau)
+		const smpl_t scale = 2.0f / static_cast<smpl_t>(size_);
 		for (uint_t tau = 0; tau < half_; ++tau) {
-			yin[tau] = sqdiff_[tau] - 2.0f * correlation_->data[tau];
+			yin[tau] = sqdiff_[tau] - scale * correlation[tau];
 		}
 
 		const smpl_t period = dip(yin);
@@ -154,20 +151,15 @@ private:
 	static constexpr smpl_t tolerance = 0.15f;
 	static constexpr smpl_t pitch_silence_db = -50.0f;
 
-	// r(tau) for tau < W: the inverse FFT of conj(F1) (F1 + (-1)^k F2), in FFTW's half-complex layout.
-	void correlate(const smpl_t *f1, const smpl_t *f2) {
-		smpl_t *p = product_->data;
-		const uint_t n = size_, nyquist = size_ / 2;
-		p[0] = f1[0] * (f1[0] + f2[0]);
-		p[nyquist] = f1[nyquist] * (f1[nyquist] + f2[nyquist]); // nyquist is even: (-1)^k = 1
-		for (uint_t k = 1; k < nyquist; ++k) {
-			const smpl_t sign = (k & 1) ? -1.0f : 1.0f;
-			const smpl_t ar = f1[k], ai = f1[n - k];
-			const smpl_t xr = ar + sign * f2[k], xi = ai + sign * f2[n - k];
-			p[k] = ar * xr + ai * xi;
-			p[n - k] = ar * xi - ai * xr;
+	// size_ r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
+	void correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
+		std::complex<float> *p = fft_.spectrum();
+		for (int k = 0; k < fft_.bins(); ++k) {
+			const std::complex<float> whole = (k & 1) ? f1[k] - f2[k] : f1[k] + f2[k];
+			const float ar = f1[k].real(), ai = f1[k].imag(), xr = whole.real(), xi = whole.imag();
+			p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
 		}
-		aubio_fft_rdo_complex(fft_, product_, correlation_);
+		fft_.inverse();
 	}
 
 	// The cumulative mean normalised difference, in place; the period at its first dip under the
@@ -189,11 +181,12 @@ private:
 	}
 
 	uint_t hop_, size_, half_, rate_;
-	aubio_fft_t *fft_ = nullptr;
-	fvec_t *window_ = nullptr, *padded_ = nullptr, *product_ = nullptr, *correlation_ = nullptr, *yin_ = nullptr;
-	fvec_t *halves_[3] = {nullptr, nullptr, nullptr}; // spectra of the last three newest halves, ring
+	RealFft fft_;
+	std::vector<smpl_t> window_;
+	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
 	uint_t newest_ = 0;
 	std::vector<smpl_t> sqdiff_;
+	fvec_t *yin_ = nullptr;
 	uint_t peak_ = 0;
 };
 
@@ -203,8 +196,8 @@ private:
 //
 // Onsets and tempo read one magnitude spectrum per hop, what aubio_onset and aubio_tempo would
 // each compute with their own phase vocoder (and its unused phases); their per-hop logic is
-// redone below around aubio's own descriptors, peak pickers and beat tracker, so the results are
-// those of aubio_onset "default" and aubio_tempo "default" bit for bit.
+// redone below around aubio's peak pickers and beat tracker, so the results are those of
+// aubio_onset "default" and aubio_tempo "default" on the same spectra.
 struct AudioAnalyzer::Aubio {
 	HalfbandDecimator decimator;
 	double rate; // the analysis rate, Hz
@@ -213,12 +206,11 @@ struct AudioAnalyzer::Aubio {
 	// left hand. yinfast rather than yinfft, which in aubio 0.4.9 reports no confidence.
 	FastYin yin;
 	int64_t analysed = 0; // samples at the analysis rate so far
-	fvec_t *hop_buffer, *frame_window, *hann;
+	fvec_t *hop_buffer, *hann;
 	// The last `window` samples, written twice so that they lie in order at ring[ring_pos..].
 	fvec_t *ring;
 	uint_t ring_pos = 0;
-	aubio_fft_t *fft;
-	fvec_t *complex_spectrum;
+	RealFft fft;
 	cvec_t *spectrum;
 
 	// Frames: MFCC through a mel filter bank applied sparsely (each triangle touches a few bins,
@@ -253,14 +245,12 @@ struct AudioAnalyzer::Aubio {
 			hop(hop_for(rate)),
 			window(2 * hop),
 			bins(hop + 1),
-			yin(hop, static_cast<uint_t>(std::lround(rate))) {
+			yin(hop, static_cast<uint_t>(std::lround(rate))),
+			fft(static_cast<int>(window)) {
 		const auto sr = static_cast<uint_t>(std::lround(rate));
 		hop_buffer = new_fvec(hop);
 		ring = new_fvec(2 * window);
-		frame_window = new_fvec(window);
 		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
-		fft = new_aubio_fft(window);
-		complex_spectrum = new_fvec(window);
 		spectrum = new_cvec(window);
 
 		mel = new_aubio_filterbank(mel_bands, window);
@@ -326,10 +316,7 @@ struct AudioAnalyzer::Aubio {
 		del(bands, del_fvec);
 		del(mel, del_aubio_filterbank);
 		del(spectrum, del_cvec);
-		del(complex_spectrum, del_fvec);
-		del(fft, del_aubio_fft);
 		del(hann, del_fvec);
-		del(frame_window, del_fvec);
 		del(ring, del_fvec);
 		del(hop_buffer, del_fvec);
 	}
@@ -344,9 +331,9 @@ struct AudioAnalyzer::Aubio {
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mel && bands &&
-			   dct && cepstrum && centroid && descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks &&
-			   tempo_frames && tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
+		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum && centroid &&
+			   descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames &&
+			   tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -383,21 +370,19 @@ struct AudioAnalyzer::Aubio {
 	}
 
 	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.
-	// `swap_halves` as aubio's phase vocoder does, for its rounding.
-	double magnitudes(cvec_t *out, bool swap_halves) {
+	double magnitudes(cvec_t *out) {
 		double energy = 0.0;
 		const smpl_t *last = ring->data + ring_pos;
+		float *windowed = fft.samples();
 		for (uint_t i = 0; i < window; ++i) {
-			const float x = last[i];
-			frame_window->data[i] = x * hann->data[i];
-			energy += static_cast<double>(x) * x;
+			windowed[i] = last[i] * hann->data[i];
+			energy += static_cast<double>(last[i]) * last[i];
 		}
-		if (swap_halves) {
-			fvec_shift(frame_window);
+		fft.forward();
+		const std::complex<float> *x = fft.spectrum();
+		for (uint_t k = 0; k < bins; ++k) {
+			out->norm[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
 		}
-		// Magnitudes only: aubio_fft_do would also compute every bin's phase, which nothing here reads.
-		aubio_fft_do_complex(fft, frame_window, complex_spectrum);
-		aubio_fft_get_norm(complex_spectrum, out);
 		return energy;
 	}
 };
@@ -512,7 +497,7 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 
 void AudioAnalyzer::analyse_hop() {
 	Aubio &a = *aubio_;
-	a.magnitudes(a.hop_spectrum, true);
+	a.magnitudes(a.hop_spectrum);
 	onset_hop(a);
 	tempo_hop(a);
 	float midi = 0.0f, confidence = 0.0f;
@@ -598,7 +583,7 @@ void AudioAnalyzer::compute_frame() {
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
-	const double energy = a.magnitudes(a.spectrum, false);
+	const double energy = a.magnitudes(a.spectrum);
 	a.cepstra();
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);

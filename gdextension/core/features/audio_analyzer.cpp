@@ -20,6 +20,7 @@ namespace {
 
 constexpr int mel_bands = 40;
 constexpr float max_amplitude = 16.0f; // samples beyond +-16 full scale count as +-16
+constexpr int input_block = 4096;	   // input samples taken at a time, at most
 constexpr float mfcc_max_hz = 8000.0f;
 constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
@@ -200,7 +201,8 @@ private:
 // aubio_onset "default" and aubio_tempo "default" on the same spectra.
 struct AudioAnalyzer::Aubio {
 	HalfbandDecimator decimator;
-	double rate; // the analysis rate, Hz
+	std::vector<float> block; // the input in progress, downmixed, then at the analysis rate
+	double rate;			  // the analysis rate, Hz
 	uint_t hop, window, bins;
 	// YIN over four hops (46 ms at 44.1 kHz) holds two periods of anything above 43 Hz: cello and
 	// left hand. yinfast rather than yinfft, which in aubio 0.4.9 reports no confidence.
@@ -240,7 +242,7 @@ struct AudioAnalyzer::Aubio {
 	uint_t tempo_total = 0, tempo_last = 0;
 
 	Aubio(int64_t sample_rate) :
-			decimator(halvings_for(sample_rate)),
+			decimator(halvings_for(sample_rate), input_block),
 			rate(static_cast<double>(sample_rate) / static_cast<double>(1 << decimator.stages())),
 			hop(hop_for(rate)),
 			window(2 * hop),
@@ -248,6 +250,7 @@ struct AudioAnalyzer::Aubio {
 			yin(hop, static_cast<uint_t>(std::lround(rate))),
 			fft(static_cast<int>(window)) {
 		const auto sr = static_cast<uint_t>(std::lround(rate));
+		block.assign(input_block, 0.0f);
 		hop_buffer = new_fvec(hop);
 		ring = new_fvec(2 * window);
 		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
@@ -321,13 +324,15 @@ struct AudioAnalyzer::Aubio {
 		del(hop_buffer, del_fvec);
 	}
 
-	// Takes one sample at the analysis rate; true when it completes a hop.
-	bool add(float x, int &hop_fill) {
-		hop_buffer->data[hop_fill++] = x;
-		ring->data[ring_pos] = ring->data[ring_pos + window] = x;
-		ring_pos = ring_pos + 1 == window ? 0 : ring_pos + 1;
-		++analysed;
-		return hop_fill == static_cast<int>(hop);
+	// Appends `n` samples at the analysis rate to the hop and the window.
+	void add(const float *x, int n, int &hop_fill) {
+		std::copy_n(x, n, hop_buffer->data + hop_fill);
+		hop_fill += n;
+		for (int i = 0; i < n; ++i) {
+			ring->data[ring_pos] = ring->data[ring_pos + window] = x[i];
+			ring_pos = ring_pos + 1 == window ? 0 : ring_pos + 1;
+		}
+		analysed += n;
 	}
 
 	bool complete() const {
@@ -466,11 +471,13 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 		return 0;
 	}
 	Aubio &a = *aubio_;
-	const int64_t n = std::min(count, frame_end(next_frame_) - samples_);
+	// Up to the frame's instant or the input sample that completes the hop, whichever comes first.
+	const int64_t to_hop =
+			static_cast<int64_t>(a.hop - hop_fill_) * (int64_t{1} << a.decimator.stages()) - a.decimator.pending();
+	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
+	float *mono = a.block.data();
 	const float scale = 1.0f / static_cast<float>(channels);
-	bool hop_done = false;
-	int64_t i = 0;
-	while (i < n && !hop_done) {
+	for (int64_t i = 0; i < n; ++i) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
@@ -481,18 +488,15 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 				++sanitized_samples_;
 			}
 		}
-		++i;
-		float analysed;
-		if (a.decimator.push(sum * scale, analysed)) {
-			hop_done = a.add(analysed, hop_fill_);
-		}
+		mono[i] = sum * scale;
 	}
-	samples_ += i;
-	if (hop_done) {
+	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
+	samples_ += n;
+	if (hop_fill_ == static_cast<int>(a.hop)) {
 		analyse_hop();
 		hop_fill_ = 0;
 	}
-	return i;
+	return n;
 }
 
 void AudioAnalyzer::analyse_hop() {

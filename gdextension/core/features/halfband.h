@@ -8,6 +8,7 @@
 // onto it; 0.38..0.5 of the output rate keeps some aliased energy from just above it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -51,15 +52,20 @@ public:
 		return h;
 	}
 
-	// `stages` halvings (0 passes samples through). Allocates; push() does not.
-	explicit HalfbandDecimator(int stages) : stages_(static_cast<size_t>(stages)) {
+	// `stages` halvings (0 passes samples through) of blocks up to `max_block` samples. Allocates;
+	// process() does not.
+	HalfbandDecimator(int stages, int max_block) : max_block_(max_block), stages_(static_cast<size_t>(stages)) {
 		const auto h = coefficients();
 		for (int j = 0; j < side; ++j) {
 			h_[static_cast<size_t>(j)] = static_cast<float>(h[static_cast<size_t>(j)]);
 		}
+		for (Stage &stage : stages_) {
+			stage.buffer.assign(static_cast<size_t>(taps - 1 + max_block), 0.0f);
+		}
 	}
 
 	int stages() const { return static_cast<int>(stages_.size()); }
+	int max_block() const { return max_block_; }
 	// Input samples by which the output lags, at the input rate.
 	double delay_samples() const {
 		double d = 0.0;
@@ -68,33 +74,46 @@ public:
 		}
 		return d;
 	}
-
-	// Takes one input sample; true, with the next output sample in `out`, when it completes one.
-	bool push(float x, float &out) {
-		for (Stage &stage : stages_) {
-			// Written twice, so the last `taps` samples are always contiguous at history[pos..].
-			stage.history[stage.pos] = stage.history[stage.pos + taps] = x;
-			stage.pos = stage.pos + 1 == taps ? 0 : stage.pos + 1;
-			stage.odd = !stage.odd;
-			if (stage.odd) {
-				return false;
-			}
-			x = filter(stage.history.data() + stage.pos);
+	// Input samples taken since the last output sample, 0 .. 2^stages - 1.
+	int pending() const {
+		int pending = 0;
+		for (size_t s = 0; s < stages_.size(); ++s) {
+			pending |= stages_[s].odd ? 1 << s : 0;
 		}
-		out = x;
-		return true;
+		return pending;
+	}
+
+	// Filters `n` (<= max_block) input samples into `out`, which may be `in`; returns how many
+	// output samples it wrote. Each output sample comes with the second input sample of its pair.
+	int process(const float *in, int n, float *out) {
+		for (Stage &stage : stages_) {
+			// The stage's last taps - 1 inputs, then this block: every window is contiguous.
+			float *buffer = stage.buffer.data();
+			std::copy_n(in, n, buffer + taps - 1);
+			int produced = 0;
+			for (int j = stage.odd ? 0 : 1; j < n; j += 2) {
+				out[produced++] = filter(buffer + j);
+			}
+			stage.odd = (stage.odd + n) % 2 != 0;
+			std::copy(buffer + n, buffer + n + taps - 1, buffer);
+			in = out;
+			n = produced;
+		}
+		if (stages_.empty() && out != in) {
+			std::copy_n(in, n, out);
+		}
+		return n;
 	}
 
 private:
 	struct Stage {
-		std::array<float, 2 * taps> history{};
-		int pos = 0;
-		bool odd = false;
+		std::vector<float> buffer;
+		bool odd = false; // one input of a pair taken
 	};
 
-	// The FIR output at the newest of `last` (taps samples, oldest first).
-	float filter(const float *last) const {
-		const float *centre = last + delay;
+	// The FIR output over `window` (taps samples, oldest first).
+	float filter(const float *window) const {
+		const float *centre = window + delay;
 		float sum = 0.5f * *centre;
 		for (int j = 0; j < side; ++j) {
 			sum += h_[static_cast<size_t>(j)] * (centre[-(2 * j + 1)] + centre[2 * j + 1]);
@@ -102,6 +121,7 @@ private:
 		return sum;
 	}
 
+	int max_block_;
 	std::vector<Stage> stages_;
 	std::array<float, side> h_{};
 };

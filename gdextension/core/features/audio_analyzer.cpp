@@ -12,6 +12,7 @@
 #include <bit>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <vector>
 
 namespace cadenza::features {
@@ -96,6 +97,7 @@ public:
 			h.assign(static_cast<size_t>(fft_.bins()), {});
 		}
 		sqdiff_.assign(half_, 0.0f);
+		running_.assign(half_, 0.0f);
 		yin_ = new_fvec(half_);
 	}
 	~FastYin() {
@@ -155,24 +157,37 @@ private:
 	// size_ r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
 	void correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
 		std::complex<float> *p = fft_.spectrum();
-		for (int k = 0; k < fft_.bins(); ++k) {
-			const std::complex<float> whole = (k & 1) ? f1[k] - f2[k] : f1[k] + f2[k];
-			const float ar = f1[k].real(), ai = f1[k].imag(), xr = whole.real(), xi = whole.imag();
+		auto term = [&](int k, float sign) {
+			const float ar = f1[k].real(), ai = f1[k].imag();
+			const float xr = ar + sign * f2[k].real(), xi = ai + sign * f2[k].imag();
 			p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
+		};
+		const int bins = fft_.bins(); // odd: the last bin, the Nyquist, is even
+		for (int k = 0; k + 1 < bins; k += 2) {
+			term(k, 1.0f);
+			term(k + 1, -1.0f);
 		}
+		term(bins - 1, 1.0f);
 		fft_.inverse();
 	}
 
 	// The cumulative mean normalised difference, in place; the period at its first dip under the
-	// tolerance, else at its minimum, refined by a parabola (0 for none).
+	// tolerance, else at its minimum, refined by a parabola (0 for none). aubio normalises as it
+	// searches; normalising first (the running sums, then the independent divisions) gives the
+	// same values and the same dip.
 	smpl_t dip(smpl_t *yin) {
-		smpl_t running = 0.0f;
+		smpl_t *running = running_.data();
+		smpl_t sum = 0.0f;
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			sum += yin[tau];
+			running[tau] = sum;
+		}
 		yin[0] = 1.0f;
 		for (uint_t tau = 1; tau < half_; ++tau) {
-			running += yin[tau];
-			yin[tau] = running != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running) : 1.0f;
-			const uint_t period = tau - 3;
-			if (tau > 4 && yin[period] < tolerance && yin[period] < yin[period + 1]) {
+			yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
+		}
+		for (uint_t period = 2; period + 3 < half_; ++period) {
+			if (yin[period] < tolerance && yin[period] < yin[period + 1]) {
 				peak_ = period;
 				return fvec_quadratic_peak_pos(yin_, peak_);
 			}
@@ -186,7 +201,7 @@ private:
 	std::vector<smpl_t> window_;
 	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
 	uint_t newest_ = 0;
-	std::vector<smpl_t> sqdiff_;
+	std::vector<smpl_t> sqdiff_, running_;
 	fvec_t *yin_ = nullptr;
 	uint_t peak_ = 0;
 };
@@ -477,19 +492,20 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
 	float *mono = a.block.data();
 	const float scale = 1.0f / static_cast<float>(channels);
+	int64_t sanitized = 0;
+	// Branch-free, so that the loop runs on vector units.
 	for (int64_t i = 0; i < n; ++i) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
-			if (std::isfinite(x)) {
-				// Far past clipping is not music; bounding it keeps every spectrum finite.
-				sum += std::clamp(x, -max_amplitude, max_amplitude);
-			} else {
-				++sanitized_samples_;
-			}
+			const bool finite = std::fabs(x) <= std::numeric_limits<float>::max();
+			sanitized += finite ? 0 : 1;
+			// Far past clipping is not music; bounding it keeps every spectrum finite.
+			sum += finite ? std::clamp(x, -max_amplitude, max_amplitude) : 0.0f;
 		}
 		mono[i] = sum * scale;
 	}
+	sanitized_samples_ += sanitized;
 	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
 	samples_ += n;
 	if (hop_fill_ == static_cast<int>(a.hop)) {

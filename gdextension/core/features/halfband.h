@@ -62,6 +62,8 @@ public:
 		for (Stage &stage : stages_) {
 			stage.buffer.assign(static_cast<size_t>(taps - 1 + max_block), 0.0f);
 		}
+		taps_phase_.assign(static_cast<size_t>(max_block / 2 + taps), 0.0f);
+		centres_.assign(static_cast<size_t>(max_block / 2 + 1), 0.0f);
 	}
 
 	int stages() const { return static_cast<int>(stages_.size()); }
@@ -90,10 +92,27 @@ public:
 			// The stage's last taps - 1 inputs, then this block: every window is contiguous.
 			float *buffer = stage.buffer.data();
 			std::copy_n(in, n, buffer + taps - 1);
-			int produced = 0;
-			for (int j = stage.odd ? 0 : 1; j < n; j += 2) {
-				out[produced++] = filter(buffer + j);
+			// Output m filters window[2m .. 2m + taps): its nonzero side taps all fall on samples of
+			// one parity, gathered in taps_phase_, and its centre on the other, so the sums run over
+			// contiguous memory, many outputs at a time (each summed centre first, then the taps
+			// nearest first, whatever the block size).
+			const float *window = buffer + (stage.odd ? 0 : 1);
+			const int produced = (n + (stage.odd ? 1 : 0)) / 2;
+			float *phase = taps_phase_.data(), *centre = centres_.data();
+			for (int i = 0; i < produced + 2 * side - 1; ++i) {
+				phase[i] = window[2 * i];
 			}
+			for (int m = 0; m < produced; ++m) {
+				centre[m] = 0.5f * window[2 * m + delay];
+			}
+			for (int j = 0; j < side; ++j) {
+				const float h = h_[static_cast<size_t>(j)];
+				const float *left = phase + side - 1 - j, *right = phase + side + j;
+				for (int m = 0; m < produced; ++m) {
+					centre[m] += h * (left[m] + right[m]);
+				}
+			}
+			std::copy_n(centre, produced, out);
 			stage.odd = (stage.odd + n) % 2 != 0;
 			std::copy(buffer + n, buffer + n + taps - 1, buffer);
 			in = out;
@@ -111,17 +130,8 @@ private:
 		bool odd = false; // one input of a pair taken
 	};
 
-	// The FIR output over `window` (taps samples, oldest first).
-	float filter(const float *window) const {
-		const float *centre = window + delay;
-		float sum = 0.5f * *centre;
-		for (int j = 0; j < side; ++j) {
-			sum += h_[static_cast<size_t>(j)] * (centre[-(2 * j + 1)] + centre[2 * j + 1]);
-		}
-		return sum;
-	}
-
 	int max_block_;
+	std::vector<float> taps_phase_, centres_; // scratch of process()
 	std::vector<Stage> stages_;
 	std::array<float, side> h_{};
 };

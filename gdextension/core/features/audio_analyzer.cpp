@@ -12,7 +12,7 @@
 #include <bit>
 #include <cmath>
 #include <complex>
-#include <limits>
+#include <cstdint>
 #include <vector>
 
 namespace cadenza::features {
@@ -54,6 +54,18 @@ uint_t hop_for(double analysis_rate) {
 // after a blast); such an answer carries no information, so it reads as `fallback`.
 float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
+}
+
+// From the exponent bits: GCC does not vectorise a comparison that could trap on NaN.
+bool finite(float x) {
+	return (std::bit_cast<uint32_t>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// A sample as analysed: NaN and infinity are silence, and far past clipping is not music, so
+// bounding it keeps every spectrum finite. Both comparisons are made for every sample, which
+// lets GCC vectorise it.
+float sane(float x) {
+	return std::max(-max_amplitude, std::min(max_amplitude, finite(x) ? x : 0.0f));
 }
 
 // aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
@@ -492,20 +504,29 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
 	float *mono = a.block.data();
 	const float scale = 1.0f / static_cast<float>(channels);
-	int64_t sanitized = 0;
-	// Branch-free, so that the loop runs on vector units.
-	for (int64_t i = 0; i < n; ++i) {
-		float sum = 0.0f;
-		for (int c = 0; c < channels; ++c) {
-			const float x = interleaved[i * channels + c];
-			const bool finite = std::fabs(x) <= std::numeric_limits<float>::max();
-			sanitized += finite ? 0 : 1;
-			// Far past clipping is not music; bounding it keeps every spectrum finite.
-			sum += finite ? std::clamp(x, -max_amplitude, max_amplitude) : 0.0f;
+	// With the channel count known for mono and stereo, the loops run on vector units.
+	int bad = 0; // 32 bits like the samples, for the same reason
+	if (channels == 1) {
+		for (int64_t i = 0; i < n; ++i) {
+			bad += finite(interleaved[i]) ? 0 : 1;
+			mono[i] = sane(interleaved[i]);
 		}
-		mono[i] = sum * scale;
+	} else if (channels == 2) {
+		for (int64_t i = 0; i < n; ++i) {
+			bad += (finite(interleaved[2 * i]) ? 0 : 1) + (finite(interleaved[2 * i + 1]) ? 0 : 1);
+			mono[i] = (sane(interleaved[2 * i]) + sane(interleaved[2 * i + 1])) * scale;
+		}
+	} else {
+		for (int64_t i = 0; i < n; ++i) {
+			float sum = 0.0f;
+			for (int c = 0; c < channels; ++c) {
+				bad += finite(interleaved[i * channels + c]) ? 0 : 1;
+				sum += sane(interleaved[i * channels + c]);
+			}
+			mono[i] = sum * scale;
+		}
 	}
-	sanitized_samples_ += sanitized;
+	sanitized_samples_ += bad;
 	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
 	samples_ += n;
 	if (hop_fill_ == static_cast<int>(a.hop)) {

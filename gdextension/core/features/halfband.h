@@ -63,7 +63,6 @@ public:
 			stage.buffer.assign(static_cast<size_t>(taps - 1 + max_block), 0.0f);
 		}
 		taps_phase_.assign(static_cast<size_t>(max_block / 2 + taps), 0.0f);
-		centres_.assign(static_cast<size_t>(max_block / 2 + 1), 0.0f);
 	}
 
 	int stages() const { return static_cast<int>(stages_.size()); }
@@ -94,25 +93,37 @@ public:
 			std::copy_n(in, n, buffer + taps - 1);
 			// Output m filters window[2m .. 2m + taps): its nonzero side taps all fall on samples of
 			// one parity, gathered in taps_phase_, and its centre on the other, so the sums run over
-			// contiguous memory, many outputs at a time (each summed centre first, then the taps
-			// nearest first, whatever the block size).
+			// contiguous memory (each summed centre first, then the taps nearest first, whatever the
+			// block size).
 			const float *window = buffer + (stage.odd ? 0 : 1);
 			const int produced = (n + (stage.odd ? 1 : 0)) / 2;
-			float *phase = taps_phase_.data(), *centre = centres_.data();
+			float *phase = taps_phase_.data();
 			for (int i = 0; i < produced + 2 * side - 1; ++i) {
 				phase[i] = window[2 * i];
 			}
-			for (int m = 0; m < produced; ++m) {
-				centre[m] = 0.5f * window[2 * m + delay];
-			}
-			for (int j = 0; j < side; ++j) {
-				const float h = h_[static_cast<size_t>(j)];
-				const float *left = phase + side - 1 - j, *right = phase + side + j;
-				for (int m = 0; m < produced; ++m) {
-					centre[m] += h * (left[m] + right[m]);
+			// Eight outputs at a time stay in registers through all the taps.
+			int m = 0;
+			for (; m + 8 <= produced; m += 8) {
+				float sum[8];
+				for (int k = 0; k < 8; ++k) {
+					sum[k] = 0.5f * window[2 * (m + k) + delay];
 				}
+				for (int j = 0; j < side; ++j) {
+					const float h = h_[static_cast<size_t>(j)];
+					const float *left = phase + m + side - 1 - j, *right = phase + m + side + j;
+					for (int k = 0; k < 8; ++k) {
+						sum[k] += h * (left[k] + right[k]);
+					}
+				}
+				std::copy_n(sum, 8, out + m);
 			}
-			std::copy_n(centre, produced, out);
+			for (; m < produced; ++m) {
+				float sum = 0.5f * window[2 * m + delay];
+				for (int j = 0; j < side; ++j) {
+					sum += h_[static_cast<size_t>(j)] * (phase[m + side - 1 - j] + phase[m + side + j]);
+				}
+				out[m] = sum;
+			}
 			stage.odd = (stage.odd + n) % 2 != 0;
 			std::copy(buffer + n, buffer + n + taps - 1, buffer);
 			in = out;
@@ -131,7 +142,7 @@ private:
 	};
 
 	int max_block_;
-	std::vector<float> taps_phase_, centres_; // scratch of process()
+	std::vector<float> taps_phase_; // scratch of process()
 	std::vector<Stage> stages_;
 	std::array<float, side> h_{};
 };

@@ -1,12 +1,17 @@
 #include "core/features/audio_analyzer.h"
+#include "core/features/halfband.h"
+
+#include "counting_allocator.h"
 
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 using namespace cadenza::features;
@@ -82,6 +87,124 @@ TEST_CASE("the same audio in any chunking gives the same frames, bit for bit") {
 				CHECK(identical(whole, analyse(settings, audio, random_chunks)));
 			}
 		}
+	}
+}
+
+TEST_CASE("chunking does not matter at any sample rate, through the rate halvings too") {
+	for (const int64_t sample_rate : {8000, 32000, 48000, 96000, 192000}) {
+		CAPTURE(sample_rate);
+		const std::vector<float> audio = test_signal(sample_rate, 2.0);
+		const AudioAnalyzerSettings settings{sample_rate, 100, DeltaMode::Centred};
+		const auto whole = analyse(settings, audio, {static_cast<int64_t>(audio.size())});
+		CHECK(identical(whole, analyse(settings, audio, {1})));
+		CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333, 4097, 2})));
+		std::mt19937 rng(static_cast<uint32_t>(sample_rate));
+		std::uniform_int_distribution<int64_t> size(1, 20000);
+		std::vector<int64_t> random_chunks(64);
+		for (int64_t &c : random_chunks) {
+			c = size(rng);
+		}
+		CHECK(identical(whole, analyse(settings, audio, random_chunks)));
+	}
+}
+
+TEST_CASE("audio from 40 kHz up is analysed at half its rate or less, with the same hop and window in time") {
+	std::string error;
+	for (const auto &[input, analysed] :
+			std::vector<std::pair<int64_t, double>>{{8000, 8000}, {32000, 32000}, {39999, 39999}, {40000, 20000},
+					{44100, 22050}, {48000, 24000}, {96000, 24000}, {176400, 22050}, {192000, 24000}}) {
+		CAPTURE(input);
+		auto analyzer = AudioAnalyzer::create({input, 100, DeltaMode::Causal}, &error);
+		REQUIRE(analyzer);
+		CHECK(analyzer->analysis_rate() == analysed);
+	}
+	auto at = [&](int64_t rate) { return AudioAnalyzer::create({rate, 100, DeltaMode::Causal}, &error); };
+	CHECK(at(48000)->window_seconds() == at(192000)->window_seconds());
+	CHECK(at(44100)->window_seconds() == doctest::Approx(512.0 / 22050.0));
+	CHECK(at(48000)->decimation_delay_seconds() == doctest::Approx(23.0 / 48000.0));
+	CHECK(at(32000)->decimation_delay_seconds() == 0.0);
+}
+
+TEST_CASE("nothing on the audio path allocates: push and flush, mono and stereo, with and without rate halving") {
+	for (const int64_t rate : {22050, 48000, 192000}) {
+		for (const int channels : {1, 2, 3}) {
+			CAPTURE(rate);
+			CAPTURE(channels);
+			std::string error;
+			auto analyzer = AudioAnalyzer::create({rate, 60, DeltaMode::Centred}, &error);
+			REQUIRE(analyzer);
+			const std::vector<float> mono = test_signal(rate, 2.0);
+			std::vector<float> audio(mono.size() * static_cast<size_t>(channels));
+			for (size_t i = 0; i < audio.size(); ++i) {
+				audio[i] = mono[i / static_cast<size_t>(channels)];
+			}
+			audio[1000] = std::numeric_limits<float>::quiet_NaN();
+			int64_t frames = 0;
+			auto count = [&](const Frame &) { ++frames; };
+			const long before = cadenza::testing::allocations();
+			const int64_t total = static_cast<int64_t>(mono.size());
+			for (int64_t at = 0, step = 1; at < total; at += step, step = step * 3 % 9973 + 1) {
+				const int64_t n = std::min(step, total - at);
+				analyzer->push(audio.data() + at * channels, n, channels, count);
+			}
+			analyzer->flush(count);
+			CHECK(cadenza::testing::allocations() == before);
+			CHECK(frames == 121);
+		}
+	}
+}
+
+TEST_CASE("the half-band decimator: unit gain at 0 Hz, flat to 0.38 of its output rate, 80 dB against aliases") {
+	// The amplitude of a sine at `cycles` per input sample after one halving, past the transient.
+	auto gain = [](double cycles) {
+		HalfbandDecimator decimator(1, 4096);
+		std::vector<float> x(8192);
+		for (size_t i = 0; i < x.size(); ++i) {
+			x[i] = static_cast<float>(std::cos(2 * std::numbers::pi * cycles * static_cast<double>(i)));
+		}
+		std::vector<float> y(x.size());
+		int made = decimator.process(x.data(), 4096, y.data());
+		made += decimator.process(x.data() + 4096, 4096, y.data() + made);
+		REQUIRE(made == 4096);
+		float peak = 0.0f;
+		for (int i = 1000; i < made; ++i) {
+			peak = std::max(peak, std::fabs(y[static_cast<size_t>(i)]));
+		}
+		return peak;
+	};
+	CHECK(gain(0.0) == doctest::Approx(1.0f).epsilon(1e-5));
+	for (const double passed : {0.01, 0.1, 0.15, 0.19}) {
+		CAPTURE(passed);
+		CHECK(gain(passed) == doctest::Approx(1.0f).epsilon(2e-4));
+	}
+	for (const double rejected : {0.33, 0.4, 0.49}) {
+		CAPTURE(rejected);
+		CHECK(gain(rejected) < 1e-4f); // -80 dB
+	}
+}
+
+TEST_CASE("the half-band decimator gives the same samples whatever the blocks") {
+	std::mt19937 rng(3);
+	std::normal_distribution<float> noise;
+	std::vector<float> x(20000);
+	for (float &v : x) {
+		v = noise(rng);
+	}
+	auto run = [&](int block) {
+		HalfbandDecimator decimator(3, 4096);
+		std::vector<float> out, buffer(4096);
+		for (size_t at = 0; at < x.size(); at += static_cast<size_t>(block)) {
+			const int n = static_cast<int>(std::min(x.size() - at, static_cast<size_t>(block)));
+			const int made = decimator.process(x.data() + at, n, buffer.data());
+			out.insert(out.end(), buffer.begin(), buffer.begin() + made);
+		}
+		return out;
+	};
+	const std::vector<float> whole = run(4096);
+	CHECK(whole.size() == x.size() / 8);
+	for (const int block : {1, 2, 3, 7, 8, 1000, 4095}) {
+		CAPTURE(block);
+		CHECK(run(block) == whole);
 	}
 }
 

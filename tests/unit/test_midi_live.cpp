@@ -3,21 +3,15 @@
 #include "core/midi/note_state.h"
 #include "core/midi/symbolic_analyzer.h"
 
+#include "counting_allocator.h"
+
 #include <doctest/doctest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
 
 using namespace cadenza::midi;
 
-// Every allocation in this test binary is counted, so a test can show a code path never allocates:
-// by replacing operator new (its sized, array and nothrow forms all end up there), or under
-// AddressSanitizer, which keeps operator new to itself, by the sanitizer's allocation hook.
 namespace {
-
-std::atomic<long> allocations{0};
 
 SymbolicConfig at_rate(int frame_rate) {
 	SymbolicConfig config;
@@ -26,29 +20,6 @@ SymbolicConfig at_rate(int frame_rate) {
 }
 
 } // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-		void (*malloc_hook)(const volatile void *, size_t), void (*free_hook)(const volatile void *));
-namespace {
-[[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(
-		[](const volatile void *, size_t) { ++allocations; }, [](const volatile void *) {});
-} // namespace
-#else
-void *operator new(std::size_t size) {
-	++allocations;
-	if (void *memory = std::malloc(size ? size : 1)) {
-		return memory;
-	}
-	throw std::bad_alloc();
-}
-void operator delete(void *memory) noexcept {
-	std::free(memory);
-}
-void operator delete(void *memory, std::size_t) noexcept {
-	std::free(memory);
-}
-#endif
 
 TEST_CASE("raw channel messages become events; note-on velocity 0 is a note-off") {
 	CHECK(Event::channel_message(1.5, 0x93, 60, 100) == Event::note_on(1.5, 3, 60, 100));
@@ -195,7 +166,7 @@ TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with 
 		if (with_tempo_map) {
 			analyzer->use_tempo_map(TempoMap(480, {{0, 500000}, {960, 400000}}, {{0, 3, 4}}));
 		}
-		const long before = allocations.load();
+		const long before = cadenza::testing::allocations();
 		double time = 0.0;
 		for (int frame = 0; frame < 3000; ++frame) {
 			for (int i = 0; i < 5; ++i) {
@@ -208,12 +179,6 @@ TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with 
 			analyzer->apply(Event::note_on(time, 3, 50, 90));
 			analyzer->next_frame();
 		}
-		CHECK(allocations.load() == before);
+		CHECK(cadenza::testing::allocations() == before);
 	}
-}
-
-TEST_CASE("the counting allocator sees allocations (so the test above can fail)") {
-	const long before = allocations.load();
-	auto value = std::make_unique<int>(5);
-	CHECK(allocations.load() == before + 1);
 }

@@ -64,8 +64,11 @@ MFCC_DIFFERENCES = [
     "framing: the engine's window ends at the frame's instant, sample ceil(k*sr/fps) (causal); librosa "
     "centres frames (center=True) with zero padding; the standard comparison shifts librosa by the half "
     "window to line frames up, which leaves a sub-hop offset",
-    "window: the engine uses a periodic Hann window of 2*hop samples (1024 at 44.1/48 kHz, hop = power of "
-    "two nearest 11.6 ms); the standard comparison uses the same n_fft (librosa's default would be 2048)",
+    "window: the engine uses a periodic Hann window of 2*hop samples (hop = power of two nearest 11.6 ms) at "
+    "its analysis rate, which from 40 kHz up is the input's halved (a 47-tap half-band filter per halving) "
+    "until below 40 kHz: 512 samples at 22.05/24 kHz for 44.1/48 kHz input; the standard comparison uses "
+    "the same window length in time at the input's rate (n_fft 1024 at 44.1/48 kHz; librosa's default "
+    "would be 2048)",
     "DCT: both orthonormal type-II; the engine keeps coefficients 0..15 of 40",
 ]
 
@@ -538,9 +541,10 @@ def sampled_melody(sr: int, notes: list[Note], duration: float, program: int, rn
 
 
 def mfcc_matched(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
-    """The engine's MFCC recomputed with librosa's mel filter bank and DCT: periodic Hann window of
-    2*hop ending at each frame's instant, magnitude spectrum, 40 Slaney mel bands over 0..8000 Hz
-    (area-normalised), log10 floored at aubio's 2e-42, orthonormal DCT-II, coefficients 0..15."""
+    """The engine's MFCC recomputed with librosa's mel filter bank and DCT: the signal at the engine's
+    analysis rate (analysed_signal), periodic Hann window of 2*hop ending at each frame's instant,
+    magnitude spectrum, 40 Slaney mel bands over 0..8000 Hz (area-normalised), log10 floored at
+    aubio's 2e-42, orthonormal DCT-II, coefficients 0..15."""
     import librosa
 
     frames = engine_windows(y, sr, fps, n_frames)

@@ -7,11 +7,18 @@
 // lock or do I/O. Chunking does not matter: the same audio pushed whole or in any pieces gives the
 // same frames, bit for bit.
 //
+// Analysis rate: audio from 40 kHz up is low-passed and halved (halfband.h) until its rate is below
+// 40 kHz (44.1 kHz is analysed at 22.05, 48, 96 and 192 kHz at 24 kHz; analysis_rate()), which
+// keeps 0..8.4 kHz, all the MFCC use, and makes every FFT half as long or less. Hop and window
+// lengths in time do not depend on the rate.
+//
 // Timing: frame k uses the audio before time k / frame_rate. Its short-time windows end there, so
-// they describe the sound about half a window earlier (window_seconds() / 2); pitch, onsets and
-// beats come from the last complete hop, up to one hop (11.6 ms) older. With centred MFCC
-// deltas a frame also waits for the two frames after it (lookahead_frames()). Beat flags come on
-// time (aubio predicts them); onset flags come 40-50 ms after the onset (aubio's peak picking).
+// they describe the sound about half a window earlier (window_seconds() / 2), plus the halving
+// filters' delay where the rate is halved (decimation_delay_seconds(): 0.5 ms at 44.1/48 kHz, at
+// most 0.84 ms); pitch, onsets and beats come from the last complete hop, up to one hop (11.6 ms)
+// older. With centred MFCC deltas a frame also waits for the two frames after it
+// (lookahead_frames()). Beat flags come on time (aubio predicts them); onset flags come 40-50 ms
+// after the onset (aubio's peak picking).
 #pragma once
 
 #include "core/features/feature_schema.h"

@@ -4,6 +4,10 @@
 //
 // Version 1 holds the thesis's 35 features (16 MFCC, 16 MFCC deltas, pitch, beat, RMS) and more.
 // New channels are appended with a new version; existing indices never change meaning.
+// Version 2, same channels: audio from 40 kHz up is analysed at half its rate or less (20..40 kHz,
+// audio_analyzer.h), so at 44.1 kHz and up the spectral centroid and flux, onset strength and the
+// beat tracker see 0 to about 10 kHz instead of the whole band; at any rate below 40 kHz, and for
+// the MFCC (0..8 kHz), RMS, pitch and hop and window lengths at every rate, nothing changed.
 #pragma once
 
 #include <array>
@@ -14,7 +18,7 @@
 
 namespace cadenza::features {
 
-inline constexpr int schema_version = 1;
+inline constexpr int schema_version = 2;
 inline constexpr int mfcc_count = 16;
 
 enum class Channel : uint16_t {

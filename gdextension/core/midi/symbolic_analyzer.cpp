@@ -207,8 +207,10 @@ void SymbolicAnalyzer::onset_beats(Frame &frame, double time) {
 
 // GCC 16 at -O3 takes the optional<TempoMap> assignment in use_tempo_map(), inlined here, as reading
 // the fresh analyser's disengaged map (-Wmaybe-uninitialized, a false positive -Werror makes fatal).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 std::vector<Frame> analyze_events(
 		std::span<const Event> events, int64_t frame_count, const SymbolicConfig &config, const TempoMap *tempo_map) {
 	SymbolicAnalyzer analyzer(config);
@@ -227,7 +229,9 @@ std::vector<Frame> analyze_events(
 	}
 	return frames;
 }
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 
 std::vector<Frame> analyze_file(const MidiFile &file, const SymbolicConfig &config, double tail_seconds) {
 	const double seconds = file.duration + std::max(0.0, tail_seconds);

@@ -56,18 +56,6 @@ float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
 }
 
-// From the exponent bits: GCC does not vectorise a comparison that could trap on NaN.
-bool finite(float x) {
-	return (std::bit_cast<uint32_t>(x) & 0x7f800000u) != 0x7f800000u;
-}
-
-// A sample as analysed: NaN and infinity are silence, and far past clipping is not music, so
-// bounding it keeps every spectrum finite. Both comparisons are made for every sample, which
-// lets GCC vectorise it.
-float sane(float x) {
-	return std::max(-max_amplitude, std::min(max_amplitude, finite(x) ? x : 0.0f));
-}
-
 // aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
 // which it keeps. Branch-free, in aubio's order, so the sums are the same to the bit.
 smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
@@ -504,29 +492,19 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
 	float *mono = a.block.data();
 	const float scale = 1.0f / static_cast<float>(channels);
-	// With the channel count known for mono and stereo, the loops run on vector units.
-	int bad = 0; // 32 bits like the samples, for the same reason
-	if (channels == 1) {
-		for (int64_t i = 0; i < n; ++i) {
-			bad += finite(interleaved[i]) ? 0 : 1;
-			mono[i] = sane(interleaved[i]);
-		}
-	} else if (channels == 2) {
-		for (int64_t i = 0; i < n; ++i) {
-			bad += (finite(interleaved[2 * i]) ? 0 : 1) + (finite(interleaved[2 * i + 1]) ? 0 : 1);
-			mono[i] = (sane(interleaved[2 * i]) + sane(interleaved[2 * i + 1])) * scale;
-		}
-	} else {
-		for (int64_t i = 0; i < n; ++i) {
-			float sum = 0.0f;
-			for (int c = 0; c < channels; ++c) {
-				bad += finite(interleaved[i * channels + c]) ? 0 : 1;
-				sum += sane(interleaved[i * channels + c]);
+	for (int64_t i = 0; i < n; ++i) {
+		float sum = 0.0f;
+		for (int c = 0; c < channels; ++c) {
+			const float x = interleaved[i * channels + c];
+			if (std::isfinite(x)) {
+				// Far past clipping is not music; bounding it keeps every spectrum finite.
+				sum += std::clamp(x, -max_amplitude, max_amplitude);
+			} else {
+				++sanitized_samples_;
 			}
-			mono[i] = sum * scale;
 		}
+		mono[i] = sum * scale;
 	}
-	sanitized_samples_ += bad;
 	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
 	samples_ += n;
 	if (hop_fill_ == static_cast<int>(a.hop)) {

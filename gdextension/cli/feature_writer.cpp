@@ -108,7 +108,8 @@ bool write_schema(const std::string &path, const FeatureMetadata &m, int64_t fra
 		 << ",\n  \"frame_rate\": " << m.frame_rate << ",\n  \"frames\": " << frames
 		 << ",\n  \"frame_time\": \"frame k is at k / frame_rate seconds and uses the audio before it\""
 		 << ",\n  \"delta\": " << json_string(m.delta) << ",\n  \"lookahead_frames\": " << m.lookahead_frames
-		 << ",\n  \"window_seconds\": " << m.window_seconds << ",\n  \"channels\": [\n";
+		 << ",\n  \"window_seconds\": " << m.window_seconds << ",\n  \"analysis_rate\": " << m.analysis_rate
+		 << ",\n  \"filter_delay_seconds\": " << m.filter_delay_seconds << ",\n  \"channels\": [\n";
 	for (int c = 0; c < features::channel_count; ++c) {
 		const auto &info = features::info(static_cast<features::Channel>(c));
 		json << "    {\"index\": " << c << ", \"name\": " << json_string(std::string(info.name))

@@ -17,6 +17,8 @@ struct FeatureMetadata {
 	std::string delta; // "causal" or "centred"
 	int lookahead_frames = 0;
 	double window_seconds = 0.0;
+	double analysis_rate = 0.0;		   // Hz; 0 for MIDI
+	double filter_delay_seconds = 0.0; // of the audio's rate halving
 	features::ChannelSet provided;
 };
 

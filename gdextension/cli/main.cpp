@@ -84,6 +84,8 @@ bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delt
 	metadata->sample_rate = audio.sample_rate;
 	metadata->lookahead_frames = analyzer->lookahead_frames();
 	metadata->window_seconds = analyzer->window_seconds();
+	metadata->analysis_rate = analyzer->analysis_rate();
+	metadata->filter_delay_seconds = analyzer->decimation_delay_seconds();
 	metadata->provided = analyzer->provided_channels();
 	return true;
 }
@@ -202,6 +204,8 @@ int features_command(int argc, char **argv) {
 		metadata.sample_rate = summary.sample_rate;
 		metadata.lookahead_frames = delta == features::DeltaMode::Centred ? 2 : 0;
 		metadata.window_seconds = summary.window_seconds;
+		metadata.analysis_rate = summary.analysis_rate;
+		metadata.filter_delay_seconds = summary.filter_delay_seconds;
 		metadata.provided.set();
 	}
 

@@ -93,6 +93,9 @@ def test_a_tone_gives_every_channel_a_frame_per_hundredth_and_a_consistent_schem
     assert schema["frame_rate"] == 100 and schema["sample_rate"] == sr and schema["frames"] == frames
     assert schema["delta"] == "causal" and schema["lookahead_frames"] == 0
     assert schema["window_seconds"] == pytest.approx(2 * HOP[sr] / sr, rel=1e-3)
+    # 44.1 kHz is analysed at half its rate, behind the half-band filter's 23 samples
+    assert schema["analysis_rate"] == sr / 2
+    assert schema["filter_delay_seconds"] == pytest.approx(23 / sr, rel=1e-4)
     channels = schema["channels"]
     assert [c["index"] for c in channels] == list(range(CHANNELS))
     names = [c["name"] for c in channels]

@@ -89,6 +89,8 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	analyzer->flush(count);
 	result.sanitized_samples = analyzer->sanitized_samples();
 	result.window_seconds = analyzer->window_seconds();
+	result.analysis_rate = analyzer->analysis_rate();
+	result.filter_delay_seconds = analyzer->decimation_delay_seconds();
 	if (summary) {
 		*summary = result;
 	}

@@ -3,9 +3,12 @@
 // AddressSanitizer, which owns malloc, the sanitizer's allocation hook counts instead.
 #include "allocation_counter.h"
 
+#include <doctest/doctest.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
+#include <cstdlib>
 
 namespace {
 std::atomic<long> count{0};
@@ -56,3 +59,12 @@ int posix_memalign(void **memory, size_t alignment, size_t size) {
 }
 }
 #endif
+
+TEST_CASE("the allocation counter sees allocations (so the tests that use it can fail)") {
+	// Through a volatile pointer, so the compiler cannot elide the allocation.
+	static void *(*volatile allocate)(size_t) = std::malloc;
+	const long before = cadenza::test::allocations();
+	void *memory = allocate(16);
+	CHECK(cadenza::test::allocations() == before + 1);
+	std::free(memory);
+}

@@ -187,7 +187,9 @@ TEST_CASE("models that break the format are refused with the rule they break") {
 	CHECK(refusal("short_joints.onnx").find("joints must be [1, 42]") != std::string::npos);
 	CHECK(refusal("no_rest_pose.onnx").find("has no cadenza.rest_pose metadata") != std::string::npos);
 	CHECK(refusal("unknown_channel.onnx").find("channel 'loudnesss'") != std::string::npos);
-	CHECK(refusal("future_schema.onnx").find("trained on feature schema 2") != std::string::npos);
+	CHECK(refusal("future_schema.onnx")
+					.find("trained on feature schema " + std::to_string(features::schema_version + 1)) !=
+			std::string::npos);
 	CHECK(refusal("shuffled_joints.onnx").find("14 canonical joints in order") != std::string::npos);
 	CHECK(refusal("missing.onnx").find("cannot open") != std::string::npos);
 }

@@ -130,7 +130,7 @@ TEST_CASE("shrug: shoulders lift on accents and sink back between them") {
 		CHECK(poses[k][Joint::RightShoulder].z == doctest::Approx(-poses[k][Joint::LeftShoulder].z));
 	}
 	CHECK(highest > 0.1f * 4.0f * M_PI / 180.0f);
-	CHECK(lowest < 0.1f * highest); // released within a beat of a second
+	CHECK(lowest < 0.2f * highest); // sunk to about e^(-0.75 / 0.35) of it by the next beat
 }
 
 TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat") {

@@ -6,7 +6,6 @@
 
 #include <doctest/doctest.h>
 
-#include <cstdlib>
 #include <memory>
 
 using namespace cadenza::midi;
@@ -181,13 +180,4 @@ TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with 
 		}
 		CHECK(cadenza::test::allocations() == before);
 	}
-}
-
-TEST_CASE("the counting allocator sees allocations (so the test above can fail)") {
-	// Through a volatile pointer, so the compiler cannot elide the allocation.
-	static void *(*volatile allocate)(size_t) = std::malloc;
-	const long before = cadenza::test::allocations();
-	void *memory = allocate(16);
-	CHECK(cadenza::test::allocations() == before + 1);
-	std::free(memory);
 }

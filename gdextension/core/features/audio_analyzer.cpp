@@ -1,11 +1,19 @@
 #include "core/features/audio_analyzer.h"
 
 #include "core/features/aubio_log.h"
+#include "core/features/halfband.h"
+#include "core/features/real_fft.h"
 
+// For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
+#define AUBIO_UNSTABLE 1
 #include <aubio/aubio.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <complex>
+#include <cstdint>
+#include <vector>
 
 namespace cadenza::features {
 
@@ -13,6 +21,7 @@ namespace {
 
 constexpr int mel_bands = 40;
 constexpr float max_amplitude = 16.0f; // samples beyond +-16 full scale count as +-16
+constexpr int input_block = 4096;	   // input samples taken at a time, at most
 constexpr float mfcc_max_hz = 8000.0f;
 constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
@@ -20,12 +29,25 @@ constexpr double envelope_attack_s = 0.05, envelope_release_s = 0.5;
 constexpr double note_density_window_s = 2.0;
 constexpr float beat_gate_rms = 0.001f;		// -60 dBFS: beats in a quieter envelope are not music
 constexpr float onset_peak_decay = 0.9995f; // per hop: the accent scale forgets in ~20 s
+constexpr smpl_t onset_silence_db = -70.0f; // aubio_onset's default
+// aubio tests for silence on the hop after a beat, so a click track over digital silence loses
+// most beats; Cadenza gates beats on its own envelope instead (beat_gate_rms) and keeps only
+// aubio's test at a threshold that digital silence alone (-inf dB) fails.
+constexpr smpl_t tempo_silence_db = -1000.0f;
 
-// The analysis hop: the power of two nearest to 11.6 ms (512 samples at 44.1 kHz), so every
+// Halvings of the input rate before analysis: audio from 40 kHz up is analysed at 20..40 kHz.
+int halvings_for(int64_t sample_rate) {
+	int halvings = 0;
+	while ((sample_rate >> halvings) >= 40000) {
+		++halvings;
+	}
+	return halvings;
+}
+
+// The analysis hop: the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every
 // sample rate gets the time resolution aubio's trackers are tuned for.
-uint_t hop_for(int64_t sample_rate) {
-	const double ideal = static_cast<double>(sample_rate) / 86.1328;
-	return static_cast<uint_t>(std::exp2(std::round(std::log2(ideal))));
+uint_t hop_for(double analysis_rate) {
+	return static_cast<uint_t>(std::exp2(std::round(std::log2(analysis_rate / 86.1328))));
 }
 
 // aubio's trackers can answer NaN or infinity on pathological input (a lone spike, long silence
@@ -34,77 +56,354 @@ float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
 }
 
+// aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
+// which it keeps. Branch-free, in aubio's order, so the sums are the same to the bit.
+smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
+	smpl_t sum = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		const smpl_t rise = spectrum->norm[k] - previous[k];
+		sum += rise > 0.0f ? rise : 0.0f;
+		previous[k] = spectrum->norm[k];
+	}
+	return sum;
+}
+
+// aubio's "hfc" descriptor: magnitudes weighted by bin number (from 1).
+smpl_t high_frequency_content(const cvec_t *spectrum) {
+	smpl_t sum = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		sum += static_cast<smpl_t>(k + 1) * spectrum->norm[k];
+	}
+	return sum;
+}
+
+// aubio's ROUND, whose rounding the ported onset and tempo logic must keep.
+uint_t aubio_round(double x) {
+	return static_cast<uint_t>(std::floor(static_cast<float>(x + 0.5)));
+}
+
+// aubio's "yinfast" pitch tracker over the last four hops, with two FFTs a hop where aubio's takes
+// three. YIN's difference function needs r(tau), the correlation of the window's first half with the
+// whole window: the spectrum of the window is that of its first half plus (-1)^k times that of its
+// second half, each zero-padded, and the second half's is the first half's two hops later, so one
+// FFT of the newest half a hop is enough. The rest (cumulative mean normalisation, threshold 0.15,
+// first dip or global minimum, parabolic interpolation, -50 dB silence, confidence) is aubio's.
+class FastYin {
+public:
+	FastYin(uint_t hop, uint_t sample_rate) :
+			hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(static_cast<int>(4 * hop)) {
+		window_.assign(size_, 0.0f);
+		for (auto &h : halves_) {
+			h.assign(static_cast<size_t>(fft_.bins()), {});
+		}
+		sqdiff_.assign(half_, 0.0f);
+		running_.assign(half_, 0.0f);
+		yin_ = new_fvec(half_);
+	}
+	~FastYin() {
+		if (yin_) {
+			del_fvec(yin_);
+		}
+	}
+	FastYin(const FastYin &) = delete;
+	FastYin &operator=(const FastYin &) = delete;
+
+	bool complete() const { return fft_.valid() && yin_; }
+
+	// Takes the newest hop; the pitch (MIDI note, 0 for none) and its confidence.
+	void push(const fvec_t *hop_samples, float &midi, float &confidence) {
+		smpl_t *x = window_.data();
+		std::copy(x + hop_, x + size_, x);
+		std::copy_n(hop_samples->data, hop_, x + size_ - hop_);
+
+		// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
+		float *padded = fft_.samples();
+		std::copy_n(x + half_, half_, padded);
+		std::fill(padded + half_, padded + size_, 0.0f);
+		fft_.forward();
+		newest_ = (newest_ + 1) % 3;
+		std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
+		correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
+
+		// sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W), for each lag tau < W.
+		smpl_t head = 0.0f;
+		for (uint_t j = 0; j < half_; ++j) {
+			head += x[j] * x[j];
+		}
+		smpl_t moving = head;
+		for (uint_t tau = 0; tau < half_; ++tau) {
+			if (tau > 0) {
+				moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
+			}
+			sqdiff_[tau] = head + moving;
+		}
+		smpl_t *yin = yin_->data;
+		const smpl_t *correlation = fft_.samples(); // size_ times r(tau)
+		const smpl_t scale = 2.0f / static_cast<smpl_t>(size_);
+		for (uint_t tau = 0; tau < half_; ++tau) {
+			yin[tau] = sqdiff_[tau] - scale * correlation[tau];
+		}
+
+		const smpl_t period = dip(yin);
+		const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
+		midi = aubio_silence_detection(hop_samples, pitch_silence_db) ? 0.0f : aubio_freqtomidi(hz);
+		confidence = 1.0f - yin[peak_];
+	}
+
+private:
+	static constexpr smpl_t tolerance = 0.15f;
+	static constexpr smpl_t pitch_silence_db = -50.0f;
+
+	// size_ r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
+	void correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
+		std::complex<float> *p = fft_.spectrum();
+		auto term = [&](int k, float sign) {
+			const float ar = f1[k].real(), ai = f1[k].imag();
+			const float xr = ar + sign * f2[k].real(), xi = ai + sign * f2[k].imag();
+			p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
+		};
+		const int bins = fft_.bins(); // odd: the last bin, the Nyquist, is even
+		for (int k = 0; k + 1 < bins; k += 2) {
+			term(k, 1.0f);
+			term(k + 1, -1.0f);
+		}
+		term(bins - 1, 1.0f);
+		fft_.inverse();
+	}
+
+	// The cumulative mean normalised difference, in place; the period at its first dip under the
+	// tolerance, else at its minimum, refined by a parabola (0 for none). aubio normalises as it
+	// searches; normalising first (the running sums, then the independent divisions) gives the
+	// same values and the same dip.
+	smpl_t dip(smpl_t *yin) {
+		smpl_t *running = running_.data();
+		smpl_t sum = 0.0f;
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			sum += yin[tau];
+			running[tau] = sum;
+		}
+		yin[0] = 1.0f;
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
+		}
+		for (uint_t period = 2; period + 3 < half_; ++period) {
+			if (yin[period] < tolerance && yin[period] < yin[period + 1]) {
+				peak_ = period;
+				return fvec_quadratic_peak_pos(yin_, peak_);
+			}
+		}
+		peak_ = fvec_min_elem(yin_);
+		return fvec_quadratic_peak_pos(yin_, peak_);
+	}
+
+	uint_t hop_, size_, half_, rate_;
+	RealFft fft_;
+	std::vector<smpl_t> window_;
+	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
+	uint_t newest_ = 0;
+	std::vector<smpl_t> sqdiff_, running_;
+	fvec_t *yin_ = nullptr;
+	uint_t peak_ = 0;
+};
+
 } // namespace
 
 // The aubio objects and buffers, all made at creation.
+//
+// Onsets and tempo read one magnitude spectrum per hop, what aubio_onset and aubio_tempo would
+// each compute with their own phase vocoder (and its unused phases); their per-hop logic is
+// redone below around aubio's peak pickers and beat tracker, so the results are those of
+// aubio_onset "default" and aubio_tempo "default" on the same spectra.
 struct AudioAnalyzer::Aubio {
-	uint_t hop, window;
-	fvec_t *hop_buffer, *ring, *frame_window, *hann;
+	HalfbandDecimator decimator;
+	std::vector<float> block; // the input in progress, downmixed, then at the analysis rate
+	double rate;			  // the analysis rate, Hz
+	uint_t hop, window, bins;
+	// YIN over four hops (46 ms at 44.1 kHz) holds two periods of anything above 43 Hz: cello and
+	// left hand. yinfast rather than yinfft, which in aubio 0.4.9 reports no confidence.
+	FastYin yin;
+	int64_t analysed = 0; // samples at the analysis rate so far
+	fvec_t *hop_buffer, *hann;
+	// The last `window` samples, written twice so that they lie in order at ring[ring_pos..].
+	fvec_t *ring;
 	uint_t ring_pos = 0;
-	aubio_fft_t *fft;
-	fvec_t *complex_spectrum;
+	RealFft fft;
 	cvec_t *spectrum;
-	aubio_mfcc_t *mfcc;
-	fvec_t *mfcc_out;
-	aubio_specdesc_t *centroid, *flux;
-	fvec_t *descriptor;
-	aubio_tempo_t *tempo;
-	aubio_onset_t *onset;
-	aubio_pitch_t *pitch;
-	fvec_t *tracker_out;
 
-	Aubio(int64_t sample_rate) {
-		const auto sr = static_cast<uint_t>(sample_rate);
-		hop = hop_for(sample_rate);
-		window = 2 * hop;
+	// Frames: MFCC through a mel filter bank applied sparsely (each triangle touches a few bins,
+	// aubio multiplies the whole 40 x bins matrix), then aubio's log10 and DCT as aubio_mfcc_do.
+	aubio_filterbank_t *mel;
+	std::vector<uint_t> band_first;	 // first bin of each band, then its weights in mel_weights
+	std::vector<uint_t> band_offset; // mel_bands + 1 offsets into mel_weights
+	std::vector<smpl_t> mel_weights;
+	fvec_t *bands;
+	aubio_dct_t *dct;
+	fvec_t *cepstrum;
+	aubio_specdesc_t *centroid;
+	fvec_t *descriptor;
+	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
+
+	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
+	cvec_t *hop_spectrum, *compressed;
+	std::vector<smpl_t> tempo_flux; // the previous hop's magnitudes
+	aubio_peakpicker_t *onset_peaks, *tempo_peaks;
+	fvec_t *onset_value, *tempo_value, *peak;
+	uint_t onset_minioi, onset_delay;
+	uint_t onset_total = 0, onset_last = 0;
+	aubio_beattracking_t *beats;
+	fvec_t *tempo_frames, *tempo_candidates;
+	uint_t tempo_window, tempo_step;
+	sint_t tempo_block = 0;
+	uint_t tempo_total = 0, tempo_last = 0;
+
+	Aubio(int64_t sample_rate) :
+			decimator(halvings_for(sample_rate), input_block),
+			rate(static_cast<double>(sample_rate) / static_cast<double>(1 << decimator.stages())),
+			hop(hop_for(rate)),
+			window(2 * hop),
+			bins(hop + 1),
+			yin(hop, static_cast<uint_t>(std::lround(rate))),
+			fft(static_cast<int>(window)) {
+		const auto sr = static_cast<uint_t>(std::lround(rate));
+		block.assign(input_block, 0.0f);
 		hop_buffer = new_fvec(hop);
-		ring = new_fvec(window);
-		frame_window = new_fvec(window);
+		ring = new_fvec(2 * window);
 		hann = new_aubio_window(const_cast<char_t *>("hanningz"), window);
-		fft = new_aubio_fft(window);
-		complex_spectrum = new_fvec(window);
 		spectrum = new_cvec(window);
-		mfcc = new_aubio_mfcc(window, mel_bands, mfcc_count, sr);
-		// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
-		aubio_mfcc_set_mel_coeffs(mfcc, 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
-		mfcc_out = new_fvec(mfcc_count);
+
+		mel = new_aubio_filterbank(mel_bands, window);
+		bands = new_fvec(mel_bands);
+		dct = new_aubio_dct(mel_bands);
+		cepstrum = new_fvec(mel_bands);
+		if (mel) {
+			// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
+			aubio_filterbank_set_mel_coeffs(
+					mel, static_cast<smpl_t>(sr), 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sr) - 1.0f));
+			sparse_bands(aubio_filterbank_get_coeffs(mel));
+		}
 		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
-		flux = new_aubio_specdesc(const_cast<char_t *>("specflux"), window);
+		frame_flux.assign(bins, 0.0f);
 		descriptor = new_fvec(1);
-		tempo = new_aubio_tempo("default", window, hop, sr);
-		// aubio tests for silence on the hop after a beat, so a click track over digital silence
-		// loses most beats; Cadenza gates beats on its own envelope instead (beat_gate_rms).
-		aubio_tempo_set_silence(tempo, -1000.0f);
-		onset = new_aubio_onset("default", window, hop, sr);
-		// YIN through the FFT: yinfft in aubio 0.4.9 reports no confidence, and yinfast does.
-		// Four hops (46 ms at 44.1 kHz) hold two periods of anything above 43 Hz: cello and left hand.
-		pitch = new_aubio_pitch("yinfast", 4 * hop, hop, sr);
-		aubio_pitch_set_unit(pitch, "midi");
-		tracker_out = new_fvec(1);
+
+		hop_spectrum = new_cvec(window);
+		compressed = new_cvec(window);
+		// aubio_onset "default": high-frequency content of log(1 + magnitude), threshold 0.058,
+		// 50 ms between onsets, -70 dB silence, onset times moved back by 4.3 hops.
+		onset_peaks = new_aubio_peakpicker();
+		if (onset_peaks) {
+			aubio_peakpicker_set_threshold(onset_peaks, 0.058f);
+		}
+		onset_minioi = aubio_round(0.05f * static_cast<smpl_t>(sr));
+		onset_delay = static_cast<uint_t>(4.3 * hop);
+		// aubio_tempo "default": spectral flux, threshold 0.3, beats tracked on ~5.8 s of it.
+		tempo_flux.assign(bins, 0.0f);
+		tempo_peaks = new_aubio_peakpicker();
+		if (tempo_peaks) {
+			aubio_peakpicker_set_threshold(tempo_peaks, 0.3f);
+		}
+		tempo_window = std::max<uint_t>(4, std::bit_ceil(static_cast<uint_t>(5.8 * sr / hop)));
+		tempo_step = tempo_window / 4;
+		tempo_frames = new_fvec(tempo_window);
+		tempo_candidates = new_fvec(tempo_step);
+		beats = new_aubio_beattracking(tempo_window, hop, sr);
+		onset_value = new_fvec(1);
+		tempo_value = new_fvec(1);
+		peak = new_fvec(1);
 	}
 
 	~Aubio() {
-		del_fvec(tracker_out);
-		del_aubio_pitch(pitch);
-		del_aubio_onset(onset);
-		del_aubio_tempo(tempo);
-		del_fvec(descriptor);
-		del_aubio_specdesc(flux);
-		del_aubio_specdesc(centroid);
-		del_fvec(mfcc_out);
-		del_aubio_mfcc(mfcc);
-		del_cvec(spectrum);
-		del_fvec(complex_spectrum);
-		del_aubio_fft(fft);
-		del_fvec(hann);
-		del_fvec(frame_window);
-		del_fvec(ring);
-		del_fvec(hop_buffer);
+		auto del = [](auto *p, auto deleter) {
+			if (p) {
+				deleter(p);
+			}
+		};
+		del(peak, del_fvec);
+		del(tempo_value, del_fvec);
+		del(onset_value, del_fvec);
+		del(beats, del_aubio_beattracking);
+		del(tempo_candidates, del_fvec);
+		del(tempo_frames, del_fvec);
+		del(tempo_peaks, del_aubio_peakpicker);
+		del(onset_peaks, del_aubio_peakpicker);
+		del(compressed, del_cvec);
+		del(hop_spectrum, del_cvec);
+		del(descriptor, del_fvec);
+		del(centroid, del_aubio_specdesc);
+		del(cepstrum, del_fvec);
+		del(dct, del_aubio_dct);
+		del(bands, del_fvec);
+		del(mel, del_aubio_filterbank);
+		del(spectrum, del_cvec);
+		del(hann, del_fvec);
+		del(ring, del_fvec);
+		del(hop_buffer, del_fvec);
+	}
+
+	// Appends `n` samples at the analysis rate to the hop and the window.
+	void add(const float *x, int n, int &hop_fill) {
+		std::copy_n(x, n, hop_buffer->data + hop_fill);
+		hop_fill += n;
+		for (int i = 0; i < n; ++i) {
+			ring->data[ring_pos] = ring->data[ring_pos + window] = x[i];
+			ring_pos = ring_pos + 1 == window ? 0 : ring_pos + 1;
+		}
+		analysed += n;
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && frame_window && hann && fft && complex_spectrum && spectrum && mfcc && mfcc_out &&
-			   centroid && flux && descriptor && tempo && onset && pitch && tracker_out;
+		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum && centroid &&
+			   descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames &&
+			   tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
+	}
+
+	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
+	// does, the bands come out the same to the bit.
+	void sparse_bands(const fmat_t *coeffs) {
+		band_offset.push_back(0);
+		for (uint_t b = 0; b < mel_bands; ++b) {
+			const smpl_t *row = coeffs->data[b];
+			uint_t first = 0, end = 0;
+			for (uint_t k = 0; k < coeffs->length; ++k) {
+				if (row[k] != 0.0f) {
+					first = end == 0 ? k : first;
+					end = k + 1;
+				}
+			}
+			band_first.push_back(first);
+			mel_weights.insert(mel_weights.end(), row + first, row + std::max(first, end));
+			band_offset.push_back(static_cast<uint_t>(mel_weights.size()));
+		}
+	}
+
+	// The MFCC of `spectrum`, as aubio_mfcc_do computes them.
+	void cepstra() {
+		for (uint_t b = 0; b < mel_bands; ++b) {
+			const smpl_t *norm = spectrum->norm + band_first[b];
+			smpl_t sum = 0.0f;
+			for (uint_t i = band_offset[b]; i < band_offset[b + 1]; ++i) {
+				sum += *norm++ * mel_weights[i];
+			}
+			bands->data[b] = sum;
+		}
+		fvec_log10(bands);
+		aubio_dct_do(dct, bands, cepstrum);
+	}
+
+	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.
+	double magnitudes(cvec_t *out) {
+		double energy = 0.0;
+		const smpl_t *last = ring->data + ring_pos;
+		float *windowed = fft.samples();
+		for (uint_t i = 0; i < window; ++i) {
+			windowed[i] = last[i] * hann->data[i];
+			energy += static_cast<double>(last[i]) * last[i];
+		}
+		fft.forward();
+		const std::complex<float> *x = fft.spectrum();
+		for (uint_t k = 0; k < bins; ++k) {
+			out->norm[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
+		}
+		return energy;
 	}
 };
 
@@ -155,6 +454,10 @@ void AudioAnalyzer::switch_sample_rate() {
 	hop_fill_ = 0;
 	last_beat_sample_ = -1;
 	beat_clock_.reset();
+	std::fill(std::begin(novelty_), std::end(novelty_), 0.0f);
+	novelty_next_ = 0;
+	last_onset_strength_ = 0.0f;
+	last_onset_sample_ = -1;
 	beat_since_frame_ = onset_since_frame_ = false;
 	onset_strength_since_frame_ = 0.0f;
 	std::fill(std::begin(onset_samples_), std::end(onset_samples_), -1);
@@ -170,7 +473,15 @@ ChannelSet AudioAnalyzer::provided_channels() const {
 }
 
 double AudioAnalyzer::window_seconds() const {
-	return static_cast<double>(aubio_->window) / static_cast<double>(settings_.sample_rate);
+	return static_cast<double>(aubio_->window) / aubio_->rate;
+}
+
+double AudioAnalyzer::analysis_rate() const {
+	return aubio_->rate;
+}
+
+double AudioAnalyzer::decimation_delay_seconds() const {
+	return aubio_->decimator.delay_samples() / static_cast<double>(settings_.sample_rate);
 }
 
 int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int channels) {
@@ -180,9 +491,11 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 		return 0;
 	}
 	Aubio &a = *aubio_;
-	const int64_t to_frame = frame_end(next_frame_) - samples_;
-	const int64_t to_hop = a.hop - hop_fill_;
-	const int64_t n = std::min({count, to_frame, to_hop});
+	// Up to the frame's instant or the input sample that completes the hop, whichever comes first.
+	const int64_t to_hop =
+			static_cast<int64_t>(a.hop - hop_fill_) * (int64_t{1} << a.decimator.stages()) - a.decimator.pending();
+	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
+	float *mono = a.block.data();
 	const float scale = 1.0f / static_cast<float>(channels);
 	for (int64_t i = 0; i < n; ++i) {
 		float sum = 0.0f;
@@ -195,11 +508,9 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 				++sanitized_samples_;
 			}
 		}
-		const float mono = sum * scale;
-		a.hop_buffer->data[hop_fill_++] = mono;
-		a.ring->data[a.ring_pos] = mono;
-		a.ring_pos = (a.ring_pos + 1) % a.window;
+		mono[i] = sum * scale;
 	}
+	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
 	samples_ += n;
 	if (hop_fill_ == static_cast<int>(a.hop)) {
 		analyse_hop();
@@ -210,27 +521,96 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 
 void AudioAnalyzer::analyse_hop() {
 	Aubio &a = *aubio_;
-	aubio_onset_do(a.onset, a.hop_buffer, a.tracker_out);
-	const bool onset = a.tracker_out->data[0] != 0.0f;
-	const float strength = std::max(0.0f, finite_or(aubio_onset_get_descriptor(a.onset), 0.0f));
+	a.magnitudes(a.hop_spectrum);
+	onset_hop(a);
+	tempo_hop(a);
+	float midi = 0.0f, confidence = 0.0f;
+	a.yin.push(a.hop_buffer, midi, confidence);
+	pitch_ = finite_or(midi, 0.0f);
+	pitch_confidence_ = std::clamp(finite_or(confidence, 0.0f), 0.0f, 1.0f);
+}
+
+// aubio_onset_do on the shared spectrum: a peak of the detection function is an onset unless the
+// hop is silent or it comes within minioi of the last one; onset times are moved back by the delay.
+void AudioAnalyzer::onset_hop(Aubio &a) {
+	std::copy_n(a.hop_spectrum->norm, a.bins, a.compressed->norm);
+	cvec_logmag(a.compressed, 1.0f);
+	a.onset_value->data[0] = high_frequency_content(a.compressed);
+	aubio_peakpicker_do(a.onset_peaks, a.onset_value, a.peak);
+	bool onset = false;
+	if (a.peak->data[0] > 0.0f) {
+		const uint_t at = a.onset_total + aubio_round(a.peak->data[0] * a.hop);
+		if (!aubio_silence_detection(a.hop_buffer, onset_silence_db) && a.onset_last + a.onset_minioi < at &&
+				!(a.onset_last > 0 && a.onset_delay > at)) {
+			a.onset_last = std::max(a.onset_delay, at);
+			onset = true;
+		}
+	} else if (a.onset_total <= a.onset_delay && !aubio_silence_detection(a.hop_buffer, onset_silence_db) &&
+			   (a.onset_total == 0 || a.onset_last + a.onset_minioi < a.onset_total)) {
+		// Sound in the first hops, before an onset could be picked, is an onset where it begins.
+		onset = true;
+		a.onset_last = a.onset_total + a.onset_delay;
+	}
+	a.onset_total += a.hop;
+
+	const float strength = std::max(0.0f, finite_or(a.onset_value->data[0], 0.0f));
 	onset_strength_peak_ = std::max(strength, onset_strength_peak_ * onset_peak_decay);
+	novelty_[novelty_next_] = strength;
+	novelty_next_ = (novelty_next_ + 1) % novelty_history;
 	onset_strength_since_frame_ = std::max(onset_strength_since_frame_, strength);
 	if (onset) {
 		onset_since_frame_ = true;
-		onset_samples_[onset_next_] = static_cast<int64_t>(aubio_onset_get_last(a.onset));
+		onset_samples_[onset_next_] = static_cast<int64_t>(a.onset_last - a.onset_delay);
 		onset_next_ = (onset_next_ + 1) % onset_history;
+		// The onset's strength: the novelty's peak over the hops since it began.
+		const int hops = std::clamp(static_cast<int>(a.onset_delay / a.hop) + 2, 1, novelty_history);
+		float peak = 0.0f;
+		for (int i = 1; i <= hops; ++i) {
+			peak = std::max(peak, novelty_[(novelty_next_ - i + novelty_history) % novelty_history]);
+		}
+		last_onset_strength_ = std::clamp(peak / onset_strength_peak_, 0.0f, 1.0f);
+		last_onset_sample_ = static_cast<int64_t>(a.onset_last - a.onset_delay);
+		onset_strength_since_frame_ = std::max(onset_strength_since_frame_, peak);
 	}
+}
 
-	aubio_tempo_do(a.tempo, a.hop_buffer, a.tracker_out);
-	if (a.tracker_out->data[0] != 0.0f) {
+// aubio_tempo_do on the shared spectrum: the peak-picked detection function fills a window that
+// the beat tracker reads every quarter window; a beat is due when the hop reaches a predicted one.
+void AudioAnalyzer::tempo_hop(Aubio &a) {
+	a.tempo_value->data[0] = spectral_flux(a.hop_spectrum, a.tempo_flux);
+	if (a.tempo_block == static_cast<sint_t>(a.tempo_step) - 1) {
+		aubio_beattracking_do(a.beats, a.tempo_frames, a.tempo_candidates);
+		smpl_t *frames = a.tempo_frames->data;
+		std::copy(frames + a.tempo_step, frames + a.tempo_window, frames);
+		std::fill(frames + a.tempo_window - a.tempo_step, frames + a.tempo_window, 0.0f);
+		a.tempo_block = -1;
+	}
+	++a.tempo_block;
+	aubio_peakpicker_do(a.tempo_peaks, a.tempo_value, a.peak);
+	a.tempo_frames->data[a.tempo_window - a.tempo_step + a.tempo_block] =
+			aubio_peakpicker_get_thresholded_input(a.tempo_peaks)->data[0];
+	smpl_t beat = 0.0f;
+	const smpl_t *candidates = a.tempo_candidates->data;
+	for (uint_t i = 1; i < candidates[0]; ++i) {
+		if (a.tempo_block == static_cast<sint_t>(std::floor(candidates[i]))) {
+			beat = candidates[i] - std::floor(candidates[i]);
+			if (aubio_silence_detection(a.hop_buffer, tempo_silence_db)) {
+				beat = 0.0f;
+			}
+			a.tempo_last = a.tempo_total + aubio_round(beat * a.hop);
+		}
+	}
+	a.tempo_total += a.hop;
+	if (beat != 0.0f) {
 		beat_since_frame_ = true;
-		last_beat_sample_ = static_cast<int64_t>(aubio_tempo_get_last(a.tempo));
-		beat_accent_ = std::clamp(onset_strength_since_frame_ / onset_strength_peak_, 0.0f, 1.0f);
+		last_beat_sample_ = static_cast<int64_t>(a.tempo_last);
+		// A beat's accent is the strength of the onset it falls on, if one is within 70 ms of it,
+		// else of the novelty at the beat itself.
+		const bool on_onset = last_onset_sample_ >= 0 &&
+							  std::abs(static_cast<double>(last_beat_sample_ - last_onset_sample_)) <= 0.07 * a.rate;
+		beat_accent_ = std::clamp(
+				on_onset ? last_onset_strength_ : onset_strength_since_frame_ / onset_strength_peak_, 0.0f, 1.0f);
 	}
-
-	aubio_pitch_do(a.pitch, a.hop_buffer, a.tracker_out);
-	pitch_ = finite_or(a.tracker_out->data[0], 0.0f);
-	pitch_confidence_ = std::clamp(finite_or(aubio_pitch_get_confidence(a.pitch), 0.0f), 0.0f, 1.0f);
 }
 
 void AudioAnalyzer::compute_frame() {
@@ -239,33 +619,18 @@ void AudioAnalyzer::compute_frame() {
 	f = Frame{};
 	f.index = next_frame_;
 	f.time = clock_.time(next_frame_);
-	const double sr = static_cast<double>(settings_.sample_rate);
+	const double sr = a.rate;
 	const double fps = static_cast<double>(settings_.frame_rate);
 
-	// The window ending at this frame's instant, oldest sample first.
-	double energy = 0.0;
-	for (uint_t i = 0; i < a.window; ++i) {
-		const float x = a.ring->data[(a.ring_pos + i) % a.window];
-		a.frame_window->data[i] = x * a.hann->data[i];
-		energy += static_cast<double>(x) * x;
-	}
-	// Magnitudes only: aubio_fft_do would also compute every bin's phase, which nothing here reads.
-	aubio_fft_do_complex(a.fft, a.frame_window, a.complex_spectrum);
-	const uint_t bins = a.window / 2 + 1;
-	const smpl_t *c = a.complex_spectrum->data;
-	a.spectrum->norm[0] = std::fabs(c[0]);
-	for (uint_t k = 1; k < bins - 1; ++k) {
-		a.spectrum->norm[k] = std::sqrt(c[k] * c[k] + c[a.window - k] * c[a.window - k]);
-	}
-	a.spectrum->norm[bins - 1] = std::fabs(c[a.window / 2]);
-	aubio_mfcc_do(a.mfcc, a.spectrum, a.mfcc_out);
+	// The window ending at this frame's instant.
+	const double energy = a.magnitudes(a.spectrum);
+	a.cepstra();
 	for (int i = 0; i < mfcc_count; ++i) {
-		f[mfcc(i)] = finite_or(a.mfcc_out->data[i], 0.0f);
+		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);
 	}
 	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
 	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
-	aubio_specdesc_do(a.flux, a.spectrum, a.descriptor);
-	f[Channel::SpectralFlux] = finite_or(a.descriptor->data[0], 0.0f);
+	f[Channel::SpectralFlux] = finite_or(spectral_flux(a.spectrum, a.frame_flux), 0.0f);
 
 	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
 	f[Channel::Rms] = rms;
@@ -284,19 +649,18 @@ void AudioAnalyzer::compute_frame() {
 	f[Channel::PitchConfidence] = pitch_confidence_;
 	f[Channel::Voiced] = voiced ? 1.0f : 0.0f;
 
-	const int64_t now = frame_end(next_frame_);
-	const float bpm = std::max(0.0f, finite_or(aubio_tempo_get_bpm(a.tempo), 0.0f));
+	const int64_t now = a.analysed;
+	const float bpm = std::max(0.0f, finite_or(aubio_beattracking_get_bpm(a.beats), 0.0f));
 	// aubio places beats on its hop grid and re-phases them every 1.5 s, so they jitter and drift by
 	// 10-30 ms against the music; the frames report the steady grid fitted to them (beat_clock.h).
 	const bool heard = beat_since_frame_ && envelope_ >= beat_gate_rms && last_beat_sample_ >= 0;
 	const double beats_before = beat_clock_.beats();
-	beat_clock_.update(1.0 / static_cast<double>(settings_.frame_rate), bpm,
-			heard ? std::optional<double>(static_cast<double>(now - last_beat_sample_) / static_cast<double>(sr))
-				  : std::nullopt);
+	beat_clock_.update(1.0 / fps, bpm,
+			heard ? std::optional<double>(static_cast<double>(now - last_beat_sample_) / sr) : std::nullopt);
 	const bool on_grid = beat_clock_.rate() > 0.0 && std::floor(beat_clock_.beats()) > std::floor(beats_before);
 	f[Channel::Beat] = on_grid && envelope_ >= beat_gate_rms ? 1.0f : 0.0f;
 	f[Channel::Tempo] = bpm;
-	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_tempo_get_confidence(a.tempo), 0.0f), 0.0f, 1.0f);
+	f[Channel::TempoConfidence] = std::clamp(finite_or(aubio_beattracking_get_confidence(a.beats), 0.0f), 0.0f, 1.0f);
 	f[Channel::BeatAccent] = beat_accent_;
 	if (beat_clock_.rate() > 0.0) {
 		f[Channel::BeatPhase] = static_cast<float>(beat_clock_.phase());

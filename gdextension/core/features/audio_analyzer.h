@@ -7,11 +7,18 @@
 // lock or do I/O. Chunking does not matter: the same audio pushed whole or in any pieces gives the
 // same frames, bit for bit.
 //
+// Analysis rate: audio from 40 kHz up is low-passed and halved (halfband.h) until its rate is below
+// 40 kHz (44.1 kHz is analysed at 22.05, 48, 96 and 192 kHz at 24 kHz; analysis_rate()), which
+// keeps 0..8.4 kHz, all the MFCC use, and makes every FFT half as long or less. Hop and window
+// lengths in time do not depend on the rate.
+//
 // Timing: frame k uses the audio before time k / frame_rate. Its short-time windows end there, so
-// they describe the sound about half a window earlier (window_seconds() / 2); pitch, onsets and
-// beats come from the last complete hop, up to one hop (11.6 ms) older. With centred MFCC
-// deltas a frame also waits for the two frames after it (lookahead_frames()). Beat flags come on
-// time (aubio predicts them); onset flags come 40-50 ms after the onset (aubio's peak picking).
+// they describe the sound about half a window earlier (window_seconds() / 2), plus the halving
+// filters' delay where the rate is halved (decimation_delay_seconds(): 0.5 ms at 44.1/48 kHz, at
+// most 0.84 ms); pitch, onsets and beats come from the last complete hop, up to one hop (11.6 ms)
+// older. With centred MFCC deltas a frame also waits for the two frames after it
+// (lookahead_frames()). Beat flags come on time (aubio predicts them); onset flags come 40-50 ms
+// after the onset (aubio's peak picking).
 #pragma once
 
 #include "core/features/beat_clock.h"
@@ -84,6 +91,10 @@ public:
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
 	double window_seconds() const;
+	// The rate the audio is analysed at: the input's, halved (by halfband.h) until below 40 kHz.
+	double analysis_rate() const;
+	// How much later than the input the analysed audio is, from the halving filters.
+	double decimation_delay_seconds() const;
 	// Samples that were NaN or infinite and were replaced by silence.
 	int64_t sanitized_samples() const { return sanitized_samples_; }
 
@@ -101,6 +112,8 @@ private:
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
 	void analyse_hop();
+	void onset_hop(Aubio &a);
+	void tempo_hop(Aubio &a);
 	void compute_frame();
 	void finish_frame(Frame &frame);
 
@@ -110,11 +123,11 @@ private:
 	std::unique_ptr<Aubio> prepared_; // for change_sample_rate(), between its two steps
 	int64_t prepared_rate_ = 0;
 
-	int64_t samples_ = 0;	   // mono samples consumed at the current sample rate
+	int64_t samples_ = 0;	   // mono samples consumed at the current (input) sample rate
 	int64_t origin_frame_ = 0; // the frame the current sample rate's clock counts from
 	int64_t next_frame_ = 0;   // index of the next frame to compute
 	int64_t sanitized_samples_ = 0;
-	int hop_fill_ = 0; // samples in the current hop buffer
+	int hop_fill_ = 0; // analysis-rate samples in the current hop buffer
 
 	// Results of the hop-rate analysers since the previous frame.
 	int64_t last_beat_sample_ = -1;
@@ -124,6 +137,13 @@ private:
 	float onset_strength_since_frame_ = 0.0f;
 	float onset_strength_peak_ = 1e-6f; // running maximum, to scale beat accents to 0..1
 	float beat_accent_ = 0.0f;
+	// The novelty of the last hops: the peak picker flags an onset a few hops after its peak, so
+	// its strength is looked up here rather than read off the hop that flags it.
+	static constexpr int novelty_history = 16;
+	float novelty_[novelty_history] = {};
+	int novelty_next_ = 0;
+	float last_onset_strength_ = 0.0f; // of the latest onset, 0..1
+	int64_t last_onset_sample_ = -1;
 	float pitch_ = 0.0f, pitch_confidence_ = 0.0f;
 	float held_pitch_ = 0.0f; // last voiced pitch, what Pitch shows while unvoiced
 	float envelope_ = 0.0f;

@@ -9,6 +9,7 @@ arithmetic (joints = rest pose + features x W + sum(state) / 10, state_out = sta
 tests/python/test_test_models.py checks that this script still makes exactly them.
 """
 
+import re
 import sys
 from pathlib import Path
 
@@ -19,6 +20,9 @@ from onnx import TensorProto, helper, numpy_helper
 JOINTS = ("Hips,Spine,Chest,UpperChest,Neck,Head,LeftShoulder,LeftUpperArm,LeftLowerArm,LeftHand,"
           "RightShoulder,RightUpperArm,RightLowerArm,RightHand")
 CHANNELS = "rms,beat"
+# The feature schema the engine computes now: the models declare it (and one declares the next).
+SCHEMA = int(re.search(r"schema_version = (\d+);", (Path(__file__).resolve().parents[4] / "gdextension" / "core" /
+                       "features" / "feature_schema.h").read_text()).group(1))
 REST_POSE = np.round(np.linspace(-0.5, 0.5, 42), 4)
 WEIGHTS = np.round(np.arange(84, dtype=np.float32).reshape(2, 42) / 100.0, 2).astype(np.float32)
 
@@ -27,7 +31,7 @@ def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]),
           state_out=("state_out", [1, 3]), metadata=None, poison=False):
     meta = {
         "cadenza.format": "1",
-        "cadenza.schema_version": "1",
+        "cadenza.schema_version": str(SCHEMA),
         "cadenza.channels": CHANNELS,
         "cadenza.frame_rate": "100",
         "cadenza.joints": JOINTS,
@@ -79,7 +83,7 @@ def models():
         "short_joints.onnx": model("short", joints=("joints", [1, 39])),
         "no_rest_pose.onnx": model("no_rest_pose", metadata={"cadenza.rest_pose": None}),
         "unknown_channel.onnx": model("unknown_channel", metadata={"cadenza.channels": "rms,loudnesss"}),
-        "future_schema.onnx": model("future_schema", metadata={"cadenza.schema_version": "2"}),
+        "future_schema.onnx": model("future_schema", metadata={"cadenza.schema_version": str(SCHEMA + 1)}),
         "shuffled_joints.onnx": model("shuffled", metadata={"cadenza.joints": JOINTS.replace("Neck,Head", "Head,Neck")}),
     }
 

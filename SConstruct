@@ -90,11 +90,16 @@ env.Append(
 env.Append(CCFLAGS=["-isystem", api_dir])
 # The core's native libraries: aubio (audio features; libavutil to quiet the decoder it uses),
 # FFTW's single-precision r2c/c2r (the analyser's FFTs: aubio 0.4.9 plans FFTW's slower r2r),
-# FluidSynth (MIDI to audio), onnxruntime (learned gestures; its headers are not ours to keep
-# warning-free either).
-env.ParseConfig("pkg-config --libs aubio fftw3f fluidsynth libavutil libonnxruntime")
+# FluidSynth (MIDI to audio).
+env.ParseConfig("pkg-config --libs aubio fftw3f fluidsynth libavutil")
+# onnxruntime (learned gestures) is opened at run time, not linked: see
+# gdextension/core/model/onnxruntime_library.h. Its headers are not ours to keep warning-free.
 for include in subprocess.check_output(["pkg-config", "--cflags-only-I", "libonnxruntime"], text=True).split():
     env.Append(CCFLAGS=["-isystem", include[2:]])
+onnxruntime_libdir = subprocess.check_output(["pkg-config", "--variable=libdir", "libonnxruntime"], text=True).strip()
+onnxruntime_soname = re.search(r"SONAME\s+(\S+)", subprocess.check_output(
+    ["objdump", "-p", os.path.join(onnxruntime_libdir, "libonnxruntime.so")], text=True)).group(1)
+env.Append(CPPDEFINES=[("CADENZA_ONNXRUNTIME_LIBRARY", f'\\"{onnxruntime_soname}\\"')], LIBS=["dl"])
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:

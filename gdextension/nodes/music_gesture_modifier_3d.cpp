@@ -1,6 +1,7 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include "binding/errors.h"
+#include "core/body/pose_rotations.h"
 #include "nodes/gesture_profile.h"
 
 #include <algorithm>
@@ -39,6 +40,8 @@ gd::Quaternion to_godot(Quat q) {
 
 void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D> &b) {
 	using Self = MusicGestureModifier3D;
+	b.method("set_model", &Self::set_model, {"path"});
+	b.method("get_model", &Self::get_model);
 	b.method("set_source", &Self::set_source, {"source"});
 	b.method("get_source", &Self::get_source);
 	b.method("set_profile", &Self::set_profile, {"profile"});
@@ -57,6 +60,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.group("Source");
 	b.property({"source", gd::PROPERTY_HINT_NODE_PATH_VALID_TYPES, "AudioStreamPlayer,AudioStreamPlayer3D"},
 			"set_source", "get_source");
+	b.group("Model");
+	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
 	b.group("Mix");
 	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE, "GestureProfile"}, "set_profile", "get_profile");
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
@@ -73,6 +78,53 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.override_virtual<&Self::_skeleton_changed>(gd::SkeletonModifier3D::Virtuals::_skeleton_changed);
 	b.override_virtual<&Self::_process_modification_with_delta>(
 			gd::SkeletonModifier3D::Virtuals::_process_modification_with_delta);
+}
+
+void MusicGestureModifier3D::set_model(const gd::String &path) {
+	model_path_ = path;
+	load_model();
+	update_configuration_warnings();
+}
+
+gd::String MusicGestureModifier3D::get_model() const {
+	return model_path_;
+}
+
+std::unique_ptr<model::GestureModel> MusicGestureModifier3D::read_model(std::string *error) const {
+	const std::string path = model_path_.utf8();
+	// Through FileAccess, so res:// paths work in exported games too.
+	const gd::PackedByteArray bytes = gd::FileAccess::get_file_as_bytes(model_path_);
+	if (bytes.is_empty()) {
+		*error = "cannot read '" + path + "'";
+		return nullptr;
+	}
+	auto model = model::GestureModel::load_memory(bytes.data(), static_cast<size_t>(bytes.size()), error);
+	if (!model) {
+		*error = "'" + path + "' " + *error;
+		return nullptr;
+	}
+	if (model->info().frame_rate != frame_rate) {
+		*error = "'" + path + "' steps at " + std::to_string(model->info().frame_rate) +
+				 " frames/s; the feature engine runs at " + std::to_string(frame_rate);
+		return nullptr;
+	}
+	return model;
+}
+
+void MusicGestureModifier3D::load_model() {
+	model_.reset();
+	model_problem_.clear();
+	if (model_path_.length() == 0) {
+		return;
+	}
+	std::string error;
+	auto model = read_model(&error);
+	if (!model) {
+		model_problem_ = error;
+		GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + error);
+		return;
+	}
+	model_ = std::make_unique<model::ModelWorker>(std::move(model));
 }
 
 void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
@@ -137,6 +189,9 @@ gd::Dictionary MusicGestureModifier3D::get_features() const {
 
 void MusicGestureModifier3D::reset() {
 	started_ = false;
+	if (model_) {
+		model_->reset();
+	}
 	retarget_.unbind();
 	next_frame_ = 0;
 	silent_clock_ = 0.0;
@@ -181,6 +236,9 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 									  " (SkeletonProfileHumanoid names, or the names bone_map gives them); gestures on "
 									  "them are skipped."));
 	}
+	if (!model_problem_.empty()) {
+		warnings.push_back(gd::String("The model is not used (" + model_problem_ + "); procedural gestures carry on."));
+	}
 	if (source_.to_string().length() == 0) {
 		warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
 						   "character only breathes.");
@@ -212,6 +270,20 @@ void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
 }
 
 void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signals) {
+	if (model_) {
+		// The newest prediction there is: the learned part lags by the worker's few microseconds.
+		model::Prediction prediction;
+		if (model_->latest(&prediction)) {
+			engine_.set_learned(gestures::BodyOffsets::from_rotations(
+					body::pose_rotations(model_->info().rest_pose, prediction.joints)));
+		}
+		model_->push(frame);
+		if (model_->failed() && model_problem_.empty()) {
+			model_problem_ = model_->failure(); // once: the model now predicts its rest pose
+			GD_ERROR("MusicGestureModifier3D: the model failed, procedural gestures carry on: " + model_problem_);
+			update_configuration_warnings();
+		}
+	}
 	engine_.step(frame);
 	last_frame_ = frame;
 	const gestures::GestureEvents &events = engine_.events();
@@ -237,6 +309,9 @@ void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *an
 	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
 	if (target < next_frame_ - 1 || target - next_frame_ > warmup_frames) {
 		engine_.reset(); // a seek: start over just before the new position
+		if (model_) {
+			model_->reset();
+		}
 		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
 	}
 	const int64_t available = analysis ? analysis->ready() : 0;
@@ -284,7 +359,8 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 		advance_to(heard, nullptr);
 		silent_clock_ = heard - static_cast<double>(next_frame_) / frame_rate;
 	}
-	retarget_.apply(skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
+	retarget_.apply(
+			skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
 }
 
 gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
@@ -311,6 +387,9 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 	}
 	gestures::GestureEngine engine(static_cast<double>(frame_rate), effective_profile());
 	engine.set_performance_length(analysis.length_seconds());
+	// The model runs in step with the frames here, so a bake does not depend on thread timing.
+	std::string model_error;
+	const auto learned = model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr;
 
 	auto animation = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
 	animation->set_length(static_cast<float>(analysis.length_seconds()));
@@ -323,26 +402,33 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 		const int32_t bone = retarget.bone(static_cast<body::Joint>(j));
 		if (bone >= 0) {
 			tracks[j] = animation->add_track(gd::Animation::TYPE_ROTATION_3D);
-			animation->track_set_path(tracks[j], gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
+			animation->track_set_path(
+					tracks[j], gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
 		}
 	}
 	const int32_t hips = retarget.bone(body::Joint::Hips);
 	int64_t hips_position = -1;
 	if (hips >= 0) {
 		hips_position = animation->add_track(gd::Animation::TYPE_POSITION_3D);
-		animation->track_set_path(hips_position, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(hips).utf8())));
+		animation->track_set_path(
+				hips_position, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(hips).utf8())));
 	}
 	int64_t next = 0;
 	const auto keys = static_cast<int64_t>(std::floor(analysis.length_seconds() * static_cast<double>(fps))) + 1;
 	for (int64_t key = 0; key < keys; ++key) {
 		const double t = static_cast<double>(key) / static_cast<double>(fps);
 		for (; next < analysis.ready() && analysis.frame(next).time <= t + 1e-9; ++next) {
+			if (learned) {
+				engine.set_learned(gestures::BodyOffsets::from_rotations(
+						body::pose_rotations(learned->info().rest_pose, learned->step(analysis.frame(next)))));
+			}
 			engine.step(analysis.frame(next));
 		}
 		const gestures::BodyOffsets offsets = engine.offsets_at(t - 1.0 / frame_rate);
 		for (size_t j = 0; j < tracks.size(); ++j) {
 			if (tracks[j] >= 0) {
-				animation->rotation_track_insert_key(tracks[j], t, to_godot(retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets)));
+				animation->rotation_track_insert_key(
+						tracks[j], t, to_godot(retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets)));
 			}
 		}
 		if (hips_position >= 0) {

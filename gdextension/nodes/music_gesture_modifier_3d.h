@@ -4,11 +4,13 @@
 //
 // Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
 // is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
-// to the position the listener hears. Without music the character breathes.
+// to the position the listener hears. Without music the character breathes. A learned model
+// (models/FORMAT.md) runs on a worker thread of its own (ModelWorker) and joins the mix.
 #pragma once
 
 #include "binding/class_db.h"
 #include "core/gestures/gesture_engine.h"
+#include "core/model/model_worker.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
 
@@ -21,6 +23,8 @@ public:
 	static constexpr const char *class_name = "MusicGestureModifier3D";
 	static void bind_members(gd::ClassBinder<MusicGestureModifier3D> &b);
 
+	void set_model(const gd::String &path);
+	gd::String get_model() const;
 	void set_source(const gd::NodePath &source);
 	gd::NodePath get_source() const;
 	void set_profile(const gd::Ref<gd::Resource> &profile);
@@ -56,7 +60,13 @@ private:
 	void step(const features::Frame &frame, bool with_signals);
 	gestures::GestureProfile effective_profile() const;
 	void bind_skeleton(const gd::Skeleton3D &skeleton);
+	// Reads and checks the model file; on failure says why once and leaves the gestures procedural.
+	void load_model();
+	std::unique_ptr<model::GestureModel> read_model(std::string *error) const;
 
+	gd::String model_path_;
+	std::unique_ptr<model::ModelWorker> model_;
+	std::string model_problem_; // why the model is not used, for the configuration warning
 	gd::NodePath source_;
 	gd::Ref<gd::Resource> profile_;
 	double expressiveness_ = 1.0;

@@ -46,7 +46,8 @@ void SkeletonRetarget::bind(const gd::Skeleton3D &skeleton, const gd::Ref<gd::Bo
 		const gd::Vector3 origin = skeleton.get_bone_rest(hips).origin;
 		hips_rest_position_ = {origin.x, origin.y, origin.z};
 		const int64_t parent = skeleton.get_bone_parent(hips);
-		hips_parent_rest_inverse_ = parent >= 0 ? rotation_of(skeleton.get_bone_global_rest(parent).basis).inverse() : Quat{};
+		hips_parent_rest_inverse_ =
+				parent >= 0 ? rotation_of(skeleton.get_bone_global_rest(parent).basis).inverse() : Quat{};
 	}
 	skeleton_ = skeleton.ptr();
 	bone_count_ = skeleton.get_bone_count();

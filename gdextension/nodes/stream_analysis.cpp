@@ -14,14 +14,16 @@ constexpr int64_t chunk_frames = 4096; // what the audio server mixes at a time 
 } // namespace
 
 StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) :
-		stream_(stream), frame_rate_(frame_rate), sample_rate_(sample_rate),
+		stream_(stream),
+		frame_rate_(frame_rate),
+		sample_rate_(sample_rate),
 		length_seconds_(std::min(stream->get_length(), max_seconds)) {
 	frames_.resize(static_cast<size_t>(std::ceil(length_seconds_ * static_cast<double>(frame_rate_))) + 1);
 	worker_ = std::thread([this, sample_rate] { run(sample_rate); });
 }
 
-std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate,
-		double sample_rate) {
+std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(
+		const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) {
 	// Taken when a modifier meets a new stream, never per frame.
 	static std::mutex mutex;
 	static std::map<GDExtensionObjectPtr, std::weak_ptr<StreamAnalysis>> analyses;

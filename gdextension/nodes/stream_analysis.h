@@ -27,8 +27,8 @@ public:
 
 	// The analysis of `stream` that every modifier listening to it shares (one feature engine per
 	// music source, however many characters): made on first use, freed with its last user.
-	static std::shared_ptr<StreamAnalysis> shared(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate,
-			double sample_rate);
+	static std::shared_ptr<StreamAnalysis> shared(
+			const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate);
 
 	// Blocks until every frame is made (for baking).
 	void wait();

@@ -313,3 +313,35 @@ func test_bake_refuses_what_it_cannot_bake() -> void:
 	expect_engine_error("must be a child of a Skeleton3D")
 	assert_null(loose.bake_animation(_clicks, 30))
 	loose.free()
+
+
+func _test_model(name: String) -> String:
+	return ProjectSettings.globalize_path("res://").path_join("../tests/unit/data/models/" + name)
+
+
+func test_a_learned_model_joins_the_mix() -> void:
+	var modifier := _rigged(_only({}))
+	var skeleton := modifier.get_parent() as Skeleton3D
+	modifier.model = _test_model("linear.onnx")
+	assert_eq(modifier._get_configuration_warnings().size(), 1, "only the missing source")
+	var learned := _motion(modifier.bake_animation(_clicks, 30), skeleton)
+	modifier.profile.mix_learned = 0.0
+	var without := _motion(modifier.bake_animation(_clicks, 30), skeleton)
+	assert_true(learned > 0.01, "the model moves the body (%f)" % learned)
+	assert_almost_eq(without, 0.0, 1e-6, "mix_learned 0 leaves it out")
+
+
+func test_a_corrupt_model_is_reported_and_the_gestures_carry_on() -> void:
+	var path := "user://cadenza_broken_model.onnx"
+	var file := FileAccess.open(path, FileAccess.WRITE)
+	file.store_string("this is not an ONNX model")
+	file.close()
+	var modifier := _rigged()
+	var skeleton := modifier.get_parent() as Skeleton3D
+	var reference := _motion(modifier.bake_animation(_clicks, 30), skeleton)
+	expect_engine_error("the model is not used, procedural gestures carry on")
+	modifier.model = path
+	var warnings := modifier._get_configuration_warnings()
+	assert_true(warnings.size() == 2 and "The model is not used" in warnings[0], str(warnings))
+	assert_almost_eq(_motion(modifier.bake_animation(_clicks, 30), skeleton), reference, 1e-9)
+	DirAccess.remove_absolute(path)

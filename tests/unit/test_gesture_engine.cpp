@@ -260,3 +260,38 @@ TEST_CASE("beats and onsets are reported as events") {
 	CHECK(beats >= 15);
 	CHECK(onsets >= 15);
 }
+
+TEST_CASE("learned offsets join the mix, scaled by mix.learned and the region masks") {
+	BodyOffsets learned;
+	learned[Joint::Head] = {0.1f, 0.0f, 0.0f};
+	learned[Joint::LeftHand] = {0.0f, 0.05f, 0.0f};
+	auto run = [&](float weight, float head_mask) {
+		GestureProfile p = only([](GestureProfile &) {});
+		p.mix.learned = weight;
+		p.mix.head = head_mask;
+		GestureEngine engine(100.0, p);
+		engine.set_learned(learned);
+		for (int k = 0; k < 5; ++k) {
+			engine.step(features::Frame{});
+		}
+		return engine.offsets();
+	};
+	CHECK(run(1.0f, 1.0f)[Joint::Head].x == doctest::Approx(0.1f));
+	CHECK(run(0.5f, 1.0f)[Joint::Head].x == doctest::Approx(0.05f));
+	CHECK(run(1.0f, 0.0f)[Joint::Head].x == 0.0f);
+	CHECK(run(1.0f, 0.0f)[Joint::LeftHand].y == doctest::Approx(0.05f));
+	CHECK(run(0.0f, 1.0f)[Joint::Head].length() == 0.0f);
+}
+
+TEST_CASE("mix.procedural scales the procedural gestures") {
+	const auto frames = test::analyse(band(8.0));
+	GestureProfile half = *gestures::preset("normal"), none = half;
+	half.mix.procedural = 0.5f;
+	none.mix.procedural = 0.0f;
+	half.breathing.depth_degrees = none.breathing.depth_degrees = 0.0f;
+	GestureProfile full = half;
+	full.mix.procedural = 1.0f;
+	const double m_full = motion(perform(frames, full)), m_half = motion(perform(frames, half));
+	CHECK(m_half == doctest::Approx(0.5 * m_full).epsilon(0.1));
+	CHECK(motion(perform(frames, none)) == 0.0);
+}

@@ -30,10 +30,14 @@ std::string refusal(const char *name) {
 	return error;
 }
 
-// What linear.onnx computes: joints = rest + [rms, beat] x W with W[i][k] = (42 i + k) / 100.
+// What linear.onnx computes on its first frame: joints = rest + [rms, beat] x W, with the script's
+// W[i][k] = sin(42 i + k) / 10 and rest, both rounded as it rounds them.
 float expected_joint(int k, float rms, float beat) {
-	const float rest = std::round((-0.5f + static_cast<float>(k) / 41.0f) * 1e4f) / 1e4f; // as the script rounds it
-	return rest + rms * static_cast<float>(k) / 100.0f + beat * static_cast<float>(42 + k) / 100.0f;
+	auto weight = [](int i, int k) {
+		return static_cast<float>(std::round(std::sin(42.0 * i + k) / 10.0 * 1e3) / 1e3);
+	};
+	const float rest = std::round((-0.5f + static_cast<float>(k) / 41.0f) * 1e4f) / 1e4f;
+	return rest + rms * weight(0, k) + beat * weight(1, k);
 }
 
 } // namespace

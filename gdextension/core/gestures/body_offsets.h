@@ -39,6 +39,14 @@ struct BodyOffsets {
 	Vec3 &operator[](Joint joint) { return rotation[static_cast<size_t>(joint)]; }
 	Vec3 operator[](Joint joint) const { return rotation[static_cast<size_t>(joint)]; }
 	void clear() { *this = {}; }
+	// Offsets from per-joint local rotations (as body/pose_rotations.h gives for a learned pose).
+	static BodyOffsets from_rotations(const std::array<Quat, body::joint_count> &rotations) {
+		BodyOffsets out;
+		for (size_t j = 0; j < rotations.size(); ++j) {
+			out.rotation[j] = rotations[j].rotation_vector();
+		}
+		return out;
+	}
 	// Adds `other` scaled by `weight`.
 	void add(const BodyOffsets &other, float weight) {
 		for (size_t i = 0; i < rotation.size(); ++i) {

@@ -71,7 +71,7 @@ void GestureEngine::reset() {
 		glides_[i].reset(fields[i].read(target_));
 	}
 	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
-	previous_ = current_ = {};
+	previous_ = current_ = learned_ = {};
 	previous_time_ = 0.0;
 	events_ = {};
 }
@@ -123,8 +123,9 @@ void GestureEngine::mix(double arc) {
 			p.head_bob.weight, p.sway.weight, p.lift.weight, p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
 	BodyOffsets gestures;
 	for (size_t i = 0; i < parts_.size(); ++i) {
-		gestures.add(parts_[i], weights[i]);
+		gestures.add(parts_[i], weights[i] * p.mix.procedural);
 	}
+	gestures.add(learned_, p.mix.learned);
 	// Indexed by body::Region.
 	const std::array<float, 4> masks = {p.mix.torso, p.mix.head, p.mix.left_arm, p.mix.right_arm};
 	const auto overall = static_cast<float>(p.mix.expressiveness * arc);

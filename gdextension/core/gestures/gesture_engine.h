@@ -6,8 +6,9 @@
 // steps. So the same music gives the same motion at 30, 60 or 144 fps, one feature frame behind
 // the features (10 ms at 100 frames/s).
 //
-// The mix: each primitive's offsets times its weight, times the region's mask and the global
-// expressiveness (and the performance arc), plus breathing, which only its own depth scales. The
+// The mix: each primitive's offsets times its weight, all times mix.procedural, plus a learned
+// model's offsets (set_learned) times mix.learned; the sum times the region's mask and the global
+// expressiveness (and the performance arc); plus breathing, which only its own depth scales. The
 // primitives see every profile value glide to a new setting through critical damping (over
 // mix.response_seconds), so dragging a slider never makes the body jump; each primitive keeps its
 // own output continuous in position and velocity when the features jump. A soft limit keeps every
@@ -66,6 +67,9 @@ public:
 	// Back to the state before any music, keeping the profile.
 	void reset();
 
+	// A learned model's offsets for the coming steps (a model's pose as offsets from its rest pose;
+	// see body/pose_rotations.h); zero until set.
+	void set_learned(const BodyOffsets &learned) { learned_ = learned; }
 	// Advances one feature frame, 1 / frame_rate seconds.
 	void step(const features::Frame &frame);
 
@@ -101,6 +105,7 @@ private:
 	DampedSpring arc_scale_;
 
 	std::array<BodyOffsets, PartCount> parts_{}; // each primitive's own offsets, this step
+	BodyOffsets learned_;
 	BodyOffsets previous_, current_;
 	double previous_time_ = 0.0;
 	GestureEvents events_;

@@ -19,6 +19,8 @@ constexpr int text_version = 1;
 	}
 
 const std::array fields = {
+		CADENZA_FIELD(mix, learned, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(mix, procedural, 0.0f, 2.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, expressiveness, 0.0f, 2.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, head, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, torso, 0.0f, 1.0f, 0.0f, ""),

@@ -10,9 +10,11 @@
 
 namespace cadenza::gestures {
 
-// How the gestures are mixed: a global factor, per-region masks, and how quickly changes of these
-// (a slider dragged) are followed.
+// How the gestures are mixed: the learned model's and the procedural gestures' shares, a global
+// factor, per-region masks, and how quickly changes of these (a slider dragged) are followed.
 struct MixParameters {
+	float learned = 1.0f;
+	float procedural = 1.0f;
 	float expressiveness = 1.0f;
 	float head = 1.0f, torso = 1.0f, left_arm = 1.0f, right_arm = 1.0f;
 	float response_seconds = 0.25f;

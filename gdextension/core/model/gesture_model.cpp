@@ -1,6 +1,10 @@
 #include "core/model/gesture_model.h"
 
+#include "core/model/onnxruntime_library.h"
+
+#define ORT_API_MANUAL_INIT
 #include <onnxruntime_cxx_api.h>
+#undef ORT_API_MANUAL_INIT
 
 #include <charconv>
 #include <cmath>
@@ -99,6 +103,10 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 	};
 	if (size == 0) {
 		return fail("the model file is empty");
+	}
+	std::string problem;
+	if (!onnxruntime(&problem)) {
+		return fail(problem);
 	}
 	try {
 		auto s = std::make_unique<Session>();

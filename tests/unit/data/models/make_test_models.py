@@ -24,7 +24,8 @@ CHANNELS = "rms,beat"
 SCHEMA = int(re.search(r"schema_version = (\d+);", (Path(__file__).resolve().parents[4] / "gdextension" / "core" /
                        "features" / "feature_schema.h").read_text()).group(1))
 REST_POSE = np.round(np.linspace(-0.5, 0.5, 42), 4)
-WEIGHTS = np.round(np.arange(84, dtype=np.float32).reshape(2, 42) / 100.0, 2).astype(np.float32)
+# W[i][k] = sin(42 i + k) / 10, to 3 decimals: joints move in different directions, so bones turn.
+WEIGHTS = np.round(np.sin(np.arange(84, dtype=np.float64)).reshape(2, 42) / 10.0, 3).astype(np.float32)
 
 
 def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]), joints=("joints", [1, 42]),

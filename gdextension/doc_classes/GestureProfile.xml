@@ -112,8 +112,14 @@
 		<member name="mix_head" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How much the gestures move the head and neck.
 		</member>
+		<member name="mix_learned" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The learned model's share of the mix (see [member MusicGestureModifier3D.model]): 0 leaves it out.
+		</member>
 		<member name="mix_left_arm" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How much the gestures move the left shoulder and arm.
+		</member>
+		<member name="mix_procedural" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The procedural gestures' share of the mix (all but breathing): 0 leaves only the learned model and breathing.
 		</member>
 		<member name="mix_response_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.25">
 			How quickly the body follows a change of any setting, so dragging a slider never makes it jump.

@@ -44,6 +44,9 @@
 		<member name="expressiveness" type="float" setter="set_expressiveness" getter="get_expressiveness" default="1.0">
 			This character's scale of every gesture but breathing, on top of the profile's own [member GestureProfile.mix_expressiveness] (their product, at most 2): 0 is still, 1 as the profile says, 2 twice as large. Lets characters share a profile and still differ.
 		</member>
+		<member name="model" type="String" setter="set_model" getter="get_model" default="&quot;&quot;">
+			A learned gesture model ([code].onnx[/code], in Cadenza's model format: models/FORMAT.md in the repository) to mix with the procedural gestures, by [member GestureProfile.mix_learned]. It runs on a worker thread of its own. A file that cannot be used is reported once in the Output panel and as a configuration warning, and the procedural gestures carry on.
+		</member>
 		<member name="profile" type="Resource" setter="set_profile" getter="get_profile">
 			The [GestureProfile] with every gesture's settings; the shipped presets are in [code]res://addons/cadenza/presets/[/code]. Without one, the [code]normal[/code] preset's values are used. Several characters can share one profile.
 		</member>

@@ -44,6 +44,9 @@
 		<member name="expressiveness" type="float" setter="set_expressiveness" getter="get_expressiveness" default="1.0">
 			This character's scale of every gesture but breathing, on top of the profile's own [member GestureProfile.mix_expressiveness] (their product, at most 2): 0 is still, 1 as the profile says, 2 twice as large. Lets characters share a profile and still differ.
 		</member>
+		<member name="midi_input" type="bool" setter="set_midi_input" getter="get_midi_input" default="false">
+			Listen to notes played live on a MIDI instrument ([InputEventMIDI], from every input [method OS.open_midi_inputs] opens): whenever the [member source] player is not playing, the notes' melody, dynamics, onsets and the beat found in their timing drive the gestures. For performers who play special MIDI instruments.
+		</member>
 		<member name="model" type="String" setter="set_model" getter="get_model" default="&quot;&quot;">
 			A learned gesture model ([code].onnx[/code], in Cadenza's model format: models/FORMAT.md in the repository) to mix with the procedural gestures, by [member GestureProfile.mix_learned]. It runs on a worker thread of its own. A file that cannot be used is reported once in the Output panel and as a configuration warning, and the procedural gestures carry on.
 		</member>

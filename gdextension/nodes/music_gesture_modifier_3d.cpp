@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cadenza {
 
@@ -44,6 +45,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_model", &Self::get_model);
 	b.method("set_source", &Self::set_source, {"source"});
 	b.method("get_source", &Self::get_source);
+	b.method("set_midi_input", &Self::set_midi_input, {"enabled"});
+	b.method("get_midi_input", &Self::get_midi_input);
 	b.method("set_profile", &Self::set_profile, {"profile"});
 	b.method("get_profile", &Self::get_profile);
 	b.method("set_expressiveness", &Self::set_expressiveness, {"expressiveness"});
@@ -60,6 +63,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.group("Source");
 	b.property({"source", gd::PROPERTY_HINT_NODE_PATH_VALID_TYPES, "AudioStreamPlayer,AudioStreamPlayer3D"},
 			"set_source", "get_source");
+	b.property({"midi_input"}, "set_midi_input", "get_midi_input");
 	b.group("Model");
 	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
 	b.group("Mix");
@@ -75,6 +79,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 			"skeleton_bound", {gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
 
 	b.override_virtual<&Self::_get_configuration_warnings>(gd::Node::Virtuals::_get_configuration_warnings);
+	b.override_virtual<&Self::_input>(gd::Node::Virtuals::_input);
 	b.override_virtual<&Self::_skeleton_changed>(gd::SkeletonModifier3D::Virtuals::_skeleton_changed);
 	b.override_virtual<&Self::_process_modification_with_delta>(
 			gd::SkeletonModifier3D::Virtuals::_process_modification_with_delta);
@@ -136,6 +141,40 @@ gd::NodePath MusicGestureModifier3D::get_source() const {
 	return source_;
 }
 
+void MusicGestureModifier3D::set_midi_input(bool enabled) {
+	if (enabled == static_cast<bool>(midi_)) {
+		return;
+	}
+	midi::SymbolicConfig config;
+	config.frame_rate = static_cast<int>(frame_rate);
+	midi_ = enabled ? std::make_unique<midi::SymbolicAnalyzer>(config) : nullptr;
+	if (enabled && is_inside_tree() && !gd::Engine::singleton().is_editor_hint()) {
+		gd::OS::singleton().open_midi_inputs();
+	}
+	set_process_input(enabled);
+	update_configuration_warnings();
+}
+
+bool MusicGestureModifier3D::get_midi_input() const {
+	return static_cast<bool>(midi_);
+}
+
+void MusicGestureModifier3D::_input(const gd::Ref<gd::InputEvent> &event) {
+	const auto message = object_cast<gd::InputEventMIDI>(*event);
+	if (!midi_ || !message) {
+		return;
+	}
+	// Stamped "now": the analyser applies it before its next frame.
+	const int status = static_cast<int>((message.get_message() << 4) | (message.get_channel() & 15));
+	const bool control = message.get_message() == gd::MIDI_MESSAGE_CONTROL_CHANGE;
+	const auto data1 = static_cast<int>(control ? message.get_controller_number() : message.get_pitch());
+	const auto data2 = static_cast<int>(control ? message.get_controller_value() : message.get_velocity());
+	if (const auto live =
+					midi::Event::channel_message(std::numeric_limits<double>::quiet_NaN(), status, data1, data2)) {
+		midi_->push(*live);
+	}
+}
+
 void MusicGestureModifier3D::set_profile(const gd::Ref<gd::Resource> &profile) {
 	if (profile.is_valid() && !gd::instance_of<GestureProfile>(profile.ptr())) {
 		GD_ERROR("MusicGestureModifier3D: profile must be a GestureProfile");
@@ -193,7 +232,7 @@ void MusicGestureModifier3D::reset() {
 		model_->reset();
 	}
 	retarget_.unbind();
-	next_frame_ = 0;
+	next_frame_ = quiet_until_ = 0;
 	silent_clock_ = 0.0;
 	beats_ = 0;
 	last_frame_ = {};
@@ -214,6 +253,10 @@ gd::Node MusicGestureModifier3D::source_player() const {
 }
 
 void MusicGestureModifier3D::_notification(int what) {
+	if (what == gd::Node::NOTIFICATION_READY && midi_ && !gd::Engine::singleton().is_editor_hint()) {
+		gd::OS::singleton().open_midi_inputs();
+		set_process_input(true);
+	}
 	if (what == gd::Node::NOTIFICATION_PARENTED || what == gd::Node::NOTIFICATION_UNPARENTED) {
 		retarget_.unbind();
 		update_configuration_warnings();
@@ -240,8 +283,10 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 		warnings.push_back(gd::String("The model is not used (" + model_problem_ + "); procedural gestures carry on."));
 	}
 	if (source_.to_string().length() == 0) {
-		warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
-						   "character only breathes.");
+		if (!midi_) {
+			warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
+							   "character only breathes.");
+		}
 	} else {
 		const gd::Node node = source_player();
 		if (!node) {
@@ -313,12 +358,15 @@ void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *an
 			model_->reset();
 		}
 		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
+		quiet_until_ = target; // the warm-up's beats were not heard: no signals for them
 	}
 	const int64_t available = analysis ? analysis->ready() : 0;
 	const bool complete = analysis && analysis->finished();
 	for (; next_frame_ <= target; ++next_frame_) {
 		if (next_frame_ < available) {
-			step(analysis->frame(next_frame_), target - next_frame_ < 2);
+			step(analysis->frame(next_frame_), next_frame_ >= quiet_until_);
+		} else if (!analysis && midi_) {
+			step(midi_->next_frame(), true); // live notes
 		} else if (complete || !analysis) {
 			step(features::Frame{next_frame_, static_cast<double>(next_frame_) / frame_rate, {}}, false);
 		} else {

@@ -4,12 +4,14 @@
 //
 // Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
 // is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
-// to the position the listener hears. Without music the character breathes. A learned model
+// to the position the listener hears. With midi_input, notes played live on a MIDI instrument
+// (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
 // (models/FORMAT.md) runs on a worker thread of its own (ModelWorker) and joins the mix.
 #pragma once
 
 #include "binding/class_db.h"
 #include "core/gestures/gesture_engine.h"
+#include "core/midi/symbolic_analyzer.h"
 #include "core/model/model_worker.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
@@ -27,6 +29,8 @@ public:
 	gd::String get_model() const;
 	void set_source(const gd::NodePath &source);
 	gd::NodePath get_source() const;
+	void set_midi_input(bool enabled);
+	bool get_midi_input() const;
 	void set_profile(const gd::Ref<gd::Resource> &profile);
 	gd::Ref<gd::Resource> get_profile() const;
 	void set_expressiveness(double value);
@@ -45,6 +49,7 @@ public:
 	gd::Ref<gd::Animation> bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps);
 
 	void _notification(int what);
+	void _input(const gd::Ref<gd::InputEvent> &event);
 	gd::PackedStringArray _get_configuration_warnings() const;
 	void _skeleton_changed(gd::Skeleton3D old_skeleton, gd::Skeleton3D new_skeleton);
 	void _process_modification_with_delta(double delta);
@@ -68,6 +73,7 @@ private:
 	std::unique_ptr<model::ModelWorker> model_;
 	std::string model_problem_; // why the model is not used, for the configuration warning
 	gd::NodePath source_;
+	std::unique_ptr<midi::SymbolicAnalyzer> midi_; // while midi_input is on
 	gd::Ref<gd::Resource> profile_;
 	double expressiveness_ = 1.0;
 	gd::Ref<gd::BoneMap> bone_map_;
@@ -77,6 +83,7 @@ private:
 	SkeletonRetarget retarget_;
 	bool started_ = false;		// the engine has been reset to the settings since reset()
 	int64_t next_frame_ = 0;	// index of the next frame to step on
+	int64_t quiet_until_ = 0;	// frames before this one are a seek's warm-up
 	double silent_clock_ = 0.0; // seconds, while no music plays
 	int64_t beats_ = 0;
 	features::Frame last_frame_{};

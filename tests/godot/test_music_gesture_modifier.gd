@@ -345,3 +345,30 @@ func test_a_corrupt_model_is_reported_and_the_gestures_carry_on() -> void:
 	assert_true(warnings.size() == 2 and "The model is not used" in warnings[0], str(warnings))
 	assert_almost_eq(_motion(modifier.bake_animation(_clicks, 30), skeleton), reference, 1e-9)
 	DirAccess.remove_absolute(path)
+
+
+func test_live_midi_notes_drive_the_gestures() -> void:
+	var modifier := _rigged()
+	modifier.midi_input = true
+	assert_eq(
+		modifier._get_configuration_warnings(), PackedStringArray(), "MIDI counts as a source"
+	)
+	var onsets := [0]
+	modifier.onset.connect(func(_strength): onsets[0] += 1)
+	var start := Time.get_ticks_msec()
+	var played := 0
+	while Time.get_ticks_msec() - start < 2500:
+		if Time.get_ticks_msec() - start >= played * 250:  # a note every quarter second
+			var note := InputEventMIDI.new()
+			note.message = MIDI_MESSAGE_NOTE_ON
+			note.pitch = 60 + played % 8
+			note.velocity = 100
+			Input.parse_input_event(note)
+			Input.flush_buffered_events()
+			played += 1
+		await get_tree().process_frame
+	assert_true(onsets[0] >= played - 2, "%d onsets for %d notes" % [onsets[0], played])
+	var pitch: float = modifier.get_features()["pitch"]
+	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f" % pitch)
+	modifier.midi_input = false
+	assert_eq(modifier._get_configuration_warnings().size(), 1, "no source again")

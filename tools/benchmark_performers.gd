@@ -42,7 +42,13 @@ func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[S
 			var look := LookAtModifier3D.new()
 			look.bone_name = "Head"
 			skeleton.add_child(look)
+			var target := Node3D.new()
+			target.position = Vector3(0.3, 1.7, 1.0)
+			skeleton.add_child(target)
 		root.add_child(skeleton)
+		if kind == "look_at":
+			var look: LookAtModifier3D = skeleton.get_child(0)
+			look.target_node = look.get_path_to(skeleton.get_child(1))
 		if kind == "cadenza":
 			var modifier: MusicGestureModifier3D = skeleton.get_child(0)
 			modifier.source = modifier.get_path_to(player)
@@ -52,16 +58,21 @@ func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[S
 
 ## Microseconds per frame for every skeleton together.
 func _time(skeletons: Array[Skeleton3D]) -> float:
-	for skeleton in skeletons:  # warm up: bones bound, analysis made
-		skeleton.advance(1.0 / 60.0)
+	for frame in 10:  # warm up: bones bound, analysis made
+		for skeleton in skeletons:
+			skeleton.advance(1.0 / 60.0)
+		await process_frame
 	var start := Time.get_ticks_usec()
 	for frame in FRAMES:
 		for skeleton in skeletons:
 			skeleton.advance(1.0 / 60.0)
+		await process_frame
 	return float(Time.get_ticks_usec() - start) / FRAMES
 
 
 func _init() -> void:
+	# Headless, the engine sleeps this long every frame it does not draw; the figures need none.
+	OS.low_processor_usage_mode_sleep_usec = 0
 	var player := AudioStreamPlayer.new()
 	player.stream = _clicks(60.0)
 	root.add_child.call_deferred(player)
@@ -74,7 +85,7 @@ func _init() -> void:
 		for kind in ["bare", "look_at", "cadenza"]:
 			var skeletons := _performers(count, kind, player)
 			await process_frame
-			result[kind] = _time(skeletons)
+			result[kind] = await _time(skeletons)
 			for skeleton in skeletons:
 				skeleton.free()
 		var cadenza: float = (result.cadenza - result.bare) / 1000.0
@@ -85,4 +96,5 @@ func _init() -> void:
 				% [count, cadenza, look_at, result.bare / 1000.0, cadenza / maxf(look_at, 1e-6)]
 			)
 		)
+	player.free()
 	quit(0)

@@ -1,6 +1,8 @@
 // malloc and its relatives are interposed here, in the executable, so calls from shared libraries
 // (onnxruntime, aubio, libstdc++'s operator new) land here too and are passed on to glibc. Under
-// AddressSanitizer, which owns malloc, the sanitizer's allocation hook counts instead.
+// AddressSanitizer, which owns malloc, the sanitizer's allocation hook counts instead, and sees
+// more: FFTW's aligned allocations pass the interposed functions by, so only
+// `tools/cadenza test --asan` catches those (it found aubio's DCT allocating on every frame).
 #include "allocation_counter.h"
 
 #include <doctest/doctest.h>

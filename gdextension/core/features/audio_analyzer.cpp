@@ -238,6 +238,9 @@ struct AudioAnalyzer::Aubio {
 	std::vector<smpl_t> mel_weights;
 	fvec_t *bands;
 	aubio_dct_t *dct;
+	// aubio's DCT as a matrix (mfcc_count x mel_bands), read off aubio_dct_do once: its FFTW plan
+	// allocates scratch memory on every call, which the audio path must not.
+	std::vector<smpl_t> dct_matrix;
 	fvec_t *cepstrum;
 	aubio_specdesc_t *centroid;
 	fvec_t *descriptor;
@@ -275,6 +278,19 @@ struct AudioAnalyzer::Aubio {
 		bands = new_fvec(mel_bands);
 		dct = new_aubio_dct(mel_bands);
 		cepstrum = new_fvec(mel_bands);
+		if (dct && cepstrum) {
+			fvec_t *unit = new_fvec(mel_bands);
+			dct_matrix.assign(static_cast<size_t>(mfcc_count) * mel_bands, 0.0f);
+			for (uint_t b = 0; b < mel_bands; ++b) {
+				fvec_zeros(unit);
+				unit->data[b] = 1.0f;
+				aubio_dct_do(dct, unit, cepstrum);
+				for (int k = 0; k < mfcc_count; ++k) {
+					dct_matrix[static_cast<size_t>(k) * mel_bands + b] = cepstrum->data[k];
+				}
+			}
+			del_fvec(unit);
+		}
 		if (mel) {
 			// Bands fixed in Hz, so input at any rate from 16 kHz up gives comparable coefficients.
 			aubio_filterbank_set_mel_coeffs(
@@ -386,7 +402,14 @@ struct AudioAnalyzer::Aubio {
 			bands->data[b] = sum;
 		}
 		fvec_log10(bands);
-		aubio_dct_do(dct, bands, cepstrum);
+		for (int k = 0; k < mfcc_count; ++k) {
+			const smpl_t *row = dct_matrix.data() + static_cast<size_t>(k) * mel_bands;
+			smpl_t sum = 0.0f;
+			for (uint_t b = 0; b < mel_bands; ++b) {
+				sum += row[b] * bands->data[b];
+			}
+			cepstrum->data[k] = sum;
+		}
 	}
 
 	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.

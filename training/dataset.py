@@ -129,6 +129,10 @@ def main(argv=None):
         p.add_argument("--name", help="name of the take / set (default: from the source)")
         p.add_argument("--out", type=Path, default=REPO / "build" / "dataset")
         p.add_argument("--takes-only", action="store_true", help="make the take, not the training set")
+        if p is not parsers["combine"]:
+            p.add_argument("--frame-rate", type=int, default=100,
+                           help="frames per second of the take and training set (default 100, the rate the models step "
+                                "at; the pose is upsampled by a cubic spline); 0 keeps the recording's own rate")
         p.add_argument("--preprocess", nargs=argparse.REMAINDER, default=[],
                        help="options passed on to training.preprocess (must come last)")
     args = parser.parse_args(argv)
@@ -142,6 +146,7 @@ def main(argv=None):
         name = args.name or ("pianist" if args.kind == "pianist" else args.source.stem)
         take = out / "takes" / name
         build_cli()
+        rate = ["--frame-rate", args.frame_rate] if args.frame_rate else []
         sources = out / "sources"
         if args.kind in ("pianist", "video"):
             if args.kind == "pianist":
@@ -151,16 +156,16 @@ def main(argv=None):
                 media = within_checkout(args.audio or args.source, sources)
             pose = out / "pose" / name
             extract_pose(video, pose)
-            in_root("python3", "-m", "training.takes", "video", pose, media, "--out", take,
+            in_root("python3", "-m", "training.takes", "video", pose, media, "--out", take, *rate,
                     "--min-visibility", args.min_visibility, *(["--mirrored"] if getattr(args, "mirrored", False) else []))
         elif args.kind == "sarasua":
-            in_root("python3", "-m", "training.takes", "sarasua", within_checkout(args.source, sources), "--out", take)
+            in_root("python3", "-m", "training.takes", "sarasua", within_checkout(args.source, sources), "--out", take, *rate)
         else:
             kind, motion = args.kind, within_checkout(args.source, sources)
             if kind == "c3d":
                 kind, motion = "positions", c3d_as_csv(motion, out / "converted" / f"{name}.csv")
             in_root("python3", "-m", "training.takes", kind, motion, within_checkout(args.audio, sources),
-                    "--out", take, *(["--fps", args.fps] if args.fps else []), *(["--scale", args.scale] if args.scale else []))
+                    "--out", take, *rate, *(["--fps", args.fps] if args.fps else []), *(["--scale", args.scale] if args.scale else []))
         takes = [take]
     if not args.takes_only:
         in_root("python3", "-m", "training.preprocess", *takes, "--out", out / name, *args.preprocess)

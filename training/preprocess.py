@@ -10,8 +10,8 @@
    split blocks into segments; no slice crosses one.
 3. Augmentation, training segments only: time-stretch at each rate r (the take's audio is played r
    times faster with ffmpeg's atempo and re-analysed by cadenza-cli, since beat, tempo, onset and
-   delta channels cannot be resampled; the pose is resampled by linear interpolation to the same
-   frame clock), and a left/right mirror of every training segment (Left*/Right* swapped, X negated;
+   delta channels cannot be resampled; the pose is resampled by a cubic spline to the same frame
+   clock), and a left/right mirror of every training segment (Left*/Right* swapped, X negated;
    the music is unchanged).
 4. Min-max scaling to [-1, 1] per feature channel and per joint coordinate, fitted on the training
    segments (with their augmentations) only; test frames are scaled with it and may fall outside.
@@ -95,7 +95,7 @@ class MinMaxScaler:
 
 def stretched_take(take_dir, arrays, meta, rate, cli=None):
     """The take played `rate` times faster: features re-analysed from time-stretched audio by the
-    CLI, joints resampled at original frame k * rate. Returns (joints, valid, features, frames of the
+    CLI, joints resampled at original frame k * rate (cubic spline). Returns (joints, valid, features, frames of the
     stretched take per original frame)."""
     fps = meta["fps"]
     with tempfile.TemporaryDirectory() as scratch:
@@ -103,7 +103,7 @@ def stretched_take(take_dir, arrays, meta, rate, cli=None):
         features, _ = engine_features(audio, Path(scratch) / "stretched.npy", fps, cli)
     offset = meta["pairing"]["feature_offset_frames"] + meta["pairing"]["pose_frames_dropped_start"]
     frames = int(np.floor((len(arrays["joints"]) - 1) / rate)) + 1
-    joints, valid = resample_frames(arrays["joints"], arrays["valid"], np.arange(frames) * rate)
+    joints, valid = resample_frames(arrays["joints"], arrays["valid"], np.arange(frames) * rate, cubic=True)
     feature_index = np.round((offset / rate) + np.arange(frames)).astype(int)
     keep = feature_index < len(features)
     return joints[keep], valid[keep], features[feature_index[keep]], 1.0 / rate

@@ -14,17 +14,33 @@ import json
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .atomic import replacing_dir, save_npz, write_json
 from .engine_features import engine_features, extract_audio, pair_frames, stream_start_times
+from .gaps import runs
 from .skeleton import JOINTS
 
 
-def resample_frames(values, valid, positions):
-    """Values at fractional frame `positions` by linear interpolation between the neighbouring
-    frames; a new frame is valid only if both neighbours are. values: (frames, ...)."""
+def resample_frames(values, valid, positions, cubic=False):
+    """Values at fractional frame `positions`, by linear interpolation between the neighbouring
+    frames or (`cubic`) by a cubic spline through each run of valid frames (scipy's CubicSpline,
+    not-a-knot ends: continuous velocity and acceleration, passes through every frame); either way
+    a new frame is valid only if both neighbours are, and no curve bridges an invalid frame.
+    values: (frames, ...)."""
     values = np.asarray(values, dtype=np.float64)
     positions = np.asarray(positions, dtype=np.float64)
+    if cubic:
+        out = np.full((len(positions),) + values.shape[1:], np.nan)
+        new_valid = np.zeros(len(positions), dtype=bool)
+        for start, end in runs(valid):
+            inside = (positions >= start) & (positions <= end - 1)
+            if end - start >= 2:
+                out[inside] = CubicSpline(np.arange(start, end), values[start:end], axis=0)(positions[inside])
+            else:
+                out[inside] = values[start]
+            new_valid |= inside
+        return out, new_valid
     lower = np.clip(np.floor(positions).astype(int), 0, len(values) - 1)
     upper = np.clip(lower + 1, 0, len(values) - 1)
     weight = (positions - lower).reshape((-1,) + (1,) * (values.ndim - 1))
@@ -38,20 +54,25 @@ def resample_frames(values, valid, positions):
 
 
 def build_take(out_dir: Path, joints, valid, pose_fps: float, media: Path, source: dict, cli=None,
-               pose_start: float | None = None) -> dict:
+               pose_start: float | None = None, frame_rate: int | None = None) -> dict:
     """Pairs joints (frames, 14, 3) sampled at `pose_fps` with the features of `media`'s audio and
     writes the take folder. Frame rates that are not whole numbers are resampled to the nearest one
-    (the CLI takes whole frames per second). `pose_start` is when pose frame 0 is in `media`'s
-    timeline (default: the video stream's start time, 0 for an audio file)."""
+    (the CLI takes whole frames per second). `frame_rate` (e.g. 100, the rate the models step at)
+    resamples the pose to that rate with a cubic spline (`resample_frames`) and has the CLI analyse
+    at it. `pose_start` is when pose frame 0 is in `media`'s timeline (default: the video stream's
+    start time, 0 for an audio file)."""
     joints, valid = np.asarray(joints, dtype=np.float64), np.asarray(valid, dtype=bool)
     if joints.ndim != 3 or joints.shape[1:] != (len(JOINTS), 3) or valid.shape != joints.shape[:1]:
         raise ValueError(f"expected joints (frames, {len(JOINTS)}, 3) and valid (frames,), got {joints.shape}, {valid.shape}")
     if not np.isfinite(joints[valid]).all():
         raise ValueError("joints marked valid contain NaN or infinity")
-    fps = int(round(pose_fps))
+    fps = int(frame_rate or round(pose_fps))
+    if fps < 1:
+        raise ValueError(f"frame rate {fps} must be a whole number of frames per second >= 1")
     if abs(fps - pose_fps) > 1e-3:  # BVH frame times like 0.0083333 are whole rates
         duration_frames = (len(joints) - 1) * fps / pose_fps
-        joints, valid = resample_frames(joints, valid, np.arange(int(duration_frames) + 1) * pose_fps / fps)
+        joints, valid = resample_frames(joints, valid, np.arange(int(duration_frames + 1e-9) + 1) * pose_fps / fps,
+                                        cubic=frame_rate is not None)
     with replacing_dir(out_dir) as staging:
         starts = stream_start_times(media)
         if "audio" not in starts:
@@ -68,6 +89,8 @@ def build_take(out_dir: Path, joints, valid, pose_fps: float, media: Path, sourc
             "joints": list(JOINTS), "features": [c["name"] for c in schema["channels"]],
             "feature_schema": {k: v for k, v in schema.items() if k != "source"},
             "source": source, "pairing": pairing,
+            "pose_resampling": None if abs(fps - pose_fps) <= 1e-3 else
+            {"from_fps": pose_fps, "to_fps": fps, "method": "cubic spline per valid run" if frame_rate else "linear"},
         }
         write_json(staging / "take.json", meta)
     return meta

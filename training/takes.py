@@ -20,22 +20,24 @@ from .mediapipe_joints import map_pose
 from .take import build_take
 
 
-def video_take(pose_dir: Path, media: Path, out: Path, min_visibility: float, max_gap: int, mirrored_video=False, cli=None):
+def video_take(pose_dir: Path, media: Path, out: Path, min_visibility: float, max_gap: int, mirrored_video=False, cli=None,
+               frame_rate=None):
     pose = json.loads((pose_dir / "pose.json").read_text())
     joints, valid, report = map_pose(np.load(pose_dir / "world.npy"), np.load(pose_dir / "visibility.npy"),
                                      min_visibility, max_gap, mirrored_video)
     source = {"kind": "video", "media": str(media), "pose": {k: v for k, v in pose.items() if k != "mean_visibility"},
               "mapping": report, "min_visibility": min_visibility, "max_gap_frames": max_gap}
-    return build_take(out, joints, valid, pose["fps"], media, source, cli)
+    return build_take(out, joints, valid, pose["fps"], media, source, cli, frame_rate=frame_rate)
 
 
-def motion_take(kind: str, motion: Path, media: Path, out: Path, fps: float | None, scale: float | None = None, cli=None):
+def motion_take(kind: str, motion: Path, media: Path, out: Path, fps: float | None, scale: float | None = None, cli=None,
+                frame_rate=None):
     from . import adapters
 
     joints, valid, motion_fps, report = adapters.load(kind, motion, fps, scale)
     return build_take(out, joints, valid, motion_fps, media, {"kind": kind, "motion": str(motion),
                                                                 "media": str(media), "adapter": report}, cli,
-                      pose_start=0.0)
+                      pose_start=0.0, frame_rate=frame_rate)
 
 
 def main(argv=None):
@@ -57,17 +59,21 @@ def main(argv=None):
     sarasua.add_argument("recording", type=Path)
     for p in sub.choices.values():
         p.add_argument("--out", type=Path, required=True)
+        p.add_argument("--frame-rate", type=int, help="frames per second of the take: the pose is resampled to it by "
+                       "a cubic spline and the CLI analyses at it (default: the recording's own rate)")
     args = parser.parse_args(argv)
     if args.kind == "video":
-        meta = video_take(args.pose_dir, args.media, args.out, args.min_visibility, args.max_gap, args.mirrored)
+        meta = video_take(args.pose_dir, args.media, args.out, args.min_visibility, args.max_gap, args.mirrored,
+                          frame_rate=args.frame_rate)
     elif args.kind == "sarasua":
         from .adapters.sarasua import SARASUA_FPS, recording_files
 
         motion, media = recording_files(args.recording)
         kind = "c3d" if motion.suffix.lower() == ".c3d" else "positions"
-        meta = motion_take(kind, motion, media, args.out, SARASUA_FPS if kind == "positions" else None)
+        meta = motion_take(kind, motion, media, args.out, SARASUA_FPS if kind == "positions" else None,
+                           frame_rate=args.frame_rate)
     else:
-        meta = motion_take(args.kind, args.motion, args.media, args.out, args.fps, args.scale)
+        meta = motion_take(args.kind, args.motion, args.media, args.out, args.fps, args.scale, frame_rate=args.frame_rate)
     report = meta["source"].get("mapping") or meta["source"].get("adapter")
     print(f"{args.out}: {meta['frames']} frames at {meta['fps']} fps, {meta['valid_frames']} valid; "
           f"{'mapping' if args.kind == 'video' else 'adapter'} {report}; pairing {meta['pairing']}")

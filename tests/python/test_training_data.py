@@ -162,6 +162,27 @@ def test_resampling_interpolates_and_never_bridges_an_invalid_frame():
     assert np.isnan(out[[3, 4], 0]).all()
 
 
+def test_cubic_resampling_passes_through_the_frames_and_never_bridges_an_invalid_frame():
+    t = np.arange(60) / 30
+    values = np.sin(2 * np.pi * 1.3 * t)[:, None]
+    valid = np.ones(60, dtype=bool)
+    valid[30:33] = False
+    values[30:33] = np.nan
+    positions = np.arange(0, 59.01, 0.3)  # 30 -> 100 frames/s
+    cubic, cubic_valid = resample_frames(values, valid, positions, cubic=True)
+    linear, linear_valid = resample_frames(values, valid, positions)
+    assert cubic_valid.tolist() == linear_valid.tolist() and np.isnan(cubic[~cubic_valid]).all()
+    exact = np.isclose(positions, np.round(positions)) & cubic_valid
+    assert cubic[exact, 0] == pytest.approx(values[np.round(positions[exact]).astype(int), 0], abs=1e-12)
+    truth = np.sin(2 * np.pi * 1.3 * positions / 30)
+    cubic_error = np.abs(cubic[cubic_valid, 0] - truth[cubic_valid]).max()
+    assert cubic_error < 0.2 * np.abs(linear[linear_valid, 0] - truth[linear_valid]).max()
+    single = np.ones(5, dtype=bool)
+    single[1] = single[3] = False  # runs of one frame resample to themselves, at their own position only
+    out, out_valid = resample_frames(np.arange(5.0)[:, None], single, np.array([0.0, 0.5, 2.0, 4.0]), cubic=True)
+    assert out_valid.tolist() == [True, False, True, True] and out[[0, 2, 3], 0].tolist() == [0.0, 2.0, 4.0]
+
+
 # --- split, scaling ---------------------------------------------------------------------------
 
 def test_no_test_frame_lies_within_the_gap_of_a_train_frame():
@@ -226,6 +247,21 @@ def synthetic_dataset(tmp_path_factory):
     manifest = build_dataset([work / "take"], work / "set", segment_seconds=5.0, test_fraction=0.25,
                              gap_seconds=1.0, slice_seconds=1.0, stretch_rates=(1.25,), mirror=True, seed=3)
     return work, meta, manifest
+
+
+def test_a_take_at_100_frames_per_second_from_a_30_fps_pose(tmp_path):
+    joints = swaying_joints(6 * 30, 30)
+    meta = build_take(tmp_path / "take", joints, np.ones(len(joints), dtype=bool), 30,
+                      write_tone(tmp_path / "tone.wav", 6.0), {"kind": "test"}, frame_rate=100)
+    arrays, _ = load_take(tmp_path / "take")
+    assert meta["fps"] == 100 and meta["frames"] == 597  # frames 0..596 (5.96 s) lie within the pose's 0..5.967 s
+    assert meta["pose_resampling"]["method"].startswith("cubic") and meta["pose_resampling"]["from_fps"] == 30
+    assert json.loads((tmp_path / "take" / "features.schema.json").read_text())["frame_rate"] == 100
+    assert arrays["time"][:3] == pytest.approx([0.0, 0.01, 0.02])
+    t = np.arange(597) / 100
+    hand = arrays["joints"][:, JOINT_INDEX["LeftHand"], 1] - arrays["joints"][:, JOINT_INDEX["Hips"], 1]
+    expected = rest_positions()[JOINT_INDEX["LeftHand"], 1] - rest_positions()[0, 1] + 0.1 * np.sin(2 * np.pi * 0.5 * t)
+    assert hand == pytest.approx(expected, abs=1e-4)
 
 
 def test_take_pairs_every_pose_frame_with_the_cli_frames(synthetic_dataset):

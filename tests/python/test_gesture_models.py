@@ -1,0 +1,232 @@
+"""The learned gesture models: the thesis network's feedback wiring, a tiny training run, the ONNX
+export against PyTorch frame by frame and against models/FORMAT.md, the shipped model files, and
+the evaluation metrics on signals whose answers are known."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from training.evaluate import (FREEZE_SPEED, beat_alignment, forward_kinematics, freeze_fraction, kinematic_beats,
+                               mean_derivative)
+from training.models import COORDS, ThesisLSTM
+from training.onnx_export import export, state_size
+from training.skeleton import COORDINATE_NAMES, JOINT_INDEX, JOINTS, rest_positions
+from training.train import load_model, train, validation_split
+
+REPO = Path(__file__).resolve().parents[2]
+FPS = 100
+CHANNELS = ["pitch", "beat", "rms", "onset_strength", "constant"]
+
+
+def synthetic_set(seed=0):
+    """A training set in memory (training.train.load_set's shape): joints that follow the features
+    through a smoothed linear map, four 6 s training segments and a held-out one."""
+    rng = np.random.default_rng(seed)
+    mixing = rng.normal(size=(len(CHANNELS) - 1, COORDS)) * 0.3
+    mixing[:, :3] = 0.0  # Hips stay at the origin
+    segments = []
+    for i, (split, start) in enumerate([("train", 0), ("train", 10), ("train", 20), ("train", 30), ("test", 40)]):
+        t = np.arange(6 * FPS) / FPS + start
+        x = np.stack([np.sin(2 * np.pi * (0.3 + 0.1 * k) * t + k) for k in range(len(CHANNELS) - 1)], axis=1)
+        x = np.concatenate([x, np.zeros((len(t), 1))], axis=1)
+        y = np.tanh(np.cumsum(x[:, :-1] @ mixing, axis=0) / 60.0)
+        segments.append(({"take": 0, "split": split, "variant": "original", "start": 0, "end": len(t),
+                          "source_seconds": [float(start), float(start + 6)]}, x.astype(np.float32), y.astype(np.float32)))
+    low, high = np.full(len(CHANNELS), -2.0), np.full(len(CHANNELS), 2.0)
+    low[-1] = high[-1] = 5.0  # a channel constant in training scales to 0
+    scaler = {"features": {"names": CHANNELS, "min": low.tolist(), "max": high.tolist()},
+              "joints": {"names": list(COORDINATE_NAMES), "min": [-0.5] * COORDS, "max": [0.5] * COORDS}}
+    manifest = {"fps": FPS, "slice_frames": FPS, "features": CHANNELS, "feature_schema": {"schema_version": 1}, "takes": []}
+    return {"dir": REPO / "build" / "synthetic", "manifest": manifest, "scaler": scaler, "segments": segments}
+
+
+@pytest.fixture(scope="module")
+def checkpoints():
+    data = synthetic_set()
+    return data, {name: train(name, data, epochs=3, log=lambda _: None) for name in ("thesis-lstm64-PBR", "cadenza-gru96")}
+
+
+def test_thesis_network_feeds_back_its_previous_position_and_velocity():
+    torch.manual_seed(0)
+    model = ThesisLSTM(3)
+    seen = []
+    model.input.register_forward_hook(lambda _, inputs, __: seen.append(inputs[0].detach().clone()))
+    first = torch.randn(COORDS)
+    with torch.no_grad():
+        out = model(torch.randn(2, 6, 3), first)
+    assert len(seen) == 6 and seen[0].shape == (2, 3 + 2 * COORDS)
+    position, velocity = [s[:, 3:3 + COORDS] for s in seen], [s[:, 3 + COORDS:] for s in seen]
+    assert torch.equal(position[0], first.expand(2, COORDS)) and torch.equal(velocity[0], torch.zeros(2, COORDS))
+    assert torch.allclose(velocity[1], out[:, 0] - first)
+    for t in range(1, 6):
+        assert torch.equal(position[t], out[:, t - 1])
+        if t >= 2:
+            assert torch.allclose(velocity[t], out[:, t - 1] - out[:, t - 2])
+
+
+def test_a_tiny_training_run_reduces_the_loss(checkpoints):
+    _, trained = checkpoints
+    for name, checkpoint in trained.items():
+        history = checkpoint["history"]
+        assert len(history) == 3 and history[-1]["train"] < history[0]["train"], (name, history)
+        assert checkpoint["best_validation"] == min(h["validation"] for h in history)
+
+
+def _raw_features(data, x_scaled):
+    scaler = data["scaler"]["features"]
+    low, high = np.asarray(scaler["min"]), np.asarray(scaler["max"])
+    return ((x_scaled + 1.0) / 2.0 * (high - low) + low).astype(np.float32)
+
+
+def test_onnx_matches_pytorch_frame_by_frame_with_the_state_carried(checkpoints, tmp_path):
+    import onnxruntime
+
+    data, trained = checkpoints
+    _, x, _ = data["segments"][-1]
+    joints = data["scaler"]["joints"]
+    low, high = np.asarray(joints["min"]), np.asarray(joints["max"])
+    for name, checkpoint in trained.items():
+        model, _ = load_model(checkpoint)
+        index = [CHANNELS.index(c) for c in checkpoint["channels"]]
+        with torch.no_grad():
+            expected = model(torch.tensor(x[None, :, index]), checkpoint["rest"])[0].numpy()
+        expected = (expected + 1.0) / 2.0 * (high - low) + low
+        path = tmp_path / f"{name}.onnx"
+        export(checkpoint, path)
+        session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+        state = np.zeros((1, state_size(checkpoint)), dtype=np.float32)
+        raw = _raw_features(data, x)
+        raw[:, -1] = 123.0  # the channel constant in training is ignored, whatever it reads live
+        raw = raw[:, index]
+        got = []
+        for frame in raw:
+            out, state = session.run(["joints", "state_out"], {"features": frame[None], "state": state})
+            got.append(out[0])
+        assert np.abs(np.array(got) - expected).max() < 1e-4, name
+        assert np.ptp(np.array(got)[:, 3:], axis=0).max() > 1e-3, f"{name}: the output never moves"
+
+
+def format_keys():
+    text = (REPO / "models" / "FORMAT.md").read_text()
+    return re.findall(r"^\| `(cadenza\.[a-z_]+)` \|", text, flags=re.M)
+
+
+def check_format(proto):
+    """Everything models/FORMAT.md asks of a file; returns its metadata."""
+    assert max(o.version for o in proto.opset_import if o.domain in ("", "ai.onnx")) >= 17
+    shapes = {v.name: ([d.dim_value for d in v.type.tensor_type.shape.dim], v.type.tensor_type.elem_type)
+              for v in (*proto.graph.input, *proto.graph.output)}
+    meta = {p.key: p.value for p in proto.metadata_props}
+    assert set(meta) == set(format_keys()) and len(format_keys()) == 9
+    f = len(meta["cadenza.channels"].split(","))
+    s = shapes["state"][0][1]
+    assert [v.name for v in proto.graph.input] == ["features", "state"]
+    assert [v.name for v in proto.graph.output] == ["joints", "state_out"]
+    assert shapes["features"] == ([1, f], onnx.TensorProto.FLOAT) and shapes["state"] == ([1, s], onnx.TensorProto.FLOAT)
+    assert shapes["joints"] == ([1, 42], onnx.TensorProto.FLOAT) and shapes["state_out"] == ([1, s], onnx.TensorProto.FLOAT)
+    assert s > 0 and meta["cadenza.format"] == "1" and meta["cadenza.schema_version"] == "1"
+    assert meta["cadenza.frame_rate"] == "100" and meta["cadenza.joints"] == ",".join(JOINTS)
+    rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
+    assert rest.shape == (42,) and np.isfinite(rest).all() and np.abs(rest[:3]).max() < 1e-6
+    assert meta["cadenza.name"] and meta["cadenza.description"] and "\n" not in meta["cadenza.description"]
+    assert meta["cadenza.licence"]
+    return meta
+
+
+def test_the_export_follows_the_format(checkpoints, tmp_path):
+    data, trained = checkpoints
+    for name, checkpoint in trained.items():
+        meta = check_format(export(checkpoint, tmp_path / "m.onnx"))
+        assert meta["cadenza.channels"] == ",".join(checkpoint["channels"]) and meta["cadenza.name"] == name
+        pieces, _, _ = validation_split(data)
+        assert checkpoint["rest"].numpy() == pytest.approx(np.concatenate([y for _, y in pieces]).mean(axis=0), abs=1e-6)
+        rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
+        assert rest == pytest.approx(0.5 * checkpoint["rest"].numpy(), abs=1e-5)  # metres, joint range -0.5..0.5
+
+
+@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 49),
+                                                  ("thesis-lstm64-pbr.onnx", "thesis-lstm64-PBR", 3)])
+def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
+    import onnxruntime
+
+    path = REPO / "models" / file
+    meta = check_format(onnx.load(path))
+    assert meta["cadenza.name"] == name and len(meta["cadenza.channels"].split(",")) == channels
+    assert meta["cadenza.licence"] == "GPL-3.0-or-later" and path.stat().st_size < 200_000
+    session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    state = np.zeros(session.get_inputs()[1].shape, dtype=np.float32)
+    joints, state = session.run(None, {"features": np.zeros((1, channels), np.float32), "state": state})
+    rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
+    assert np.isfinite(joints).all() and np.abs(joints[0] - rest).max() < 0.3  # near the rest pose, in metres
+
+
+def test_the_exporter_refuses_a_model_not_at_100_frames_per_second(checkpoints, tmp_path):
+    _, trained = checkpoints
+    wrong = dict(trained["cadenza-gru96"], fps=30)
+    with pytest.raises(ValueError, match="100"):
+        export(wrong, tmp_path / "wrong.onnx")
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- metrics ---------------------------------------------------------------------------------------
+
+def moving(path_x):
+    """Positions (frames, 42) where every joint but Hips follows x = path_x."""
+    positions = np.zeros((len(path_x), 14, 3))
+    positions[:, 1:, 0] = np.asarray(path_x)[:, None]
+    return positions.reshape(len(path_x), -1)
+
+
+def test_jerk_of_a_cubic_and_acceleration_of_a_parabola():
+    t = np.arange(300) / FPS
+    assert mean_derivative(moving(0.5 * t ** 3), FPS, 3) == pytest.approx(3.0, rel=1e-6)  # d3/dt3 of t^3/2
+    assert mean_derivative(moving(2.0 * t ** 2), FPS, 2) == pytest.approx(4.0, rel=1e-6)
+    assert mean_derivative(moving(2.0 * t ** 2), FPS, 3) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_beat_alignment_of_a_motion_with_known_speed_minima():
+    t = np.arange(10 * FPS) / FPS
+    f = 1.0  # speed 1 + cos(2 pi t): minima at 0.5, 1.5, ... s
+    positions = moving(0.1 * (t + np.sin(2 * np.pi * f * t) / (2 * np.pi * f)))
+    beats = kinematic_beats(positions, FPS)
+    assert beats == pytest.approx(np.arange(10) + 0.5, abs=0.011)
+    music = np.arange(1, 9) + 0.5
+    assert beat_alignment(beats, music) == pytest.approx(1.0, abs=0.01)
+    assert beat_alignment(beats, music + 0.1) == pytest.approx(np.exp(-0.5), abs=0.035)  # d = 0.1 s, +-half a frame
+    assert beat_alignment(beats, music + 0.5) < 1e-5
+    assert beat_alignment(kinematic_beats(moving(np.zeros(500)), FPS), music) == 0.0  # standing still
+    with pytest.raises(ValueError):
+        beat_alignment(beats, [])
+
+
+def test_freeze_detector_tells_a_frozen_sequence_from_a_moving_one():
+    t = np.arange(7 * FPS) / FPS  # six whole 1 s windows of speed
+    swaying = moving(0.1 * np.sin(2 * np.pi * t))  # about 0.4 m/s
+    still = moving(np.zeros(len(t)))
+    half = moving(np.where(t < 3, 0.1 * np.sin(2 * np.pi * t), 0.0))
+    assert freeze_fraction(swaying, swaying, FPS) == 0.0
+    assert freeze_fraction(still, swaying, FPS) == 1.0
+    assert freeze_fraction(half, swaying, FPS) == pytest.approx(0.5)
+    tiny = moving(0.2 * FREEZE_SPEED / (2 * np.pi) * np.sin(2 * np.pi * t))  # moves, but below the threshold
+    assert freeze_fraction(tiny, swaying, FPS) == 1.0
+    with pytest.raises(ValueError, match="never moves"):
+        freeze_fraction(swaying, still, FPS)
+
+
+def test_forward_kinematics_of_the_procedural_offsets():
+    rest = rest_positions() - rest_positions()[JOINT_INDEX["Hips"]]
+    assert forward_kinematics(rest, np.zeros((2, 14, 3)))[0] == pytest.approx(rest)
+    turn = np.zeros((1, 14, 3))
+    turn[0, JOINT_INDEX["Hips"], 1] = 90.0  # the whole body turns left: its left hand goes from +X to -Z
+    turned = forward_kinematics(rest, turn)[0]
+    hand = rest[JOINT_INDEX["LeftHand"]]
+    assert turned[JOINT_INDEX["LeftHand"]] == pytest.approx([0.0, hand[1], -hand[0]], abs=1e-9)
+    nod = np.zeros((1, 14, 3))
+    nod[0, JOINT_INDEX["Neck"], 0] = 30.0  # the neck pitches forward: the head moves to +Z, the neck stays
+    nodded = forward_kinematics(rest, nod)[0]
+    assert nodded[JOINT_INDEX["Neck"]] == pytest.approx(rest[JOINT_INDEX["Neck"]])
+    assert nodded[JOINT_INDEX["Head"], 2] > 0.04 and nodded[JOINT_INDEX["LeftHand"]] == pytest.approx(hand)

@@ -1,0 +1,236 @@
+"""Trains the gesture models on a training set, on CPU, seeded; checkpoints go to build/models/.
+
+    python3 -m training.train                           # the six thesis conditions and cadenza-gru96
+    python3 -m training.train thesis-lstm64-PBR --epochs 3 --dataset build/dataset/pianist
+
+(in the toolchain root: `tools/cadenza exec python3 -m training.train ...`). The training set's
+`train` segments are split once more: the last 10 s block of the take's own (un-augmented) train
+frames is held out for validation (early stopping), and every training frame within `gap` seconds
+of it, in every augmented copy, is left out; the `test` segments are never seen here.
+
+- thesis-lstm64-COND (Bogaers 2020, 3.3.2): 1 s slices (the manifest's slice length), batches of
+  32, Adam 1e-3, MSE, its own output fed back from the second frame (the first gets the ground
+  truth of the frame before the slice, velocity 0), at most 50 epochs, early stopping with
+  patience 5 on the validation slices, the best epoch kept.
+- cadenza-gru96: random 4 s windows, batches of 16, Adam 1e-3, Gaussian noise (0.05) on the scaled
+  features, free-running from the rest pose; the loss ignores a 0.5 s burn-in and sums position
+  MSE, the MSE of 0.1 s displacements (velocity) and the squared difference of each window's mean
+  absolute 0.1 s displacement per coordinate from the truth's (motion energy: against the
+  regression to a still mean pose). At most 150 epochs, patience 10 on the free-running validation
+  segment's loss, the best epoch kept.
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .atomic import replacing
+from .models import CONDITIONS, COORDS, CadenzaGRU, ThesisLSTM, build
+
+REPO = Path(__file__).resolve().parent.parent
+THESIS = {f"thesis-lstm64-{c}": c for c in CONDITIONS}
+IMPROVED = "cadenza-gru96"
+MODELS = [*THESIS, IMPROVED]
+
+
+def load_set(dataset: Path):
+    """{'manifest', 'scaler', 'segments': [(record, x (frames, channels), y (frames, 42))]} of a training set."""
+    dataset = Path(dataset)
+    if not (dataset / "frames.npz").exists():
+        raise SystemExit(f"{dataset} holds no training set (frames.npz): run `python3 -m training.dataset pianist` on the host")
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    scaler = json.loads((dataset / "scaler.json").read_text())
+    with np.load(dataset / "frames.npz") as frames:
+        x, y, ids = frames["x"], frames["y"], frames["segment"]
+    segments = [(record, x[ids == i], y[ids == i]) for i, record in enumerate(manifest["segments"])]
+    return {"dir": dataset, "manifest": manifest, "scaler": scaler, "segments": segments}
+
+
+def source_times(record, frames):
+    """Source seconds of each frame of a segment (augmented copies map back through their stretch)."""
+    start, end = record["source_seconds"]
+    return start + np.arange(frames) * (end - start) / frames
+
+
+def validation_split(data, gap=1.0):
+    """(train pieces, validation pieces, validation source seconds): see the module's doc."""
+    train = [s for s in data["segments"] if s[0]["split"] == "train"]
+    originals = [s for s in train if s[0]["variant"] == "original"]
+    if len(originals) < 2:
+        raise SystemExit("the training set has too few training segments to hold one out for validation")
+    held = max(originals, key=lambda s: s[0]["source_seconds"][0])
+    lo, hi = held[0]["source_seconds"]
+    pieces = []
+    for record, x, y in train:
+        if record["take"] != held[0]["take"]:
+            pieces.append((x, y))
+            continue
+        t = source_times(record, len(x))
+        keep = (t < lo - gap) | (t >= hi + gap)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
+        pieces += [(x[a:b], y[a:b]) for a, b in zip(edges[::2], edges[1::2])]
+    return pieces, [(held[1], held[2])], [lo, hi]
+
+
+def channel_index(data, channels):
+    names = data["manifest"]["features"]
+    missing = [c for c in channels if c not in names]
+    if missing:
+        raise SystemExit(f"the training set has no channel(s) {', '.join(missing)}")
+    return [names.index(c) for c in channels]
+
+
+def slices(pieces, frames):
+    """Non-overlapping windows of `frames` frames (x, y stacked) from each piece."""
+    xs, ys = [], []
+    for x, y in pieces:
+        for start in range(0, len(x) - frames + 1, frames):
+            xs.append(x[start:start + frames])
+            ys.append(y[start:start + frames])
+    return torch.tensor(np.array(xs)), torch.tensor(np.array(ys))
+
+
+def thesis_loss(model, x, y):
+    """MSE of the free-running output over frames 1.. of each slice, fed the truth of frame 0."""
+    return torch.mean((model(x[:, 1:], y[:, 0]) - y[:, 1:]) ** 2)
+
+
+def improved_loss(model, x, y, rest, burn_in, lag):
+    out = model(x, rest)[:, burn_in:]
+    y = y[:, burn_in:]
+    d_out, d_y = out[:, lag:] - out[:, :-lag], y[:, lag:] - y[:, :-lag]
+    energy = (d_out.abs().mean(dim=1) - d_y.abs().mean(dim=1)) ** 2
+    return torch.mean((out - y) ** 2) + torch.mean((d_out - d_y) ** 2) + torch.mean(energy)
+
+
+def random_windows(pieces, frames, rng):
+    """About one window per `frames` training frames, each a random crop of a long enough piece."""
+    long_enough = [p for p in pieces if len(p[0]) >= frames]
+    weights = np.array([len(p[0]) for p in long_enough], dtype=float)
+    count = max(1, int(weights.sum() // frames))
+    xs, ys = [], []
+    for i in rng.choice(len(long_enough), size=count, p=weights / weights.sum()):
+        x, y = long_enough[i]
+        start = rng.integers(0, len(x) - frames + 1)
+        xs.append(x[start:start + frames])
+        ys.append(y[start:start + frames])
+    return torch.tensor(np.array(xs)), torch.tensor(np.array(ys))
+
+
+def train(name, data, epochs=None, seed=0, log=print):
+    """Trains model `name` on `data` (load_set); returns its checkpoint dict."""
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    torch.set_num_threads(1)  # the machine is shared; the models are tiny
+    fps = data["manifest"]["fps"]
+    pieces, validation, held = validation_split(data)
+    channels = CONDITIONS[THESIS[name]] if name in THESIS else list(data["manifest"]["features"])
+    index = channel_index(data, channels)
+    pieces = [(x[:, index], y) for x, y in pieces]
+    validation = [(x[:, index], y) for x, y in validation]
+    rest = torch.tensor(np.concatenate([y for _, y in pieces]).mean(axis=0), dtype=torch.float32)
+    if name in THESIS:
+        model, kind = build(ThesisLSTM.kind, len(channels), 64), ThesisLSTM.kind
+        frames = data["manifest"]["slice_frames"] + 1
+        train_x, train_y = slices(pieces, frames)
+        val_x, val_y = slices(validation, frames)
+        max_epochs, patience, batch = epochs or 50, 5, 32
+
+        def batches():
+            order = torch.randperm(len(train_x))
+            return [(train_x[order[i:i + batch]], train_y[order[i:i + batch]]) for i in range(0, len(order), batch)]
+
+        def loss(m, x, y):
+            return thesis_loss(m, x, y)
+    else:
+        model, kind = build(CadenzaGRU.kind, len(channels), 96), CadenzaGRU.kind
+        window, burn_in, lag = 4 * fps, fps // 2, max(1, fps // 10)
+        val_x, val_y = slices(validation, min(len(x) for x, _ in validation))
+        max_epochs, patience, batch = epochs or 150, 10, 16
+
+        def batches():
+            x, y = random_windows(pieces, window, rng)
+            return [(x[i:i + batch] + 0.05 * torch.randn_like(x[i:i + batch]), y[i:i + batch]) for i in range(0, len(x), batch)]
+
+        def loss(m, x, y):
+            return improved_loss(m, x, y, rest, burn_in, lag)
+    if len(val_x) == 0:
+        raise SystemExit("the validation block is shorter than one training window")
+    optimiser = torch.optim.Adam(model.parameters(), lr=1e-3)
+    best, best_state, best_epoch, history, started = float("inf"), None, 0, [], time.perf_counter()
+    for epoch in range(1, max_epochs + 1):
+        model.train()
+        train_losses = []
+        for x, y in batches():
+            optimiser.zero_grad()
+            value = loss(model, x, y)
+            value.backward()
+            optimiser.step()
+            train_losses.append(value.item())
+        model.eval()
+        with torch.no_grad():
+            val = loss(model, val_x, val_y).item()
+        history.append({"epoch": epoch, "train": float(np.mean(train_losses)), "validation": val})
+        log(f"{name} epoch {epoch}: train {history[-1]['train']:.5f} validation {val:.5f}")
+        if val < best:
+            best, best_epoch = val, epoch
+            best_state = {k: v.clone() for k, v in model.state_dict().items()}
+        elif epoch - best_epoch >= patience:
+            break
+    model.load_state_dict(best_state)
+    return {"name": name, "kind": kind, "hidden": model.hidden, "channels": channels,
+            "condition": THESIS.get(name), "state_dict": model.state_dict(), "rest": rest,
+            "dataset": _relative(data["dir"]),
+            "fps": fps, "feature_schema": data["manifest"]["feature_schema"], "scaler": data["scaler"],
+            "validation_seconds": held, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
+            "best_validation": best, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
+            "takes": data["manifest"]["takes"]}
+
+
+def _relative(path):
+    path = Path(path).resolve()
+    return str(path.relative_to(REPO) if path.is_relative_to(REPO) else path)
+
+
+def load_model(checkpoint):
+    """(model in eval mode, checkpoint dict) of a checkpoint file or dict."""
+    if not isinstance(checkpoint, dict):
+        checkpoint = torch.load(checkpoint, weights_only=False)
+    model = build(checkpoint["kind"], len(checkpoint["channels"]), checkpoint["hidden"])
+    model.load_state_dict(checkpoint["state_dict"])
+    return model.eval(), checkpoint
+
+
+def save_checkpoint(checkpoint, path):
+    with replacing(path, ".pt") as temporary:
+        torch.save(checkpoint, temporary)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     epilog=__doc__.split("\n\n", 1)[1])
+    parser.add_argument("models", nargs="*", choices=MODELS, default=MODELS, metavar="MODEL",
+                        help=f"which to train (default all: {', '.join(MODELS)})")
+    parser.add_argument("--dataset", type=Path, default=REPO / "build" / "dataset" / "pianist")
+    parser.add_argument("--out", type=Path, default=REPO / "build" / "models")
+    parser.add_argument("--epochs", type=int, help="at most this many epochs (default 50 thesis, 150 cadenza)")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    data = load_set(args.dataset)
+    if data["manifest"]["fps"] != 100:
+        print(f"note: {args.dataset} is at {data['manifest']['fps']} frames/s; the runtime steps models at 100", file=sys.stderr)
+    for name in args.models:
+        checkpoint = train(name, data, args.epochs, args.seed)
+        save_checkpoint(checkpoint, args.out / f"{name}.pt")
+        print(f"{name}: {checkpoint['epochs']} epochs (best {checkpoint['best_epoch']}, validation "
+              f"{checkpoint['best_validation']:.5f}) in {checkpoint['train_seconds']} s -> {args.out / (name + '.pt')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -5,7 +5,7 @@
 
 Every model runs free, as the runtime runs it: from the zero state (the rest pose, no velocity)
 at the first frame of each held-out segment to its last, fed only the music. Compared with:
-`mean pose` (the training data's mean, standing still) and `procedural` (cadenza-cli gestures on
+`mean pose` (the training frames' mean as training.train selects them, standing still) and `procedural` (cadenza-cli gestures on
 the take's audio: per-frame rotation offsets of the 14 joints, applied to the mean pose's bones by
 forward kinematics, each joint's local axes taken as the character's).
 
@@ -18,9 +18,10 @@ Metrics (positions in metres, hip-centred; Hips, always 0, left out of the joint
   Gaussian of sigma 0.08 s (the 5 frames at 60 fps of AIST++'s code); for each music beat (the
   engine's `beat` flag) the distance d to the nearest kinematic beat scores exp(-d^2 / (2 sigma^2))
   with sigma = 0.1 s; the mean over music beats (as in Bailando). No kinematic beat scores 0.
-- freeze: 1 s windows; a window freezes when the mean joint speed stays below 0.02 m/s
-  (`FREEZE_SPEED`) while the ground truth's is above it; the fraction of such windows among
-  those where the truth moves.
+- freeze: 1 s windows; a window freezes when the median over its frames of the mean joint speed
+  is below 0.02 m/s (`FREEZE_SPEED`) while the ground truth's is above it; the fraction of such
+  windows among those where the truth moves. The median, so that a still pose with a twitch on
+  every beat still counts as frozen.
 - quiet energy: the mean joint speed over the quietest third of the windows (engine `rms`),
   divided by the ground truth's there (1 is best; 0 is frozen).
 
@@ -49,7 +50,7 @@ from .engine_features import default_cli
 from .models import COORDS
 from .skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS
 from .take import load_take
-from .train import MODELS, REPO, load_model, load_set
+from .train import MODELS, REPO, load_model, load_set, validation_split
 
 FREEZE_SPEED = 0.02  # m/s, mean over the 13 moving joints
 KINEMATIC_SMOOTHING = 0.08  # s
@@ -95,15 +96,16 @@ def beat_alignment(kinematic, music, sigma=BEAT_SIGMA):
     return float(np.exp(-d ** 2 / (2 * sigma ** 2)).mean())
 
 
-def window_speeds(positions, fps, window=1.0):
+def window_speeds(positions, fps, statistic=np.mean, window=1.0):
+    """`statistic` of the mean joint speed over each whole 1 s window."""
     speed = joint_speed(positions, fps)
     size = int(round(window * fps))
-    return speed[:len(speed) // size * size].reshape(-1, size).mean(axis=1)
+    return statistic(speed[:len(speed) // size * size].reshape(-1, size), axis=1)
 
 
 def freeze_fraction(pred, truth, fps, threshold=FREEZE_SPEED):
-    """Share of the 1 s windows where the truth moves (mean joint speed >= threshold) and pred does not."""
-    p, t = window_speeds(pred, fps), window_speeds(truth, fps)
+    """Share of the 1 s windows where the truth moves (median joint speed >= threshold) and pred does not."""
+    p, t = window_speeds(pred, fps, np.median), window_speeds(truth, fps, np.median)
     moving = t >= threshold
     if not moving.any():
         raise ValueError("the ground truth never moves: nothing to detect a freeze against")
@@ -183,8 +185,7 @@ def evaluate(data, checkpoints, cli=None):
     features = data["manifest"]["features"]
     segments = test_segments(data)
     truth = [unscale(y) for _, _, y, _, _ in segments]
-    train_y = np.concatenate([y for r, _, y in data["segments"] if r["split"] == "train"])
-    rest = unscale(train_y.mean(axis=0))
+    rest = unscale(np.concatenate([y for _, y in validation_split(data)[0]]).mean(axis=0))  # the models' rest pose
     outputs = {"mean pose": [np.repeat(rest[None], len(t), axis=0) for t in truth]}
     rotations = {}
     procedural = []

@@ -4,9 +4,14 @@
     python3 -m training.train thesis-lstm64-PBR --epochs 3 --dataset build/dataset/pianist
 
 (in the toolchain root: `tools/cadenza exec python3 -m training.train ...`). The training set's
-`train` segments are split once more: the last 10 s block of the take's own (un-augmented) train
-frames is held out for validation (early stopping), and every training frame within `gap` seconds
-of it, in every augmented copy, is left out; the `test` segments are never seen here.
+`train` segments are split once more: one 10 s block of the take's own (un-augmented) train frames,
+chosen with the seed, is held out for validation (early stopping), and every training frame within
+`gap` seconds of it, in every augmented copy, is left out; the `test` segments are never seen here.
+
+The mirrored copies are left out unless `--mirrored`: the music of a mirrored copy is the
+original's, so a model that hears only music is asked for two different poses at once and learns
+their average (a symmetric pose, left and right motion cancelling). The time-stretched copies are
+used.
 
 - thesis-lstm64-COND (Bogaers 2020, 3.3.2): 1 s slices (the manifest's slice length), batches of
   32, Adam 1e-3, MSE, its own output fed back from the second frame (the first gets the ground
@@ -35,6 +40,8 @@ from .models import CONDITIONS, COORDS, CadenzaGRU, ThesisLSTM, build
 REPO = Path(__file__).resolve().parent.parent
 THESIS = {f"thesis-lstm64-{c}": c for c in CONDITIONS}
 IMPROVED = "cadenza-gru96"
+IMPROVED_HIDDEN = 96
+IMPROVED_NOISE = 0.05
 MODELS = [*THESIS, IMPROVED]
 
 
@@ -57,13 +64,20 @@ def source_times(record, frames):
     return start + np.arange(frames) * (end - start) / frames
 
 
-def validation_split(data, gap=1.0):
+def model_channels(name, features):
+    """The input channels of model `name`: its thesis condition, or every channel of the training set."""
+    return CONDITIONS[THESIS[name]] if name in THESIS else list(features)
+
+
+def validation_split(data, gap=1.0, mirrored=False, seed=0):
     """(train pieces, validation pieces, validation source seconds): see the module's doc."""
-    train = [s for s in data["segments"] if s[0]["split"] == "train"]
+    train = [s for s in data["segments"] if s[0]["split"] == "train" and (mirrored or "mirror" not in s[0]["variant"])]
     originals = [s for s in train if s[0]["variant"] == "original"]
     if len(originals) < 2:
         raise SystemExit("the training set has too few training segments to hold one out for validation")
-    held = max(originals, key=lambda s: s[0]["source_seconds"][0])
+    longest = max(len(x) for _, x, _ in originals)
+    candidates = [s for s in originals if len(s[1]) == longest]
+    held = candidates[np.random.default_rng(seed).integers(len(candidates))]
     lo, hi = held[0]["source_seconds"]
     pieces = []
     for record, x, y in train:
@@ -122,14 +136,14 @@ def random_windows(pieces, frames, rng):
     return torch.tensor(np.array(xs)), torch.tensor(np.array(ys))
 
 
-def train(name, data, epochs=None, seed=0, log=print):
+def train(name, data, epochs=None, seed=0, mirrored=False, log=lambda line: print(line, flush=True)):
     """Trains model `name` on `data` (load_set); returns its checkpoint dict."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     torch.set_num_threads(1)  # the machine is shared; the models are tiny
     fps = data["manifest"]["fps"]
-    pieces, validation, held = validation_split(data)
-    channels = CONDITIONS[THESIS[name]] if name in THESIS else list(data["manifest"]["features"])
+    pieces, validation, held = validation_split(data, mirrored=mirrored, seed=seed)
+    channels = model_channels(name, data["manifest"]["features"])
     index = channel_index(data, channels)
     pieces = [(x[:, index], y) for x, y in pieces]
     validation = [(x[:, index], y) for x, y in validation]
@@ -148,14 +162,15 @@ def train(name, data, epochs=None, seed=0, log=print):
         def loss(m, x, y):
             return thesis_loss(m, x, y)
     else:
-        model, kind = build(CadenzaGRU.kind, len(channels), 96), CadenzaGRU.kind
+        model, kind = build(CadenzaGRU.kind, len(channels), IMPROVED_HIDDEN), CadenzaGRU.kind
         window, burn_in, lag = 4 * fps, fps // 2, max(1, fps // 10)
         val_x, val_y = slices(validation, min(len(x) for x, _ in validation))
         max_epochs, patience, batch = epochs or 150, 10, 16
 
         def batches():
             x, y = random_windows(pieces, window, rng)
-            return [(x[i:i + batch] + 0.05 * torch.randn_like(x[i:i + batch]), y[i:i + batch]) for i in range(0, len(x), batch)]
+            return [(x[i:i + batch] + IMPROVED_NOISE * torch.randn_like(x[i:i + batch]), y[i:i + batch])
+                    for i in range(0, len(x), batch)]
 
         def loss(m, x, y):
             return improved_loss(m, x, y, rest, burn_in, lag)
@@ -183,12 +198,16 @@ def train(name, data, epochs=None, seed=0, log=print):
         elif epoch - best_epoch >= patience:
             break
     model.load_state_dict(best_state)
+    with torch.no_grad():  # free-running from the rest pose over the whole block, as the runtime runs
+        validation_mse = float(np.mean([torch.mean((model(torch.tensor(x[None]), rest)[0] - torch.tensor(y)) ** 2).item()
+                                        for x, y in validation]))
+    log(f"{name}: free-running validation MSE {validation_mse:.5f}")
     return {"name": name, "kind": kind, "hidden": model.hidden, "channels": channels,
             "condition": THESIS.get(name), "state_dict": model.state_dict(), "rest": rest,
             "dataset": _relative(data["dir"]),
             "fps": fps, "feature_schema": data["manifest"]["feature_schema"], "scaler": data["scaler"],
-            "validation_seconds": held, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
-            "best_validation": best, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
+            "validation_seconds": held, "mirrored": mirrored, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
+            "best_validation": best, "validation_mse": validation_mse, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
             "takes": data["manifest"]["takes"]}
 
 
@@ -220,12 +239,13 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, default=REPO / "build" / "models")
     parser.add_argument("--epochs", type=int, help="at most this many epochs (default 50 thesis, 150 cadenza)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--mirrored", action="store_true", help="train on the mirrored copies too")
     args = parser.parse_args(argv)
     data = load_set(args.dataset)
     if data["manifest"]["fps"] != 100:
         print(f"note: {args.dataset} is at {data['manifest']['fps']} frames/s; the runtime steps models at 100", file=sys.stderr)
     for name in args.models:
-        checkpoint = train(name, data, args.epochs, args.seed)
+        checkpoint = train(name, data, args.epochs, args.seed, args.mirrored)
         save_checkpoint(checkpoint, args.out / f"{name}.pt")
         print(f"{name}: {checkpoint['epochs']} epochs (best {checkpoint['best_epoch']}, validation "
               f"{checkpoint['best_validation']:.5f}) in {checkpoint['train_seconds']} s -> {args.out / (name + '.pt')}")

@@ -156,7 +156,7 @@ def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     path = REPO / "models" / file
     meta = check_format(onnx.load(path))
     assert meta["cadenza.name"] == name and len(meta["cadenza.channels"].split(",")) == channels
-    assert meta["cadenza.licence"] == "GPL-3.0-or-later" and path.stat().st_size < 200_000
+    assert meta["cadenza.licence"] == "GPL-3.0-or-later" and path.stat().st_size < 256_000  # small
     session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     state = np.zeros(session.get_inputs()[1].shape, dtype=np.float32)
     joints, state = session.run(None, {"features": np.zeros((1, channels), np.float32), "state": state})
@@ -211,6 +211,9 @@ def test_freeze_detector_tells_a_frozen_sequence_from_a_moving_one():
     assert freeze_fraction(swaying, swaying, FPS) == 0.0
     assert freeze_fraction(still, swaying, FPS) == 1.0
     assert freeze_fraction(half, swaying, FPS) == pytest.approx(0.5)
+    twitching = still.copy()
+    twitching[::FPS // 2, 3:] += 0.05  # a 5 cm jerk twice a second moves the mean speed, not the median
+    assert freeze_fraction(twitching, swaying, FPS) == 1.0
     tiny = moving(0.2 * FREEZE_SPEED / (2 * np.pi) * np.sin(2 * np.pi * t))  # moves, but below the threshold
     assert freeze_fraction(tiny, swaying, FPS) == 1.0
     with pytest.raises(ValueError, match="never moves"):

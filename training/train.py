@@ -19,10 +19,12 @@ used.
   patience 5 on the validation slices, the best epoch kept.
 - cadenza-gru96: random 4 s windows, batches of 16, Adam 1e-3, Gaussian noise (0.05) on the scaled
   features, free-running from the rest pose; the loss ignores a 0.5 s burn-in and sums position
-  MSE, the MSE of 0.1 s displacements (velocity) and the squared difference of each window's mean
+  MSE, the MSE of 0.1 s displacements (velocity), the squared difference of each window's mean
   absolute 0.1 s displacement per coordinate from the truth's (motion energy: against the
-  regression to a still mean pose). At most 150 epochs, patience 10 on the free-running validation
-  segment's loss, the best epoch kept.
+  regression to a still mean pose) and 4 times the squared mean offset of each window from the
+  rest pose (posture: a posture guessed from music alone does not carry over to new music, the
+  motion around it does; the weight was chosen on the validation block among 0, 1, 4 and 10). At
+  most 150 epochs, patience 10 on the free-running validation segment's loss, the best epoch kept.
 """
 
 import argparse
@@ -114,12 +116,14 @@ def thesis_loss(model, x, y):
     return torch.mean((model(x[:, 1:], y[:, 0]) - y[:, 1:]) ** 2)
 
 
-def improved_loss(model, x, y, rest, burn_in, lag):
+def improved_loss(model, x, y, rest, burn_in, lag, posture_weight=4.0):
     out = model(x, rest)[:, burn_in:]
     y = y[:, burn_in:]
     d_out, d_y = out[:, lag:] - out[:, :-lag], y[:, lag:] - y[:, :-lag]
     energy = (d_out.abs().mean(dim=1) - d_y.abs().mean(dim=1)) ** 2
-    return torch.mean((out - y) ** 2) + torch.mean((d_out - d_y) ** 2) + torch.mean(energy)
+    posture = (out - rest).mean(dim=1) ** 2
+    return (torch.mean((out - y) ** 2) + torch.mean((d_out - d_y) ** 2) + torch.mean(energy)
+            + posture_weight * torch.mean(posture))
 
 
 def random_windows(pieces, frames, rng):
@@ -136,7 +140,7 @@ def random_windows(pieces, frames, rng):
     return torch.tensor(np.array(xs)), torch.tensor(np.array(ys))
 
 
-def train(name, data, epochs=None, seed=0, mirrored=False, log=lambda line: print(line, flush=True)):
+def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, log=lambda line: print(line, flush=True)):
     """Trains model `name` on `data` (load_set); returns its checkpoint dict."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
@@ -159,8 +163,7 @@ def train(name, data, epochs=None, seed=0, mirrored=False, log=lambda line: prin
             order = torch.randperm(len(train_x))
             return [(train_x[order[i:i + batch]], train_y[order[i:i + batch]]) for i in range(0, len(order), batch)]
 
-        def loss(m, x, y):
-            return thesis_loss(m, x, y)
+        loss = thesis_loss
     else:
         model, kind = build(CadenzaGRU.kind, len(channels), IMPROVED_HIDDEN), CadenzaGRU.kind
         window, burn_in, lag = 4 * fps, fps // 2, max(1, fps // 10)
@@ -173,7 +176,7 @@ def train(name, data, epochs=None, seed=0, mirrored=False, log=lambda line: prin
                     for i in range(0, len(x), batch)]
 
         def loss(m, x, y):
-            return improved_loss(m, x, y, rest, burn_in, lag)
+            return improved_loss(m, x, y, rest, burn_in, lag, posture_weight)
     if len(val_x) == 0:
         raise SystemExit("the validation block is shorter than one training window")
     optimiser = torch.optim.Adam(model.parameters(), lr=1e-3)
@@ -201,13 +204,15 @@ def train(name, data, epochs=None, seed=0, mirrored=False, log=lambda line: prin
     with torch.no_grad():  # free-running from the rest pose over the whole block, as the runtime runs
         validation_mse = float(np.mean([torch.mean((model(torch.tensor(x[None]), rest)[0] - torch.tensor(y)) ** 2).item()
                                         for x, y in validation]))
-    log(f"{name}: free-running validation MSE {validation_mse:.5f}")
+    still = float(np.mean([np.mean((y - rest.numpy()) ** 2) for _, y in validation]))
+    log(f"{name}: free-running validation MSE {validation_mse:.5f} (the rest pose standing still: {still:.5f})")
     return {"name": name, "kind": kind, "hidden": model.hidden, "channels": channels,
             "condition": THESIS.get(name), "state_dict": model.state_dict(), "rest": rest,
             "dataset": _relative(data["dir"]),
             "fps": fps, "feature_schema": data["manifest"]["feature_schema"], "scaler": data["scaler"],
             "validation_seconds": held, "mirrored": mirrored, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
-            "best_validation": best, "validation_mse": validation_mse, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
+            "best_validation": best, "validation_mse": validation_mse, "validation_mse_rest_pose": still,
+            "posture_weight": posture_weight if name == IMPROVED else None, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
             "takes": data["manifest"]["takes"]}
 
 
@@ -240,12 +245,13 @@ def main(argv=None):
     parser.add_argument("--epochs", type=int, help="at most this many epochs (default 50 thesis, 150 cadenza)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--mirrored", action="store_true", help="train on the mirrored copies too")
+    parser.add_argument("--posture-weight", type=float, default=4.0, help="cadenza-gru's posture loss weight (default 4)")
     args = parser.parse_args(argv)
     data = load_set(args.dataset)
     if data["manifest"]["fps"] != 100:
         print(f"note: {args.dataset} is at {data['manifest']['fps']} frames/s; the runtime steps models at 100", file=sys.stderr)
     for name in args.models:
-        checkpoint = train(name, data, args.epochs, args.seed, args.mirrored)
+        checkpoint = train(name, data, args.epochs, args.seed, args.mirrored, args.posture_weight)
         save_checkpoint(checkpoint, args.out / f"{name}.pt")
         print(f"{name}: {checkpoint['epochs']} epochs (best {checkpoint['best_epoch']}, validation "
               f"{checkpoint['best_validation']:.5f}) in {checkpoint['train_seconds']} s -> {args.out / (name + '.pt')}")

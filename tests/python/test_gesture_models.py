@@ -106,7 +106,7 @@ def test_onnx_matches_pytorch_frame_by_frame_with_the_state_carried(checkpoints,
         for frame in raw:
             out, state = session.run(["joints", "state_out"], {"features": frame[None], "state": state})
             got.append(out[0])
-        assert np.abs(np.array(got) - expected).max() < 1e-4, name
+        assert np.abs(np.array(got) - expected).max() < 1e-5, name  # the issue asks 1e-5, the brief 1e-4
         assert np.ptp(np.array(got)[:, 3:], axis=0).max() > 1e-3, f"{name}: the output never moves"
 
 

@@ -33,7 +33,6 @@ Writes OUT/evaluation.json, OUT/evaluation.md (the table) and PNG plots (to --pl
 """
 
 import argparse
-import json
 import subprocess
 import sys
 import tempfile
@@ -243,7 +242,7 @@ def table(results):
     return "\n".join(lines)
 
 
-def plot(outputs, truth, results, fps, out_dir: Path, improved, thesis):
+def plot(outputs, truth, fps, out_dir: Path, improved, thesis):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -295,7 +294,7 @@ def main(argv=None):
     if not checkpoints:
         raise SystemExit(f"no checkpoints in {args.models}: train with python3 -m training.train")
     results, outputs, truth, context = evaluate(data, checkpoints)
-    plots = plot(outputs, truth, results, context["fps"], args.plots or args.out, MODELS[-1], "thesis-lstm64-PBR")
+    plots = plot(outputs, truth, context["fps"], args.plots or args.out, MODELS[-1], "thesis-lstm64-PBR")
     markdown = table(results)
     write_json(args.out / "evaluation.json", {"dataset": str(args.dataset), "context": context, "results": results,
                                               "plots": [str(p) for p in plots]})

@@ -142,8 +142,7 @@ def to_onnx(checkpoint, licence=LICENCE) -> onnx.ModelProto:
     a, b = _scaling(checkpoint["scaler"]["features"], checkpoint["channels"])
     x = g.op("Add", g.op("Mul", "features", g.const(a, "feature_scale")), g.const(b, "feature_offset"))
     rest = np.asarray(checkpoint["rest"], dtype=np.float64)
-    step = _thesis_step if isinstance(model, ThesisLSTM) else _gru_step
-    assert isinstance(model, (ThesisLSTM, CadenzaGRU))
+    step = {ThesisLSTM: _thesis_step, CadenzaGRU: _gru_step}[type(model)]
     y, state_out = step(g, w, x, "state", rest)
     joints_scaler = checkpoint["scaler"]["joints"]
     low, high = np.asarray(joints_scaler["min"]), np.asarray(joints_scaler["max"])

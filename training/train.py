@@ -37,7 +37,7 @@ import numpy as np
 import torch
 
 from .atomic import replacing
-from .models import CONDITIONS, COORDS, CadenzaGRU, ThesisLSTM, build
+from .models import CONDITIONS, CadenzaGRU, ThesisLSTM, build
 
 REPO = Path(__file__).resolve().parent.parent
 THESIS = {f"thesis-lstm64-{c}": c for c in CONDITIONS}

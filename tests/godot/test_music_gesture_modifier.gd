@@ -372,3 +372,11 @@ func test_live_midi_notes_drive_the_gestures() -> void:
 	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f" % pitch)
 	modifier.midi_input = false
 	assert_eq(modifier._get_configuration_warnings().size(), 1, "no source again")
+
+
+func test_the_shipped_default_model_loads_and_moves_the_body() -> void:
+	var modifier := _rigged(_only({}))
+	var skeleton := modifier.get_parent() as Skeleton3D
+	modifier.model = ProjectSettings.globalize_path("res://").path_join("../models/default.onnx")
+	assert_eq(modifier._get_configuration_warnings().size(), 1, "only the missing source")
+	assert_true(_motion(modifier.bake_animation(_clicks, 30), skeleton) > 0.01)

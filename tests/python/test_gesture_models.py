@@ -18,6 +18,12 @@ from training.skeleton import COORDINATE_NAMES, JOINT_INDEX, JOINTS, rest_positi
 from training.train import load_model, train, validation_split
 
 REPO = Path(__file__).resolve().parents[2]
+
+
+def engine_schema_version():
+    """The feature schema the C++ engine computes now: models must declare it."""
+    header = (REPO / "gdextension" / "core" / "features" / "feature_schema.h").read_text()
+    return int(re.search(r"schema_version = (\d+);", header).group(1))
 FPS = 100
 CHANNELS = ["pitch", "beat", "rms", "onset_strength", "constant"]
 
@@ -40,7 +46,7 @@ def synthetic_set(seed=0):
     low[-1] = high[-1] = 5.0  # a channel constant in training scales to 0
     scaler = {"features": {"names": CHANNELS, "min": low.tolist(), "max": high.tolist()},
               "joints": {"names": list(COORDINATE_NAMES), "min": [-0.5] * COORDS, "max": [0.5] * COORDS}}
-    manifest = {"fps": FPS, "slice_frames": FPS, "features": CHANNELS, "feature_schema": {"schema_version": 1}, "takes": []}
+    manifest = {"fps": FPS, "slice_frames": FPS, "features": CHANNELS, "feature_schema": {"schema_version": engine_schema_version()}, "takes": []}
     return {"dir": REPO / "build" / "synthetic", "manifest": manifest, "scaler": scaler, "segments": segments}
 
 
@@ -128,7 +134,7 @@ def check_format(proto):
     assert [v.name for v in proto.graph.output] == ["joints", "state_out"]
     assert shapes["features"] == ([1, f], onnx.TensorProto.FLOAT) and shapes["state"] == ([1, s], onnx.TensorProto.FLOAT)
     assert shapes["joints"] == ([1, 42], onnx.TensorProto.FLOAT) and shapes["state_out"] == ([1, s], onnx.TensorProto.FLOAT)
-    assert s > 0 and meta["cadenza.format"] == "1" and meta["cadenza.schema_version"] == "1"
+    assert s > 0 and meta["cadenza.format"] == "1" and meta["cadenza.schema_version"] == str(engine_schema_version())
     assert meta["cadenza.frame_rate"] == "100" and meta["cadenza.joints"] == ",".join(JOINTS)
     rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
     assert rest.shape == (42,) and np.isfinite(rest).all() and np.abs(rest[:3]).max() < 1e-6

@@ -153,6 +153,7 @@ def list_extension(target, source, env):
 extension_list = env.Command("godot_project/.godot/extension_list.cfg", gdextension_file, list_extension)
 
 cli = env.Program(f"{build_dir}/cadenza-cli", objects(sorted(Glob("gdextension/cli/*.cpp"))), LIBS=[core] + env["LIBS"])
+benchmark_model = env.Program(f"{build_dir}/benchmark-model", objects(["tools/benchmark_model.cpp"]), LIBS=[core] + env["LIBS"])
 
 unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core] + env["LIBS"])
 
@@ -163,4 +164,4 @@ if env["fuzz"]:
                          LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
 else:
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-    Default(library, extension_list, cli, unit_tests, "compiledb")
+    Default(library, extension_list, cli, benchmark_model, unit_tests, "compiledb")

@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""Times one step of the learned gesture models: the C++ runtime beside PyTorch eager, in one run.
+
+    tools/cadenza build target=template_release
+    tools/cadenza exec python3 training/benchmark_model.py [--steps 20000]
+
+Prints figures; asserts nothing. For each shipped model (models/*.onnx): the C++ runtime
+(build/<variant>/benchmark-model: one model, and 100 characters each with their own model), then
+the same architecture in PyTorch eager, one step per call under torch.no_grad() at batch 1 and
+batch 100, and onnxruntime from Python at batch 1. One thread everywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from training.models import COORDS, CadenzaGRU, ThesisLSTM  # noqa: E402
+
+
+def cpp(binary: Path, model: Path, steps: int) -> str:
+    out = subprocess.run([str(binary), str(model), str(steps)], capture_output=True, text=True, check=True)
+    return out.stdout.strip().replace("\n", "; ")
+
+
+def per_step(fn, steps: int) -> float:
+    for _ in range(50):
+        fn()
+    start = time.perf_counter()
+    for _ in range(steps):
+        fn()
+    return (time.perf_counter() - start) / steps * 1e6
+
+
+def torch_eager(kind: str, features: int, batch: int, steps: int) -> float:
+    import torch
+
+    torch.set_num_threads(1)
+    x = torch.rand(batch, features)
+    with torch.no_grad():
+        if kind == "gru":
+            model = CadenzaGRU(features).eval()
+            h = torch.zeros(1, batch, model.hidden)
+            share = torch.sigmoid(model.smoothing_logit)
+            offset = torch.zeros(batch, COORDS)
+
+            def step():
+                nonlocal h, offset
+                y, h = model.gru(x[:, None], h)
+                offset = offset + share * (model.output(y[:, 0]) - offset)
+        else:
+            model = ThesisLSTM(features).eval()
+            state = (torch.zeros(batch, 64), torch.zeros(batch, 64), torch.zeros(batch, COORDS), torch.zeros(batch, COORDS))
+
+            def step():
+                nonlocal state
+                _, state = model.step(x, state)
+        return per_step(step, steps) / batch
+
+
+def onnxruntime_python(model: Path, steps: int) -> float:
+    import onnxruntime
+
+    options = onnxruntime.SessionOptions()
+    options.intra_op_num_threads = options.inter_op_num_threads = 1
+    session = onnxruntime.InferenceSession(str(model), options, providers=["CPUExecutionProvider"])
+    features = np.random.rand(*session.get_inputs()[0].shape).astype(np.float32)
+    state = np.zeros(session.get_inputs()[1].shape, np.float32)
+    return per_step(lambda: session.run(None, {"features": features, "state": state}), steps)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=20000)
+    args = parser.parse_args()
+    binary = next((p for p in (REPO / "build" / v / "benchmark-model" for v in ("template_release", "template_debug"))
+                   if p.exists()), None)
+    if binary is None:
+        sys.exit("build/*/benchmark-model is missing: run tools/cadenza build target=template_release")
+    print(f"C++ runtime: {binary.relative_to(REPO)}; {os.cpu_count()} cores, one thread each")
+    for model, kind, features in ((REPO / "models" / "default.onnx", "gru", 49),
+                                  (REPO / "models" / "thesis-lstm64-pbr.onnx", "lstm", 3)):
+        print(f"\n{model.name}")
+        print(f"  C++ onnxruntime:              {cpp(binary, model, args.steps)}")
+        for batch in (1, 100):
+            print(f"  PyTorch eager, batch {batch:3d}:     "
+                  f"{torch_eager(kind, features, batch, max(200, args.steps // (10 * batch))):.2f} us per character-step")
+        print(f"  onnxruntime Python, batch 1: {onnxruntime_python(model, args.steps // 4):.2f} us per step")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -62,7 +62,7 @@
 			<param index="0" name="index" type="int" />
 			<param index="1" name="strength" type="float" />
 			<description>
-				A beat of the music at the heard position: [param index] counts beats since the modifier started, [param strength] is the beat's accent, 0 to 1.
+				A beat of the music at the heard position: [param index] counts the beats signalled since the modifier started (1, 2, 3, ...), [param strength] is the beat's accent, 0 to 1. After a seek, the gestures are warmed up over the music before the new position without signals.
 			</description>
 		</signal>
 		<signal name="onset">

@@ -15,6 +15,9 @@ namespace {
 // After a seek, the gestures are run over this much music before the new position, silently, so
 // the beat clock and the smoothed levels are where they would have been.
 constexpr int64_t warmup_frames = 2 * MusicGestureModifier3D::frame_rate;
+// The heard position wobbles back by up to a mix (93 ms headless) as mixes land; only a bigger step
+// back is a seek. Within it the gestures just wait for the position to catch up.
+constexpr int64_t seek_frames = MusicGestureModifier3D::frame_rate / 8;
 
 // What the modifier needs of a player, 2D-less or 3D.
 struct PlayerState {
@@ -332,14 +335,11 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 	engine_.step(frame);
 	last_frame_ = frame;
 	const gestures::GestureEvents &events = engine_.events();
-	if (events.beat) {
-		++beats_;
-	}
 	if (!with_signals) {
 		return;
 	}
 	if (events.beat) {
-		emit_signal(gd::detail::intern("beat"), beats_, double{events.beat_strength});
+		emit_signal(gd::detail::intern("beat"), ++beats_, double{events.beat_strength});
 	}
 	if (events.onset) {
 		emit_signal(gd::detail::intern("onset"), double{events.onset_strength});
@@ -352,7 +352,7 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *analysis) {
 	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
 	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
-	if (target < next_frame_ - 1 || target - next_frame_ > warmup_frames) {
+	if (target < next_frame_ - seek_frames || target - next_frame_ > warmup_frames) {
 		engine_.reset(); // a seek: start over just before the new position
 		if (model_) {
 			model_->reset();

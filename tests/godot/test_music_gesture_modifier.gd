@@ -380,3 +380,44 @@ func test_the_shipped_default_model_loads_and_moves_the_body() -> void:
 	modifier.model = ProjectSettings.globalize_path("res://").path_join("../models/default.onnx")
 	assert_eq(modifier._get_configuration_warnings().size(), 1, "only the missing source")
 	assert_true(_motion(modifier.bake_animation(_clicks, 30), skeleton) > 0.01)
+
+
+func test_changes_while_the_music_plays_cause_no_errors() -> void:
+	var skeleton := _humanoid()
+	add_child_autofree(skeleton)
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	skeleton.add_child(player)
+	var first := MusicGestureModifier3D.new()
+	var second := MusicGestureModifier3D.new()  # two on one skeleton
+	for modifier in [first, second]:
+		skeleton.add_child(modifier)
+		modifier.source = modifier.get_path_to(player)
+	player.play()
+	var other := _humanoid()
+	add_child_autofree(other)
+	for round in 12:
+		await get_tree().process_frame
+		match round % 6:
+			0:
+				first.profile = GestureProfile.preset(["still", "rhythmic"][round % 2])
+			1:
+				second.expressiveness = 0.2 * round
+			2:
+				first.reparent(other)  # leaves the player's skeleton, keeps its NodePath
+			3:
+				first.reparent(skeleton)
+				player.seek(randf_range(0.0, SECONDS - 1.0))
+			4:
+				second.model = _test_model("linear.onnx")
+			5:
+				second.bone_map = null
+	var third := MusicGestureModifier3D.new()
+	skeleton.add_child(third)
+	third.source = third.get_path_to(player)
+	await get_tree().process_frame
+	third.free()  # freed while its analysis may still be running
+	second.free()
+	await get_tree().process_frame
+	player.stop()
+	assert_true(is_instance_valid(first))

@@ -2,6 +2,7 @@ extends "../godot_runner/test_case.gd"
 ## MusicGestureModifier3D on a humanoid, with music the test makes: a click track as an
 ## AudioStreamWAV, analysed by the real feature engine through the stream's own playback.
 
+const Bake := preload("res://addons/cadenza/bake.gd")
 const BPM := 120.0
 const SECONDS := 10.0
 const RATE := 44100
@@ -421,3 +422,29 @@ func test_changes_while_the_music_plays_cause_no_errors() -> void:
 	await get_tree().process_frame
 	player.stop()
 	assert_true(is_instance_valid(first))
+
+
+func test_bake_to_file_writes_whole_files_and_keeps_existing_ones() -> void:
+	var modifier := _rigged()
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	modifier.get_parent().add_child(player)
+	modifier.source = modifier.get_path_to(player)
+	var path := "user://cadenza_bake_test.tres"
+	DirAccess.remove_absolute(path)
+	assert_eq(Bake.bake_to_file(modifier, path, 10), OK)
+	var baked: Animation = ResourceLoader.load(path, "", ResourceLoader.CACHE_MODE_IGNORE)
+	assert_eq(baked.get_track_count(), 15)
+	var before := FileAccess.get_file_as_bytes(path)
+	expect_engine_error("exists; it was left as it is")
+	assert_eq(Bake.bake_to_file(modifier, path, 30), ERR_ALREADY_EXISTS)
+	assert_eq(FileAccess.get_file_as_bytes(path), before, "not overwritten unasked")
+	assert_eq(Bake.bake_to_file(modifier, path, 30, true), OK)
+	assert_ne(FileAccess.get_file_as_bytes(path), before, "overwritten when asked")
+	assert_false(FileAccess.file_exists("user://cadenza_bake_test.partial.tres"))
+	expect_engine_error("bake to a .res or .tres file")
+	assert_eq(Bake.bake_to_file(modifier, "user://dance.anim"), ERR_FILE_BAD_PATH)
+	modifier.source = NodePath()
+	expect_engine_error("set the modifier's source")
+	assert_eq(Bake.bake_to_file(modifier, "user://cadenza_unused.res"), ERR_UNCONFIGURED)
+	DirAccess.remove_absolute(path)

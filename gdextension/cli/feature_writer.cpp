@@ -60,25 +60,78 @@ std::string schema_path_for(const std::string &features_path) {
 	return (has_extension ? features_path.substr(0, dot) : features_path) + ".schema.json";
 }
 
-bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error) {
-	static_assert(sizeof(float) == 4);
-	// NumPy format 1.0: magic, version, little-endian header length, a dict padded to 64 bytes.
-	std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(frames.size()) + ", " +
-						 std::to_string(features::channel_count) + "), }";
+namespace {
+
+// NumPy format 1.0: magic, version, little-endian header length, a dict padded to 64 bytes.
+std::string npy_preamble(int64_t rows, int64_t columns) {
+	std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(rows) + ", " +
+						 std::to_string(columns) + "), }";
 	const size_t preamble = 10;
 	header.append(63 - (preamble + header.size()) % 64, ' ');
 	header += '\n';
+	const auto length = static_cast<uint16_t>(header.size());
+	return std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(length & 0xff) + static_cast<char>(length >> 8) +
+		   header;
+}
+
+} // namespace
+
+bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error) {
+	static_assert(sizeof(float) == 4);
+	const std::string preamble = npy_preamble(static_cast<int64_t>(frames.size()), features::channel_count);
 	return write_atomically(path, error, [&](std::ofstream &out) {
-		out.write("\x93NUMPY\x01\x00", 8);
-		const uint16_t length = static_cast<uint16_t>(header.size());
-		const char length_bytes[2] = {static_cast<char>(length & 0xff), static_cast<char>(length >> 8)};
-		out.write(length_bytes, 2);
-		out.write(header.data(), static_cast<std::streamsize>(header.size()));
+		out.write(preamble.data(), static_cast<std::streamsize>(preamble.size()));
 		for (const features::Frame &frame : frames) {
 			out.write(reinterpret_cast<const char *>(frame.values.data()),
 					static_cast<std::streamsize>(sizeof(frame.values)));
 		}
 	});
+}
+
+bool write_npy_matrix(
+		const std::string &path, int64_t rows, int64_t columns, const std::vector<float> &values, std::string *error) {
+	const std::string preamble = npy_preamble(rows, columns);
+	return write_atomically(path, error, [&](std::ofstream &out) {
+		out.write(preamble.data(), static_cast<std::streamsize>(preamble.size()));
+		out.write(reinterpret_cast<const char *>(values.data()),
+				static_cast<std::streamsize>(values.size() * sizeof(float)));
+	});
+}
+
+bool read_npy(const std::string &path, int64_t frame_rate, std::vector<features::Frame> *frames, std::string *error) {
+	std::ifstream in(path, std::ios::binary);
+	char magic[10] = {};
+	if (!in || !in.read(magic, 10) || std::string(magic, 6) != "\x93NUMPY" || magic[6] != 1) {
+		*error = "'" + path + "' is not a NumPy .npy file (format 1.0)";
+		return false;
+	}
+	const size_t length = static_cast<unsigned char>(magic[8]) | (static_cast<unsigned char>(magic[9]) << 8);
+	std::string header(length, '\0');
+	in.read(header.data(), static_cast<std::streamsize>(length));
+	const std::string shape_key = "'shape': (";
+	const size_t shape = header.find(shape_key);
+	if (!in || header.find("'descr': '<f4'") == std::string::npos ||
+			header.find("'fortran_order': False") == std::string::npos || shape == std::string::npos) {
+		*error = "'" + path + "' is not a float32, row-major matrix";
+		return false;
+	}
+	long long rows = 0, columns = 0;
+	if (std::sscanf(header.c_str() + shape + shape_key.size(), "%lld, %lld)", &rows, &columns) != 2 ||
+			columns != features::channel_count || rows < 0 || rows > 100'000'000) {
+		*error = "'" + path + "' is not a features matrix of " + std::to_string(features::channel_count) + " channels";
+		return false;
+	}
+	frames->resize(static_cast<size_t>(rows));
+	for (long long k = 0; k < rows; ++k) {
+		features::Frame &frame = (*frames)[static_cast<size_t>(k)];
+		frame.index = k;
+		frame.time = static_cast<double>(k) / static_cast<double>(frame_rate);
+		if (!in.read(reinterpret_cast<char *>(frame.values.data()), sizeof(frame.values))) {
+			*error = "'" + path + "' ends before its " + std::to_string(rows) + " frames (truncated?)";
+			return false;
+		}
+	}
+	return true;
 }
 
 bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error) {

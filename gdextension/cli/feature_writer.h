@@ -27,6 +27,12 @@ struct FeatureMetadata {
 // The schema file's path for a features file: OUT.npy -> OUT.schema.json.
 std::string schema_path_for(const std::string &features_path);
 bool write_npy(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
+// A float32 matrix, rows x columns, row-major.
+bool write_npy_matrix(
+		const std::string &path, int64_t rows, int64_t columns, const std::vector<float> &values, std::string *error);
+// Frames from a features .npy as write_npy writes them (float32, frames x channel_count). Frame k
+// gets index k and time k / frame_rate.
+bool read_npy(const std::string &path, int64_t frame_rate, std::vector<features::Frame> *frames, std::string *error);
 bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
 // time, beat, rms, loudness_db, then per joint <Joint>_x/_y/_z (rotation vector, degrees) and
 // root_x/_y/_z (cm).

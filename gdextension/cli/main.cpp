@@ -7,12 +7,15 @@
 // `features` writes the feature frames of the audio or MIDI file IN to OUT (.npy with
 // OUT.schema.json beside it, or CSV), computed by the same feature engine the Godot node runs.
 // `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame.
+//   cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy
+// runs a learned model (models/FORMAT.md) through the C++ runtime over a features file.
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/midi_render.h"
 #include "core/midi/smf_reader.h"
 #include "core/midi/symbolic_analyzer.h"
+#include "core/model/gesture_model.h"
 
 #include <unistd.h>
 
@@ -44,7 +47,11 @@ constexpr const char *usage_text =
 		"usage: cadenza-cli gestures IN --out OUT.csv [--profile NAME|FILE] and the options above\n"
 		"  the procedural gestures' offsets for every frame of IN: per joint, a rotation vector in\n"
 		"  degrees (x: forward pitch, y: turn left, z: tilt right), and the root's displacement in cm\n"
-		"  --profile a preset (still, normal, exaggerated, rhythmic; default normal) or a profile file\n";
+		"  --profile a preset (still, normal, exaggerated, rhythmic; default normal) or a profile file\n"
+		"\n"
+		"usage: cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy\n"
+		"  a learned model's predicted joints (frames x 42: 14 joints, x y z, hip-centred metres) for a\n"
+		"  features file from `cadenza-cli features` (its schema file beside it)\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -323,6 +330,73 @@ int gestures_command(int argc, char **argv) {
 	return 0;
 }
 
+// The number after `"key": ` in a schema file's text, or -1.
+long long schema_number(const std::string &text, const std::string &key) {
+	const size_t at = text.find("\"" + key + "\": ");
+	return at == std::string::npos ? -1 : std::atoll(text.c_str() + at + key.size() + 4);
+}
+
+int model_command(int argc, char **argv) {
+	std::string model_path, features_path, out;
+	for (int i = 0; i < argc; ++i) {
+		const std::string arg = argv[i];
+		if (arg == "--out" && i + 1 < argc) {
+			out = argv[++i];
+		} else if (!arg.empty() && arg[0] == '-') {
+			return usage(("unknown option " + arg).c_str());
+		} else if (model_path.empty()) {
+			model_path = arg;
+		} else if (features_path.empty()) {
+			features_path = arg;
+		} else {
+			return usage("model takes MODEL and FEATURES");
+		}
+	}
+	if (model_path.empty() || features_path.empty() || out.empty()) {
+		return usage("model needs MODEL, FEATURES and --out OUT");
+	}
+	std::string error;
+	auto model = model::GestureModel::load_file(model_path, &error);
+	if (!model) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	const std::string schema_path = cli::schema_path_for(features_path);
+	std::ifstream schema_file(schema_path);
+	const std::string schema((std::istreambuf_iterator<char>(schema_file)), std::istreambuf_iterator<char>());
+	const long long schema_version = schema_number(schema, "schema_version"),
+					rate = schema_number(schema, "frame_rate");
+	if (schema_version != features::schema_version || rate != model->info().frame_rate) {
+		std::fprintf(stderr,
+				"cadenza-cli: '%s' says schema %lld at %lld frames/s; the model needs schema %d at %d frames/s "
+				"(recompute the features with cadenza-cli features --fps %d)\n",
+				schema_path.c_str(), schema_version, rate, features::schema_version, model->info().frame_rate,
+				model->info().frame_rate);
+		return 1;
+	}
+	std::vector<features::Frame> frames;
+	if (!cli::read_npy(features_path, rate, &frames, &error)) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	std::vector<float> joints;
+	joints.reserve(frames.size() * 3 * body::joint_count);
+	for (const features::Frame &frame : frames) {
+		for (const Vec3 &joint : model->step(frame)) {
+			joints.insert(joints.end(), {joint.x, joint.y, joint.z});
+		}
+	}
+	if (!model->failure().empty()) {
+		std::fprintf(stderr, "cadenza-cli: warning: the model failed (%s); those frames hold its rest pose\n",
+				model->failure().c_str());
+	}
+	if (!cli::write_npy_matrix(out, static_cast<int64_t>(frames.size()), 3 * body::joint_count, joints, &error)) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	return 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
@@ -331,6 +405,9 @@ int main(int argc, char **argv) {
 	}
 	if (argc >= 2 && std::strcmp(argv[1], "gestures") == 0) {
 		return gestures_command(argc - 2, argv + 2);
+	}
+	if (argc >= 2 && std::strcmp(argv[1], "model") == 0) {
+		return model_command(argc - 2, argv + 2);
 	}
 	if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
 		std::fputs(usage_text, stdout);

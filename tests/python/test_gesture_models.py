@@ -2,7 +2,11 @@
 export against PyTorch frame by frame and against models/FORMAT.md, the shipped model files, and
 the evaluation metrics on signals whose answers are known."""
 
+import json
+import os
 import re
+import subprocess
+import wave
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +28,8 @@ def engine_schema_version():
     """The feature schema the C++ engine computes now: models must declare it."""
     header = (REPO / "gdextension" / "core" / "features" / "feature_schema.h").read_text()
     return int(re.search(r"schema_version = (\d+);", header).group(1))
+
+
 FPS = 100
 CHANNELS = ["pitch", "beat", "rms", "onset_strength", "constant"]
 
@@ -141,6 +147,51 @@ def check_format(proto):
     assert meta["cadenza.name"] and meta["cadenza.description"] and "\n" not in meta["cadenza.description"]
     assert meta["cadenza.licence"]
     return meta
+
+
+def test_the_cpp_runtime_runs_an_exported_model_as_pytorch_does(checkpoints, tmp_path):
+    """The whole chain: trained here, exported, run by the C++ runtime (cadenza-cli model) over a
+    features file, against PyTorch on the same frames."""
+    cli = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
+    # The engine's own schema file (from half a second of silence) names the columns.
+    with wave.open(str(tmp_path / "quiet.wav"), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(44100)
+        w.writeframes(bytes(44100))
+    made = subprocess.run([str(cli), "features", str(tmp_path / "quiet.wav"), "--out", str(tmp_path / "f.npy"),
+                           "--quiet"], capture_output=True, text=True, timeout=120)
+    assert made.returncode == 0, made.stderr
+    schema = json.loads((tmp_path / "f.schema.json").read_text())
+    names = [c["name"] for c in schema["channels"]]
+    data, trained = checkpoints
+    _, x, _ = data["segments"][-1]
+    checkpoint = trained["thesis-lstm64-PBR"]  # pitch, beat, rms: engine channels
+    index = [CHANNELS.index(c) for c in checkpoint["channels"]]
+    model, _ = load_model(checkpoint)
+    with torch.no_grad():
+        expected = model(torch.tensor(x[None, :, index]), checkpoint["rest"])[0].numpy()
+    joints = data["scaler"]["joints"]
+    low, high = np.asarray(joints["min"]), np.asarray(joints["max"])
+    expected = (expected + 1.0) / 2.0 * (high - low) + low
+    # The raw features in a full-width engine file, each in its schema column.
+    raw = _raw_features(data, x)
+    features = np.zeros((len(raw), len(names)), np.float32)
+    for c in checkpoint["channels"]:
+        features[:, names.index(c)] = raw[:, CHANNELS.index(c)]
+    np.save(tmp_path / "f.npy", features)  # the frames replaced, the engine's schema file kept
+    export(checkpoint, tmp_path / "m.onnx")
+    run = subprocess.run([str(cli), "model", str(tmp_path / "m.onnx"), str(tmp_path / "f.npy"), "--out",
+                          str(tmp_path / "j.npy")], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    got = np.load(tmp_path / "j.npy")
+    assert got.shape == expected.shape
+    assert np.abs(got - expected).max() < 1e-4
+    # A features file from another schema is refused, naming both.
+    (tmp_path / "f.schema.json").write_text(json.dumps(dict(schema, schema_version=1)))
+    run = subprocess.run([str(cli), "model", str(tmp_path / "m.onnx"), str(tmp_path / "f.npy"), "--out",
+                          str(tmp_path / "k.npy")], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1 and "schema 1" in run.stderr and not (tmp_path / "k.npy").exists()
 
 
 def test_the_export_follows_the_format(checkpoints, tmp_path):

@@ -96,5 +96,7 @@ func _init() -> void:
 				% [count, cadenza, look_at, result.bare / 1000.0, cadenza / maxf(look_at, 1e-6)]
 			)
 		)
+	player.stop()  # a player freed while it plays leaves its playback to the audio server at exit
+	await create_timer(0.2).timeout
 	player.free()
 	quit(0)

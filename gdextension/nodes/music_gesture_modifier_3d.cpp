@@ -353,10 +353,9 @@ void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *an
 	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
 	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
 	if (target < next_frame_ - seek_frames || target - next_frame_ > warmup_frames) {
-		engine_.reset(); // a seek: start over just before the new position
-		if (model_) {
-			model_->reset();
-		}
+		// A seek (or music starting after silence): the gestures run on through the music just
+		// before the new position, silently, so the beat clock and levels are where they would be.
+		// Nothing is reset, so breathing and posture carry on without a jump.
 		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
 		quiet_until_ = target; // the warm-up's beats were not heard: no signals for them
 	}

@@ -7,27 +7,9 @@ extends SceneTree
 ## Godot's own LookAtModifier3D on the head give the peer figure, and without any modifier the
 ## baseline that both are measured above.
 
+const ClickTrack := preload("../tests/godot/click_track.gd")
 const FRAMES := 600
 const COUNTS := [1, 10, 100]
-
-
-func _clicks(seconds: float) -> AudioStreamWAV:
-	var rate := 44100
-	var data := PackedByteArray()
-	data.resize(int(seconds * rate) * 2)
-	var rng := RandomNumberGenerator.new()
-	rng.seed = 1
-	for i in int(seconds * rate):
-		var since := i % (rate / 2)
-		var value := 0.001 * rng.randfn()
-		if since < 882:
-			value += 0.6 * exp(-since / 176.4) * rng.randfn()
-		data.encode_s16(i * 2, clampi(int(value * 32767.0), -32768, 32767))
-	var wav := AudioStreamWAV.new()
-	wav.format = AudioStreamWAV.FORMAT_16_BITS
-	wav.mix_rate = rate
-	wav.data = data
-	return wav
 
 
 func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[Skeleton3D]:
@@ -74,7 +56,7 @@ func _init() -> void:
 	# Headless, the engine sleeps this long every frame it does not draw; the figures need none.
 	OS.low_processor_usage_mode_sleep_usec = 0
 	var player := AudioStreamPlayer.new()
-	player.stream = _clicks(60.0)
+	player.stream = ClickTrack.make(120.0, 60.0, 1)
 	root.add_child.call_deferred(player)
 	await process_frame
 	player.play()

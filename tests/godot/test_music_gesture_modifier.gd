@@ -3,36 +3,15 @@ extends "../godot_runner/test_case.gd"
 ## AudioStreamWAV, analysed by the real feature engine through the stream's own playback.
 
 const Bake := preload("res://addons/cadenza/bake.gd")
+const ClickTrack := preload("click_track.gd")
 const BPM := 120.0
 const SECONDS := 10.0
-const RATE := 44100
 
 var _clicks: AudioStreamWAV
 
 
 func before_all() -> void:
-	_clicks = _click_track(BPM, SECONDS)
-
-
-## Clicks (20 ms noise bursts) on every beat over a faint noise floor, 16-bit mono.
-func _click_track(bpm: float, seconds: float) -> AudioStreamWAV:
-	var count := int(seconds * RATE)
-	var period := int(60.0 / bpm * RATE)
-	var rng := RandomNumberGenerator.new()
-	rng.seed = 7
-	var data := PackedByteArray()
-	data.resize(count * 2)
-	for i in count:
-		var since := i % period
-		var value := 0.001 * rng.randfn()
-		if since < 882:
-			value += 0.6 * exp(-since / 176.4) * rng.randfn()
-		data.encode_s16(i * 2, clampi(int(value * 32767.0), -32768, 32767))
-	var wav := AudioStreamWAV.new()
-	wav.format = AudioStreamWAV.FORMAT_16_BITS
-	wav.mix_rate = RATE
-	wav.data = data
-	return wav
+	_clicks = ClickTrack.make(BPM, SECONDS)
 
 
 func _humanoid() -> Skeleton3D:

@@ -36,6 +36,17 @@ std::vector<float> test_signal(int64_t sample_rate, double seconds, double bpm =
 	return out;
 }
 
+// 64 chunk sizes from 1 to `largest`, drawn from `seed`.
+std::vector<int64_t> random_chunks(uint32_t seed, int64_t largest) {
+	std::mt19937 rng(seed);
+	std::uniform_int_distribution<int64_t> size(1, largest);
+	std::vector<int64_t> chunks(64);
+	for (int64_t &c : chunks) {
+		c = size(rng);
+	}
+	return chunks;
+}
+
 std::vector<Frame> analyse(const AudioAnalyzerSettings &settings, const std::vector<float> &audio,
 		const std::vector<int64_t> &chunks, int channels = 1) {
 	std::string error;
@@ -78,13 +89,8 @@ TEST_CASE("the same audio in any chunking gives the same frames, bit for bit") {
 				const auto whole = analyse(settings, audio, {static_cast<int64_t>(audio.size())});
 				CHECK(identical(whole, analyse(settings, audio, {1})));
 				CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333})));
-				std::mt19937 rng(static_cast<uint32_t>(sample_rate + fps));
-				std::uniform_int_distribution<int64_t> size(1, 5000);
-				std::vector<int64_t> random_chunks(64);
-				for (int64_t &c : random_chunks) {
-					c = size(rng);
-				}
-				CHECK(identical(whole, analyse(settings, audio, random_chunks)));
+				CHECK(identical(whole,
+						analyse(settings, audio, random_chunks(static_cast<uint32_t>(sample_rate + fps), 5000))));
 			}
 		}
 	}
@@ -98,13 +104,7 @@ TEST_CASE("chunking does not matter at any sample rate, through the rate halving
 		const auto whole = analyse(settings, audio, {static_cast<int64_t>(audio.size())});
 		CHECK(identical(whole, analyse(settings, audio, {1})));
 		CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333, 4097, 2})));
-		std::mt19937 rng(static_cast<uint32_t>(sample_rate));
-		std::uniform_int_distribution<int64_t> size(1, 20000);
-		std::vector<int64_t> random_chunks(64);
-		for (int64_t &c : random_chunks) {
-			c = size(rng);
-		}
-		CHECK(identical(whole, analyse(settings, audio, random_chunks)));
+		CHECK(identical(whole, analyse(settings, audio, random_chunks(static_cast<uint32_t>(sample_rate), 20000))));
 	}
 }
 

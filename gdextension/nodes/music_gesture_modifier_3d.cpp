@@ -36,10 +36,6 @@ PlayerState state_of(const gd::Node &node) {
 	return state;
 }
 
-gd::Quaternion to_godot(Quat q) {
-	return {q.x, q.y, q.z, q.w};
-}
-
 } // namespace
 
 void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D> &b) {
@@ -443,23 +439,19 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
 	const gd::Node owner = skeleton.get_owner();
 	const std::string skeleton_path = owner ? owner.get_path_to(skeleton).to_string().utf8() : ".";
+	auto add_track = [&](gd::Animation::TrackType type, int32_t bone) {
+		const int64_t track = animation->add_track(type);
+		animation->track_set_path(
+				track, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
+		return track;
+	};
 	std::array<int64_t, body::joint_count> tracks;
-	tracks.fill(-1);
 	for (size_t j = 0; j < tracks.size(); ++j) {
 		const int32_t bone = retarget.bone(static_cast<body::Joint>(j));
-		if (bone >= 0) {
-			tracks[j] = animation->add_track(gd::Animation::TYPE_ROTATION_3D);
-			animation->track_set_path(
-					tracks[j], gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
-		}
+		tracks[j] = bone >= 0 ? add_track(gd::Animation::TYPE_ROTATION_3D, bone) : -1;
 	}
 	const int32_t hips = retarget.bone(body::Joint::Hips);
-	int64_t hips_position = -1;
-	if (hips >= 0) {
-		hips_position = animation->add_track(gd::Animation::TYPE_POSITION_3D);
-		animation->track_set_path(
-				hips_position, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(hips).utf8())));
-	}
+	const int64_t hips_position = hips >= 0 ? add_track(gd::Animation::TYPE_POSITION_3D, hips) : -1;
 	int64_t next = 0;
 	const auto keys = static_cast<int64_t>(std::floor(analysis.length_seconds() * static_cast<double>(fps))) + 1;
 	for (int64_t key = 0; key < keys; ++key) {
@@ -475,12 +467,11 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 		for (size_t j = 0; j < tracks.size(); ++j) {
 			if (tracks[j] >= 0) {
 				animation->rotation_track_insert_key(
-						tracks[j], t, to_godot(retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets)));
+						tracks[j], t, retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets));
 			}
 		}
 		if (hips_position >= 0) {
-			const Vec3 p = retarget.rest_position_with(offsets);
-			animation->position_track_insert_key(hips_position, t, {p.x, p.y, p.z});
+			animation->position_track_insert_key(hips_position, t, retarget.rest_position_with(offsets));
 		}
 	}
 	return animation;

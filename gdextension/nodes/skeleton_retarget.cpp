@@ -82,13 +82,14 @@ void SkeletonRetarget::apply(gd::Skeleton3D &skeleton, const gestures::BodyOffse
 	}
 }
 
-Quat SkeletonRetarget::rest_rotation_with(body::Joint joint, const gestures::BodyOffsets &offsets) const {
+gd::Quaternion SkeletonRetarget::rest_rotation_with(body::Joint joint, const gestures::BodyOffsets &offsets) const {
 	const auto j = static_cast<size_t>(joint);
-	return body::offset_pose(rest_[j], global_rest_[j], offsets.rotation[j]);
+	return to_godot(body::offset_pose(rest_[j], global_rest_[j], offsets.rotation[j]));
 }
 
-Vec3 SkeletonRetarget::rest_position_with(const gestures::BodyOffsets &offsets) const {
-	return hips_rest_position_ + hips_parent_rest_inverse_.rotate(offsets.root_position);
+gd::Vector3 SkeletonRetarget::rest_position_with(const gestures::BodyOffsets &offsets) const {
+	const Vec3 p = hips_rest_position_ + hips_parent_rest_inverse_.rotate(offsets.root_position);
+	return {p.x, p.y, p.z};
 }
 
 } // namespace cadenza

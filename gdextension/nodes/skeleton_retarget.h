@@ -26,9 +26,9 @@ public:
 
 	// Turns the skeleton's current pose (its rest, or what animations set this frame) by `offsets`.
 	void apply(gd::Skeleton3D &skeleton, const gestures::BodyOffsets &offsets) const;
-	// What apply() gives a bone posed at its rest: for baking animations.
-	Quat rest_rotation_with(body::Joint joint, const gestures::BodyOffsets &offsets) const;
-	Vec3 rest_position_with(const gestures::BodyOffsets &offsets) const; // of the Hips bone
+	// What apply() gives a bone posed at its rest: the keys of a baked animation.
+	gd::Quaternion rest_rotation_with(body::Joint joint, const gestures::BodyOffsets &offsets) const;
+	gd::Vector3 rest_position_with(const gestures::BodyOffsets &offsets) const; // of the Hips bone
 
 private:
 	GDExtensionObjectPtr skeleton_ = nullptr;

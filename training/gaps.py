@@ -16,18 +16,10 @@ def fill_gaps(values, missing, max_gap):
     values = np.array(values, dtype=np.float64)
     still_missing = missing.copy()
     frames = len(missing)
-    i = 0
-    while i < frames:
-        if not missing[i]:
-            i += 1
-            continue
-        end = i
-        while end < frames and missing[end]:
-            end += 1
-        if i > 0 and end < frames and end - i <= max_gap:
-            t = (np.arange(i, end) - (i - 1)) / (end - (i - 1))
+    for start, end in runs(missing):
+        if start > 0 and end < frames and end - start <= max_gap:
+            t = (np.arange(start, end) - (start - 1)) / (end - (start - 1))
             shape = (-1,) + (1,) * (values.ndim - 1)
-            values[i:end] = values[i - 1] + (values[end] - values[i - 1]) * t.reshape(shape)
-            still_missing[i:end] = False
-        i = end
+            values[start:end] = values[start - 1] + (values[end] - values[start - 1]) * t.reshape(shape)
+            still_missing[start:end] = False
     return values, still_missing

@@ -19,7 +19,9 @@ The ONNX graphs (training/onnx_export.py) redo the same arithmetic one frame at 
 import torch
 from torch import nn
 
-COORDS = 42
+from .skeleton import COORDINATE_NAMES
+
+COORDS = len(COORDINATE_NAMES)
 MFCC = [f"mfcc_{i}" for i in range(16)] + [f"mfcc_delta_{i}" for i in range(16)]
 CONDITIONS = {  # Bogaers (2020) table 3.5 in the feature engine's channel names
     "P": ["pitch"],

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
 import subprocess
 import sys
 import tempfile
@@ -23,7 +22,11 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-CLI = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
+sys.path.insert(0, str(REPO))
+
+from training.atomic import replacing  # noqa: E402
+from training.engine_features import default_cli  # noqa: E402
+
 SHOWN = [("Head_x", "head nod (pitch forward)"), ("Spine_z", "spine sway (tilt right)"),
          ("LeftShoulder_z", "left shoulder raise"), ("Chest_x", "chest pitch (breathing, lift, phrase posture)")]
 
@@ -36,8 +39,10 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=12.0, help="how long a stretch to plot")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "images" / "gestures.png")
     args = parser.parse_args()
-    if not CLI.exists():
-        sys.exit(f"{CLI} is missing: run tools/cadenza build first")
+    try:
+        cli = default_cli()
+    except FileNotFoundError as missing:
+        sys.exit(str(missing))
 
     import matplotlib
 
@@ -46,7 +51,7 @@ def main() -> int:
 
     with tempfile.TemporaryDirectory() as scratch:
         table = Path(scratch) / "gestures.csv"
-        subprocess.run([str(CLI), "gestures", str(args.input), "--out", str(table), "--profile", args.profile,
+        subprocess.run([str(cli), "gestures", str(args.input), "--out", str(table), "--profile", args.profile,
                         "--quiet"], check=True)
         with open(table) as f:
             rows = list(csv.reader(f))
@@ -70,9 +75,8 @@ def main() -> int:
     figure.suptitle(f"Procedural gestures ({args.profile}) on {args.input.name}", fontsize=11)
     figure.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    partial = args.out.with_suffix(".partial.png")
-    figure.savefig(partial, dpi=110)
-    partial.replace(args.out)
+    with replacing(args.out) as temporary:
+        figure.savefig(temporary, dpi=110)
     print(f"wrote {args.out}")
     return 0
 

@@ -37,6 +37,7 @@ import numpy as np
 import torch
 
 from .atomic import replacing
+from .gaps import runs
 from .models import CONDITIONS, CadenzaGRU, ThesisLSTM, build
 
 REPO = Path(__file__).resolve().parent.parent
@@ -88,8 +89,7 @@ def validation_split(data, gap=1.0, mirrored=False, seed=0):
             continue
         t = source_times(record, len(x))
         keep = (t < lo - gap) | (t >= hi + gap)
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(np.int8), [0]])))
-        pieces += [(x[a:b], y[a:b]) for a, b in zip(edges[::2], edges[1::2])]
+        pieces += [(x[a:b], y[a:b]) for a, b in runs(keep)]
     return pieces, [(held[1], held[2])], [lo, hi]
 
 

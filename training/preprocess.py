@@ -88,10 +88,6 @@ class MinMaxScaler:
     def to_json(self, names):
         return {"names": list(names), "min": self.minimum.tolist(), "max": self.maximum.tolist()}
 
-    @classmethod
-    def from_json(cls, data):
-        return cls(data["min"], data["max"])
-
 
 def stretched_take(take_dir, arrays, meta, rate, cli=None):
     """The take played `rate` times faster: features re-analysed from time-stretched audio by the

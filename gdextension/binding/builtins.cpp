@@ -84,6 +84,11 @@ std::string String::utf8() const {
 	return out;
 }
 
+bool NodePath::is_empty() const {
+	return detail::call_builtin<bool>(
+			CADENZA_BUILTIN_METHOD(GDEXTENSION_VARIANT_TYPE_NODE_PATH, NodePath, is_empty), ptr());
+}
+
 int64_t String::length() const {
 	return detail::call_builtin<int64_t>(
 			CADENZA_BUILTIN_METHOD(GDEXTENSION_VARIANT_TYPE_STRING, String, length), ptr());

@@ -130,6 +130,7 @@ public:
 	NodePath(const String &path);
 	NodePath(const char *path) : NodePath(String(path)) {}
 	String to_string() const;
+	bool is_empty() const;
 };
 
 class Array : public detail::Builtin<GDEXTENSION_VARIANT_TYPE_ARRAY, layout::Array_size> {

@@ -252,7 +252,10 @@ template <typename T> void register_class(ClassKind kind = ClassKind::Concrete, 
 template <typename T, typename Parent> class Extension : public Parent {
 public:
 	using EngineParent = Parent;
-	static const StringName &get_class_static() { return detail::intern(T::class_name); }
+	static const StringName &get_class_static() {
+		static const StringName &name = detail::intern(T::class_name); // looked up once, not per call
+		return name;
+	}
 
 private:
 	template <typename U> friend void register_class(ClassKind kind, bool runs_in_editor);

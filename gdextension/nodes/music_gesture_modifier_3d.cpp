@@ -245,7 +245,7 @@ gestures::GestureProfile MusicGestureModifier3D::effective_profile() const {
 }
 
 gd::Node MusicGestureModifier3D::source_player() const {
-	if (source_.to_string().length() == 0) {
+	if (source_.is_empty()) {
 		return gd::Node();
 	}
 	return get_node_or_null(source_);
@@ -281,7 +281,7 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 	if (!model_problem_.empty()) {
 		warnings.push_back(gd::String("The model is not used (" + model_problem_ + "); procedural gestures carry on."));
 	}
-	if (source_.to_string().length() == 0) {
+	if (source_.is_empty()) {
 		if (!midi_) {
 			warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
 							   "character only breathes.");
@@ -310,7 +310,8 @@ void MusicGestureModifier3D::_skeleton_changed(gd::Skeleton3D, gd::Skeleton3D) {
 
 void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
 	retarget_.bind(skeleton, bone_map_);
-	emit_signal(gd::detail::intern("skeleton_bound"), int64_t{retarget_.mapped_count()}, get_missing_bones());
+	static const gd::StringName &skeleton_bound_signal = gd::detail::intern("skeleton_bound");
+	emit_signal(skeleton_bound_signal, int64_t{retarget_.mapped_count()}, get_missing_bones());
 }
 
 void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signals) {
@@ -335,13 +336,16 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 		return;
 	}
 	if (events.beat) {
-		emit_signal(gd::detail::intern("beat"), ++beats_, double{events.beat_strength});
+		static const gd::StringName &beat_signal = gd::detail::intern("beat"); // looked up once
+		emit_signal(beat_signal, ++beats_, double{events.beat_strength});
 	}
 	if (events.onset) {
-		emit_signal(gd::detail::intern("onset"), double{events.onset_strength});
+		static const gd::StringName &onset_signal = gd::detail::intern("onset"); // looked up once
+		emit_signal(onset_signal, double{events.onset_strength});
 	}
 	if (events.phrase_started) {
-		emit_signal(gd::detail::intern("phrase_started"));
+		static const gd::StringName &phrase_started_signal = gd::detail::intern("phrase_started"); // looked up once
+		emit_signal(phrase_started_signal);
 	}
 }
 

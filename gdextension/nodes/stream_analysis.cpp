@@ -19,7 +19,7 @@ StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t f
 		sample_rate_(sample_rate),
 		length_seconds_(std::min(stream->get_length(), max_seconds)) {
 	frames_.resize(static_cast<size_t>(std::ceil(length_seconds_ * static_cast<double>(frame_rate_))) + 1);
-	worker_ = std::thread([this, sample_rate] { run(sample_rate); });
+	worker_ = std::thread([this] { run(); });
 }
 
 std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(
@@ -49,7 +49,7 @@ void StreamAnalysis::wait() {
 	}
 }
 
-void StreamAnalysis::run(double sample_rate) {
+void StreamAnalysis::run() {
 	const auto finish = [&](std::string why) {
 		error_ = std::move(why);
 		finished_.store(true, std::memory_order_release);
@@ -59,7 +59,7 @@ void StreamAnalysis::run(double sample_rate) {
 	}
 	std::string error;
 	auto analyzer = features::AudioAnalyzer::create(
-			{static_cast<int64_t>(std::lround(sample_rate)), frame_rate_, features::DeltaMode::Causal}, &error);
+			{static_cast<int64_t>(std::lround(sample_rate_)), frame_rate_, features::DeltaMode::Causal}, &error);
 	if (!analyzer) {
 		return finish(error);
 	}
@@ -68,7 +68,7 @@ void StreamAnalysis::run(double sample_rate) {
 		return finish("the stream gives no playback to analyse");
 	}
 	playback->start(0.0);
-	const auto total = static_cast<int64_t>(std::ceil(length_seconds_ * sample_rate));
+	const auto total = static_cast<int64_t>(std::ceil(length_seconds_ * sample_rate_));
 	std::vector<float> interleaved(static_cast<size_t>(2 * chunk_frames));
 	int64_t made = 0;
 	auto keep = [&](const features::Frame &f) {

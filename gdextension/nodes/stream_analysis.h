@@ -34,7 +34,6 @@ public:
 	void wait();
 
 	GDExtensionObjectPtr stream() const { return stream_.ptr(); }
-	int64_t frame_rate() const { return frame_rate_; }
 	double length_seconds() const { return length_seconds_; }
 	// Frames made so far; frame(i) may be read for i < ready() from any thread.
 	int64_t ready() const { return ready_.load(std::memory_order_acquire); }
@@ -47,7 +46,7 @@ public:
 	static constexpr double max_seconds = 30.0 * 60.0;
 
 private:
-	void run(double sample_rate);
+	void run();
 
 	gd::Ref<gd::AudioStream> stream_;
 	int64_t frame_rate_;

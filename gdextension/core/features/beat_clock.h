@@ -25,8 +25,6 @@ public:
 	double phase() const;
 	// Beats per second it runs at now; 0 until a beat has been heard at a known tempo.
 	double rate() const { return rate_; }
-	// The tempo of the fitted grid, beats per minute; 0 while unknown.
-	double grid_tempo() const { return period_ > 0.0 ? 60.0 / period_ : 0.0; }
 
 private:
 	void hear_beat(double when, double tempo_period);

@@ -54,7 +54,7 @@ public:
 
 	// `stages` halvings (0 passes samples through) of blocks up to `max_block` samples. Allocates;
 	// process() does not.
-	HalfbandDecimator(int stages, int max_block) : max_block_(max_block), stages_(static_cast<size_t>(stages)) {
+	HalfbandDecimator(int stages, int max_block) : stages_(static_cast<size_t>(stages)) {
 		const auto h = coefficients();
 		for (int j = 0; j < side; ++j) {
 			h_[static_cast<size_t>(j)] = static_cast<float>(h[static_cast<size_t>(j)]);
@@ -66,7 +66,6 @@ public:
 	}
 
 	int stages() const { return static_cast<int>(stages_.size()); }
-	int max_block() const { return max_block_; }
 	// Input samples by which the output lags, at the input rate.
 	double delay_samples() const {
 		double d = 0.0;
@@ -141,7 +140,6 @@ private:
 		bool odd = false; // one input of a pair taken
 	};
 
-	int max_block_;
 	std::vector<float> taps_phase_; // scratch of process()
 	std::vector<Stage> stages_;
 	std::array<float, side> h_{};

@@ -14,8 +14,6 @@ class PitchFollow {
 public:
 	void step(const MusicState &music, const PitchFollowParameters &parameters, double dt, BodyOffsets &out);
 	void reset() { *this = PitchFollow{}; }
-	// Semitones above the recent notes, as followed (smoothed, limited to an octave either way).
-	double relative_pitch() const { return height_.value(); }
 
 private:
 	double recent_pitch_ = 0.0; // mean of the voiced pitch over about memory_seconds

@@ -1,7 +1,6 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include "binding/errors.h"
-#include "core/body/pose_rotations.h"
 #include "nodes/gesture_profile.h"
 
 #include <algorithm>
@@ -319,8 +318,7 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 		// The newest prediction there is: the learned part lags by the worker's few microseconds.
 		model::Prediction prediction;
 		if (model_->latest(&prediction)) {
-			engine_.set_learned(gestures::BodyOffsets::from_rotations(
-					body::pose_rotations(model_->info().rest_pose, prediction.joints)));
+			engine_.set_learned(prediction.offsets);
 		}
 		model_->push(frame);
 		if (model_->failed() && model_problem_.empty()) {
@@ -462,8 +460,7 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 		const double t = static_cast<double>(key) / static_cast<double>(fps);
 		for (; next < analysis.ready() && analysis.frame(next).time <= t + 1e-9; ++next) {
 			if (learned) {
-				engine.set_learned(gestures::BodyOffsets::from_rotations(
-						body::pose_rotations(learned->info().rest_pose, learned->step(analysis.frame(next)))));
+				engine.set_learned(model::learned_offsets(learned->info(), learned->step(analysis.frame(next))));
 			}
 			engine.step(analysis.frame(next));
 		}

@@ -1,5 +1,6 @@
 #include "core/model/gesture_model.h"
 
+#include "core/body/pose_rotations.h"
 #include "core/model/onnxruntime_library.h"
 
 #define ORT_API_MANUAL_INIT
@@ -291,6 +292,10 @@ const JointPositions &GestureModel::step(const features::Frame &frame) {
 		joints_[j] = {s.joints[3 * j], s.joints[3 * j + 1], s.joints[3 * j + 2]};
 	}
 	return joints_;
+}
+
+gestures::BodyOffsets learned_offsets(const ModelInfo &info, const JointPositions &joints) {
+	return gestures::BodyOffsets::from_rotations(body::pose_rotations(info.rest_pose, joints));
 }
 
 } // namespace cadenza::model

@@ -8,6 +8,7 @@
 
 #include "core/body/canonical_body.h"
 #include "core/features/feature_schema.h"
+#include "core/gestures/body_offsets.h"
 
 #include <array>
 #include <memory>
@@ -25,6 +26,9 @@ struct ModelInfo {
 	int state_size = 0;
 	JointPositions rest_pose{}; // the model's neutral pose, hip-centred metres
 };
+
+// A prediction as offsets from the model's rest pose: what the gesture mix takes (body/pose_rotations.h).
+gestures::BodyOffsets learned_offsets(const ModelInfo &info, const JointPositions &joints);
 
 class GestureModel {
 public:

@@ -43,6 +43,7 @@ void ModelWorker::run() {
 			Prediction &prediction = predictions_.back();
 			prediction.frame_index = job.frame.index;
 			prediction.joints = model_->step(job.frame);
+			prediction.offsets = learned_offsets(model_->info(), prediction.joints); // off the caller's thread
 			predictions_.publish();
 			if (!model_->failure().empty() && !failed_.load(std::memory_order_relaxed)) {
 				failure_ = model_->failure();

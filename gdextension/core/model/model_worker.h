@@ -18,6 +18,7 @@ namespace cadenza::model {
 struct Prediction {
 	int64_t frame_index = -1; // of the features it answers
 	JointPositions joints{};
+	gestures::BodyOffsets offsets; // the joints as offsets from the model's rest pose, made here
 };
 
 class ModelWorker {

@@ -283,8 +283,7 @@ std::optional<gestures::GestureProfile> load_profile(const std::string &name_or_
 	}
 	std::ifstream in(name_or_path, std::ios::binary);
 	if (!in) {
-		*error =
-				"'" + name_or_path + "' is neither a preset (still, normal, exaggerated, rhythmic) nor a readable file";
+		*error = "'" + name_or_path + "' is neither a preset (" + gestures::preset_list() + ") nor a readable file";
 		return std::nullopt;
 	}
 	const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -90,7 +90,7 @@ double GestureProfile::get_parameter(int64_t index) const {
 gd::Ref<gd::Resource> GestureProfile::preset(const gd::String &name) {
 	const auto values = gestures::preset(name.utf8());
 	if (!values) {
-		GD_ERROR("GestureProfile: no preset '" + name.utf8() + "' (still, normal, exaggerated, rhythmic)");
+		GD_ERROR("GestureProfile: no preset '" + name.utf8() + "' (" + gestures::preset_list() + ")");
 		return {};
 	}
 	auto profile = gd::create_ref<gd::Resource>(get_class_static());

@@ -1,5 +1,7 @@
 #include "core/body/canonical_body.h"
 
+#include "core/body/pose_rotations.h"
+
 namespace cadenza::body {
 
 namespace {
@@ -52,20 +54,13 @@ Vec3 rest_position(Joint joint, float height) {
 
 std::array<Vec3, joint_count> posed_positions(
 		const std::array<Quat, joint_count> &local_rotations, Vec3 root_offset, float height) {
-	// The table lists every parent before its children, so one pass composes the chain.
-	std::array<Quat, joint_count> world_rotations;
-	std::array<Vec3, joint_count> positions;
-	const float scale = height / reference_height;
-	for (size_t i = 0; i < table.size(); ++i) {
-		const int parent = table[i].parent;
-		if (parent < 0) {
-			positions[i] = table[i].rest_offset * scale + root_offset;
-			world_rotations[i] = local_rotations[i];
-			continue;
-		}
-		const auto p = static_cast<size_t>(parent);
-		positions[i] = positions[p] + world_rotations[p].rotate(table[i].rest_offset * scale);
-		world_rotations[i] = world_rotations[p] * local_rotations[i];
+	std::array<Vec3, joint_count> rest;
+	for (size_t i = 0; i < rest.size(); ++i) {
+		rest[i] = rest_position(static_cast<Joint>(i), height);
+	}
+	std::array<Vec3, joint_count> positions = reference_posed_positions(rest, local_rotations);
+	for (Vec3 &p : positions) {
+		p += root_offset;
 	}
 	return positions;
 }

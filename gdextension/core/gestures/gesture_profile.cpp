@@ -240,6 +240,14 @@ std::span<const std::string_view> preset_names() {
 	return names;
 }
 
+std::string preset_list() {
+	std::string list;
+	for (const std::string_view name : names) {
+		list += (list.empty() ? "" : ", ") + std::string(name);
+	}
+	return list;
+}
+
 std::optional<GestureProfile> preset(std::string_view name) {
 	if (name == "still") {
 		return make_still();

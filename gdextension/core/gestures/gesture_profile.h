@@ -136,6 +136,8 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 // Presets modelled on the expressive intentions the thesis's dataset was recorded with, plus one for
 // strongly rhythmic music: "still", "normal", "exaggerated", "rhythmic".
 std::span<const std::string_view> preset_names();
+// "still, normal, exaggerated, rhythmic": the names for messages.
+std::string preset_list();
 std::optional<GestureProfile> preset(std::string_view name);
 
 } // namespace cadenza::gestures

@@ -1,5 +1,7 @@
 #include "core/gestures/gesture_profile.h"
 
+#include "core/text/parse.h"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -70,23 +72,6 @@ const std::array fields = {
 
 std::string key_of(const ProfileField &field) {
 	return std::string(field.section) + "." + std::string(field.name);
-}
-
-std::string_view trim(std::string_view s) {
-	const auto first = s.find_first_not_of(" \t\r");
-	if (first == std::string_view::npos) {
-		return {};
-	}
-	return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
-}
-
-std::optional<float> parse_number(std::string_view text) {
-	float value = 0.0f;
-	const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-	if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-		return std::nullopt;
-	}
-	return value;
 }
 
 std::string format_number(float value) {
@@ -195,7 +180,7 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 		const auto end = text.find('\n');
 		std::string_view line = text.substr(0, end);
 		text = end == std::string_view::npos ? std::string_view{} : text.substr(end + 1);
-		line = trim(line.substr(0, line.find('#')));
+		line = text::trim(line.substr(0, line.find('#')));
 		if (line.empty()) {
 			continue;
 		}
@@ -203,8 +188,9 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 		if (equals == std::string_view::npos) {
 			return fail("expected \"name = value\", got \"" + std::string(line) + "\"");
 		}
-		const std::string_view key = trim(line.substr(0, equals)), value_text = trim(line.substr(equals + 1));
-		const auto value = parse_number(value_text);
+		const std::string_view key = text::trim(line.substr(0, equals)),
+							   value_text = text::trim(line.substr(equals + 1));
+		const auto value = text::parse_number<float>(value_text);
 		if (!value) {
 			return fail("\"" + std::string(value_text) + "\" is not a number");
 		}

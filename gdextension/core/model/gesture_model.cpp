@@ -2,12 +2,12 @@
 
 #include "core/body/pose_rotations.h"
 #include "core/model/onnxruntime_library.h"
+#include "core/text/parse.h"
 
 #define ORT_API_MANUAL_INIT
 #include <onnxruntime_cxx_api.h>
 #undef ORT_API_MANUAL_INIT
 
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -28,34 +28,18 @@ Ort::Env &environment() {
 	return env;
 }
 
-std::vector<std::string_view> split(std::string_view text, char separator) {
+std::vector<std::string_view> split(std::string_view list, char separator) {
 	std::vector<std::string_view> parts;
 	size_t start = 0;
 	while (true) {
-		const size_t end = text.find(separator, start);
-		std::string_view part =
-				text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-		while (!part.empty() && part.front() == ' ') {
-			part.remove_prefix(1);
-		}
-		while (!part.empty() && part.back() == ' ') {
-			part.remove_suffix(1);
-		}
-		parts.push_back(part);
+		const size_t end = list.find(separator, start);
+		parts.push_back(
+				text::trim(list.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
 		if (end == std::string_view::npos) {
 			return parts;
 		}
 		start = end + 1;
 	}
-}
-
-std::optional<double> number(std::string_view text) {
-	double value = 0.0;
-	const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-	if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
-		return std::nullopt;
-	}
-	return value;
 }
 
 // The one tensor shape a name must have, as "[1, 42]".
@@ -174,11 +158,11 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 				return fail(std::string("the model has no ") + key + " metadata (see models/FORMAT.md)");
 			}
 		}
-		if (number(*meta("cadenza.format")) != format_version) {
+		if (text::parse_number<double>(*meta("cadenza.format")) != format_version) {
 			return fail("model format " + *meta("cadenza.format") + " is not supported (this is format " +
 						std::to_string(format_version) + ")");
 		}
-		if (number(*meta("cadenza.schema_version")) != features::schema_version) {
+		if (text::parse_number<double>(*meta("cadenza.schema_version")) != features::schema_version) {
 			return fail("the model was trained on feature schema " + *meta("cadenza.schema_version") +
 						"; this engine computes schema " + std::to_string(features::schema_version));
 		}
@@ -186,7 +170,7 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		info.name = meta("cadenza.name").value_or("unnamed");
 		info.description = meta("cadenza.description").value_or("");
 		info.licence = meta("cadenza.licence").value_or("");
-		const auto rate = number(*meta("cadenza.frame_rate"));
+		const auto rate = text::parse_number<double>(*meta("cadenza.frame_rate"));
 		if (!rate || *rate < 1 || *rate > 1000 || *rate != std::floor(*rate)) {
 			return fail("cadenza.frame_rate '" + *meta("cadenza.frame_rate") + "' is not a whole number of frames/s");
 		}
@@ -219,7 +203,7 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 			return fail("cadenza.rest_pose has " + std::to_string(rest.size()) + " numbers, not 42");
 		}
 		for (size_t i = 0; i < rest.size(); ++i) {
-			const auto value = number(rest[i]);
+			const auto value = text::parse_number<double>(rest[i]);
 			if (!value) {
 				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
 							"') is not a finite number");

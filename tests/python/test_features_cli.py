@@ -17,16 +17,8 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-CLI = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
 CHANNELS = 49
 HOP = {22050: 256, 44100: 512, 48000: 512}  # the power of two nearest 11.6 ms
-
-
-@pytest.fixture(scope="module")
-def cli():
-    if not CLI.exists():
-        pytest.fail(f"{CLI} is missing: build it with tools/cadenza build (tools/cadenza test does)")
-    return CLI
 
 
 def run(cli, *args, cwd=None):

@@ -3,7 +3,6 @@ export against PyTorch frame by frame and against models/FORMAT.md, the shipped 
 the evaluation metrics on signals whose answers are known."""
 
 import json
-import os
 import re
 import subprocess
 import wave
@@ -149,10 +148,9 @@ def check_format(proto):
     return meta
 
 
-def test_the_cpp_runtime_runs_an_exported_model_as_pytorch_does(checkpoints, tmp_path):
+def test_the_cpp_runtime_runs_an_exported_model_as_pytorch_does(checkpoints, cli, tmp_path):
     """The whole chain: trained here, exported, run by the C++ runtime (cadenza-cli model) over a
     features file, against PyTorch on the same frames."""
-    cli = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
     # The engine's own schema file (from half a second of silence) names the columns.
     with wave.open(str(tmp_path / "quiet.wav"), "wb") as w:
         w.setnchannels(1)

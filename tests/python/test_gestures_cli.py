@@ -2,7 +2,6 @@
 the real feature engine and the procedural gesture engine."""
 
 import csv
-import os
 import subprocess
 import wave
 from pathlib import Path
@@ -11,16 +10,8 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-CLI = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
 JOINTS = ["Hips", "Spine", "Chest", "UpperChest", "Neck", "Head", "LeftShoulder", "LeftUpperArm", "LeftLowerArm",
           "LeftHand", "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand"]
-
-
-@pytest.fixture(scope="module")
-def cli():
-    if not CLI.exists():
-        pytest.fail(f"{CLI} is missing: build it with tools/cadenza build (tools/cadenza test does)")
-    return CLI
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,6 @@ beat F-measure 0.98; the 20 s band with swing and 2% drift: tempo +1.4%, F 0.98.
 """
 
 import importlib.util
-import os
 import sys
 from pathlib import Path
 
@@ -19,7 +18,6 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-CLI = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
 
 pytest.importorskip("librosa")
 pytest.importorskip("mir_eval")
@@ -34,11 +32,9 @@ def load_validator():
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    if not CLI.exists():
-        pytest.fail(f"{CLI} is missing: build it with tools/cadenza build (tools/cadenza test does)")
+def results(cli, tmp_path_factory):
     validator = load_validator()
-    return validator.run_suite(CLI, tmp_path_factory.mktemp("validation"), quick=True, log=lambda *_: None)
+    return validator.run_suite(cli, tmp_path_factory.mktemp("validation"), quick=True, log=lambda *_: None)
 
 
 def by_name(rows, prefix):

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
 CHANNELS = 49
 HOP = {22050: 256, 44100: 512, 48000: 512}  # the power of two nearest 11.6 ms
 

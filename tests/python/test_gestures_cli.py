@@ -4,12 +4,10 @@ the real feature engine and the procedural gesture engine."""
 import csv
 import subprocess
 import wave
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
 JOINTS = ["Hips", "Spine", "Chest", "UpperChest", "Neck", "Head", "LeftShoulder", "LeftUpperArm", "LeftLowerArm",
           "LeftHand", "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand"]
 

@@ -8,8 +8,7 @@ import wave
 import numpy as np
 import pytest
 
-JOINTS = ["Hips", "Spine", "Chest", "UpperChest", "Neck", "Head", "LeftShoulder", "LeftUpperArm", "LeftLowerArm",
-          "LeftHand", "RightShoulder", "RightUpperArm", "RightLowerArm", "RightHand"]
+from training.skeleton import JOINTS  # the canonical joints, checked against the C++ table
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,266 @@
+extends PanelContainer
+## The designer's panel beside the stage: open a file, play/pause and seek, pick a preset, choose
+## where the gestures come from (learned, procedural or both), tune every GestureProfile setting
+## and the character's expressiveness, switch to the thesis view, and watch loudness, pitch and the
+## beat. The profile's sliders are made from its property list (groups, ranges, units), so they
+## always match the properties of the node the designer would set in the inspector.
+
+const PRESETS := "res://addons/cadenza/presets/"
+# Where the gestures come from: [mix_learned, mix_procedural].
+const SOURCES := {
+	"Learned + procedural": [1.0, 1.0],
+	"Learned only": [1.0, 0.0],
+	"Procedural only": [0.0, 1.0],
+}
+const LOUDNESS_FLOOR_DB := -60.0
+const PITCH_RANGE := [36.0, 96.0]  # MIDI notes the pitch meter spans (C2 to C7)
+const NOTE_NAMES := ["C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B"]
+const BEAT_FADE_PER_SECOND := 4.0
+
+var play_button := Button.new()
+var position_slider := HSlider.new()
+var preset_picker := OptionButton.new()
+var source_picker := OptionButton.new()
+var expressiveness_slider := HSlider.new()
+var thesis_toggle := CheckButton.new()
+var loudness_meter := ProgressBar.new()
+var pitch_meter := ProgressBar.new()
+var beat_light := ColorRect.new()
+## The profile's sliders, by property name.
+var profile_sliders := {}
+
+var _stage: Node3D
+var _status := Label.new()
+var _time := Label.new()
+var _pitch_name := Label.new()
+var _open_dialog := FileDialog.new()
+var _presets := PackedStringArray()
+var _dragging := false
+
+
+## Builds the panel for `stage` (res://demo/stage.gd).
+func setup(stage: Node3D) -> void:
+	_stage = stage
+	anchor_left = 1.0
+	anchor_right = 1.0
+	anchor_bottom = 1.0
+	offset_left = -400.0
+	grow_horizontal = Control.GROW_DIRECTION_BEGIN
+	var rows := VBoxContainer.new()
+	add_child(rows)
+	_status.autowrap_mode = TextServer.AUTOWRAP_WORD_SMART
+	rows.add_child(_status)
+	rows.add_child(_transport())
+	rows.add_child(_meters())
+	rows.add_child(_character())
+	var hint := Label.new()
+	hint.text = "Live: a MIDI keyboard, or keys A-L (W E T Y U O sharps), Z/X octave"
+	hint.autowrap_mode = TextServer.AUTOWRAP_WORD_SMART
+	rows.add_child(hint)
+	var scroll := ScrollContainer.new()
+	scroll.size_flags_vertical = Control.SIZE_EXPAND_FILL
+	scroll.horizontal_scroll_mode = ScrollContainer.SCROLL_MODE_DISABLED
+	var sliders := VBoxContainer.new()
+	sliders.size_flags_horizontal = Control.SIZE_EXPAND_FILL
+	scroll.add_child(sliders)
+	rows.add_child(scroll)
+	_profile_sliders(sliders)
+	var preset := _presets.find(stage.preset.get_file())
+	if preset >= 0:
+		preset_picker.select(preset)
+	stage.modifier.beat.connect(func(_index, strength): beat_light.color.a = 0.4 + 0.6 * strength)
+	_refresh()
+
+
+func _process(delta: float) -> void:
+	var music: AudioStreamPlayer = _stage.music
+	_status.text = _stage.music_status
+	play_button.text = "Pause" if music.playing else "Play"
+	var length := music.stream.get_length() if music.stream else 0.0
+	position_slider.max_value = maxf(length, 0.001)
+	var heard := music.get_playback_position() if music.playing or music.stream_paused else 0.0
+	if not _dragging:
+		position_slider.set_value_no_signal(heard)
+	_time.text = "%d:%02d / %d:%02d" % [heard / 60, fmod(heard, 60), length / 60, fmod(length, 60)]
+	var features: Dictionary = _stage.modifier.get_features()
+	loudness_meter.value = features.loudness
+	pitch_meter.value = features.pitch
+	var note := roundi(features.pitch)
+	_pitch_name.text = "%s%d" % [NOTE_NAMES[note % 12], note / 12 - 1]
+	beat_light.color.a = move_toward(beat_light.color.a, 0.0, BEAT_FADE_PER_SECOND * delta)
+
+
+## Applies the preset at `index` of the picker: the character gets its own copy to tune.
+func apply_preset(index: int) -> void:
+	preset_picker.select(index)
+	_stage.modifier.profile = load(PRESETS + _presets[index]).duplicate()
+	_refresh()
+
+
+func _transport() -> Control:
+	var box := VBoxContainer.new()
+	var buttons := HBoxContainer.new()
+	var open := Button.new()
+	open.text = "Open audio or MIDI..."
+	open.pressed.connect(_open_dialog.popup_centered_ratio.bind(0.6))
+	buttons.add_child(open)
+	play_button.custom_minimum_size.x = 80
+	play_button.pressed.connect(_stage.play_pause)
+	buttons.add_child(play_button)
+	buttons.add_child(_time)
+	box.add_child(buttons)
+	position_slider.step = 0.01
+	position_slider.drag_started.connect(func(): _dragging = true)
+	position_slider.drag_ended.connect(_seek)
+	box.add_child(position_slider)
+	_open_dialog.file_mode = FileDialog.FILE_MODE_OPEN_FILE
+	_open_dialog.access = FileDialog.ACCESS_FILESYSTEM
+	_open_dialog.use_native_dialog = true
+	_open_dialog.filters = PackedStringArray(
+		["*.wav, *.ogg, *.mp3 ; Audio", "*.mid, *.midi ; MIDI", "*.wav, *.ogg, *.mp3, *.mid ; All"]
+	)
+	_open_dialog.file_selected.connect(_stage.load_music)
+	add_child(_open_dialog)
+	return box
+
+
+func _seek(_changed: bool) -> void:
+	_dragging = false
+	var music: AudioStreamPlayer = _stage.music
+	if music.playing:
+		music.seek(position_slider.value)
+	else:
+		music.stream_paused = false
+		music.play(position_slider.value)
+
+
+func _meters() -> Control:
+	var grid := GridContainer.new()
+	grid.columns = 3
+	loudness_meter.min_value = LOUDNESS_FLOOR_DB
+	loudness_meter.max_value = 0.0
+	loudness_meter.show_percentage = false
+	_row(grid, "Loudness", loudness_meter, Label.new())
+	pitch_meter.min_value = PITCH_RANGE[0]
+	pitch_meter.max_value = PITCH_RANGE[1]
+	pitch_meter.show_percentage = false
+	_row(grid, "Pitch", pitch_meter, _pitch_name)
+	beat_light.color = Color(1.0, 0.8, 0.3, 0.0)
+	beat_light.custom_minimum_size = Vector2(0, 18)
+	_row(grid, "Beat", beat_light, Label.new())
+	return grid
+
+
+func _character() -> Control:
+	var grid := GridContainer.new()
+	grid.columns = 3
+	for file in ResourceLoader.list_directory(PRESETS):
+		if file.get_extension() == "tres":
+			_presets.append(file)
+			preset_picker.add_item(file.get_basename().capitalize())
+	preset_picker.item_selected.connect(apply_preset)
+	_row(grid, "Preset", preset_picker, Label.new())
+	for source in SOURCES:
+		source_picker.add_item(source)
+	source_picker.item_selected.connect(_choose_source)
+	_row(grid, "Gestures", source_picker, Label.new())
+	var value := Label.new()
+	_range_slider(expressiveness_slider, _property_hint(_stage.modifier, "expressiveness"), value)
+	expressiveness_slider.value = _stage.modifier.expressiveness
+	expressiveness_slider.value_changed.connect(func(v): _stage.modifier.expressiveness = v)
+	_row(grid, "Expressiveness", expressiveness_slider, value)
+	thesis_toggle.toggled.connect(func(on): _stage.skeleton.thesis_view = on)
+	_row(grid, "Thesis view", thesis_toggle, Label.new())
+	return grid
+
+
+func _choose_source(index: int) -> void:
+	var mix: Array = SOURCES.values()[index]
+	_stage.modifier.profile.mix_learned = mix[0]
+	_stage.modifier.profile.mix_procedural = mix[1]
+	_refresh()
+
+
+## One slider per range property of the profile, under its group and subgroup headings.
+func _profile_sliders(parent: VBoxContainer) -> void:
+	var prefix := ""
+	var heading := ""
+	var grid: GridContainer
+	for property in _stage.modifier.profile.get_property_list():
+		if property.usage & (PROPERTY_USAGE_GROUP | PROPERTY_USAGE_SUBGROUP):
+			heading = property.name
+			prefix = property.hint_string
+			continue
+		if property.hint != PROPERTY_HINT_RANGE or not property.usage & PROPERTY_USAGE_EDITOR:
+			continue
+		if heading != "":
+			var title := Label.new()
+			title.text = heading
+			title.add_theme_color_override("font_color", Color(1.0, 0.8, 0.45))
+			parent.add_child(title)
+			grid = GridContainer.new()
+			grid.columns = 3
+			parent.add_child(grid)
+			heading = ""
+		var slider := HSlider.new()
+		var value := Label.new()
+		_range_slider(slider, property.hint_string, value)
+		slider.value_changed.connect(_set_profile.bind(property.name))
+		profile_sliders[property.name] = slider
+		_row(grid, property.name.trim_prefix(prefix).capitalize(), slider, value)
+
+
+func _set_profile(value: float, property: String) -> void:
+	_stage.modifier.profile.set(property, value)
+	_refresh()
+
+
+## Every control shows the profile as it is now, without setting anything back.
+func _refresh() -> void:
+	var profile: Resource = _stage.modifier.profile
+	for property in profile_sliders:
+		profile_sliders[property].set_value_no_signal(profile.get(property))
+	var mix := [profile.mix_learned, profile.mix_procedural]
+	var sources: Array = SOURCES.values()
+	var closest := 0
+	for i in sources.size():
+		if _distance(sources[i], mix) < _distance(sources[closest], mix):
+			closest = i
+	source_picker.select(closest)
+
+
+static func _distance(a: Array, b: Array) -> float:
+	return absf(a[0] - b[0]) + absf(a[1] - b[1])
+
+
+static func _property_hint(object: Object, name: String) -> String:
+	for property in object.get_property_list():
+		if property.name == name:
+			return property.hint_string
+	return ""
+
+
+## Sets a slider's range from a range hint ("min,max,step[,suffix:unit]"); `value` shows its value.
+static func _range_slider(slider: HSlider, hint: String, value: Label) -> void:
+	var parts := hint.split(",")
+	slider.min_value = float(parts[0])
+	slider.max_value = float(parts[1])
+	slider.step = float(parts[2]) if parts.size() > 2 else 0.0
+	var unit := ""
+	for part in parts.slice(3):
+		if part.begins_with("suffix:"):
+			unit = " " + part.trim_prefix("suffix:")
+	slider.size_flags_horizontal = Control.SIZE_EXPAND_FILL
+	slider.custom_minimum_size.x = 110
+	value.custom_minimum_size.x = 70
+	slider.value_changed.connect(func(v): value.text = "%.3g%s" % [v, unit])
+
+
+static func _row(grid: GridContainer, title: String, control: Control, value: Label) -> void:
+	var label := Label.new()
+	label.text = title
+	label.custom_minimum_size.x = 120
+	control.size_flags_horizontal = Control.SIZE_EXPAND_FILL
+	grid.add_child(label)
+	grid.add_child(control)
+	grid.add_child(value)

@@ -1,0 +1,184 @@
+extends Skeleton3D
+## The demo's pianist: a humanoid skeleton (SkeletonProfileHumanoid bone names, Cadenza's canonical
+## proportions, identity rests) with a wooden-mannequin body made of primitives, and the thesis
+## view of Bogaers (2020): a sphere on each of the 14 canonical joints, a stick to its parent.
+## The body only follows the bones, so any humanoid rig with these names can take its place.
+
+const HEIGHT := 1.75
+# Cadenza moves the upper body only, but a seated pianist needs legs: [bone, parent, rest offset].
+const LEGS := [
+	["LeftUpperLeg", "Hips", Vector3(0.09, -0.06, 0.0)],
+	["LeftLowerLeg", "LeftUpperLeg", Vector3(0.0, -0.43, 0.0)],
+	["LeftFoot", "LeftLowerLeg", Vector3(0.0, -0.42, 0.0)],
+	["LeftToes", "LeftFoot", Vector3(0.0, -0.05, 0.14)],
+	["RightUpperLeg", "Hips", Vector3(-0.09, -0.06, 0.0)],
+	["RightLowerLeg", "RightUpperLeg", Vector3(0.0, -0.43, 0.0)],
+	["RightFoot", "RightLowerLeg", Vector3(0.0, -0.42, 0.0)],
+	["RightToes", "RightFoot", Vector3(0.0, -0.05, 0.14)],
+]
+# The body: [bone, the bone it reaches to, radius]. Each piece is a capsule that turns with its
+# bone; the head and hands, which reach to no bone, are in ENDS.
+const LIMBS := [
+	["Hips", "Spine", 0.12],
+	["Spine", "Chest", 0.115],
+	["Chest", "UpperChest", 0.125],
+	["UpperChest", "Neck", 0.135],
+	["Neck", "Head", 0.045],
+	["LeftShoulder", "LeftUpperArm", 0.055],
+	["LeftUpperArm", "LeftLowerArm", 0.046],
+	["LeftLowerArm", "LeftHand", 0.038],
+	["RightShoulder", "RightUpperArm", 0.055],
+	["RightUpperArm", "RightLowerArm", 0.046],
+	["RightLowerArm", "RightHand", 0.038],
+	["LeftUpperLeg", "LeftLowerLeg", 0.075],
+	["LeftLowerLeg", "LeftFoot", 0.05],
+	["LeftFoot", "LeftToes", 0.04],
+	["RightUpperLeg", "RightLowerLeg", 0.075],
+	["RightLowerLeg", "RightFoot", 0.05],
+	["RightFoot", "RightToes", 0.04],
+]
+# [bone, from, to, radius] in the bone's own space (rests are identity: arms along X).
+const ENDS := [
+	["Head", Vector3(0.0, 0.05, 0.01), Vector3(0.0, 0.11, 0.01), 0.1],
+	["LeftHand", Vector3(0.02, 0.0, 0.0), Vector3(0.09, 0.0, 0.0), 0.032],
+	["RightHand", Vector3(-0.02, 0.0, 0.0), Vector3(-0.09, 0.0, 0.0), 0.032],
+]
+# Ball joints, as on an artist's mannequin: [bone, radius].
+const BALLS := [
+	["LeftUpperArm", 0.055],
+	["LeftLowerArm", 0.045],
+	["LeftHand", 0.036],
+	["RightUpperArm", 0.055],
+	["RightLowerArm", 0.045],
+	["RightHand", 0.036],
+	["LeftUpperLeg", 0.08],
+	["LeftLowerLeg", 0.06],
+	["RightUpperLeg", 0.08],
+	["RightLowerLeg", 0.06],
+]
+
+## Shows the thesis view (joints and sticks) instead of the mannequin body.
+var thesis_view := false:
+	set = set_thesis_view
+
+# The BoneAttachment3Ds holding each view's meshes, by bone name.
+var _body := {}
+var _thesis := {}
+
+
+func _init() -> void:
+	CadenzaHumanoid.build_skeleton(self, HEIGHT)
+	for leg in LEGS:
+		if find_bone(leg[0]) < 0:
+			var bone := add_bone(leg[0])
+			set_bone_parent(bone, find_bone(leg[1]))
+			set_bone_rest(bone, Transform3D(Basis(), leg[2]))
+	reset_bone_poses()
+	_build_body()
+	_build_thesis_view()
+	set_thesis_view(false)
+
+
+func set_thesis_view(enabled: bool) -> void:
+	thesis_view = enabled
+	for attachment in _body.values():
+		attachment.visible = not enabled
+	for attachment in _thesis.values():
+		attachment.visible = enabled
+
+
+## The spheres of the thesis view, one per canonical joint (for tests and tools).
+func thesis_joints() -> Array[Node]:
+	return find_children("Joint*", "MeshInstance3D", true, false)
+
+
+## The sticks of the thesis view, one per canonical joint with a parent.
+func thesis_links() -> Array[Node]:
+	return find_children("Link*", "MeshInstance3D", true, false)
+
+
+func _build_body() -> void:
+	var wood := _material(Color(0.86, 0.69, 0.49), 0.55)
+	var joints := _material(Color(0.62, 0.45, 0.3), 0.45)
+	for limb in LIMBS:
+		var to := get_bone_rest(find_bone(limb[1])).origin
+		_capsule(_attach(_body, limb[0]), Vector3.ZERO, to, limb[2], wood)
+	for end in ENDS:
+		_capsule(_attach(_body, end[0]), end[1], end[2], end[3], wood)
+	for ball in BALLS:
+		var sphere := MeshInstance3D.new()
+		sphere.mesh = _sphere_mesh(ball[1], joints)
+		_attach(_body, ball[0]).add_child(sphere)
+	# A nose, so which way the head faces reads from any side.
+	var nose := MeshInstance3D.new()
+	var box := BoxMesh.new()
+	box.size = Vector3(0.03, 0.04, 0.04)
+	box.material = wood
+	nose.mesh = box
+	nose.position = Vector3(0.0, 0.07, 0.105)
+	_attach(_body, "Head").add_child(nose)
+
+
+func _build_thesis_view() -> void:
+	var joint_material := _material(Color(0.9, 0.2, 0.15), 0.4)
+	var link_material := _material(Color(0.92, 0.92, 0.95), 0.6)
+	for joint in CadenzaHumanoid.joint_names():
+		var bone := find_bone(joint)
+		var sphere := MeshInstance3D.new()
+		sphere.name = "Joint" + joint
+		sphere.mesh = _sphere_mesh(0.032, joint_material)
+		_attach(_thesis, joint).add_child(sphere)
+		var parent := get_bone_parent(bone)
+		if parent >= 0:
+			# Hung on the parent, which the stick turns with, reaching to this joint's rest offset.
+			var stick := _capsule(
+				_attach(_thesis, get_bone_name(parent)),
+				Vector3.ZERO,
+				get_bone_rest(bone).origin,
+				0.012,
+				link_material
+			)
+			stick.name = "Link" + joint
+
+
+## The BoneAttachment3D of `view` (a dictionary by bone) following `bone_name`, made on first use.
+func _attach(view: Dictionary, bone_name: String) -> BoneAttachment3D:
+	if not view.has(bone_name):
+		var attachment := BoneAttachment3D.new()
+		attachment.name = ("Thesis" if is_same(view, _thesis) else "Body") + bone_name
+		attachment.bone_name = bone_name
+		add_child(attachment)
+		view[bone_name] = attachment
+	return view[bone_name]
+
+
+func _capsule(
+	parent: Node3D, from: Vector3, to: Vector3, radius: float, material: Material
+) -> MeshInstance3D:
+	var mesh := CapsuleMesh.new()
+	mesh.radius = radius
+	mesh.height = (to - from).length() + 2.0 * radius
+	mesh.material = material
+	var instance := MeshInstance3D.new()
+	instance.mesh = mesh
+	# The capsule's axis is Y; turn it onto from -> to.
+	var axis := (to - from).normalized()
+	instance.basis = Basis(Quaternion(Vector3.UP, axis))
+	instance.position = (from + to) / 2.0
+	parent.add_child(instance)
+	return instance
+
+
+func _sphere_mesh(radius: float, material: Material) -> SphereMesh:
+	var mesh := SphereMesh.new()
+	mesh.radius = radius
+	mesh.height = 2.0 * radius
+	mesh.material = material
+	return mesh
+
+
+func _material(color: Color, roughness: float) -> StandardMaterial3D:
+	var material := StandardMaterial3D.new()
+	material.albedo_color = color
+	material.roughness = roughness
+	return material

@@ -1,0 +1,233 @@
+extends Node3D
+## Cadenza's demo: a pianist at a grand piano on a small lit stage, moved by a
+## MusicGestureModifier3D to the music playing, to a MIDI keyboard, or to the computer keyboard.
+##
+## Options, after `--` on Godot's command line (OS.get_cmdline_user_args()):
+##     --music PATH           play this audio (.wav, .ogg, .mp3) or MIDI (.mid) file
+##     --no-ui                no designer panel (for stills and videos)
+##     --no-gestures          the modifier off: the seated pose alone, for comparison
+##     --self-test[=SECONDS]  play SECONDS (default 5) headless, check the bones moved and no
+##                            error was printed, print a verdict line, quit with 0 or 1
+## Everything runs on the frame clock and the heard music position, so with --fixed-fps (and
+## --write-movie) a run is the same every time.
+
+const Tones := preload("tones.gd")
+const SeatedPose := preload("seated_pose.gd")
+const SelfTest := preload("self_test.gd")
+const DesignerPanel := preload("designer_panel.gd")
+const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
+const AUDIO_EXTENSIONS := ["wav", "ogg", "mp3"]
+const MIDI_EXTENSIONS := ["mid", "midi"]
+# The fallback piece's length when the default recording is missing.
+const FALLBACK_SECONDS := 30.0
+# The hands rest on these keys (F3 and C5: an open position around middle C).
+const LEFT_HAND_KEY := 53
+const RIGHT_HAND_KEY := 72
+# Computer keys that play notes, as on a piano roll: the home row white, the row above black.
+const KEY_NOTES := {
+	KEY_A: 60,
+	KEY_W: 61,
+	KEY_S: 62,
+	KEY_E: 63,
+	KEY_D: 64,
+	KEY_F: 65,
+	KEY_T: 66,
+	KEY_G: 67,
+	KEY_Y: 68,
+	KEY_H: 69,
+	KEY_U: 70,
+	KEY_J: 71,
+	KEY_K: 72,
+	KEY_O: 73,
+	KEY_L: 74,
+}
+const KEY_VELOCITY := 100
+
+## What the command line asked for (see the class description); tests set it before _ready.
+var options := parse_options(OS.get_cmdline_user_args())
+## One line about the music, for the panel (what plays, or why the default did not).
+var music_status := ""
+## Octave shift of the computer keyboard (Z and X move it).
+var octave := 0
+## The preset the scene gave the character (its path).
+var preset := ""
+## The designer panel (res://demo/designer_panel.gd); null with --no-ui.
+var panel: PanelContainer
+
+var _tone_cache := {}
+var _notes_playback: AudioStreamPlaybackPolyphonic
+
+@onready var skeleton: Skeleton3D = $Pianist/Skeleton
+@onready var modifier: MusicGestureModifier3D = $Pianist/Skeleton/Gestures
+@onready var music: AudioStreamPlayer = $Music
+@onready var piano: Node3D = $Piano
+@onready var _notes: AudioStreamPlayer = $Notes
+
+
+static func parse_options(args: PackedStringArray) -> Dictionary:
+	var parsed := {"music": "", "ui": true, "gestures": true, "self_test": 0.0}
+	var i := 0
+	while i < args.size():
+		var arg := args[i]
+		if arg == "--music" and i + 1 < args.size():
+			i += 1
+			parsed.music = args[i]
+		elif arg.begins_with("--music="):
+			parsed.music = arg.get_slice("=", 1)
+		elif arg == "--no-ui":
+			parsed.ui = false
+		elif arg == "--no-gestures":
+			parsed.gestures = false
+		elif arg == "--self-test" or arg.begins_with("--self-test="):
+			parsed.self_test = float(arg.get_slice("=", 1)) if "=" in arg else 5.0
+			parsed.ui = false
+		elif arg.begins_with("--"):
+			push_error("demo: unknown option %s (see res://demo/stage.gd)" % arg)
+		i += 1
+	return parsed
+
+
+func _ready() -> void:
+	get_tree().auto_accept_quit = false  # quit() first stops the sound
+	# A copy: the sliders change this character's profile, not the shipped preset.
+	preset = modifier.profile.resource_path
+	modifier.profile = modifier.profile.duplicate()
+	modifier.active = options.gestures
+	SeatedPose.apply(skeleton, _wrist_above(LEFT_HAND_KEY), _wrist_above(RIGHT_HAND_KEY))
+	_notes.play()
+	_notes_playback = _notes.get_stream_playback()
+	if options.self_test > 0.0:
+		# The project's autoload, watching for errors since startup; a new one where there is none.
+		var test := get_node_or_null("/root/CadenzaSelfTest")
+		if test == null:
+			test = SelfTest.new()
+			add_child(test)
+		test.run(self, options.self_test)
+	load_music(options.music if options.music != "" else DEFAULT_MUSIC)
+	if options.ui:
+		var layer := CanvasLayer.new()
+		add_child(layer)
+		panel = DesignerPanel.new()
+		layer.add_child(panel)
+		panel.setup(self)
+
+
+## Stops the sound and quits with `code`.
+func quit(code := 0) -> void:
+	music.stop()
+	_notes.stop()
+	# A playback still with the audio server when the engine shuts down leaks; give it time to go.
+	await get_tree().create_timer(0.2).timeout
+	get_tree().quit(code)
+
+
+func _notification(what: int) -> void:
+	if what == NOTIFICATION_WM_CLOSE_REQUEST:
+		quit()
+
+
+## Plays `path` (audio or MIDI) from the start. Falls back to a generated piece, saying why in
+## music_status, when the default recording is missing; other files that cannot be read are
+## reported as errors and leave the current music as it is.
+func load_music(path: String) -> void:
+	var stream := _read_music(path)
+	if stream == null and path == DEFAULT_MUSIC:
+		stream = Tones.piece(FALLBACK_SECONDS)
+		music_status = "%s is missing: playing a generated piece instead" % DEFAULT_MUSIC
+		print("demo: " + music_status)
+	elif stream == null:
+		return
+	else:
+		music_status = "playing " + path.get_file()
+	music.stream = stream
+	music.play()
+
+
+func _read_music(path: String) -> AudioStream:
+	var extension := path.get_extension().to_lower()
+	if path == DEFAULT_MUSIC:
+		return load(path) if ResourceLoader.exists(path) else null
+	if not FileAccess.file_exists(path):
+		push_error("demo: cannot open %s: no such file" % path)
+		return null
+	if extension in MIDI_EXTENSIONS:
+		if not ClassDB.class_exists("MidiRenderer"):
+			push_error("demo: this build cannot play MIDI files (no MidiRenderer): %s" % path)
+			return null
+		return ClassDB.class_call_static("MidiRenderer", "render_file", path)
+	var stream: AudioStream
+	match extension:
+		"wav":
+			stream = AudioStreamWAV.load_from_file(path)
+		"ogg":
+			stream = AudioStreamOggVorbis.load_from_file(path)
+		"mp3":
+			stream = AudioStreamMP3.load_from_file(path)
+		_:
+			push_error("demo: %s is not an audio (.wav, .ogg, .mp3) or MIDI file" % path)
+	return stream
+
+
+## Pauses the music, or resumes or starts it.
+func play_pause() -> void:
+	if music.playing:
+		music.stream_paused = true
+	elif music.stream_paused:
+		music.stream_paused = false
+	else:
+		music.play()
+
+
+## A note played live, as a MIDI keyboard would send it: through Input, so it reaches the
+## modifier by the same path as a real instrument.
+func note_on(pitch: int, velocity := KEY_VELOCITY) -> void:
+	var event := InputEventMIDI.new()
+	event.message = MIDI_MESSAGE_NOTE_ON
+	event.pitch = pitch
+	event.velocity = velocity
+	Input.parse_input_event(event)
+
+
+func note_off(pitch: int) -> void:
+	var event := InputEventMIDI.new()
+	event.message = MIDI_MESSAGE_NOTE_OFF
+	event.pitch = pitch
+	Input.parse_input_event(event)
+
+
+func _input(event: InputEvent) -> void:
+	# Live notes, from an instrument or the computer keyboard, take over from the recording: the
+	# modifier listens to MIDI whenever its player is not playing.
+	var midi := event as InputEventMIDI
+	if midi and midi.message == MIDI_MESSAGE_NOTE_ON and midi.velocity > 0:
+		if music.playing:
+			music.stream_paused = true
+		_notes_playback.play_stream(_tone(midi.pitch), 0.0, linear_to_db(midi.velocity / 127.0))
+
+
+func _unhandled_key_input(event: InputEvent) -> void:
+	var key := event as InputEventKey
+	if key == null or key.echo:
+		return
+	if key.pressed and key.physical_keycode in [KEY_Z, KEY_X]:
+		octave = clampi(octave + (1 if key.physical_keycode == KEY_X else -1), -3, 3)
+	elif KEY_NOTES.has(key.physical_keycode):
+		var pitch: int = KEY_NOTES[key.physical_keycode] + 12 * octave
+		if key.pressed:
+			note_on(pitch)
+		else:
+			note_off(pitch)
+	else:
+		return
+	get_viewport().set_input_as_handled()
+
+
+func _tone(pitch: int) -> AudioStreamWAV:
+	if not _tone_cache.has(pitch):
+		_tone_cache[pitch] = Tones.note(pitch)
+	return _tone_cache[pitch]
+
+
+## Where a wrist goes to play `note`: a hand's length back from the key and a little above it.
+func _wrist_above(note: int) -> Vector3:
+	return piano.key_position(note) + Vector3(0.0, 0.05, -0.07)

@@ -61,7 +61,7 @@ const BALLS := [
 var thesis_view := false:
 	set = set_thesis_view
 
-# The BoneAttachment3Ds holding each view's meshes, by bone name.
+# The nodes holding each view's meshes, by bone name; they follow their bones' posed transforms.
 var _body := {}
 var _thesis := {}
 
@@ -74,9 +74,15 @@ func _init() -> void:
 			set_bone_parent(bone, find_bone(leg[1]))
 			set_bone_rest(bone, Transform3D(Basis(), leg[2]))
 	reset_bone_poses()
+
+
+func _ready() -> void:
 	_build_body()
 	_build_thesis_view()
 	set_thesis_view(false)
+	# Emitted with the pose the modifiers made, before the skeleton puts its own pose back.
+	skeleton_updated.connect(_follow_bones)
+	_follow_bones()
 
 
 func set_thesis_view(enabled: bool) -> void:
@@ -141,15 +147,22 @@ func _build_thesis_view() -> void:
 			stick.name = "Link" + joint
 
 
-## The BoneAttachment3D of `view` (a dictionary by bone) following `bone_name`, made on first use.
-func _attach(view: Dictionary, bone_name: String) -> BoneAttachment3D:
+## The node of `view` (a dictionary by bone) that follows `bone_name`, made on first use. (Not a
+## BoneAttachment3D: Godot 4.6's release template reports an error for each one at exit.)
+func _attach(view: Dictionary, bone_name: String) -> Node3D:
 	if not view.has(bone_name):
-		var attachment := BoneAttachment3D.new()
-		attachment.name = ("Thesis" if is_same(view, _thesis) else "Body") + bone_name
-		attachment.bone_name = bone_name
-		add_child(attachment)
-		view[bone_name] = attachment
+		var holder := Node3D.new()
+		holder.name = ("Thesis" if is_same(view, _thesis) else "Body") + bone_name
+		holder.set_meta("bone", find_bone(bone_name))
+		add_child(holder)
+		view[bone_name] = holder
 	return view[bone_name]
+
+
+func _follow_bones() -> void:
+	for view in [_body, _thesis]:
+		for holder in view.values():
+			holder.transform = get_bone_global_pose(holder.get_meta("bone"))
 
 
 func _capsule(

@@ -133,11 +133,7 @@ library = env.SharedLibrary(
     binding_objects + node_objects,
     LIBS=[core] + env["LIBS"],
     SHLIBPREFIX="",
-    # An exported game carries the native libraries the extension loads in cadenza_libs/ beside it
-    # (tools/export_demo.py). DT_RPATH rather than DT_RUNPATH: it is also searched for their own
-    # dependencies and for onnxruntime, which the extension dlopens by soname.
-    LINKFLAGS=env["LINKFLAGS"] + ["-Wl,--no-undefined", "-Wl,-z,defs", "-Wl,--disable-new-dtags",
-                                  "-Wl,-rpath,\\$$ORIGIN/cadenza_libs"],
+    LINKFLAGS=env["LINKFLAGS"] + ["-Wl,--no-undefined", "-Wl,-z,defs"],
 )
 
 

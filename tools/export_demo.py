@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Exports the demo as a standalone Linux build: build/export/cadenza-demo.x86_64, its .pck, the
-extension and, in cadenza_libs/, every native library the extension loads that Godot itself does
-not. Run it through the entry point, which provisions the toolchain: `tools/cadenza export`.
+"""Exports the demo as a standalone Linux build in build/export/: the game (cadenza-demo.x86_64 and
+its .pck), the extension, in cadenza_libs/ every native library the extension loads that Godot
+itself does not, and cadenza-demo, the launcher to run. Run it through the entry point, which
+provisions the toolchain: `tools/cadenza export`.
 
     python3 tools/export_demo.py [--out DIR] [--debug]
 
 The libraries reach the export through the [dependencies] section of cadenza.gdextension, which
 names godot_project/addons/cadenza/bin/cadenza_libs/; this script fills that folder first. The
-extension finds them there through its rpath, $ORIGIN/cadenza_libs, beside the game as in the project.
+launcher puts the folder on LD_LIBRARY_PATH. An rpath in the extension would not do: onnxruntime
+is dlopened by soname, and the loader does not search the extension's rpath for the dependencies
+of what it dlopens (libonnx's protobuf and abseil would come from the system, or not at all).
 """
 
 import argparse
@@ -24,6 +27,12 @@ BIN = PROJECT / "addons" / "cadenza" / "bin"
 LIBS = BIN / "cadenza_libs"
 GODOT = os.environ.get("GODOT", "godot")
 NAME = "cadenza-demo.x86_64"
+LAUNCHER = "cadenza-demo"
+LAUNCHER_SCRIPT = """#!/bin/sh
+# Runs the Cadenza demo with the native libraries exported beside it (tools/export_demo.py).
+here=$(dirname "$(readlink -f "$0")")
+LD_LIBRARY_PATH="$here/cadenza_libs${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" exec "$here/%s" "$@"
+""" % NAME
 # The C runtime and the loader: every Linux system has them, and they must match the system's.
 SYSTEM = re.compile(r"^(ld-linux.*|linux-vdso.*|libc|libm|libmvec|libdl|libpthread|librt|libresolv)\.so")
 
@@ -58,11 +67,11 @@ def template(debug):
 def bundle(extension, godot_template):
     """Copies into LIBS what the extension and onnxruntime need beyond what Godot loads already
     (a library of the same soname that is loaded already is used as it is). Returns the sonames."""
+    shutil.rmtree(LIBS, ignore_errors=True)
     soname, library = onnxruntime()
     needed = dependencies(extension) | {soname: library} | dependencies(library)
     ours = {name: path for name, path in needed.items()
             if name not in dependencies(godot_template) and not SYSTEM.match(name)}
-    shutil.rmtree(LIBS, ignore_errors=True)
     LIBS.mkdir(parents=True)
     for name, path in ours.items():
         shutil.copy2(path.resolve(), LIBS / name)  # under the soname, which is what is looked up
@@ -93,9 +102,12 @@ def main(argv=None):
     if proc.returncode != 0 or problems or not (out / NAME).exists():
         sys.stdout.write(proc.stdout)
         sys.exit(f"export_demo: the export failed (exit {proc.returncode})")
+    launcher = out / LAUNCHER
+    launcher.write_text(LAUNCHER_SCRIPT)
+    launcher.chmod(0o755)
     size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
-    print(f"export_demo: {out / NAME}, {len(libraries)} libraries in cadenza_libs/, {size / 1e6:.0f} MB in all")
-    print(f"run it:  {out / NAME} -- --self-test   (or --music FILE, --no-ui)")
+    print(f"export_demo: {out}, {len(libraries)} libraries in cadenza_libs/, {size / 1e6:.0f} MB in all")
+    print(f"run it:  {launcher}   (options after --: --self-test, --music FILE, --no-ui)")
     return 0
 
 

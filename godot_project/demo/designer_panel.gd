@@ -253,7 +253,7 @@ static func _range_slider(slider: HSlider, hint: String, value: Label) -> void:
 	slider.size_flags_horizontal = Control.SIZE_EXPAND_FILL
 	slider.custom_minimum_size.x = 110
 	value.custom_minimum_size.x = 70
-	slider.value_changed.connect(func(v): value.text = "%.3g%s" % [v, unit])
+	slider.value_changed.connect(func(v): value.text = String.num(v, 3) + unit)
 
 
 static func _row(grid: GridContainer, title: String, control: Control, value: Label) -> void:

@@ -18,8 +18,6 @@ const DesignerPanel := preload("designer_panel.gd")
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
 const AUDIO_EXTENSIONS := ["wav", "ogg", "mp3"]
 const MIDI_EXTENSIONS := ["mid", "midi"]
-# The fallback piece's length when the default recording is missing.
-const FALLBACK_SECONDS := 30.0
 # The hands rest on these keys (F3 and C5: an open position around middle C).
 const LEFT_HAND_KEY := 53
 const RIGHT_HAND_KEY := 72
@@ -132,7 +130,7 @@ func _notification(what: int) -> void:
 func load_music(path: String) -> void:
 	var stream := _read_music(path)
 	if stream == null and path == DEFAULT_MUSIC:
-		stream = Tones.piece(FALLBACK_SECONDS)
+		stream = Tones.piece()
 		music_status = "%s is missing: playing a generated piece instead" % DEFAULT_MUSIC
 		print("demo: " + music_status)
 	elif stream == null:

@@ -1,8 +1,10 @@
 extends RefCounted
-## Sounds the demo makes itself: a plucked, piano-like tone for a MIDI note, and a short piece of
-## such tones for when the default recording is missing. 16-bit mono AudioStreamWAVs.
+## Sounds the demo makes itself: a plucked, piano-like tone for a MIDI note, and a short looping
+## phrase of such tones for when the default recording is missing. 16-bit mono AudioStreamWAVs, at
+## a rate that keeps making them quick in GDScript.
 
-const RATE := 44100
+const RATE := 22050
+const NOTE_SECONDS := 1.5  # by then a tone has decayed to 1 %
 # Harmonics of the tone and their levels: a soft, slightly bright timbre.
 const HARMONICS := [1.0, 0.5, 0.25, 0.12, 0.06]
 # The fallback piece: (MIDI note, beats) pairs, a broken-chord phrase in C major at BEAT_SECONDS.
@@ -34,46 +36,50 @@ const PHRASE := [
 const BEAT_SECONDS := 0.5
 
 
-## One note of `seconds`, decaying like a struck string, peak `level` (0..1).
-static func note(pitch: int, seconds := 1.5, level := 0.5) -> AudioStreamWAV:
-	var samples := PackedFloat32Array()
-	samples.resize(int(seconds * RATE))
-	_add_note(samples, 0, pitch, seconds, level)
-	return _wav(samples)
+## One note, decaying like a struck string.
+static func note(pitch: int) -> AudioStreamWAV:
+	return _wav(_tone(pitch))
 
 
-## The fallback piece, repeated until it lasts at least `seconds`.
-static func piece(seconds: float) -> AudioStreamWAV:
-	var phrase_beats := 0
+## The fallback piece: one phrase, looping.
+static func piece() -> AudioStreamWAV:
+	var beats := 0
 	for step in PHRASE:
-		phrase_beats += step[1]
-	var repeats := maxi(1, ceili(seconds / (phrase_beats * BEAT_SECONDS)))
+		beats += step[1]
 	var samples := PackedFloat32Array()
-	samples.resize(int((repeats * phrase_beats + 2) * BEAT_SECONDS * RATE))
+	samples.resize(int(beats * BEAT_SECONDS * RATE))
+	var tones := {}
 	var beat := 0
-	for r in repeats:
-		for step in PHRASE:
-			var start := int(beat * BEAT_SECONDS * RATE)
-			# The first beat of every bar a little louder, so there is a metre to find.
-			var level := 0.45 if beat % 4 == 0 else 0.3
-			_add_note(samples, start, step[0], (step[1] + 1) * BEAT_SECONDS, level)
-			beat += step[1]
-	return _wav(samples)
+	for step in PHRASE:
+		if not tones.has(step[0]):
+			tones[step[0]] = _tone(step[0])
+		var tone: PackedFloat32Array = tones[step[0]]
+		var start := int(beat * BEAT_SECONDS * RATE)
+		# The first beat of every bar louder, so there is a metre to find. A note rings on into
+		# the next ones, and past the end into the loop's start.
+		var level := 1.0 if beat % 4 == 0 else 0.6
+		for i in tone.size():
+			samples[(start + i) % samples.size()] += level * tone[i]
+		beat += step[1]
+	var wav := _wav(samples)
+	wav.loop_mode = AudioStreamWAV.LOOP_FORWARD
+	wav.loop_end = samples.size()
+	return wav
 
 
-static func _add_note(
-	samples: PackedFloat32Array, start: int, pitch: int, seconds: float, level: float
-) -> void:
+static func _tone(pitch: int) -> PackedFloat32Array:
 	var frequency := 440.0 * pow(2.0, (pitch - 69) / 12.0)
-	var count := mini(int(seconds * RATE), samples.size() - start)
-	for i in count:
+	var samples := PackedFloat32Array()
+	samples.resize(int(NOTE_SECONDS * RATE))
+	for i in samples.size():
 		var t := float(i) / RATE
 		# A 5 ms attack (no click), then an exponential decay.
 		var envelope := minf(1.0, t / 0.005) * exp(-3.0 * t)
 		var value := 0.0
 		for h in HARMONICS.size():
 			value += HARMONICS[h] * sin(TAU * frequency * (h + 1) * t)
-		samples[start + i] += level * envelope * value / 2.0
+		samples[i] = 0.25 * envelope * value
+	return samples
 
 
 static func _wav(samples: PackedFloat32Array) -> AudioStreamWAV:

@@ -1,0 +1,194 @@
+extends "../godot_runner/test_case.gd"
+## The demo scene (res://demo/stage.tscn): the pianist's rig and seated pose, live notes from the
+## computer keyboard, the designer panel, the thesis view and the music it opens.
+
+const ClickTrack := preload("click_track.gd")
+const Stage := preload("res://demo/stage.gd")
+const CLICKS := "user://cadenza_demo_clicks.wav"
+
+var _stage: Node3D
+
+
+# One stage for every test: each MusicGestureModifier3D with midi_input opens the MIDI inputs when
+# it becomes ready, and Godot's ALSA driver reports an error when they are opened a second time.
+func before_all() -> void:
+	ClickTrack.make(120.0, 6.0).save_to_wav(CLICKS)
+	_stage = load("res://demo/stage.tscn").instantiate()
+	_stage.options = Stage.parse_options(["--music", ProjectSettings.globalize_path(CLICKS)])
+	add_child(_stage)
+	await wait_frames(2)
+
+
+func after_all() -> void:
+	_stage.music.stop()
+	_stage.free()
+	DirAccess.remove_absolute(CLICKS)
+
+
+## Each test starts from the scene as it opened: its preset, the body, the music from the start.
+func before_each() -> void:
+	var panel: PanelContainer = _stage.panel
+	panel.apply_preset(_preset_index("Normal"))
+	panel.thesis_toggle.button_pressed = false
+	_stage.load_music(ProjectSettings.globalize_path(CLICKS))
+	await wait_frames(2)
+
+
+func test_the_pianist_has_every_canonical_joint_and_nothing_to_warn_about() -> void:
+	assert_eq(_stage.modifier.get_missing_bones(), PackedStringArray())
+	# No warning also means the shipped model loaded and the source is a player.
+	assert_eq(_stage.modifier._get_configuration_warnings(), PackedStringArray())
+	assert_true(_stage.music.playing, "the music opened with --music plays")
+	assert_eq(_stage.music_status, "playing " + CLICKS.get_file())
+
+
+func test_the_hands_rest_on_their_keys_in_front_of_the_body() -> void:
+	# Outside the skeleton's update the bones hold the seated pose, without the gestures.
+	var skeleton: Skeleton3D = _stage.skeleton
+	for side in ["Left", "Right"]:
+		var key: int = Stage.LEFT_HAND_KEY if side == "Left" else Stage.RIGHT_HAND_KEY
+		var wrist := skeleton.global_transform * _bone_origin(side + "Hand")
+		var target: Vector3 = _stage._wrist_above(key)
+		assert_true(
+			wrist.distance_to(target) < 0.01, "%s wrist %s, key at %s" % [side, wrist, target]
+		)
+		var shoulder := skeleton.global_transform * _bone_origin(side + "UpperArm")
+		var elbow := skeleton.global_transform * _bone_origin(side + "LowerArm")
+		assert_true(elbow.y < shoulder.y and elbow.y < wrist.y + 0.1, "%s elbow hangs" % side)
+		assert_true(wrist.z > shoulder.z + 0.2, "%s hand reaches forward" % side)
+	var piano: Node3D = _stage.piano
+	var left := skeleton.global_transform * _bone_origin("LeftHand")
+	var right := skeleton.global_transform * _bone_origin("RightHand")
+	assert_true(piano.key_position(21).x > piano.key_position(108).x, "the bass is at +X")
+	assert_true(left.x > right.x, "so the left hand is at +X, on the lower notes")
+
+
+func test_computer_keys_reach_the_modifier_as_midi_notes() -> void:
+	_stage.play_pause()  # live notes drive the gestures while the music does not play
+	var onsets := [0]
+	_stage.modifier.onset.connect(func(_strength): onsets[0] += 1)
+	var keys := [KEY_A, KEY_S, KEY_D, KEY_F, KEY_G]
+	for i in 8:
+		_press(keys[i % keys.size()], true)
+		await get_tree().create_timer(0.15).timeout
+		_press(keys[i % keys.size()], false)
+		await get_tree().create_timer(0.1).timeout
+	assert_true(onsets[0] >= 6, "%d onsets for 8 notes" % onsets[0])
+	var pitch: float = _stage.modifier.get_features()["pitch"]
+	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f (C4 to G4)" % pitch)
+
+
+func test_a_live_note_pauses_the_recording() -> void:
+	assert_true(_stage.music.playing)
+	_press(KEY_H, true)
+	await wait_frames(2)
+	assert_false(_stage.music.playing)
+	assert_true(_stage.music.stream_paused, "paused, so play resumes where it was")
+	_press(KEY_H, false)
+
+
+func test_there_is_a_slider_for_every_profile_setting_with_its_range() -> void:
+	var sliders: Dictionary = _stage.panel.profile_sliders
+	var ranges := 0
+	for property in ClassDB.class_get_property_list("GestureProfile", true):
+		if property.hint != PROPERTY_HINT_RANGE:
+			continue
+		ranges += 1
+		var slider: HSlider = sliders.get(property.name)
+		assert_not_null(slider, "a slider for " + property.name)
+		if slider:
+			var hint: PackedStringArray = property.hint_string.split(",")
+			assert_almost_eq(slider.min_value, float(hint[0]), 1e-6, property.name)
+			assert_almost_eq(slider.max_value, float(hint[1]), 1e-6, property.name)
+	assert_eq(sliders.size(), ranges)
+	assert_true(ranges >= 40, "%d settings" % ranges)
+
+
+func test_a_slider_sets_the_characters_own_profile() -> void:
+	var slider: HSlider = _stage.panel.profile_sliders["head_bob_depth_degrees"]
+	slider.value = 11.0
+	assert_almost_eq(_stage.modifier.profile.head_bob_depth_degrees, 11.0, 1e-4)
+	var shipped: Resource = load("res://addons/cadenza/presets/normal.tres")
+	assert_almost_eq(shipped.head_bob_depth_degrees, 6.0, 1e-4, "the shipped preset is unchanged")
+
+
+func test_the_preset_picker_applies_a_preset() -> void:
+	var panel: PanelContainer = _stage.panel
+	var picker: OptionButton = panel.preset_picker
+	assert_eq(picker.get_item_text(picker.selected), "Normal", "the scene's preset is shown")
+	var exaggerated := _preset_index("Exaggerated")
+	assert_true(exaggerated >= 0, "the presets folder offers exaggerated")
+	panel.apply_preset(exaggerated)
+	assert_eq(_stage.modifier.profile.to_text(), GestureProfile.preset("exaggerated").to_text())
+	var slider: HSlider = panel.profile_sliders["head_bob_depth_degrees"]
+	assert_almost_eq(slider.value, _stage.modifier.profile.head_bob_depth_degrees, 1e-4)
+
+
+func test_the_gesture_source_picker_sets_the_mix() -> void:
+	var picker: OptionButton = _stage.panel.source_picker
+	for i in picker.item_count:
+		picker.select(i)
+		picker.item_selected.emit(i)
+		var mix := [_stage.modifier.profile.mix_learned, _stage.modifier.profile.mix_procedural]
+		var text := picker.get_item_text(i)
+		assert_eq(
+			mix, [1.0 if "Learned" in text else 0.0, 1.0 if "rocedural" in text else 0.0], text
+		)
+
+
+func test_the_thesis_view_puts_a_sphere_on_each_joint_and_a_stick_to_each_parent() -> void:
+	var skeleton: Skeleton3D = _stage.skeleton
+	_stage.panel.thesis_toggle.button_pressed = true
+	await wait_frames(2)
+	var joints: Array[Node] = skeleton.thesis_joints()
+	var links: Array[Node] = skeleton.thesis_links()
+	assert_eq(joints.size(), CadenzaHumanoid.joint_names().size())
+	assert_eq(links.size(), CadenzaHumanoid.joint_names().size() - 1)
+	# While the skeleton signals its update, the bones hold the pose with the gestures.
+	await skeleton.skeleton_updated
+	for joint in joints:
+		assert_true(joint.is_visible_in_tree(), joint.name)
+		var bone := str(joint.name).trim_prefix("Joint")
+		var posed := skeleton.global_transform * _bone_origin(bone)
+		assert_true(joint.global_position.distance_to(posed) < 1e-4, bone)
+	for body in skeleton.find_children("Body*", "Node3D", false, false):
+		assert_false(body.visible, "the mannequin is hidden")
+
+
+func test_music_that_cannot_be_read_is_reported_and_the_music_goes_on() -> void:
+	var playing: AudioStream = _stage.music.stream
+	expect_engine_error("is not an audio (.wav, .ogg, .mp3) or MIDI file")
+	_stage.load_music(ProjectSettings.globalize_path("res://project.godot"))
+	assert_eq(_stage.music.stream, playing)
+
+
+func test_options_from_the_command_line() -> void:
+	var options := Stage.parse_options(
+		["--music=a.mid", "--no-ui", "--self-test=3", "--no-gestures"]
+	)
+	assert_eq(options, {"music": "a.mid", "ui": false, "gestures": false, "self_test": 3.0})
+	assert_eq(Stage.parse_options(["--self-test"]).self_test, 5.0)
+	expect_engine_error("unknown option --fast")
+	Stage.parse_options(["--fast"])
+
+
+func _preset_index(title: String) -> int:
+	var picker: OptionButton = _stage.panel.preset_picker
+	for i in picker.item_count:
+		if picker.get_item_text(i) == title:
+			return i
+	return -1
+
+
+func _bone_origin(bone: String) -> Vector3:
+	var skeleton: Skeleton3D = _stage.skeleton
+	return skeleton.get_bone_global_pose(skeleton.find_bone(bone)).origin
+
+
+func _press(key: Key, pressed: bool) -> void:
+	var event := InputEventKey.new()
+	event.physical_keycode = key
+	event.keycode = key
+	event.pressed = pressed
+	Input.parse_input_event(event)
+	Input.flush_buffered_events()

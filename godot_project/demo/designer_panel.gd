@@ -169,6 +169,7 @@ func _character() -> Control:
 	expressiveness_slider.value = _stage.modifier.expressiveness
 	expressiveness_slider.value_changed.connect(func(v): _stage.modifier.expressiveness = v)
 	_row(grid, "Expressiveness", expressiveness_slider, value)
+	thesis_toggle.button_pressed = _stage.skeleton.thesis_view
 	thesis_toggle.toggled.connect(func(on): _stage.skeleton.thesis_view = on)
 	_row(grid, "Thesis view", thesis_toggle, Label.new())
 	return grid

@@ -6,6 +6,9 @@ extends Node3D
 ##     --music PATH           play this audio (.wav, .ogg, .mp3) or MIDI (.mid) file
 ##     --no-ui                no designer panel (for stills and videos)
 ##     --no-gestures          the modifier off: the seated pose alone, for comparison
+##     --thesis-view          spheres on the joints and sticks between them, not the mannequin
+##     --seconds=SECONDS      quit after SECONDS (for stills and videos: unlike Godot's own
+##                            --quit-after, it stops the sound first, so nothing leaks at exit)
 ##     --self-test[=SECONDS]  play SECONDS (default 5) headless, check the bones moved and no
 ##                            error was printed, print a verdict line, quit with 0 or 1
 ## Everything runs on the frame clock and the heard music position, so with --fixed-fps (and
@@ -16,7 +19,6 @@ const SeatedPose := preload("seated_pose.gd")
 const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
-const AUDIO_EXTENSIONS := ["wav", "ogg", "mp3"]
 const MIDI_EXTENSIONS := ["mid", "midi"]
 # The hands rest on these keys (F3 and C5: an open position around middle C).
 const LEFT_HAND_KEY := 53
@@ -63,7 +65,14 @@ var _notes_playback: AudioStreamPlaybackPolyphonic
 
 
 static func parse_options(args: PackedStringArray) -> Dictionary:
-	var parsed := {"music": "", "ui": true, "gestures": true, "self_test": 0.0}
+	var parsed := {
+		"music": "",
+		"ui": true,
+		"gestures": true,
+		"thesis_view": false,
+		"seconds": 0.0,
+		"self_test": 0.0,
+	}
 	var i := 0
 	while i < args.size():
 		var arg := args[i]
@@ -76,6 +85,10 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 			parsed.ui = false
 		elif arg == "--no-gestures":
 			parsed.gestures = false
+		elif arg == "--thesis-view":
+			parsed.thesis_view = true
+		elif arg.begins_with("--seconds="):
+			parsed.seconds = float(arg.get_slice("=", 1))
 		elif arg == "--self-test" or arg.begins_with("--self-test="):
 			parsed.self_test = float(arg.get_slice("=", 1)) if "=" in arg else 5.0
 			parsed.ui = false
@@ -91,9 +104,8 @@ func _ready() -> void:
 	preset = modifier.profile.resource_path
 	modifier.profile = modifier.profile.duplicate()
 	modifier.active = options.gestures
+	skeleton.thesis_view = options.thesis_view
 	SeatedPose.apply(skeleton, _wrist_above(LEFT_HAND_KEY), _wrist_above(RIGHT_HAND_KEY))
-	_notes.play()
-	_notes_playback = _notes.get_stream_playback()
 	if options.self_test > 0.0:
 		# The project's autoload, watching for errors since startup; a new one where there is none.
 		var test := get_node_or_null("/root/CadenzaSelfTest")
@@ -102,6 +114,8 @@ func _ready() -> void:
 			add_child(test)
 		test.run(self, options.self_test)
 	load_music(options.music if options.music != "" else DEFAULT_MUSIC)
+	if options.seconds > 0.0:
+		get_tree().create_timer(options.seconds).timeout.connect(quit)
 	if options.ui:
 		var layer := CanvasLayer.new()
 		add_child(layer)
@@ -134,6 +148,7 @@ func load_music(path: String) -> void:
 		music_status = "%s is missing: playing a generated piece instead" % DEFAULT_MUSIC
 		print("demo: " + music_status)
 	elif stream == null:
+		music_status = "could not open %s (the Output panel says why)" % path.get_file()
 		return
 	else:
 		music_status = "playing " + path.get_file()
@@ -200,6 +215,9 @@ func _input(event: InputEvent) -> void:
 	if midi and midi.message == MIDI_MESSAGE_NOTE_ON and midi.velocity > 0:
 		if music.playing:
 			music.stream_paused = true
+		if not _notes.playing:  # started at the first note: a run without notes leaves no voice
+			_notes.play()
+			_notes_playback = _notes.get_stream_playback()
 		_notes_playback.play_stream(_tone(midi.pitch), 0.0, linear_to_db(midi.velocity / 127.0))
 
 

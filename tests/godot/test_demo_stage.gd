@@ -163,10 +163,18 @@ func test_music_that_cannot_be_read_is_reported_and_the_music_goes_on() -> void:
 
 
 func test_options_from_the_command_line() -> void:
-	var options := Stage.parse_options(
-		["--music=a.mid", "--no-ui", "--self-test=3", "--no-gestures"]
-	)
-	assert_eq(options, {"music": "a.mid", "ui": false, "gestures": false, "self_test": 3.0})
+	var args := ["--music=a.mid", "--no-ui", "--no-gestures", "--thesis-view", "--seconds=9"]
+	var expected := {
+		"music": "a.mid",
+		"ui": false,
+		"gestures": false,
+		"thesis_view": true,
+		"seconds": 9.0,
+		"self_test": 0.0,
+	}
+	assert_eq(Stage.parse_options(args), expected)
+	var test := Stage.parse_options(["--music", "b.wav", "--self-test=3"])
+	assert_eq([test.music, test.self_test, test.ui], ["b.wav", 3.0, false], "a self-test has no UI")
 	assert_eq(Stage.parse_options(["--self-test"]).self_test, 5.0)
 	expect_engine_error("unknown option --fast")
 	Stage.parse_options(["--fast"])

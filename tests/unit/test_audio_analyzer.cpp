@@ -6,11 +6,14 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
+#include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -366,4 +369,23 @@ TEST_CASE("DC offset and hard clipping leave the features finite and the pitch f
 		CHECK(frames[150][Channel::Voiced] == 1.0f);
 		CHECK(frames[150][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
 	}
+}
+
+TEST_CASE("analysers made and destroyed on several threads at once plan their FFTs one at a time") {
+	// FFTW's planner is not thread-safe; aubio's DCT plans with it too. Without one lock around all
+	// planning this crashed now and then (a new song analysed while the last one's analysis ends).
+	std::vector<std::thread> threads;
+	std::atomic<int> made{0};
+	for (int t = 0; t < 4; ++t) {
+		threads.emplace_back([&made] {
+			for (int i = 0; i < 40; ++i) {
+				std::string error;
+				made += AudioAnalyzer::create(AudioAnalyzerSettings{}, &error) != nullptr;
+			}
+		});
+	}
+	for (std::thread &thread : threads) {
+		thread.join();
+	}
+	CHECK(made == 160);
 }

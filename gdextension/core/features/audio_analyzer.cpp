@@ -276,7 +276,10 @@ struct AudioAnalyzer::Aubio {
 
 		mel = new_aubio_filterbank(mel_bands, window);
 		bands = new_fvec(mel_bands);
-		dct = new_aubio_dct(mel_bands);
+		{
+			const std::lock_guard<std::mutex> lock(fftw_planner_mutex()); // aubio's DCT plans with FFTW
+			dct = new_aubio_dct(mel_bands);
+		}
 		cepstrum = new_fvec(mel_bands);
 		if (dct && cepstrum) {
 			fvec_t *unit = new_fvec(mel_bands);
@@ -346,7 +349,10 @@ struct AudioAnalyzer::Aubio {
 		del(descriptor, del_fvec);
 		del(centroid, del_aubio_specdesc);
 		del(cepstrum, del_fvec);
-		del(dct, del_aubio_dct);
+		{
+			const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+			del(dct, del_aubio_dct);
+		}
 		del(bands, del_fvec);
 		del(mel, del_aubio_filterbank);
 		del(spectrum, del_cvec);

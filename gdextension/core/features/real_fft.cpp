@@ -6,14 +6,10 @@
 
 namespace cadenza::features {
 
-namespace {
-
-std::mutex &planner_mutex() {
+std::mutex &fftw_planner_mutex() {
 	static std::mutex mutex;
 	return mutex;
 }
-
-} // namespace
 
 RealFft::RealFft(int size) : size_(size) {
 	samples_ = static_cast<float *>(fftwf_malloc(sizeof(float) * static_cast<size_t>(size)));
@@ -22,14 +18,14 @@ RealFft::RealFft(int size) : size_(size) {
 		return;
 	}
 	auto *spectrum = reinterpret_cast<fftwf_complex *>(spectrum_);
-	const std::lock_guard<std::mutex> lock(planner_mutex());
+	const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
 	// FFTW_PRESERVE_INPUT keeps samples() for callers that read them after forward().
 	forward_ = fftwf_plan_dft_r2c_1d(size, samples_, spectrum, FFTW_ESTIMATE | FFTW_PRESERVE_INPUT);
 	inverse_ = fftwf_plan_dft_c2r_1d(size, spectrum, samples_, FFTW_ESTIMATE);
 }
 
 RealFft::~RealFft() {
-	const std::lock_guard<std::mutex> lock(planner_mutex());
+	const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
 	if (forward_) {
 		fftwf_destroy_plan(static_cast<fftwf_plan>(forward_));
 	}

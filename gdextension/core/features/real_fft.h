@@ -4,8 +4,13 @@
 #pragma once
 
 #include <complex>
+#include <mutex>
 
 namespace cadenza::features {
+
+// FFTW's planner is not thread-safe: whatever makes or destroys a plan holds this, RealFft and the
+// aubio objects that plan with FFTW (analysers on several threads plan at the same time).
+std::mutex &fftw_planner_mutex();
 
 class RealFft {
 public:

@@ -33,6 +33,7 @@ var _stage: Node3D
 var _status := Label.new()
 var _time := Label.new()
 var _pitch_name := Label.new()
+var _loudness_db := Label.new()
 var _open_dialog := FileDialog.new()
 var _presets := PackedStringArray()
 var _dragging := false
@@ -84,9 +85,11 @@ func _process(delta: float) -> void:
 	_time.text = "%d:%02d / %d:%02d" % [heard / 60, fmod(heard, 60), length / 60, fmod(length, 60)]
 	var features: Dictionary = _stage.modifier.get_features()
 	loudness_meter.value = features.loudness
-	pitch_meter.value = features.pitch
+	_loudness_db.text = "%.0f dB" % features.loudness
+	var voiced: bool = features.voiced > 0.5
+	pitch_meter.value = features.pitch if voiced else pitch_meter.min_value
 	var note := roundi(features.pitch)
-	_pitch_name.text = "%s%d" % [NOTE_NAMES[note % 12], note / 12 - 1]
+	_pitch_name.text = "%s%d" % [NOTE_NAMES[note % 12], note / 12 - 1] if voiced else "-"
 	beat_light.color.a = move_toward(beat_light.color.a, 0.0, BEAT_FADE_PER_SECOND * delta)
 
 
@@ -140,7 +143,7 @@ func _meters() -> Control:
 	loudness_meter.min_value = LOUDNESS_FLOOR_DB
 	loudness_meter.max_value = 0.0
 	loudness_meter.show_percentage = false
-	_row(grid, "Loudness", loudness_meter, Label.new())
+	_row(grid, "Loudness", loudness_meter, _loudness_db)
 	pitch_meter.min_value = PITCH_RANGE[0]
 	pitch_meter.max_value = PITCH_RANGE[1]
 	pitch_meter.show_percentage = false

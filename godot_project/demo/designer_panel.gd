@@ -224,6 +224,7 @@ func _refresh() -> void:
 	var profile: Resource = _stage.modifier.profile
 	for property in profile_sliders:
 		profile_sliders[property].set_value_no_signal(profile.get(property))
+		_show_value(profile_sliders[property])
 	var mix := [profile.mix_learned, profile.mix_procedural]
 	var sources: Array = SOURCES.values()
 	var closest := 0
@@ -257,7 +258,14 @@ static func _range_slider(slider: HSlider, hint: String, value: Label) -> void:
 	slider.size_flags_horizontal = Control.SIZE_EXPAND_FILL
 	slider.custom_minimum_size.x = 110
 	value.custom_minimum_size.x = 70
-	slider.value_changed.connect(func(v): value.text = String.num(v, 3) + unit)
+	slider.set_meta("value_label", value)
+	slider.set_meta("unit", unit)
+	slider.value_changed.connect(func(_v): _show_value(slider))
+
+
+static func _show_value(slider: HSlider) -> void:
+	var label: Label = slider.get_meta("value_label")
+	label.text = String.num(slider.value, 3) + slider.get_meta("unit")
 
 
 static func _row(grid: GridContainer, title: String, control: Control, value: Label) -> void:

@@ -121,7 +121,10 @@ func test_the_preset_picker_applies_a_preset() -> void:
 	panel.apply_preset(exaggerated)
 	assert_eq(_stage.modifier.profile.to_text(), GestureProfile.preset("exaggerated").to_text())
 	var slider: HSlider = panel.profile_sliders["head_bob_depth_degrees"]
-	assert_almost_eq(slider.value, _stage.modifier.profile.head_bob_depth_degrees, 1e-4)
+	var depth: float = _stage.modifier.profile.head_bob_depth_degrees
+	assert_almost_eq(slider.value, depth, 1e-4)
+	var shown: String = slider.get_meta("value_label").text
+	assert_true(shown.begins_with(String.num(depth, 3) + " "), "shows %s (%s)" % [depth, shown])
 
 
 func test_the_gesture_source_picker_sets_the_mix() -> void:

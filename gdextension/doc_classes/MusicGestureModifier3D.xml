@@ -18,12 +18,6 @@
 				The gestures this modifier makes to [param stream], as an [Animation] you can edit and play without Cadenza: a rotation track for every mapped bone and a position track for the hips, keyed [param fps] times a second from the bones' rests, as long as the stream. Uses [member profile], [member expressiveness] and [member bone_map] as they are now. The same stream and settings bake the same keys. Track paths start from the skeleton's scene root.
 			</description>
 		</method>
-		<method name="get_features" qualifiers="const">
-			<return type="Dictionary" />
-			<description>
-				The music features of the latest frame the gestures stepped on, by channel name (as in the feature schema: [code]rms[/code], [code]beat[/code], [code]tempo[/code], [code]pitch[/code], ...).
-			</description>
-		</method>
 		<method name="get_missing_bones" qualifiers="const">
 			<return type="PackedStringArray" />
 			<description>
@@ -41,8 +35,20 @@
 		<member name="bone_map" type="BoneMap" setter="set_bone_map" getter="get_bone_map">
 			Maps the canonical joints (SkeletonProfileHumanoid names) to the skeleton's own bone names, for rigs named otherwise (Mixamo, Blender, ...). A joint the map leaves empty is looked up by its humanoid name.
 		</member>
+		<member name="bus" type="StringName" setter="set_bus" getter="get_bus" default="&amp;&quot;&quot;">
+			An audio bus to listen to live when no [member source] is set: whatever plays on it, a microphone, a game's music bus. The modifier adds an [AudioEffectCapture] at the end of the bus's effects while it listens (one for every modifier on that bus, since they share one analysis) and removes it when the last one stops; you never edit the bus yourself. Live audio cannot be analysed ahead, so the gestures follow it with the feature engine's latency (about 25 ms) less the output latency. The capture is added only in the running game, never in the editor, where it could be saved into the project's bus layout.
+		</member>
+		<member name="editor_preview" type="bool" setter="set_editor_preview" getter="get_editor_preview" default="true">
+			Move the skeleton in the editor while the [member source] player plays (press its Playing box), to tune the profile without running the game. Off: the editor shows the base pose.
+		</member>
 		<member name="expressiveness" type="float" setter="set_expressiveness" getter="get_expressiveness" default="1.0">
 			This character's scale of every gesture but breathing, on top of the profile's own [member GestureProfile.mix_expressiveness] (their product, at most 2): 0 is still, 1 as the profile says, 2 twice as large. Lets characters share a profile and still differ.
+		</member>
+		<member name="features" type="Dictionary" setter="" getter="get_features" default="{ &quot;beat&quot;: 0.0, &quot;beat_accent&quot;: 0.0, &quot;beat_phase&quot;: 0.0, &quot;envelope&quot;: 0.0, &quot;loudness&quot;: 0.0, &quot;mfcc_0&quot;: 0.0, &quot;mfcc_1&quot;: 0.0, &quot;mfcc_10&quot;: 0.0, &quot;mfcc_11&quot;: 0.0, &quot;mfcc_12&quot;: 0.0, &quot;mfcc_13&quot;: 0.0, &quot;mfcc_14&quot;: 0.0, &quot;mfcc_15&quot;: 0.0, &quot;mfcc_2&quot;: 0.0, &quot;mfcc_3&quot;: 0.0, &quot;mfcc_4&quot;: 0.0, &quot;mfcc_5&quot;: 0.0, &quot;mfcc_6&quot;: 0.0, &quot;mfcc_7&quot;: 0.0, &quot;mfcc_8&quot;: 0.0, &quot;mfcc_9&quot;: 0.0, &quot;mfcc_delta_0&quot;: 0.0, &quot;mfcc_delta_1&quot;: 0.0, &quot;mfcc_delta_10&quot;: 0.0, &quot;mfcc_delta_11&quot;: 0.0, &quot;mfcc_delta_12&quot;: 0.0, &quot;mfcc_delta_13&quot;: 0.0, &quot;mfcc_delta_14&quot;: 0.0, &quot;mfcc_delta_15&quot;: 0.0, &quot;mfcc_delta_2&quot;: 0.0, &quot;mfcc_delta_3&quot;: 0.0, &quot;mfcc_delta_4&quot;: 0.0, &quot;mfcc_delta_5&quot;: 0.0, &quot;mfcc_delta_6&quot;: 0.0, &quot;mfcc_delta_7&quot;: 0.0, &quot;mfcc_delta_8&quot;: 0.0, &quot;mfcc_delta_9&quot;: 0.0, &quot;note_density&quot;: 0.0, &quot;onset&quot;: 0.0, &quot;onset_strength&quot;: 0.0, &quot;pitch&quot;: 0.0, &quot;pitch_change&quot;: 0.0, &quot;pitch_confidence&quot;: 0.0, &quot;rms&quot;: 0.0, &quot;spectral_centroid&quot;: 0.0, &quot;spectral_flux&quot;: 0.0, &quot;tempo&quot;: 0.0, &quot;tempo_confidence&quot;: 0.0, &quot;voiced&quot;: 0.0 }">
+			The music features of the latest frame the gestures stepped on, by channel name (as in the feature schema: [code]rms[/code], [code]beat[/code], [code]tempo[/code], [code]pitch[/code], ...). Shown live in the inspector; never saved.
+		</member>
+		<member name="gesture_weights" type="Dictionary" setter="" getter="get_gesture_weights" default="{ &quot;arc_weight&quot;: 0.0, &quot;head_bob_weight&quot;: 1.0, &quot;lift_weight&quot;: 1.0, &quot;mix_expressiveness&quot;: 1.0, &quot;mix_head&quot;: 1.0, &quot;mix_learned&quot;: 1.0, &quot;mix_left_arm&quot;: 1.0, &quot;mix_procedural&quot;: 1.0, &quot;mix_right_arm&quot;: 1.0, &quot;mix_torso&quot;: 1.0, &quot;phrase_weight&quot;: 1.0, &quot;pitch_follow_weight&quot;: 1.0, &quot;shrug_weight&quot;: 1.0, &quot;sway_weight&quot;: 1.0 }">
+			The mix shares ([code]mix_learned[/code], [code]mix_procedural[/code], [code]mix_expressiveness[/code] with [member expressiveness] applied), region masks ([code]mix_head[/code], ...) and gesture weights ([code]head_bob_weight[/code], ...) the gestures use now, by [GestureProfile] property name. They glide to a changed profile over [member GestureProfile.mix_response_seconds], so this shows where they are on the way. Shown live in the inspector; never saved.
 		</member>
 		<member name="midi_input" type="bool" setter="set_midi_input" getter="get_midi_input" default="false">
 			Listen to notes played live on a MIDI instrument ([InputEventMIDI], from every input [method OS.open_midi_inputs] opens): whenever the [member source] player is not playing, the notes' melody, dynamics, onsets and the beat found in their timing drive the gestures. For performers who play special MIDI instruments.
@@ -54,7 +60,7 @@
 			The [GestureProfile] with every gesture's settings; the shipped presets are in [code]res://addons/cadenza/presets/[/code]. Without one, the [code]normal[/code] preset's values are used. Several characters can share one profile.
 		</member>
 		<member name="source" type="NodePath" setter="set_source" getter="get_source" default="NodePath(&quot;&quot;)">
-			The [AudioStreamPlayer] or [AudioStreamPlayer3D] whose music the character moves to. Its stream is analysed ahead of playback on a worker thread, and the gestures follow the position the listener hears, seeks included. Without a source, or while nothing plays, the character breathes.
+			The [AudioStreamPlayer] or [AudioStreamPlayer3D] whose music the character moves to. A stream with a length is analysed ahead of playback on a worker thread, and the gestures follow the position the listener hears, seeks included. A stream without one ([AudioStreamMicrophone], [AudioStreamGenerator]) is listened to live on the player's bus, as [member bus] describes. Without a source, or while nothing plays, the character breathes.
 		</member>
 	</members>
 	<signals>

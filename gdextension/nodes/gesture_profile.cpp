@@ -61,10 +61,13 @@ void GestureProfile::bind_members(gd::ClassBinder<GestureProfile> &b) {
 				b.group(title(section).c_str(), prefix.c_str());
 			}
 		}
-		const std::string name = std::string(field.section) + "_" + std::string(field.name);
-		b.indexed_property(
-				{name.c_str(), gd::PROPERTY_HINT_RANGE, range_hint(field)}, "set_parameter", "get_parameter", index++);
+		b.indexed_property({property_name(field).c_str(), gd::PROPERTY_HINT_RANGE, range_hint(field)}, "set_parameter",
+				"get_parameter", index++);
 	}
+}
+
+std::string GestureProfile::property_name(const gestures::ProfileField &field) {
+	return std::string(field.section) + "_" + std::string(field.name);
 }
 
 void GestureProfile::set_parameter(int64_t index, double value) {

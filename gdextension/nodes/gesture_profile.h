@@ -18,6 +18,8 @@ public:
 	// A new profile holding a shipped preset; null (with an error) for an unknown name.
 	static gd::Ref<gd::Resource> preset(const gd::String &name);
 	static gd::PackedStringArray get_preset_names();
+	// The property a profile field is exposed as: "section_name" (head_bob_weight).
+	static std::string property_name(const gestures::ProfileField &field);
 	gd::String to_text() const;
 	// Replaces every value from a profile text; on a broken text keeps the values and says why.
 	gd::Error load_text(const gd::String &text);

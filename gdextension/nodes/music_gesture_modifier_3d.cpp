@@ -23,14 +23,20 @@ struct PlayerState {
 	bool playing = false;
 	gd::Ref<gd::AudioStream> stream;
 	double position = 0.0;
+	gd::StringName bus;
+
+	// A stream with a length is analysed ahead; anything else (a microphone, a generator) is
+	// captured from the player's bus as it plays.
+	bool plays_stream() const { return playing && stream.is_valid() && stream->get_length() > 0.0; }
+	bool plays_live() const { return playing && stream.is_valid() && !plays_stream(); }
 };
 
 PlayerState state_of(const gd::Node &node) {
 	PlayerState state;
 	if (auto player = object_cast<gd::AudioStreamPlayer>(node)) {
-		state = {player.is_playing(), player.get_stream(), player.get_playback_position()};
+		state = {player.is_playing(), player.get_stream(), player.get_playback_position(), player.get_bus()};
 	} else if (auto player3d = object_cast<gd::AudioStreamPlayer3D>(node)) {
-		state = {player3d.is_playing(), player3d.get_stream(), player3d.get_playback_position()};
+		state = {player3d.is_playing(), player3d.get_stream(), player3d.get_playback_position(), player3d.get_bus()};
 	}
 	return state;
 }
@@ -43,6 +49,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_model", &Self::get_model);
 	b.method("set_source", &Self::set_source, {"source"});
 	b.method("get_source", &Self::get_source);
+	b.method("set_bus", &Self::set_bus, {"bus"});
+	b.method("get_bus", &Self::get_bus);
 	b.method("set_midi_input", &Self::set_midi_input, {"enabled"});
 	b.method("get_midi_input", &Self::get_midi_input);
 	b.method("set_profile", &Self::set_profile, {"profile"});
@@ -52,7 +60,10 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("set_bone_map", &Self::set_bone_map, {"bone_map"});
 	b.method("get_bone_map", &Self::get_bone_map);
 	b.method("get_missing_bones", &Self::get_missing_bones);
+	b.method("set_editor_preview", &Self::set_editor_preview, {"enabled"});
+	b.method("get_editor_preview", &Self::get_editor_preview);
 	b.method("get_features", &Self::get_features);
+	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
 	b.method("bake_animation", &Self::bake_animation, {"stream", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
@@ -61,6 +72,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.group("Source");
 	b.property({"source", gd::PROPERTY_HINT_NODE_PATH_VALID_TYPES, "AudioStreamPlayer,AudioStreamPlayer3D"},
 			"set_source", "get_source");
+	b.property({"bus"}, "set_bus", "get_bus");
 	b.property({"midi_input"}, "set_midi_input", "get_midi_input");
 	b.group("Model");
 	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
@@ -69,6 +81,12 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
 	b.group("Body");
 	b.property({"bone_map", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_bone_map", "get_bone_map");
+	b.group("Debug");
+	b.property({"editor_preview"}, "set_editor_preview", "get_editor_preview");
+	// Shown live in the inspector (which refreshes its values while the scene runs), never stored.
+	constexpr uint32_t shown = gd::PROPERTY_USAGE_EDITOR | gd::PROPERTY_USAGE_READ_ONLY;
+	b.property({"features", gd::PROPERTY_HINT_NONE, "", shown}, "", "get_features");
+	b.property({"gesture_weights", gd::PROPERTY_HINT_NONE, "", shown}, "", "get_gesture_weights");
 
 	b.signal("beat", {gd::arg<int64_t>("index"), gd::arg<double>("strength")});
 	b.signal("onset", {gd::arg<double>("strength")});
@@ -137,6 +155,17 @@ void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
 
 gd::NodePath MusicGestureModifier3D::get_source() const {
 	return source_;
+}
+
+void MusicGestureModifier3D::set_bus(const gd::StringName &bus) {
+	bus_ = bus;
+	has_bus_ = !bus.utf8().empty();
+	live_problem_.clear();
+	update_configuration_warnings();
+}
+
+gd::StringName MusicGestureModifier3D::get_bus() const {
+	return bus_;
 }
 
 void MusicGestureModifier3D::set_midi_input(bool enabled) {
@@ -224,6 +253,26 @@ gd::Dictionary MusicGestureModifier3D::get_features() const {
 	return features;
 }
 
+gd::Dictionary MusicGestureModifier3D::get_gesture_weights() const {
+	gd::Dictionary weights;
+	const gestures::GestureProfile &profile = engine_.gliding_profile();
+	for (const gestures::ProfileField &field : gestures::profile_fields()) {
+		if ((field.section == "mix" && field.name != "response_seconds") || field.name == "weight") {
+			weights.set(gd::Variant(gd::String(GestureProfile::property_name(field))),
+					gd::Variant(double{field.read(profile)}));
+		}
+	}
+	return weights;
+}
+
+void MusicGestureModifier3D::set_editor_preview(bool enabled) {
+	editor_preview_ = enabled;
+}
+
+bool MusicGestureModifier3D::get_editor_preview() const {
+	return editor_preview_;
+}
+
 void MusicGestureModifier3D::reset() {
 	started_ = false;
 	if (model_) {
@@ -277,15 +326,25 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 									  " (SkeletonProfileHumanoid names, or the names bone_map gives them); gestures on "
 									  "them are skipped."));
 	}
+	if (!live_problem_.empty()) {
+		warnings.push_back(gd::String("Live audio is not listened to: " + live_problem_ + "."));
+	}
 	if (!model_problem_.empty()) {
 		warnings.push_back(gd::String("The model is not used (" + model_problem_ + "); procedural gestures carry on."));
 	}
 	if (source_.is_empty()) {
-		if (!midi_) {
-			warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D. Without music the "
-							   "character only breathes.");
+		if (!midi_ && !has_bus_) {
+			warnings.push_back("No source: set one to an AudioStreamPlayer or AudioStreamPlayer3D, or name a bus to "
+							   "listen to. Without music the character only breathes.");
+		}
+		if (has_bus_ && live_problem_.empty() && gd::AudioServer::singleton().get_bus_index(bus_) < 0) {
+			warnings.push_back(gd::String("There is no audio bus '" + bus_.utf8() + "'."));
 		}
 	} else {
+		if (has_bus_) {
+			warnings.push_back("bus is not listened to while a source is set (the source's own bus is, for live "
+							   "streams).");
+		}
 		const gd::Node node = source_player();
 		if (!node) {
 			warnings.push_back(gd::String("source '" + source_.to_string().utf8() + "' finds no node."));
@@ -293,9 +352,10 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 			warnings.push_back("source must be an AudioStreamPlayer or AudioStreamPlayer3D.");
 		} else {
 			const PlayerState player = state_of(node);
-			if (player.stream.is_valid() && !(player.stream->get_length() > 0.0)) {
-				warnings.push_back("The source's stream has no length (a generator or microphone?): only streams "
-								   "with a length can be analysed so far.");
+			const bool microphone = player.stream.is_valid() && player.stream->is_class("AudioStreamMicrophone");
+			if (microphone && !gd::ProjectSettings::singleton().get_setting("audio/driver/enable_input").as<bool>()) {
+				warnings.push_back("The source plays a microphone, but audio input is off: turn on Project Settings > "
+								   "Audio > Driver > Enable Input.");
 			}
 		}
 	}
@@ -347,14 +407,47 @@ void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signal
 	}
 }
 
-void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *analysis) {
+const LiveAnalysis *MusicGestureModifier3D::listen_live(const gd::StringName *bus) {
+	// The editor's preview leaves the buses alone: an effect added there could be saved into the
+	// project's bus layout.
+	if (!bus || gd::Engine::singleton().is_editor_hint()) {
+		live_.reset();
+		return nullptr;
+	}
+	if (live_ && live_->bus() == *bus) {
+		return live_.get();
+	}
+	live_.reset();
+	const bool failed_before = !live_problem_.empty() && failed_bus_ == *bus;
+	if (failed_before && gd::AudioServer::singleton().get_bus_index(*bus) < 0) {
+		return nullptr; // said once; tried again once the bus exists
+	}
+	std::string problem;
+	live_ = LiveAnalysis::shared(*bus, frame_rate, &problem);
+	if (!live_) {
+		if (!failed_before || problem != live_problem_) {
+			GD_ERROR("MusicGestureModifier3D: cannot listen to bus '" + bus->utf8() + "': " + problem);
+			live_problem_ = problem;
+			failed_bus_ = *bus;
+			update_configuration_warnings();
+		}
+		return nullptr;
+	}
+	if (!live_problem_.empty()) {
+		live_problem_.clear();
+		update_configuration_warnings();
+	}
+	return live_.get();
+}
+
+void MusicGestureModifier3D::advance_to(double seconds, const FrameSource *analysis) {
 	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
 	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
 	if (target < next_frame_ - seek_frames || target - next_frame_ > warmup_frames) {
 		// A seek (or music starting after silence): the gestures run on through the music just
 		// before the new position, silently, so the beat clock and levels are where they would be.
 		// Nothing is reset, so breathing and posture carry on without a jump.
-		next_frame_ = std::max<int64_t>(0, target - warmup_frames);
+		next_frame_ = std::max<int64_t>(analysis ? analysis->oldest() : 0, target - warmup_frames);
 		quiet_until_ = target; // the warm-up's beats were not heard: no signals for them
 	}
 	const int64_t available = analysis ? analysis->ready() : 0;
@@ -374,7 +467,7 @@ void MusicGestureModifier3D::advance_to(double seconds, const StreamAnalysis *an
 
 void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	gd::Skeleton3D skeleton = get_skeleton();
-	if (!skeleton) {
+	if (!skeleton || (!editor_preview_ && gd::Engine::singleton().is_editor_hint())) {
 		return;
 	}
 	if (!retarget_.bound_to(skeleton)) {
@@ -387,8 +480,11 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	}
 
 	const PlayerState player = state_of(source_player());
+	const gd::StringName *live_bus =
+			player.plays_live() ? &player.bus : (source_.is_empty() && has_bus_ ? &bus_ : nullptr);
 	double heard = 0.0;
-	if (player.playing && player.stream.is_valid() && player.stream->get_length() > 0.0) {
+	if (player.plays_stream()) {
+		live_.reset();
 		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
 			analysis_ = StreamAnalysis::shared(
 					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
@@ -397,6 +493,10 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 		// What the listener hears now: the last mix, plus the time since, minus the output latency.
 		heard = player.position + audio.get_time_since_last_mix() - audio.get_output_latency();
 		advance_to(heard, analysis_.get());
+		silent_clock_ = 0.0;
+	} else if (const LiveAnalysis *live = listen_live(live_bus)) {
+		heard = live->heard_seconds();
+		advance_to(heard, live);
 		silent_clock_ = 0.0;
 	} else {
 		silent_clock_ += delta;

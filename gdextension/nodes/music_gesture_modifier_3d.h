@@ -4,7 +4,9 @@
 //
 // Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
 // is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
-// to the position the listener hears. With midi_input, notes played live on a MIDI instrument
+// to the position the listener hears. A player of a stream without a length (a microphone, a
+// generator) is captured live from its bus, as is `bus` itself when no source is set (LiveAnalysis).
+// With midi_input, notes played live on a MIDI instrument
 // (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
 // (models/FORMAT.md) runs on a worker thread of its own (ModelWorker) and joins the mix.
 #pragma once
@@ -13,6 +15,7 @@
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/symbolic_analyzer.h"
 #include "core/model/model_worker.h"
+#include "nodes/live_analysis.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
 
@@ -29,6 +32,8 @@ public:
 	gd::String get_model() const;
 	void set_source(const gd::NodePath &source);
 	gd::NodePath get_source() const;
+	void set_bus(const gd::StringName &bus);
+	gd::StringName get_bus() const;
 	void set_midi_input(bool enabled);
 	bool get_midi_input() const;
 	void set_profile(const gd::Ref<gd::Resource> &profile);
@@ -40,8 +45,14 @@ public:
 
 	// Canonical joints the skeleton lacks (empty when all 14 are mapped).
 	gd::PackedStringArray get_missing_bones() const;
+	void set_editor_preview(bool enabled);
+	bool get_editor_preview() const;
+
 	// The latest feature frame the gestures stepped on, by channel name.
 	gd::Dictionary get_features() const;
+	// The mix shares, region masks and gesture weights in use now (gliding towards the profile's,
+	// expressiveness applied), by GestureProfile property name.
+	gd::Dictionary get_gesture_weights() const;
 	// Back to the start of a performance: gestures at rest, bones looked up again.
 	void reset();
 	// The gestures this modifier would make to `stream`, as an Animation with a rotation track per
@@ -61,7 +72,10 @@ private:
 	gd::Node source_player() const;
 	// Steps the gestures through every frame up to `seconds` of `analysis` (silence where it has
 	// no frames yet, or when it is null), emitting the music's signals.
-	void advance_to(double seconds, const StreamAnalysis *analysis);
+	void advance_to(double seconds, const FrameSource *analysis);
+	// The live analysis of `bus` (null: none), made when the bus changes; null in the editor and
+	// when the bus cannot be listened to (said once).
+	const LiveAnalysis *listen_live(const gd::StringName *bus);
 	void step(const features::Frame &frame, bool with_signals);
 	gestures::GestureProfile effective_profile() const;
 	void bind_skeleton(const gd::Skeleton3D &skeleton);
@@ -73,13 +87,19 @@ private:
 	std::unique_ptr<model::ModelWorker> model_;
 	std::string model_problem_; // why the model is not used, for the configuration warning
 	gd::NodePath source_;
+	gd::StringName bus_; // listened to when source_ is empty
+	bool has_bus_ = false;
 	std::unique_ptr<midi::SymbolicAnalyzer> midi_; // while midi_input is on
 	gd::Ref<gd::Resource> profile_;
 	double expressiveness_ = 1.0;
+	bool editor_preview_ = true;
 	gd::Ref<gd::BoneMap> bone_map_;
 
 	gestures::GestureEngine engine_{static_cast<double>(frame_rate)};
 	std::shared_ptr<StreamAnalysis> analysis_;
+	std::shared_ptr<LiveAnalysis> live_;
+	std::string live_problem_; // why live_ could not be made, for the configuration warning
+	gd::StringName failed_bus_;
 	SkeletonRetarget retarget_;
 	bool started_ = false;		// the engine has been reset to the settings since reset()
 	int64_t next_frame_ = 0;	// index of the next frame to step on

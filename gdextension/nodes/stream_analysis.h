@@ -3,11 +3,13 @@
 // A private playback of the stream is mixed in chunks (what the audio server does for players)
 // and fed to the one feature engine; frames become readable as they are made, so a modifier reads
 // the frame for whatever position the listener hears, seeks included, with nothing computed on
-// the per-frame path. Streams without a length (generators, microphones) need live capture instead.
+// the per-frame path. Streams without a length (generators, microphones) are captured live instead
+// (LiveAnalysis).
 #pragma once
 
 #include "binding/class_db.h"
 #include "core/features/feature_schema.h"
+#include "nodes/frame_source.h"
 
 #include <atomic>
 #include <memory>
@@ -17,11 +19,11 @@
 
 namespace cadenza {
 
-class StreamAnalysis {
+class StreamAnalysis final : public FrameSource {
 public:
 	// `sample_rate`: the rate the stream's playback mixes at (the audio server's mix rate).
 	StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate);
-	~StreamAnalysis(); // stops the worker
+	~StreamAnalysis() override; // stops the worker
 	StreamAnalysis(const StreamAnalysis &) = delete;
 	StreamAnalysis &operator=(const StreamAnalysis &) = delete;
 
@@ -35,10 +37,10 @@ public:
 
 	GDExtensionObjectPtr stream() const { return stream_.ptr(); }
 	double length_seconds() const { return length_seconds_; }
-	// Frames made so far; frame(i) may be read for i < ready() from any thread.
-	int64_t ready() const { return ready_.load(std::memory_order_acquire); }
-	const features::Frame &frame(int64_t i) const { return frames_[static_cast<size_t>(i)]; }
-	bool finished() const { return finished_.load(std::memory_order_acquire); }
+	int64_t ready() const override { return ready_.load(std::memory_order_acquire); }
+	int64_t oldest() const override { return 0; }
+	const features::Frame &frame(int64_t i) const override { return frames_[static_cast<size_t>(i)]; }
+	bool finished() const override { return finished_.load(std::memory_order_acquire); }
 	// Why the analysis stopped early; read once finished() is true. Empty when all went well.
 	const std::string &error() const { return error_; }
 

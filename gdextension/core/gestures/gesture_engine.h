@@ -62,6 +62,8 @@ public:
 	// Takes a new profile (clamped to the fields' ranges); the gestures glide to it.
 	void set_profile(const GestureProfile &profile);
 	const GestureProfile &profile() const { return target_; }
+	// The values the gestures use now, on their way to profile().
+	const GestureProfile &gliding_profile() const { return profile_; }
 	// The length of the performance when it is known (offline, baking), for the arc's end; 0: live.
 	void set_performance_length(double seconds) { performance_length_ = seconds; }
 	// Back to the state before any music, keeping the profile.

@@ -1,0 +1,23 @@
+// What a modifier steps its gestures on: feature frames that another thread makes, read by index.
+// StreamAnalysis makes a stream's frames ahead of its playback; LiveAnalysis makes a bus's frames
+// as its audio is mixed.
+#pragma once
+
+#include "core/features/feature_schema.h"
+
+#include <cstdint>
+
+namespace cadenza {
+
+class FrameSource {
+public:
+	virtual ~FrameSource() = default;
+	// Frames made so far; frame(i) may be read for oldest() <= i < ready(), from any thread.
+	virtual int64_t ready() const = 0;
+	virtual int64_t oldest() const = 0;
+	virtual const features::Frame &frame(int64_t i) const = 0;
+	// No frame will follow the ready ones (a stream analysed to its end).
+	virtual bool finished() const = 0;
+};
+
+} // namespace cadenza

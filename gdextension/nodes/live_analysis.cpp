@@ -1,0 +1,124 @@
+#include "nodes/live_analysis.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+namespace cadenza {
+
+namespace {
+constexpr int64_t chunk_frames = 4096;				  // the most read from the capture at once
+constexpr std::chrono::milliseconds poll_interval{4}; // well inside a mix (10-93 ms)
+
+// Where `capture` sits among the buses' effects, or {-1, -1}: buses can be renamed and reordered
+// after it was added, so it is looked up rather than remembered.
+std::pair<int64_t, int64_t> find_effect(gd::AudioServer audio, GDExtensionObjectPtr capture) {
+	for (int64_t bus = 0; bus < audio.get_bus_count(); ++bus) {
+		for (int64_t effect = 0; effect < audio.get_bus_effect_count(bus); ++effect) {
+			if (audio.get_bus_effect(bus, effect).ptr() == capture) {
+				return {bus, effect};
+			}
+		}
+	}
+	return {-1, -1};
+}
+} // namespace
+
+std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, int64_t frame_rate, std::string *error) {
+	// Taken when a modifier starts listening to a bus, never per frame.
+	static std::mutex mutex;
+	static std::map<std::string, std::weak_ptr<LiveAnalysis>> analyses;
+	const std::lock_guard lock(mutex);
+	std::erase_if(analyses, [](const auto &entry) { return entry.second.expired(); });
+	const std::string name = bus.utf8();
+	if (auto existing = analyses[name].lock(); existing && existing->analyzer_->settings().frame_rate == frame_rate) {
+		return existing;
+	}
+	gd::AudioServer audio = gd::AudioServer::singleton();
+	const int64_t index = audio.get_bus_index(bus);
+	if (index < 0) {
+		*error = "there is no audio bus '" + name + "'";
+		return nullptr;
+	}
+	auto analyzer = features::AudioAnalyzer::create(
+			{static_cast<int64_t>(std::lround(audio.get_mix_rate())), frame_rate, features::DeltaMode::Causal}, error);
+	if (!analyzer) {
+		return nullptr;
+	}
+	auto capture = gd::create_ref<gd::AudioEffectCapture>(gd::AudioEffectCapture::get_class_static());
+	capture->set_buffer_length(static_cast<float>(capture_seconds));
+	audio.add_bus_effect(index, gd::Ref<gd::AudioEffect>(*capture));
+	auto analysis = std::make_shared<LiveAnalysis>(std::move(analyzer), std::move(capture), bus);
+	analyses[name] = analysis;
+	return analysis;
+}
+
+LiveAnalysis::LiveAnalysis(std::unique_ptr<features::AudioAnalyzer> analyzer, gd::Ref<gd::AudioEffectCapture> capture,
+		gd::StringName bus) :
+		analyzer_(std::move(analyzer)),
+		capture_(std::move(capture)),
+		bus_(std::move(bus)),
+		sample_rate_(static_cast<double>(analyzer_->settings().sample_rate)) {
+	ring_.resize(static_cast<size_t>(std::ceil(ring_seconds * static_cast<double>(analyzer_->settings().frame_rate))));
+	worker_ = std::thread([this] { run(); });
+}
+
+LiveAnalysis::~LiveAnalysis() {
+	stopping_.store(true, std::memory_order_release);
+	worker_.join();
+	gd::AudioServer audio = gd::AudioServer::singleton();
+	if (const auto [bus, effect] = find_effect(audio, capture_.ptr()); bus >= 0) {
+		audio.remove_bus_effect(bus, effect);
+	}
+}
+
+double LiveAnalysis::heard_seconds() const {
+	const gd::AudioServer audio = gd::AudioServer::singleton();
+	const double mixed = static_cast<double>(capture_->get_pushed_frames()) / sample_rate_;
+	return std::max(0.0, mixed + audio.get_time_since_last_mix() - audio.get_output_latency());
+}
+
+int64_t LiveAnalysis::oldest() const {
+	return std::max<int64_t>(0, ready() - static_cast<int64_t>(ring_.size() / 2));
+}
+
+const features::Frame &LiveAnalysis::frame(int64_t i) const {
+	return ring_[static_cast<size_t>(i) % ring_.size()];
+}
+
+void LiveAnalysis::run() {
+	std::vector<float> interleaved(static_cast<size_t>(2 * chunk_frames));
+	const std::vector<float> silence(static_cast<size_t>(2 * chunk_frames), 0.0f);
+	int64_t made = 0, discarded_seen = 0;
+	auto keep = [&](const features::Frame &f) {
+		ring_[static_cast<size_t>(made) % ring_.size()] = f;
+		ready_.store(++made, std::memory_order_release);
+	};
+	while (!stopping_.load(std::memory_order_acquire)) {
+		const int64_t available = std::min(capture_->get_frames_available(), chunk_frames);
+		if (available > 0) {
+			const gd::PackedVector2Array chunk = capture_->get_buffer(available);
+			const gd::Vector2 *samples = chunk.data();
+			for (int64_t i = 0; i < chunk.size(); ++i) {
+				interleaved[static_cast<size_t>(2 * i)] = samples[i].x;
+				interleaved[static_cast<size_t>(2 * i + 1)] = samples[i].y;
+			}
+			analyzer_->push(interleaved.data(), chunk.size(), 2, keep);
+		}
+		// Audio the capture had to drop (this thread stalled) is analysed as silence, so the frames'
+		// clock stays the mix's clock.
+		for (int64_t dropped = capture_->get_discarded_frames() - discarded_seen; dropped > 0;) {
+			const int64_t count = std::min(dropped, chunk_frames);
+			analyzer_->push(silence.data(), count, 2, keep);
+			dropped -= count;
+			discarded_seen += count;
+		}
+		if (available < chunk_frames) {
+			std::this_thread::sleep_for(poll_interval);
+		}
+	}
+}
+
+} // namespace cadenza

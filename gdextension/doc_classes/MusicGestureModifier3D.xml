@@ -30,6 +30,14 @@
 				Returns to the start of the performance: gesture time restarts at zero and the skeleton's bones are looked up again.
 			</description>
 		</method>
+		<method name="start_bake">
+			<return type="RefCounted" />
+			<param index="0" name="stream" type="AudioStream" />
+			<param index="1" name="fps" type="int" default="30" />
+			<description>
+				Starts the bake [method bake_animation] makes, as a [GestureBake] that makes its keys a slice at a time, for a progress bar. [code]null[/code], with the reason in the Output panel, when the modifier has no [Skeleton3D] parent, the stream has no length or [param fps] is not 1 to 1000.
+			</description>
+		</method>
 	</methods>
 	<members>
 		<member name="bone_map" type="BoneMap" setter="set_bone_map" getter="get_bone_map">

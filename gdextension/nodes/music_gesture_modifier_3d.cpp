@@ -1,6 +1,7 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include "binding/errors.h"
+#include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
 
 #include <algorithm>
@@ -66,6 +67,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
 	b.method("bake_animation", &Self::bake_animation, {"stream", "fps"}, {gd::Variant(int64_t{30})});
+	b.method("start_bake", &Self::start_bake, {"stream", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
 	b.method("_get_configuration_warnings", &Self::_get_configuration_warnings);
 
@@ -508,74 +510,42 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 			skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
 }
 
+gd::Ref<gd::RefCounted> MusicGestureModifier3D::start_bake(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
+	return make_bake(stream, fps, "start_bake");
+}
+
 gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
+	const gd::Ref<gd::RefCounted> bake = make_bake(stream, fps, "bake_animation");
+	if (bake.is_null()) {
+		return {};
+	}
+	auto *baking = gd::instance_of<GestureBake>(bake.ptr());
+	baking->finish();
+	return baking->get_animation();
+}
+
+gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
+		const gd::Ref<gd::AudioStream> &stream, int64_t fps, const char *method) const {
+	const std::string context = std::string("MusicGestureModifier3D.") + method + ": ";
 	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
 	if (!skeleton) {
-		GD_ERROR("MusicGestureModifier3D.bake_animation: the modifier must be a child of a Skeleton3D");
+		GD_ERROR(context + "the modifier must be a child of a Skeleton3D");
 		return {};
 	}
 	if (stream.is_null() || !(stream->get_length() > 0.0)) {
-		GD_ERROR("MusicGestureModifier3D.bake_animation: the stream is missing or has no length");
+		GD_ERROR(context + "the stream is missing or has no length");
 		return {};
 	}
 	if (fps < 1 || fps > 1000) {
-		GD_ERROR("MusicGestureModifier3D.bake_animation: fps must be 1 to 1000, not " + std::to_string(fps));
+		GD_ERROR(context + "fps must be 1 to 1000, not " + std::to_string(fps));
 		return {};
 	}
-	SkeletonRetarget retarget;
-	retarget.bind(skeleton, bone_map_);
-	StreamAnalysis analysis(stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
-	analysis.wait();
-	if (!analysis.error().empty()) {
-		GD_ERROR("MusicGestureModifier3D.bake_animation: " + analysis.error());
-		return {};
-	}
-	gestures::GestureEngine engine(static_cast<double>(frame_rate), effective_profile());
-	engine.set_performance_length(analysis.length_seconds());
-	// The model runs in step with the frames here, so a bake does not depend on thread timing.
 	std::string model_error;
-	const auto learned = model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr;
-
-	auto animation = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
-	animation->set_length(static_cast<float>(analysis.length_seconds()));
-	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
-	const gd::Node owner = skeleton.get_owner();
-	const std::string skeleton_path = owner ? owner.get_path_to(skeleton).to_string().utf8() : ".";
-	auto add_track = [&](gd::Animation::TrackType type, int32_t bone) {
-		const int64_t track = animation->add_track(type);
-		animation->track_set_path(
-				track, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
-		return track;
-	};
-	std::array<int64_t, body::joint_count> tracks;
-	for (size_t j = 0; j < tracks.size(); ++j) {
-		const int32_t bone = retarget.bone(static_cast<body::Joint>(j));
-		tracks[j] = bone >= 0 ? add_track(gd::Animation::TYPE_ROTATION_3D, bone) : -1;
-	}
-	const int32_t hips = retarget.bone(body::Joint::Hips);
-	const int64_t hips_position = hips >= 0 ? add_track(gd::Animation::TYPE_POSITION_3D, hips) : -1;
-	int64_t next = 0;
-	const auto keys = static_cast<int64_t>(std::floor(analysis.length_seconds() * static_cast<double>(fps))) + 1;
-	for (int64_t key = 0; key < keys; ++key) {
-		const double t = static_cast<double>(key) / static_cast<double>(fps);
-		for (; next < analysis.ready() && analysis.frame(next).time <= t + 1e-9; ++next) {
-			if (learned) {
-				engine.set_learned(model::learned_offsets(learned->info(), learned->step(analysis.frame(next))));
-			}
-			engine.step(analysis.frame(next));
-		}
-		const gestures::BodyOffsets offsets = engine.offsets_at(t - 1.0 / frame_rate);
-		for (size_t j = 0; j < tracks.size(); ++j) {
-			if (tracks[j] >= 0) {
-				animation->rotation_track_insert_key(
-						tracks[j], t, retarget.rest_rotation_with(static_cast<body::Joint>(j), offsets));
-			}
-		}
-		if (hips_position >= 0) {
-			animation->position_track_insert_key(hips_position, t, retarget.rest_position_with(offsets));
-		}
-	}
-	return animation;
+	GestureBake::Setup setup{skeleton, bone_map_, effective_profile(),
+			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, fps};
+	auto bake = gd::create_ref<gd::RefCounted>(GestureBake::get_class_static());
+	gd::instance_of<GestureBake>(bake.ptr())->start(std::move(setup));
+	return bake;
 }
 
 } // namespace cadenza

@@ -3,6 +3,7 @@
 #include "binding/errors.h"
 #include "class_docs.gen.h"
 #include "nodes/cadenza_humanoid.h"
+#include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
 #include "nodes/music_gesture_modifier_3d.h"
 
@@ -15,6 +16,7 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 		gd::detail::load_builtins();
 		gd::register_class<cadenza::CadenzaHumanoid>(gd::ClassKind::Abstract);
 		gd::register_class<cadenza::GestureProfile>();
+		gd::register_class<cadenza::GestureBake>();
 		gd::register_class<cadenza::MusicGestureModifier3D>();
 	} else if (level == GDEXTENSION_INITIALIZATION_EDITOR) {
 		for (const cadenza::ClassDoc &doc : cadenza::class_docs) {

@@ -41,10 +41,42 @@ func test_bake_gives_a_track_per_mapped_bone_and_the_same_keys_every_time() -> v
 	assert_eq(first.get_track_count(), 15, "14 rotation tracks and the hips' position")
 	for t in first.get_track_count():
 		assert_eq(first.track_get_key_count(t), int(SECONDS * 30) + 1)
-	var second: Animation = modifier.bake_animation(_clicks, 30)
+	assert_true(_same_keys(modifier.bake_animation(_clicks, 30), first), "the same keys")
+
+
+func _same_keys(first: Animation, second: Animation) -> bool:
+	if first.get_track_count() != second.get_track_count():
+		return false
 	for t in first.get_track_count():
+		if first.track_get_key_count(t) != second.track_get_key_count(t):
+			return false
 		for k in first.track_get_key_count(t):
-			assert_eq(second.track_get_key_value(t, k), first.track_get_key_value(t, k))
+			if first.track_get_key_value(t, k) != second.track_get_key_value(t, k):
+				return false
+	return true
+
+
+func test_a_bake_in_slices_shows_progress_and_bakes_the_same_keys() -> void:
+	var modifier := _rigged()
+	var whole: Animation = modifier.bake_animation(_clicks, 30)
+	var bake: GestureBake = modifier.start_bake(_clicks, 30)
+	var progress: Array[float] = [bake.get_progress()]
+	while not bake.process(0.2):
+		progress.append(bake.get_progress())
+		await get_tree().process_frame
+	progress.append(bake.get_progress())
+	assert_eq(progress[0], 0.0)
+	assert_eq(progress[-1], 1.0)
+	for k in range(1, progress.size()):
+		assert_true(progress[k] >= progress[k - 1], "progress never goes back")
+	var between := progress.filter(func(p): return p > 0.0 and p < 1.0)
+	assert_true(between.size() >= 3, "slices: %s" % [progress])
+	assert_true(bake.is_finished())
+	assert_true(_same_keys(bake.get_animation(), whole), "sliced = whole")
+	var abandoned: GestureBake = modifier.start_bake(_clicks, 30)
+	abandoned.process(0.1)
+	assert_null(abandoned.get_animation(), "nothing before it is finished")
+	abandoned = null  # dropped halfway: its analysis stops
 
 
 func test_the_head_nods_on_the_beats_and_rests_between_them() -> void:
@@ -380,4 +412,17 @@ func test_bake_to_file_writes_whole_files_and_keeps_existing_ones() -> void:
 	modifier.source = NodePath()
 	expect_engine_error("set the modifier's source")
 	assert_eq(Bake.bake_to_file(modifier, "user://cadenza_unused.res"), ERR_UNCONFIGURED)
-	DirAccess.remove_absolute(path)
+	modifier.source = modifier.get_path_to(player)
+	var seen: Array[float] = []
+	var stepped := "user://cadenza_bake_test_in_steps.tres"
+	assert_eq(await Bake.bake_to_file_in_steps(modifier, stepped, 30, true, seen.append), OK)
+	assert_true(seen.size() >= 2 and seen[-1] == 1.0, str(seen))
+	assert_true(
+		_same_keys(
+			ResourceLoader.load(stepped, "", ResourceLoader.CACHE_MODE_IGNORE),
+			ResourceLoader.load(path, "", ResourceLoader.CACHE_MODE_IGNORE)
+		),
+		"in steps = at once"
+	)
+	for file in [path, stepped]:
+		DirAccess.remove_absolute(file)

@@ -3,6 +3,7 @@ extends RefCounted
 ## Animation" button does, usable from any script:
 ##   const Bake := preload("res://addons/cadenza/bake.gd")
 ##   Bake.bake_to_file(modifier, "res://dance.res")
+##   await Bake.bake_to_file_in_steps(modifier, "res://dance.res", 30, false, bar.set_value)
 
 
 ## Bakes the gestures `modifier` makes to its source player's stream and saves them at `path`
@@ -11,8 +12,50 @@ extends RefCounted
 static func bake_to_file(
 	modifier: MusicGestureModifier3D, path: String, fps := 30, overwrite := false
 ) -> Error:
+	var refusal := _refusal(modifier, path, overwrite)
+	if refusal != OK:
+		return refusal
+	var bake: GestureBake = modifier.start_bake(_player(modifier).stream, fps)
+	if bake == null:
+		return FAILED
+	bake.finish()
+	return _save(bake.get_animation(), path)
+
+
+## The same, a slice each frame so the game or editor stays responsive, calling
+## `on_progress(fraction)` as it goes (0 to 1). A coroutine: await it.
+static func bake_to_file_in_steps(
+	modifier: MusicGestureModifier3D,
+	path: String,
+	fps := 30,
+	overwrite := false,
+	on_progress := Callable()
+) -> Error:
+	var refusal := _refusal(modifier, path, overwrite)
+	if refusal != OK:
+		return refusal
+	var bake: GestureBake = modifier.start_bake(_player(modifier).stream, fps)
+	if bake == null:
+		return FAILED
+	var tree := Engine.get_main_loop() as SceneTree
+	while not bake.process(8.0):  # half a frame at 60 fps
+		if on_progress.is_valid():
+			on_progress.call(bake.get_progress())
+		await tree.process_frame
+	if on_progress.is_valid():
+		on_progress.call(1.0)
+	return _save(bake.get_animation(), path)
+
+
+static func _player(modifier: MusicGestureModifier3D) -> Node:
 	var player := modifier.get_node_or_null(modifier.source)
-	if not (player is AudioStreamPlayer or player is AudioStreamPlayer3D) or player.stream == null:
+	if (player is AudioStreamPlayer or player is AudioStreamPlayer3D) and player.stream != null:
+		return player
+	return null
+
+
+static func _refusal(modifier: MusicGestureModifier3D, path: String, overwrite: bool) -> Error:
+	if _player(modifier) == null:
 		push_error("Cadenza: to bake, set the modifier's source to a player with a stream.")
 		return ERR_UNCONFIGURED
 	if path.get_extension() not in ["res", "tres"]:
@@ -21,7 +64,10 @@ static func bake_to_file(
 	if FileAccess.file_exists(path) and not overwrite:
 		push_error("Cadenza: '%s' exists; it was left as it is." % path)
 		return ERR_ALREADY_EXISTS
-	var animation: Animation = modifier.bake_animation(player.stream, fps)
+	return OK
+
+
+static func _save(animation: Animation, path: String) -> Error:
 	if animation == null:
 		return FAILED
 	# Saved aside, then moved over the target, so a failed save never leaves half a file.

@@ -1,0 +1,119 @@
+#include "nodes/gesture_bake.h"
+
+#include "binding/errors.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace cadenza {
+
+namespace {
+constexpr double frame_rate = 100.0; // the feature engine's, as the modifier runs it
+}
+
+void GestureBake::bind_members(gd::ClassBinder<GestureBake> &b) {
+	using Self = GestureBake;
+	b.method("process", &Self::process, {"max_msec"}, {gd::Variant(10.0)});
+	b.method("finish", &Self::finish);
+	b.method("is_finished", &Self::is_finished);
+	b.method("get_progress", &Self::get_progress);
+	b.method("get_animation", &Self::get_animation);
+}
+
+void GestureBake::start(Setup setup) {
+	retarget_.bind(setup.skeleton, setup.bone_map);
+	fps_ = setup.fps;
+	model_ = std::move(setup.model);
+	analysis_ = std::make_unique<StreamAnalysis>(setup.stream, static_cast<int64_t>(frame_rate),
+			static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate, setup.profile);
+	engine_->set_performance_length(analysis_->length_seconds());
+
+	animation_ = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
+	animation_->set_length(static_cast<float>(analysis_->length_seconds()));
+	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
+	const gd::Skeleton3D &skeleton = setup.skeleton;
+	const gd::Node owner = skeleton.get_owner();
+	const std::string skeleton_path = owner ? owner.get_path_to(skeleton).to_string().utf8() : ".";
+	auto add_track = [&](gd::Animation::TrackType type, int32_t bone) {
+		const int64_t track = animation_->add_track(type);
+		animation_->track_set_path(
+				track, gd::NodePath(gd::String(skeleton_path + ":" + skeleton.get_bone_name(bone).utf8())));
+		return track;
+	};
+	for (size_t j = 0; j < tracks_.size(); ++j) {
+		const int32_t bone = retarget_.bone(static_cast<body::Joint>(j));
+		tracks_[j] = bone >= 0 ? add_track(gd::Animation::TYPE_ROTATION_3D, bone) : -1;
+	}
+	const int32_t hips = retarget_.bone(body::Joint::Hips);
+	hips_position_track_ = hips >= 0 ? add_track(gd::Animation::TYPE_POSITION_3D, hips) : -1;
+	keys_ = static_cast<int64_t>(std::floor(analysis_->length_seconds() * static_cast<double>(fps_))) + 1;
+	finished_ = false;
+}
+
+bool GestureBake::process(double max_msec) {
+	if (finished_) {
+		return true;
+	}
+	const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(max_msec);
+	while (next_key_ < keys_) {
+		const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
+		const bool complete = analysis_->finished(); // read before ready(): then every frame is there
+		const int64_t ready = analysis_->ready();
+		for (; next_frame_ < ready && analysis_->frame(next_frame_).time <= t + 1e-9; ++next_frame_) {
+			const features::Frame &frame = analysis_->frame(next_frame_);
+			if (model_) {
+				// The model runs in step with the frames here, so a bake does not depend on thread timing.
+				engine_->set_learned(model::learned_offsets(model_->info(), model_->step(frame)));
+			}
+			engine_->step(frame);
+		}
+		if (next_frame_ == ready && !complete) {
+			return false; // the frames up to this key are not all analysed yet
+		}
+		add_key();
+		if (std::chrono::steady_clock::now() > deadline) {
+			return false;
+		}
+	}
+	analysis_->wait();
+	if (!analysis_->error().empty()) {
+		GD_ERROR("MusicGestureModifier3D bake: " + analysis_->error());
+		animation_ = {};
+	}
+	finished_ = true;
+	return true;
+}
+
+void GestureBake::finish() {
+	if (analysis_) {
+		analysis_->wait();
+	}
+	process(std::numeric_limits<double>::infinity());
+}
+
+void GestureBake::add_key() {
+	const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
+	const gestures::BodyOffsets offsets = engine_->offsets_at(t - 1.0 / frame_rate);
+	for (size_t j = 0; j < tracks_.size(); ++j) {
+		if (tracks_[j] >= 0) {
+			animation_->rotation_track_insert_key(
+					tracks_[j], t, retarget_.rest_rotation_with(static_cast<body::Joint>(j), offsets));
+		}
+	}
+	if (hips_position_track_ >= 0) {
+		animation_->position_track_insert_key(hips_position_track_, t, retarget_.rest_position_with(offsets));
+	}
+	++next_key_;
+}
+
+double GestureBake::get_progress() const {
+	return keys_ > 0 ? static_cast<double>(next_key_) / static_cast<double>(keys_) : (finished_ ? 1.0 : 0.0);
+}
+
+gd::Ref<gd::Animation> GestureBake::get_animation() const {
+	return finished_ ? animation_ : gd::Ref<gd::Animation>();
+}
+
+} // namespace cadenza

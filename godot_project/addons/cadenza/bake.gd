@@ -12,12 +12,9 @@ extends RefCounted
 static func bake_to_file(
 	modifier: MusicGestureModifier3D, path: String, fps := 30, overwrite := false
 ) -> Error:
-	var refusal := _refusal(modifier, path, overwrite)
-	if refusal != OK:
-		return refusal
-	var bake: GestureBake = modifier.start_bake(_player(modifier).stream, fps)
-	if bake == null:
-		return FAILED
+	var bake: Variant = _begin(modifier, path, fps, overwrite)
+	if bake is int:
+		return bake
 	bake.finish()
 	return _save(bake.get_animation(), path)
 
@@ -31,12 +28,9 @@ static func bake_to_file_in_steps(
 	overwrite := false,
 	on_progress := Callable()
 ) -> Error:
-	var refusal := _refusal(modifier, path, overwrite)
-	if refusal != OK:
-		return refusal
-	var bake: GestureBake = modifier.start_bake(_player(modifier).stream, fps)
-	if bake == null:
-		return FAILED
+	var bake: Variant = _begin(modifier, path, fps, overwrite)
+	if bake is int:
+		return bake
 	var tree := Engine.get_main_loop() as SceneTree
 	while not bake.process(8.0):  # half a frame at 60 fps
 		if on_progress.is_valid():
@@ -52,6 +46,17 @@ static func _player(modifier: MusicGestureModifier3D) -> Node:
 	if (player is AudioStreamPlayer or player is AudioStreamPlayer3D) and player.stream != null:
 		return player
 	return null
+
+
+## A started GestureBake, or the Error that refused it (after saying why).
+static func _begin(
+	modifier: MusicGestureModifier3D, path: String, fps: int, overwrite: bool
+) -> Variant:
+	var refusal := _refusal(modifier, path, overwrite)
+	if refusal != OK:
+		return refusal
+	var bake: GestureBake = modifier.start_bake(_player(modifier).stream, fps)
+	return bake if bake != null else FAILED
 
 
 static func _refusal(modifier: MusicGestureModifier3D, path: String, overwrite: bool) -> Error:

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""The README's main command: the demo's pianist performing, rendered to a video with sound.
+
+    tools/cadenza render [MUSIC] [--out DIR] [--seconds N] [--size WxH] [--fps N]
+
+MUSIC is an audio (.wav, .ogg, .mp3) or MIDI (.mid) file; without one, the bundled Träumerei.
+Builds the extension (and the bundled piece's audio), imports the Godot project, then plays the demo
+scene under Xvfb with Godot's movie writer (every frame rendered, the sound mixed in step with
+them, so motion and music stay in sync whatever the machine's speed), and makes of it:
+
+    DIR/performance.mp4     the video, H.264 with AAC sound
+    DIR/performance.res     the gestures baked to an Animation (loads in any Godot project)
+    DIR/still-N.png         stills at a quarter, half and three quarters of the way
+    DIR/framing.json        where the pianist's joints are on screen, frame by frame
+
+DIR defaults to build/render/ and must be inside the repository (all the toolchain sees; music
+from elsewhere is copied in by tools/cadenza). Each file appears whole or not at all. Runs inside the toolchain
+(tools/cadenza render provisions it); needs no GPU (Mesa's software OpenGL).
+"""
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+PROJECT = REPO / "godot_project"
+STILL_FRACTIONS = (0.25, 0.5, 0.75)
+
+
+def run(command, **kwargs):
+    """Runs `command`, failing with its output when it fails."""
+    done = subprocess.run(command, capture_output=True, text=True, **kwargs)
+    if done.returncode != 0:
+        sys.exit(f"render: {command[0]} failed ({done.returncode}):\n{done.stdout[-4000:]}{done.stderr[-4000:]}")
+    return done
+
+
+def render(music, out, seconds, size, fps):
+    out.mkdir(parents=True, exist_ok=True)
+    print("render: building the extension and the bundled music", flush=True)
+    run(["scons", "-C", str(REPO), "-Q", "-j2"])
+    run(["godot", "--headless", "--path", str(PROJECT), "--import"])
+    with tempfile.TemporaryDirectory(dir=out, prefix=".partial-") as scratch:
+        scratch = Path(scratch)
+        movie, baked, framing = scratch / "movie.avi", scratch / "performance.res", scratch / "framing.json"
+        demo_args = ["--render", "--bake", str(baked), "--framing", str(framing)]
+        if music:
+            demo_args += ["--music", str(Path(music).resolve())]
+        if seconds:
+            demo_args += ["--seconds", str(seconds)]
+        print("render: playing the demo with the movie writer (Xvfb, software OpenGL)", flush=True)
+        run(
+            ["xvfb-run", "-a", "-s", f"-screen 0 {size[0]}x{size[1]}x24",
+             "godot", "--path", str(PROJECT), "--rendering-method", "gl_compatibility",
+             "--write-movie", str(movie), "--fixed-fps", str(fps), "--resolution", f"{size[0]}x{size[1]}",
+             "--audio-driver", "Dummy", "res://demo/stage.tscn", "--", *demo_args],
+            timeout=3600,
+        )
+        video = scratch / "performance.mp4"
+        run(["ffmpeg", "-v", "error", "-y", "-i", str(movie), "-c:v", "libx264", "-preset", "medium",
+             "-crf", "20", "-pix_fmt", "yuv420p", "-c:a", "aac", "-b:a", "160k", "-movflags", "+faststart",
+             str(video)])
+        length = float(run(["ffprobe", "-v", "error", "-show_entries", "format=duration", "-of", "csv=p=0",
+                            str(video)]).stdout)
+        stills = []
+        for n, fraction in enumerate(STILL_FRACTIONS, 1):
+            still = scratch / f"still-{n}.png"
+            run(["ffmpeg", "-v", "error", "-y", "-ss", f"{fraction * length:.3f}", "-i", str(video),
+                 "-frames:v", "1", str(still)])
+            stills.append(still)
+        made = []
+        for path in [video, baked, framing, *stills]:
+            final = out / path.name
+            os.replace(path, final)
+            made.append(final)
+    return length, made
+
+
+def size_of(text):
+    width, _, height = text.partition("x")
+    return int(width), int(height)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("music", nargs="?", help="audio or MIDI file (default: the bundled Träumerei)")
+    parser.add_argument("--out", type=Path, default=REPO / "build" / "render")
+    parser.add_argument("--seconds", type=float, default=0.0, help="render only the first N seconds")
+    parser.add_argument("--size", type=size_of, default=(1280, 720), help="WxH, default 1280x720")
+    parser.add_argument("--fps", type=int, default=30)
+    options = parser.parse_args()
+    options.out = options.out.resolve()
+    if options.music and not Path(options.music).is_file():
+        parser.error(f"{options.music} is not a file")
+    for tool in ("scons", "godot", "xvfb-run", "ffmpeg", "ffprobe"):
+        if shutil.which(tool) is None:
+            sys.exit(f"render: {tool} is missing: run this through tools/cadenza render")
+    length, made = render(options.music, options.out, options.seconds, options.size, options.fps)
+    print(f"render: {length:.1f} s of video")
+    for path in made:
+        print(f"  {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,5 +1,6 @@
 // Writes what the command line computes: feature frames for the training pipeline (a float32 .npy
-// matrix, frames x channels, with the schema as JSON beside it, or CSV) and gesture offsets (CSV).
+// matrix, frames x channels, with the schema as JSON beside it, or CSV), gesture offsets (CSV) and
+// rendered audio (WAV).
 // Files appear whole or not at all (written aside, renamed).
 #pragma once
 
@@ -39,5 +40,8 @@ bool write_csv(const std::string &path, const std::vector<features::Frame> &fram
 bool write_gesture_csv(const std::string &path, const std::vector<features::Frame> &frames,
 		const std::vector<gestures::BodyOffsets> &poses, std::string *error);
 bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
+// A 16-bit PCM WAV of interleaved samples.
+bool write_wav(const std::string &path, const std::vector<int16_t> &samples, int sample_rate, int channels,
+		std::string *error);
 
 } // namespace cadenza::cli

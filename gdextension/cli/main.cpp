@@ -9,6 +9,8 @@
 // `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame.
 //   cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy
 // runs a learned model (models/FORMAT.md) through the C++ runtime over a features file.
+//   cadenza-cli render IN.mid --out OUT.wav [--rate N] [--quiet]
+// plays a Standard MIDI File with FluidSynth and the FluidR3 GM soundfont into a 16-bit WAV.
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
 #include "core/gestures/gesture_engine.h"
@@ -51,7 +53,13 @@ constexpr const char *usage_text =
 		"\n"
 		"usage: cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy\n"
 		"  a learned model's predicted joints (frames x 42: 14 joints, x y z, hip-centred metres) for a\n"
-		"  features file from `cadenza-cli features` (its schema file beside it)\n";
+		"  features file from `cadenza-cli features` (its schema file beside it)\n"
+		"\n"
+		"usage: cadenza-cli render IN.mid --out OUT.wav [--rate N] [--quiet]\n"
+		"  plays the Standard MIDI File IN with FluidSynth and the FluidR3 GM soundfont (no reverb or\n"
+		"  chorus, 2 s of release after the end) into a mono 16-bit PCM WAV, its peak at -3 dBFS; the\n"
+		"  same file always gives the same bytes\n"
+		"  --rate  samples per second (default 44100, Godot's mix rate; 8000 to 96000)\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -396,6 +404,74 @@ int model_command(int argc, char **argv) {
 	return 0;
 }
 
+int render_command(int argc, char **argv) {
+	std::string in, out;
+	midi::RenderOptions options = midi::playback_options();
+	long rate = options.sample_rate;
+	bool quiet = false;
+	for (int i = 0; i < argc; ++i) {
+		const std::string arg = argv[i];
+		if (arg == "--out") {
+			if (i + 1 >= argc) {
+				return usage("--out needs a path");
+			}
+			out = argv[++i];
+		} else if (arg == "--rate") {
+			char *end = nullptr;
+			rate = i + 1 < argc ? std::strtol(argv[++i], &end, 10) : 0;
+			if (!end || *end != '\0' || rate < 8000 || rate > 96000) {
+				return usage("--rate needs a whole number from 8000 to 96000");
+			}
+		} else if (arg == "--quiet") {
+			quiet = true;
+		} else if (!arg.empty() && arg[0] == '-') {
+			return usage(("unknown option " + arg).c_str());
+		} else if (in.empty()) {
+			in = arg;
+		} else {
+			return usage("render takes one input");
+		}
+	}
+	if (in.empty() || out.empty()) {
+		return usage("render needs IN.mid and --out OUT.wav");
+	}
+	if (!ends_with(out, ".wav")) {
+		return usage("render writes WAV: --out must end in .wav");
+	}
+	const midi::SmfResult smf = midi::read_smf_file(in);
+	if (!smf.ok()) {
+		std::fprintf(stderr, "cadenza-cli: '%s' is not a readable MIDI file: %s\n", in.c_str(),
+				smf.error.describe().c_str());
+		return 1;
+	}
+	ProgressBar bar(!quiet && isatty(STDERR_FILENO));
+	options.sample_rate = static_cast<int>(rate);
+	options.progress = [&](double fraction) { bar.show(fraction); };
+	const midi::RenderResult audio = midi::render_midi(*smf.file, options);
+	bar.done();
+	if (!audio.ok()) {
+		std::fprintf(stderr, "cadenza-cli: cannot render '%s': %s\n", in.c_str(), audio.error.c_str());
+		return 1;
+	}
+	int64_t clipped = 0;
+	const std::vector<int16_t> pcm = midi::to_pcm16(audio.samples, &clipped);
+	std::string error;
+	if (!cli::write_wav(out, pcm, audio.sample_rate, audio.channels, &error)) {
+		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
+		return 1;
+	}
+	if (clipped > 0) {
+		std::fprintf(stderr, "cadenza-cli: warning: %lld samples of '%s' were clipped to full scale\n",
+				static_cast<long long>(clipped), out.c_str());
+	}
+	if (!quiet) {
+		std::fprintf(stderr, "cadenza-cli: %.2f s of %s (%d Hz, %s, 16-bit) -> %s\n",
+				static_cast<double>(audio.frames()) / audio.sample_rate, in.c_str(), audio.sample_rate,
+				audio.channels == 1 ? "mono" : "stereo", out.c_str());
+	}
+	return 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
@@ -407,6 +483,9 @@ int main(int argc, char **argv) {
 	}
 	if (argc >= 2 && std::strcmp(argv[1], "model") == 0) {
 		return model_command(argc - 2, argv + 2);
+	}
+	if (argc >= 2 && std::strcmp(argv[1], "render") == 0) {
+		return render_command(argc - 2, argv + 2);
 	}
 	if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
 		std::fputs(usage_text, stdout);

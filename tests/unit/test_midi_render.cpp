@@ -6,8 +6,10 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 using namespace cadenza::midi;
 
@@ -79,4 +81,39 @@ TEST_CASE("render errors: a missing soundfont, a rate FluidSynth cannot do, bad 
 	RenderOptions brief;
 	brief.max_seconds = 10.0;
 	CHECK(render_midi(note, 100.0, brief).error.find("longer than max_seconds") != std::string::npos);
+}
+
+TEST_CASE("normalize_peak scales the loudest sample to the target, and progress reaches the end") {
+	const Event events[] = {Event::note_on(0.0, 0, 60, 40), Event::note_off(0.5, 0, 60)};
+	RenderOptions options;
+	options.sample_rate = 16000;
+	options.tail_seconds = 0.5;
+	const RenderResult plain = render_midi(events, 0.5, options);
+	options.normalize_peak = 0.5;
+	std::vector<double> reported;
+	options.progress = [&](double fraction) { reported.push_back(fraction); };
+	const RenderResult scaled = render_midi(events, 0.5, options);
+	REQUIRE(plain.ok());
+	REQUIRE(scaled.ok());
+	float plain_peak = 0.0f, scaled_peak = 0.0f;
+	for (size_t i = 0; i < plain.samples.size(); ++i) {
+		plain_peak = std::max(plain_peak, std::abs(plain.samples[i]));
+		scaled_peak = std::max(scaled_peak, std::abs(scaled.samples[i]));
+	}
+	REQUIRE(plain_peak > 0.0f);
+	CHECK(plain_peak < 0.5f); // a soft note at FluidSynth's gain: the scaling is really an increase
+	CHECK(scaled_peak == doctest::Approx(0.5).epsilon(1e-6));
+	const size_t loud = size_t(0.2 * 16000);
+	CHECK(scaled.samples[loud] == doctest::Approx(plain.samples[loud] * 0.5f / plain_peak).epsilon(1e-5));
+	REQUIRE_FALSE(reported.empty());
+	CHECK(std::is_sorted(reported.begin(), reported.end()));
+	CHECK(reported.back() == 1.0);
+}
+
+TEST_CASE("to_pcm16 rounds to 16 bits, clips what is outside -1..1 and silences NaN") {
+	const float samples[] = {0.0f, 0.5f, -0.5f, 1.0f, -1.0f, 1.5f, -2.0f, std::nanf(""), 1e-5f};
+	int64_t clipped = -1;
+	const std::vector<int16_t> pcm = to_pcm16(samples, &clipped);
+	CHECK(pcm == std::vector<int16_t>{0, 16384, -16384, 32767, -32767, 32767, -32767, 0, 0});
+	CHECK(clipped == 3);
 }

@@ -123,6 +123,9 @@ RenderResult render_midi(std::span<const Event> events, double duration, const R
 				}
 			}
 			rendered += count;
+			if (options.progress) {
+				options.progress(static_cast<double>(rendered) / static_cast<double>(total));
+			}
 		}
 	};
 	for (const Event &event : events) {
@@ -132,7 +135,42 @@ RenderResult render_midi(std::span<const Event> events, double duration, const R
 		send(synth.get(), event);
 	}
 	render_to(total);
+	if (options.normalize_peak > 0.0) {
+		float peak = 0.0f;
+		for (const float sample : result.samples) {
+			peak = std::max(peak, std::abs(sample));
+		}
+		if (peak > 0.0f) {
+			const auto scale = static_cast<float>(options.normalize_peak) / peak;
+			for (float &sample : result.samples) {
+				sample *= scale;
+			}
+		}
+	}
 	return result;
+}
+
+RenderOptions playback_options() {
+	RenderOptions options;
+	options.sample_rate = 44100;
+	options.channels = 1;
+	options.normalize_peak = 0.7079; // -3 dBFS
+	return options;
+}
+
+std::vector<int16_t> to_pcm16(std::span<const float> samples, int64_t *clipped) {
+	std::vector<int16_t> pcm(samples.size());
+	int64_t outside = 0;
+	for (size_t i = 0; i < samples.size(); ++i) {
+		const float sample = samples[i];
+		const float kept = std::isfinite(sample) ? std::clamp(sample, -1.0f, 1.0f) : 0.0f;
+		outside += kept != sample;
+		pcm[i] = static_cast<int16_t>(std::lrint(kept * 32767.0f));
+	}
+	if (clipped) {
+		*clipped = outside;
+	}
+	return pcm;
 }
 
 RenderResult render_midi(const MidiFile &file, const RenderOptions &options) {

@@ -7,6 +7,8 @@
 
 #include "core/midi/midi_event.h"
 
+#include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,6 +27,10 @@ struct RenderOptions {
 	double gain = 0.2;			 // FluidSynth's synth.gain
 	bool effects = false;		 // FluidSynth's reverb and chorus
 	double max_seconds = 3600.0; // longer renders are refused rather than allocated
+	// If above 0, the output is scaled so that its loudest sample has this magnitude: FluidSynth's
+	// level depends on the soundfont, the velocities and how many notes sound at once.
+	double normalize_peak = 0.0;
+	std::function<void(double)> progress; // if set, called with the fraction rendered so far
 };
 
 struct RenderResult {
@@ -36,6 +42,16 @@ struct RenderResult {
 	bool ok() const { return error.empty(); }
 	size_t frames() const { return channels ? samples.size() / static_cast<size_t>(channels) : 0; }
 };
+
+// How Cadenza renders MIDI for listening (the CLI's render command, Godot's MidiRenderer): 44.1 kHz,
+// Godot's default mix rate, so it plays without resampling; mono, since the character listens to
+// one signal (5.3 MB a minute as 16-bit PCM); the peak at -3 dBFS, loud enough to play as it is,
+// with headroom for the mix.
+RenderOptions playback_options();
+
+// 16-bit PCM of float samples in -1..1: clipped outside it (NaN and infinities read as silence),
+// each one counted in *clipped when it is given. The same samples always give the same values.
+std::vector<int16_t> to_pcm16(std::span<const float> samples, int64_t *clipped = nullptr);
 
 // Renders `duration` seconds plus the tail; events in time order (earlier times are taken as the
 // previous event's).

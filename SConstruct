@@ -1,4 +1,5 @@
-# Cadenza's build: the GDExtension library, the engine-independent core and its unit tests.
+# Cadenza's build: the GDExtension library, the engine-independent core and its unit tests, and the
+# demo's music rendered from its MIDI file.
 #
 #   scons                          debug variant (template_debug) and unit tests
 #   scons target=template_release  release variant
@@ -163,5 +164,15 @@ if env["fuzz"]:
     Default([env.Program(f"{build_dir}/{os.path.splitext(os.path.basename(str(s)))[0]}", objects([s]),
                          LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
 else:
+    # The demo's music, rendered from the committed MIDI by the CLI just built (never committed:
+    # see ASSETS.md). Sanitizer builds skip leak checks here, as their test runs do.
+    render_env = env.Clone()
+    if env["asan"]:
+        render_env["ENV"]["ASAN_OPTIONS"] = "detect_leaks=0"
+    demo_music = render_env.Command(
+        "godot_project/demo/music/traumerei.wav",
+        [cli, "godot_project/demo/music/traumerei.mid"],
+        "${SOURCES[0]} render ${SOURCES[1]} --out $TARGET --quiet",
+    )
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-    Default(library, extension_list, cli, benchmark_model, unit_tests, "compiledb")
+    Default(library, extension_list, cli, benchmark_model, unit_tests, demo_music, "compiledb")

@@ -34,7 +34,8 @@ KEYS = {"C major": 0, "F major": -1, "Bb major": -2, "G major": 1, "D major": 2}
 
 class ScoreError(ValueError):
     def __init__(self, line, message):
-        super().__init__(f"line {line}: {message}")
+        """`line`: the encoding's line the problem is on, or None for the score as a whole."""
+        super().__init__(message if line is None else f"line {line}: {message}")
 
 
 @dataclass
@@ -182,11 +183,11 @@ def parse_score(text):
 
 def check_bars(score):
     if sorted(score.bars) != list(range(len(score.bars))):
-        raise ScoreError(0, f"bars must run 0, 1, 2, ... without gaps; found {sorted(score.bars)}")
+        raise ScoreError(None, f"bars must run 0, 1, 2, ... without gaps; found {sorted(score.bars)}")
     for bar, voices in score.bars.items():
         missing = [v for v in score.voices if v not in voices]
         if missing:
-            raise ScoreError(0, f"bar {bar} lacks voice(s) {', '.join(missing)}")
+            raise ScoreError(None, f"bar {bar} lacks voice(s) {', '.join(missing)}")
     upbeat = {sum((n.beats for n in notes), Fraction(0)) for notes in score.bars[0].values()}
     if len(upbeat) != 1:
         raise ScoreError(score.bars[0][next(iter(score.voices))][0].line, "the upbeat's voices differ in length")
@@ -194,10 +195,10 @@ def check_bars(score):
         for voice, notes in voices.items():
             total = sum((n.beats for n in notes), Fraction(0))
             if total != score.bar_beats(bar):
-                raise ScoreError(notes[0].line if notes else 0,
+                raise ScoreError(notes[0].line if notes else None,
                                  f"bar {bar}, {voice}: {total} quarters, not {score.bar_beats(bar)}")
     if score.repeat and not (1 <= score.repeat[0] <= score.repeat[1] < len(score.bars)):
-        raise ScoreError(0, f"repeat {score.repeat} is outside the bars")
+        raise ScoreError(None, f"repeat {score.repeat} is outside the bars")
 
 
 def voice_sequence(score, voice):
@@ -278,7 +279,7 @@ def tempo_at(score, at):
     points = sorted([(t, bpm) for t, bpm in score.tempos] + rit_steps(score))
     bpm = next((b for t, b in reversed(points) if t <= at), None)
     if bpm is None:
-        raise ScoreError(0, "no tempo at the start")
+        raise ScoreError(None, "no tempo at the start")
     if any(start <= at < start + beats for start, beats in score.fermatas):
         bpm /= 2
     return bpm
@@ -314,16 +315,16 @@ def seconds_at(changes, beat):
     for at, next_bpm in changes[1:]:
         if at >= beat:
             break
-        seconds += float(at - previous_beat) * 60.0 / microseconds_rounded_bpm(bpm)
+        seconds += float(at - previous_beat) * 60.0 / stored_bpm(bpm)
         previous_beat, bpm = at, next_bpm
-    return seconds + float(beat - previous_beat) * 60.0 / microseconds_rounded_bpm(bpm)
+    return seconds + float(beat - previous_beat) * 60.0 / stored_bpm(bpm)
 
 
 def microseconds_per_quarter(bpm):
     return round(60_000_000 / bpm)
 
 
-def microseconds_rounded_bpm(bpm):
+def stored_bpm(bpm):
     """The tempo as a MIDI file holds it (whole microseconds a quarter), as bpm."""
     return 60_000_000 / microseconds_per_quarter(bpm)
 
@@ -337,7 +338,7 @@ def pedal_changes(score, occurrences):
 def ticks(beats):
     value = beats * TICKS_PER_QUARTER
     if value.denominator != 1:
-        raise ScoreError(0, f"{beats} quarters is not a whole number of ticks")
+        raise ScoreError(None, f"{beats} quarters is not a whole number of ticks")
     return int(value)
 
 

@@ -3,7 +3,7 @@ extends Node
 ## modifier had nothing to warn about (skeleton, source, model) and that no error was printed, and
 ## quits with 0 (pass) or 1 (fail) after one verdict line:
 ##     cadenza self-test: PASS (5.0 s of traumerei.wav: 14 of 14 joints moved, head 4.1°, ...)
-##     cadenza self-test: FAIL (no joint moved more than 0.5°; ...)
+##     cadenza self-test: FAIL (0 of 14 joints moved more than 0.5° (at least 10 must); ...)
 
 const VERDICT := "cadenza self-test: "
 # A joint counts as moved when it turned this far from the seated pose; breathing alone turns the

@@ -7,8 +7,11 @@ extends Node3D
 ##     --no-ui                no designer panel (for stills and videos)
 ##     --no-gestures          the modifier off: the seated pose alone, for comparison
 ##     --thesis-view          spheres on the joints and sticks between them, not the mannequin
-##     --seconds=SECONDS      quit after SECONDS (for stills and videos: unlike Godot's own
+##     --seconds SECONDS      quit after SECONDS (for stills and videos: unlike Godot's own
 ##                            --quit-after, it stops the sound first, so nothing leaks at exit)
+##     --render               for a video (tools/render_demo.py): no panel, quit when the piece ends
+##     --bake PATH            first bake the gestures to the music into an Animation at PATH
+##     --framing PATH         at the end, write where the joints were on screen (framing.gd)
 ##     --self-test[=SECONDS]  play SECONDS (default 5) headless, check the bones moved and no
 ##                            error was printed, print a verdict line, quit with 0 or 1
 ## Everything runs on the frame clock and the heard music position, so with --fixed-fps (and
@@ -18,6 +21,9 @@ const Tones := preload("tones.gd")
 const SeatedPose := preload("seated_pose.gd")
 const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
+const Framing := preload("framing.gd")
+const Bake := preload("res://addons/cadenza/bake.gd")
+const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
 const MIDI_EXTENSIONS := ["mid", "midi"]
 # The hands rest on these keys (F3 and C5: an open position around middle C).
@@ -55,6 +61,7 @@ var preset := ""
 var panel: PanelContainer
 
 var _tone_cache := {}
+var _framing: Node
 var _notes_playback: AudioStreamPlaybackPolyphonic
 
 @onready var skeleton: Skeleton3D = $Pianist/Skeleton
@@ -71,24 +78,33 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 		"gestures": true,
 		"thesis_view": false,
 		"seconds": 0.0,
+		"render": false,
+		"bake": "",
+		"framing": "",
 		"self_test": 0.0,
+	}
+	# Options with a value, given as "--name VALUE" or "--name=VALUE".
+	var valued := {
+		"--music": "music", "--seconds": "seconds", "--bake": "bake", "--framing": "framing"
 	}
 	var i := 0
 	while i < args.size():
 		var arg := args[i]
-		if arg == "--music" and i + 1 < args.size():
-			i += 1
-			parsed.music = args[i]
-		elif arg.begins_with("--music="):
-			parsed.music = arg.get_slice("=", 1)
+		var name := arg.get_slice("=", 0)
+		if valued.has(name) and ("=" in arg or i + 1 < args.size()):
+			var value := arg.trim_prefix(name + "=") if "=" in arg else args[i + 1]
+			i += 0 if "=" in arg else 1
+			var key: String = valued[name]
+			parsed[key] = float(value) if parsed[key] is float else value
 		elif arg == "--no-ui":
 			parsed.ui = false
 		elif arg == "--no-gestures":
 			parsed.gestures = false
 		elif arg == "--thesis-view":
 			parsed.thesis_view = true
-		elif arg.begins_with("--seconds="):
-			parsed.seconds = float(arg.get_slice("=", 1))
+		elif arg == "--render":
+			parsed.render = true
+			parsed.ui = false
 		elif arg == "--self-test" or arg.begins_with("--self-test="):
 			parsed.self_test = float(arg.get_slice("=", 1)) if "=" in arg else 5.0
 			parsed.ui = false
@@ -113,9 +129,19 @@ func _ready() -> void:
 			test = SelfTest.new()
 			add_child(test)
 		test.run(self, options.self_test)
+	if options.framing != "":
+		_framing = Framing.new()
+		add_child(_framing)
+		_framing.watch(skeleton, $Camera)
 	load_music(options.music if options.music != "" else DEFAULT_MUSIC)
+	if options.bake != "" and Bake.bake_to_file(modifier, options.bake, BAKE_FPS, true) != OK:
+		quit(1)  # the bake said why
+		return
 	if options.seconds > 0.0:
 		get_tree().create_timer(options.seconds).timeout.connect(quit)
+	if options.render:
+		# The piece's length, not its end: the generated fallback loops.
+		get_tree().create_timer(music.stream.get_length()).timeout.connect(quit)
 	if options.ui:
 		var layer := CanvasLayer.new()
 		add_child(layer)
@@ -124,10 +150,12 @@ func _ready() -> void:
 		panel.setup(self)
 
 
-## Stops the sound and quits with `code`.
+## Stops the sound, writes the framing if asked, and quits with `code`.
 func quit(code := 0) -> void:
 	music.stop()
 	_notes.stop()
+	if _framing and _framing.save(options.framing) != OK:
+		code = 1
 	# A playback still with the audio server when the engine shuts down leaks; give it time to go.
 	await get_tree().create_timer(0.2).timeout
 	get_tree().quit(code)

@@ -4,6 +4,7 @@ extends "../godot_runner/test_case.gd"
 
 const ClickTrack := preload("click_track.gd")
 const Stage := preload("res://demo/stage.gd")
+const Framing := preload("res://demo/framing.gd")
 const CLICKS := "user://cadenza_demo_clicks.wav"
 
 var _stage: Node3D
@@ -166,21 +167,50 @@ func test_music_that_cannot_be_read_is_reported_and_the_music_goes_on() -> void:
 
 
 func test_options_from_the_command_line() -> void:
-	var args := ["--music=a.mid", "--no-ui", "--no-gestures", "--thesis-view", "--seconds=9"]
+	var args := ["--music=a.mid", "--no-ui", "--no-gestures", "--thesis-view", "--seconds", "9"]
 	var expected := {
 		"music": "a.mid",
 		"ui": false,
 		"gestures": false,
 		"thesis_view": true,
 		"seconds": 9.0,
+		"render": false,
+		"bake": "",
+		"framing": "",
 		"self_test": 0.0,
 	}
 	assert_eq(Stage.parse_options(args), expected)
 	var test := Stage.parse_options(["--music", "b.wav", "--self-test=3"])
 	assert_eq([test.music, test.self_test, test.ui], ["b.wav", 3.0, false], "a self-test has no UI")
+	var video := Stage.parse_options(["--render", "--bake", "/o/p.res", "--framing=/o/f.json"])
+	assert_eq(
+		[video.render, video.ui, video.bake, video.framing], [true, false, "/o/p.res", "/o/f.json"]
+	)
 	assert_eq(Stage.parse_options(["--self-test"]).self_test, 5.0)
 	expect_engine_error("unknown option --fast")
 	Stage.parse_options(["--fast"])
+
+
+func test_the_camera_frames_every_joint_and_the_framing_is_written() -> void:
+	var framing: Node = Framing.new()
+	add_child_autofree(framing)
+	framing.watch(_stage.skeleton, _stage.get_node("Camera"))
+	await wait_frames(5)
+	var frames: Array = framing.frames()
+	assert_true(frames.size() >= 4, "%d frames recorded" % frames.size())
+	var screen := _stage.get_viewport().get_visible_rect()
+	var joints := CadenzaHumanoid.joint_names()
+	for point in frames[-1]:
+		assert_true(screen.has_point(Vector2(point[0], point[1])), "on screen: %s" % [point])
+	var head: Array = frames[-1][joints.find("Head")]
+	var hips: Array = frames[-1][joints.find("Hips")]
+	assert_true(head[1] < hips[1], "upright: the head above the hips on screen")
+	var path := "user://cadenza_framing_test.json"
+	assert_eq(framing.save(path), OK)
+	var saved: Dictionary = JSON.parse_string(FileAccess.get_file_as_string(path))
+	assert_eq(saved.joints, Array(joints))
+	assert_eq(saved.frames.size(), frames.size())
+	DirAccess.remove_absolute(path)
 
 
 func _preset_index(title: String) -> int:

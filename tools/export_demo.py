@@ -8,9 +8,9 @@ provisions the toolchain: `tools/cadenza export`.
 
 The libraries reach the export through the [dependencies] section of cadenza.gdextension, which
 names godot_project/addons/cadenza/bin/cadenza_libs/; this script fills that folder first. The
-launcher puts the folder on LD_LIBRARY_PATH. An rpath in the extension would not do: onnxruntime
-is dlopened by soname, and the loader does not search the extension's rpath for the dependencies
-of what it dlopens (libonnx's protobuf and abseil would come from the system, or not at all).
+launcher puts the folder on LD_LIBRARY_PATH. An rpath in the extension was tried and does not do:
+what the dlopened onnxruntime pulls in (libonnx's protobuf and abseil) was still looked up in the
+system's folders only.
 """
 
 import argparse

@@ -5,9 +5,12 @@
 
 Every model runs free, as the runtime runs it: from the zero state (the rest pose, no velocity)
 at the first frame of each held-out segment to its last, fed only the music. Compared with:
-`mean pose` (the training frames' mean as training.train selects them, standing still) and `procedural` (cadenza-cli gestures on
-the take's audio: per-frame rotation offsets of the 14 joints, applied to the mean pose's bones by
-forward kinematics, each joint's local axes taken as the character's).
+`mean pose` (the mean of every training frame, training.train.training_frames: the training split's
+original and time-stretched frames, validation block included, no mirrored copy, no test frame,
+standing still), `median pose` (the same frames' per-joint geometric median: the constant pose
+with the least APE on the training frames) and `procedural` (cadenza-cli gestures on the take's
+audio: per-frame rotation offsets of the 14 joints, applied to the mean pose's bones by forward
+kinematics, each joint's local axes taken as the character's).
 
 Metrics (positions in metres, hip-centred; Hips, always 0, left out of the joint averages):
 - MSE: mean squared error in the training set's scaled units ([-1, 1]), as the thesis's loss.
@@ -49,7 +52,7 @@ from .engine_features import default_cli
 from .models import COORDS
 from .skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS
 from .take import load_take
-from .train import MODELS, REPO, load_model, load_set, validation_split
+from .train import MODELS, REPO, geometric_median, load_model, load_set, training_frames
 
 FREEZE_SPEED = 0.02  # m/s, mean over the 13 moving joints
 KINEMATIC_SMOOTHING = 0.08  # s
@@ -177,6 +180,14 @@ def test_segments(data):
     return out
 
 
+def constant_poses(data):
+    """The still baselines in metres (42,), fitted on the training split only (training_frames):
+    {'mean pose': the mean (cadenza-gru's rest pose), 'median pose': the per-joint geometric median}."""
+    unscale, frames = Unscale(data["scaler"]["joints"]), training_frames(data)
+    return {"mean pose": unscale(frames.mean(axis=0)),
+            "median pose": unscale(geometric_median(frames, data["scaler"]["joints"]))}
+
+
 def evaluate(data, checkpoints, cli=None):
     """{name: metrics} and {name: [positions per test segment]} for the baselines and each checkpoint."""
     fps = data["manifest"]["fps"]
@@ -184,8 +195,9 @@ def evaluate(data, checkpoints, cli=None):
     features = data["manifest"]["features"]
     segments = test_segments(data)
     truth = [unscale(y) for _, _, y, _, _ in segments]
-    rest = unscale(np.concatenate([y for _, y in validation_split(data)[0]]).mean(axis=0))  # the models' rest pose
-    outputs = {"mean pose": [np.repeat(rest[None], len(t), axis=0) for t in truth]}
+    constants = constant_poses(data)
+    rest = constants["mean pose"]
+    outputs = {name: [np.repeat(pose[None], len(t), axis=0) for t in truth] for name, pose in constants.items()}
     rotations = {}
     procedural = []
     for record, _, _, _, take in segments:

@@ -5,12 +5,13 @@
   features of one condition (`CONDITIONS`) and the motion features of section 3.2.2: the previous
   frame's output position and its velocity (the difference of the last two outputs), its own
   output fed back after the first frame (which gets a given pose and zero velocity).
-- `CadenzaGRU`: the improved model. A GRU reads all the engine's channels and says where the body
+- `CadenzaGRU`: the improved model. A GRU reads the engine's channels (train.py picks which: by
+  default the 16 static MFCCs) and says where the body
   should be, as an offset from the rest pose; a learned per-coordinate low-pass carries the output
   there. No output is fed back into the network, so there is no loop that can settle into a
   frozen pose or drift away, and the low-pass bounds how fast the output can change (jerk). Trained
   free-running on 4 s windows from the rest pose (as the runtime starts), with noise on the inputs
-  and losses on position, velocity and motion energy (train.py).
+  and losses on joint distance (APE), velocity, motion energy and posture (train.py).
 
 Both step at the feature engine's 100 frames/s; `rest` is the training data's mean pose, scaled.
 The ONNX graphs (training/onnx_export.py) redo the same arithmetic one frame at a time.

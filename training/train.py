@@ -17,14 +17,20 @@ used.
   32, Adam 1e-3, MSE, its own output fed back from the second frame (the first gets the ground
   truth of the frame before the slice, velocity 0), at most 50 epochs, early stopping with
   patience 5 on the validation slices, the best epoch kept.
-- cadenza-gru96: random 4 s windows, batches of 16, Adam 1e-3, Gaussian noise (0.05) on the scaled
-  features, free-running from the rest pose; the loss ignores a 0.5 s burn-in and sums position
-  MSE, the MSE of 0.1 s displacements (velocity), the squared difference of each window's mean
-  absolute 0.1 s displacement per coordinate from the truth's (motion energy: against the
-  regression to a still mean pose) and 4 times the squared mean offset of each window from the
-  rest pose (posture: a posture guessed from music alone does not carry over to new music, the
-  motion around it does; the weight was chosen on the validation block among 0, 1, 4 and 10). At
-  most 150 epochs, patience 10 on the free-running validation segment's loss, the best epoch kept.
+- cadenza-gru96: the 16 static MFCCs (IMPROVED_CHANNELS; `--channels all` for every engine
+  channel), random 4 s windows, batches of 16, Adam 1e-3, Gaussian noise (0.05) on the scaled
+  features, free-running from the rest pose; the loss ignores a 0.5 s burn-in and sums 5 times the
+  mean joint distance in metres (the card's APE; `--position-loss mse` for the scaled MSE), the
+  MSE of 0.1 s displacements (velocity), the squared difference of each window's mean absolute
+  0.1 s displacement per coordinate from the truth's (motion energy: against the regression to a
+  still pose) and 4 times the squared mean offset of each window from the training frames'
+  per-joint geometric median (posture: a posture guessed from music alone does not carry over to
+  new music, the motion around it does; `--center rest` pulls to the rest pose instead). Its rest
+  pose and that median are taken over every training frame, the validation block included
+  (training_frames; `--rest-from pieces` for only the frames it steps on): they are statistics of
+  the training split, not something early stopping tunes. At most 150 epochs, patience 10 on the
+  free-running validation segment's loss, the best epoch kept. `--channels all --position-loss mse
+  --center rest --rest-from pieces` is the recipe before 2026-12-13 (models/README.md compares).
 """
 
 import argparse
@@ -45,6 +51,8 @@ THESIS = {f"thesis-lstm64-{c}": c for c in CONDITIONS}
 IMPROVED = "cadenza-gru96"
 IMPROVED_HIDDEN = 96
 IMPROVED_NOISE = 0.05
+IMPROVED_CHANNELS = [f"mfcc_{i}" for i in range(16)]  # the static MFCCs: the spectrum's shape, where on the keyboard the notes are
+POSITION_WEIGHT = 5.0  # the joint-distance term in metres, beside the scaled-unit terms
 MODELS = [*THESIS, IMPROVED]
 
 
@@ -67,9 +75,17 @@ def source_times(record, frames):
     return start + np.arange(frames) * (end - start) / frames
 
 
-def model_channels(name, features):
-    """The input channels of model `name`: its thesis condition, or every channel of the training set."""
-    return CONDITIONS[THESIS[name]] if name in THESIS else list(features)
+def model_channels(name, features, channels=None):
+    """The input channels of model `name`: its thesis condition; for cadenza-gru `channels`: "all"
+    (every channel of the training set), a list or a comma-separated string of names, or by default
+    IMPROVED_CHANNELS."""
+    if name in THESIS:
+        return CONDITIONS[THESIS[name]]
+    if channels == "all":
+        return list(features)
+    if isinstance(channels, str):
+        channels = [c.strip() for c in channels.split(",") if c.strip()]
+    return list(channels or IMPROVED_CHANNELS)
 
 
 def validation_split(data, gap=1.0, mirrored=False, seed=0):
@@ -91,6 +107,15 @@ def validation_split(data, gap=1.0, mirrored=False, seed=0):
         keep = (t < lo - gap) | (t >= hi + gap)
         pieces += [(x[a:b], y[a:b]) for a, b in runs(keep)]
     return pieces, [(held[1], held[2])], [lo, hi]
+
+
+def training_frames(data, mirrored=False):
+    """Every frame (frames, 42) of the training split: the originals and their time-stretched copies,
+    the validation block included, the mirrored copies only if `mirrored`; never a test frame."""
+    frames = [y for record, _, y in data["segments"] if record["split"] == "train" and (mirrored or "mirror" not in record["variant"])]
+    if not frames:
+        raise SystemExit("the training set has no training segments")
+    return np.concatenate(frames)
 
 
 def channel_index(data, channels):
@@ -116,14 +141,42 @@ def thesis_loss(model, x, y):
     return torch.mean((model(x[:, 1:], y[:, 0]) - y[:, 1:]) ** 2)
 
 
-def improved_loss(model, x, y, rest, burn_in, lag, posture_weight=4.0):
+def joint_distance(a, b, half_span, eps=1e-8):
+    """Mean Euclidean distance per joint and frame of scaled positions (..., 42), in metres / 1 (the
+    scaled units' half span per coordinate makes it the card's APE, Hips included as 0)."""
+    d = ((a - b) * half_span).unflatten(-1, (-1, 3))
+    return torch.sqrt((d ** 2).sum(dim=-1) + eps).mean()
+
+
+def improved_loss(model, x, y, rest, burn_in, lag, posture_weight=4.0, position="distance", half_span=None, center=None):
+    """cadenza-gru's loss on free-running windows (see the module's doc); `position` "distance" (the
+    mean joint distance in metres, POSITION_WEIGHT times; needs half_span, the joint scaler's
+    (max - min) / 2) or "mse" (scaled units); the posture term pulls each window's mean to `center`
+    (default `rest`)."""
     out = model(x, rest)[:, burn_in:]
     y = y[:, burn_in:]
     d_out, d_y = out[:, lag:] - out[:, :-lag], y[:, lag:] - y[:, :-lag]
     energy = (d_out.abs().mean(dim=1) - d_y.abs().mean(dim=1)) ** 2
-    posture = (out - rest).mean(dim=1) ** 2
-    return (torch.mean((out - y) ** 2) + torch.mean((d_out - d_y) ** 2) + torch.mean(energy)
-            + posture_weight * torch.mean(posture))
+    posture = (out - (rest if center is None else center)).mean(dim=1) ** 2
+    if position == "mse":
+        fit = torch.mean((out - y) ** 2)
+    else:
+        fit = POSITION_WEIGHT * joint_distance(out, y, half_span)
+    return fit + torch.mean((d_out - d_y) ** 2) + torch.mean(energy) + posture_weight * torch.mean(posture)
+
+
+def geometric_median(y, joint_scaler, iterations=100):
+    """Per joint, the point with the least mean Euclidean distance (in metres) to the joint's
+    positions in y (frames, 42, scaled units), by Weiszfeld's iteration from the coordinate-wise
+    median; returned in scaled units (42,). The constant pose with the least APE on those frames."""
+    low, high = np.asarray(joint_scaler["min"], dtype=np.float64), np.asarray(joint_scaler["max"], dtype=np.float64)
+    metres = ((np.asarray(y, dtype=np.float64) + 1.0) / 2.0 * (high - low) + low).reshape(len(y), -1, 3)
+    m = np.median(metres, axis=0)
+    for _ in range(iterations):
+        w = 1.0 / np.maximum(np.linalg.norm(metres - m, axis=-1, keepdims=True), 1e-9)
+        m = (metres * w).sum(axis=0) / w.sum(axis=0)
+    span = high - low
+    return np.where(span > 0, 2.0 * (m.reshape(-1) - low) / np.where(span > 0, span, 1.0) - 1.0, 0.0)
 
 
 def random_windows(pieces, frames, rng):
@@ -140,18 +193,32 @@ def random_windows(pieces, frames, rng):
     return torch.tensor(np.array(xs)), torch.tensor(np.array(ys))
 
 
-def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, log=lambda line: print(line, flush=True)):
-    """Trains model `name` on `data` (load_set); returns its checkpoint dict."""
+def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, position_loss="distance", center="median",
+          rest_from="training", channels=None, log=lambda line: print(line, flush=True)):
+    """Trains model `name` on `data` (load_set); returns its checkpoint dict. cadenza-gru only:
+    `position_loss` "distance" or "mse", `center` "median" (the training frames' per-joint geometric
+    median) or "rest" for the posture term, `rest_from` "training" (every training frame,
+    training_frames) or "pieces" (the frames its gradient steps see); the thesis models' rest is
+    always the pieces' mean; `channels` see model_channels. ("mse", "rest", "pieces", "all") is the
+    recipe of cadenza-gru96 before 2026-12-13."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     torch.set_num_threads(1)  # the machine is shared; the models are tiny
     fps = data["manifest"]["fps"]
     pieces, validation, held = validation_split(data, mirrored=mirrored, seed=seed)
-    channels = model_channels(name, data["manifest"]["features"])
+    channels = model_channels(name, data["manifest"]["features"], channels)
     index = channel_index(data, channels)
     pieces = [(x[:, index], y) for x, y in pieces]
     validation = [(x[:, index], y) for x, y in validation]
     rest = torch.tensor(np.concatenate([y for _, y in pieces]).mean(axis=0), dtype=torch.float32)
+    posture_center = None
+    if name not in THESIS:
+        if position_loss not in ("distance", "mse") or center not in ("median", "rest") or rest_from not in ("training", "pieces"):
+            raise ValueError(f"unknown recipe {position_loss!r}, {center!r}, {rest_from!r}")
+        frames = training_frames(data, mirrored) if rest_from == "training" else np.concatenate([y for _, y in pieces])
+        rest = torch.tensor(frames.mean(axis=0), dtype=torch.float32)
+        if center == "median":
+            posture_center = torch.tensor(geometric_median(frames, data["scaler"]["joints"]), dtype=torch.float32)
     if name in THESIS:
         model, kind = build(ThesisLSTM.kind, len(channels), 64), ThesisLSTM.kind
         frames = data["manifest"]["slice_frames"] + 1
@@ -167,6 +234,8 @@ def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, l
     else:
         model, kind = build(CadenzaGRU.kind, len(channels), IMPROVED_HIDDEN), CadenzaGRU.kind
         window, burn_in, lag = 4 * fps, fps // 2, max(1, fps // 10)
+        half_span = torch.tensor((np.asarray(data["scaler"]["joints"]["max"]) - np.asarray(data["scaler"]["joints"]["min"])) / 2.0,
+                                 dtype=torch.float32)
         val_x, val_y = slices(validation, min(len(x) for x, _ in validation))
         max_epochs, patience, batch = epochs or 150, 10, 16
 
@@ -176,7 +245,7 @@ def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, l
                     for i in range(0, len(x), batch)]
 
         def loss(m, x, y):
-            return improved_loss(m, x, y, rest, burn_in, lag, posture_weight)
+            return improved_loss(m, x, y, rest, burn_in, lag, posture_weight, position_loss, half_span, posture_center)
     if len(val_x) == 0:
         raise SystemExit("the validation block is shorter than one training window")
     optimiser = torch.optim.Adam(model.parameters(), lr=1e-3)
@@ -212,7 +281,9 @@ def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, l
             "fps": fps, "feature_schema": data["manifest"]["feature_schema"], "scaler": data["scaler"],
             "validation_seconds": held, "mirrored": mirrored, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
             "best_validation": best, "validation_mse": validation_mse, "validation_mse_rest_pose": still,
-            "posture_weight": posture_weight if name == IMPROVED else None, "history": history, "train_seconds": round(time.perf_counter() - started, 1),
+            "posture_weight": posture_weight if name == IMPROVED else None,
+            "recipe": None if name in THESIS else {"position_loss": position_loss, "center": center, "rest_from": rest_from},
+            "history": history, "train_seconds": round(time.perf_counter() - started, 1),
             "takes": data["manifest"]["takes"]}
 
 
@@ -246,12 +317,22 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--mirrored", action="store_true", help="train on the mirrored copies too")
     parser.add_argument("--posture-weight", type=float, default=4.0, help="cadenza-gru's posture loss weight (default 4)")
+    parser.add_argument("--position-loss", choices=["distance", "mse"], default="distance",
+                        help="cadenza-gru's position term: mean joint distance in metres (default) or scaled MSE")
+    parser.add_argument("--center", choices=["median", "rest"], default="median",
+                        help="where cadenza-gru's posture term pulls: the training frames' geometric median (default) or the rest pose")
+    parser.add_argument("--rest-from", choices=["training", "pieces"], default="training",
+                        help="cadenza-gru's rest pose and median from every training frame (default) or only those it steps on")
+    parser.add_argument("--channels", help="cadenza-gru's inputs: 'all', or comma-separated channel names "
+                                           f"(default the 16 static MFCCs, {IMPROVED_CHANNELS[0]}..{IMPROVED_CHANNELS[-1]})")
     args = parser.parse_args(argv)
     data = load_set(args.dataset)
     if data["manifest"]["fps"] != 100:
         print(f"note: {args.dataset} is at {data['manifest']['fps']} frames/s; the runtime steps models at 100", file=sys.stderr)
     for name in args.models:
-        checkpoint = train(name, data, args.epochs, args.seed, args.mirrored, args.posture_weight)
+        checkpoint = train(name, data, args.epochs, args.seed, args.mirrored, args.posture_weight, args.position_loss,
+                           args.center, args.rest_from,
+                           args.channels)
         save_checkpoint(checkpoint, args.out / f"{name}.pt")
         print(f"{name}: {checkpoint['epochs']} epochs (best {checkpoint['best_epoch']}, validation "
               f"{checkpoint['best_validation']:.5f}) in {checkpoint['train_seconds']} s -> {args.out / (name + '.pt')}")

@@ -13,12 +13,13 @@ import onnx
 import pytest
 import torch
 
-from training.evaluate import (FREEZE_SPEED, beat_alignment, forward_kinematics, freeze_fraction, kinematic_beats,
-                               mean_derivative)
+from training.evaluate import (FREEZE_SPEED, Unscale, ape, beat_alignment, constant_poses, forward_kinematics,
+                               freeze_fraction, kinematic_beats, mean_derivative)
 from training.models import COORDS, ThesisLSTM
 from training.onnx_export import export, state_size
 from training.skeleton import COORDINATE_NAMES, JOINT_INDEX, JOINTS, rest_positions
-from training.train import load_model, train, validation_split
+from training.train import (IMPROVED_CHANNELS, geometric_median, joint_distance, load_model, model_channels, train,
+                            training_frames, validation_split)
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -58,7 +59,9 @@ def synthetic_set(seed=0):
 @pytest.fixture(scope="module")
 def checkpoints():
     data = synthetic_set()
-    return data, {name: train(name, data, epochs=3, log=lambda _: None) for name in ("thesis-lstm64-PBR", "cadenza-gru96")}
+    # cadenza-gru on every synthetic channel (its default, the static MFCCs, are not in this set)
+    return data, {name: train(name, data, epochs=3, channels=CHANNELS, log=lambda _: None)
+                  for name in ("thesis-lstm64-PBR", "cadenza-gru96")}
 
 
 def test_thesis_network_feeds_back_its_previous_position_and_velocity():
@@ -198,12 +201,14 @@ def test_the_export_follows_the_format(checkpoints, tmp_path):
         meta = check_format(export(checkpoint, tmp_path / "m.onnx"))
         assert meta["cadenza.channels"] == ",".join(checkpoint["channels"]) and meta["cadenza.name"] == name
         pieces, _, _ = validation_split(data)
-        assert checkpoint["rest"].numpy() == pytest.approx(np.concatenate([y for _, y in pieces]).mean(axis=0), abs=1e-6)
+        # the thesis network's rest pose: the frames it steps on; cadenza-gru's: every training frame
+        frames = np.concatenate([y for _, y in pieces]) if name.startswith("thesis") else training_frames(data)
+        assert checkpoint["rest"].numpy() == pytest.approx(frames.mean(axis=0), abs=1e-6)
         rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
         assert rest == pytest.approx(0.5 * checkpoint["rest"].numpy(), abs=1e-5)  # metres, joint range -0.5..0.5
 
 
-@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 49),
+@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 16),
                                                   ("thesis-lstm64-pbr.onnx", "thesis-lstm64-PBR", 3)])
 def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     import onnxruntime
@@ -288,3 +293,60 @@ def test_forward_kinematics_of_the_procedural_offsets():
     nodded = forward_kinematics(rest, nod)[0]
     assert nodded[JOINT_INDEX["Neck"]] == pytest.approx(rest[JOINT_INDEX["Neck"]])
     assert nodded[JOINT_INDEX["Head"], 2] > 0.04 and nodded[JOINT_INDEX["LeftHand"]] == pytest.approx(hand)
+
+
+# --- cadenza-gru's recipe: the APE loss, the geometric median, the training frames ----------------
+
+def test_joint_distance_is_the_evaluations_ape_in_metres():
+    rng = np.random.default_rng(3)
+    scaler = {"min": rng.uniform(-0.6, -0.1, COORDS).tolist(), "max": rng.uniform(0.1, 0.6, COORDS).tolist()}
+    a, b = rng.uniform(-1, 1, (50, COORDS)), rng.uniform(-1, 1, (50, COORDS))
+    a[:, :3] = b[:, :3] = 0.0  # Hips at the origin: 0 in both, so it only counts in the number of joints
+    unscale = Unscale(scaler)
+    half_span = torch.tensor((np.array(scaler["max"]) - np.array(scaler["min"])) / 2.0)
+    got = joint_distance(torch.tensor(a), torch.tensor(b), half_span, eps=0.0).item()
+    assert got * 14 / 13 == pytest.approx(ape(unscale(a), unscale(b)), rel=1e-9)
+
+
+def test_geometric_median_is_the_constant_pose_with_the_least_ape():
+    rng = np.random.default_rng(4)
+    scaler = {"min": [-0.5] * COORDS, "max": [0.5] * COORDS}
+    y = rng.normal(0.0, 0.2, (400, COORDS))
+    y[:100] += 0.6  # a skewed cloud: a quarter of the frames far off, which drags the mean
+    y[:, :3] = 0.0
+    median = geometric_median(y, scaler)
+    unscale = Unscale(scaler)
+    best = ape(unscale(np.repeat(median[None], len(y), 0)), unscale(y))
+    assert best < ape(unscale(np.repeat(y.mean(axis=0)[None], len(y), 0)), unscale(y)) - 1e-3
+    for _ in range(20):  # no nudge of any joint does better
+        nudged = median + rng.normal(0.0, 0.02, COORDS) * (np.arange(COORDS) >= 3)
+        assert ape(unscale(np.repeat(nudged[None], len(y), 0)), unscale(y)) >= best - 1e-9
+    three = np.zeros((3, COORDS))
+    three[:, 3] = [-0.5, 0.1, 0.9]  # collinear points on one axis: the middle one
+    assert geometric_median(three, scaler)[3] == pytest.approx(0.1, abs=1e-6)
+
+
+def test_the_still_baselines_and_cadenzas_rest_come_from_training_frames_only():
+    data = synthetic_set()
+    frames = training_frames(data)
+    assert len(frames) == sum(len(y) for r, _, y in data["segments"] if r["split"] == "train")
+    before = constant_poses(data)
+    data["segments"][-1] = (data["segments"][-1][0], data["segments"][-1][1], data["segments"][-1][2] + 0.5)  # the test frames
+    mirrored = dict(data["segments"][0][0], variant="original+mirror")
+    data["segments"].append((mirrored, data["segments"][0][1], data["segments"][0][2] - 0.7))
+    after = constant_poses(data)
+    for name in before:  # neither the held-out frames nor a mirrored copy move them
+        assert after[name] == pytest.approx(before[name], abs=1e-12)
+    assert before["mean pose"] == pytest.approx(Unscale(data["scaler"]["joints"])(frames.mean(axis=0)))
+
+
+def test_cadenza_gru_defaults_to_the_static_mfccs_and_records_its_recipe(checkpoints):
+    assert model_channels("cadenza-gru96", ["pitch"] + IMPROVED_CHANNELS) == IMPROVED_CHANNELS
+    assert IMPROVED_CHANNELS == [f"mfcc_{i}" for i in range(16)]
+    assert model_channels("cadenza-gru96", CHANNELS, "all") == CHANNELS
+    assert model_channels("cadenza-gru96", CHANNELS, "rms, pitch") == ["rms", "pitch"]
+    assert model_channels("thesis-lstm64-PR", CHANNELS, "all") == ["pitch", "rms"]
+    _, trained = checkpoints
+    assert trained["cadenza-gru96"]["recipe"] == {"position_loss": "distance", "center": "median", "rest_from": "training"}
+    with pytest.raises(ValueError):
+        train("cadenza-gru96", synthetic_set(), epochs=1, channels=CHANNELS, position_loss="huber", log=lambda _: None)

@@ -6,7 +6,7 @@
   frame's output position and its velocity (the difference of the last two outputs), its own
   output fed back after the first frame (which gets a given pose and zero velocity).
 - `CadenzaGRU`: the improved model. A GRU reads the engine's channels (train.py picks which: by
-  default the 16 static MFCCs) and says where the body
+  default the 16 MFCCs and their deltas) and says where the body
   should be, as an offset from the rest pose; a learned per-coordinate low-pass carries the output
   there. No output is fed back into the network, so there is no loop that can settle into a
   frozen pose or drift away, and the low-pass bounds how fast the output can change (jerk). Trained

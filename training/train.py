@@ -17,20 +17,21 @@ used.
   32, Adam 1e-3, MSE, its own output fed back from the second frame (the first gets the ground
   truth of the frame before the slice, velocity 0), at most 50 epochs, early stopping with
   patience 5 on the validation slices, the best epoch kept.
-- cadenza-gru96: the 16 static MFCCs (IMPROVED_CHANNELS; `--channels all` for every engine
-  channel), random 4 s windows, batches of 16, Adam 1e-3, Gaussian noise (0.05) on the scaled
-  features, free-running from the rest pose; the loss ignores a 0.5 s burn-in and sums 5 times the
-  mean joint distance in metres (the card's APE; `--position-loss mse` for the scaled MSE), the
-  MSE of 0.1 s displacements (velocity), the squared difference of each window's mean absolute
-  0.1 s displacement per coordinate from the truth's (motion energy: against the regression to a
-  still pose) and 4 times the squared mean offset of each window from the training frames'
-  per-joint geometric median (posture: a posture guessed from music alone does not carry over to
-  new music, the motion around it does; `--center rest` pulls to the rest pose instead). Its rest
-  pose and that median are taken over every training frame, the validation block included
-  (training_frames; `--rest-from pieces` for only the frames it steps on): they are statistics of
-  the training split, not something early stopping tunes. At most 150 epochs, patience 10 on the
-  free-running validation segment's loss, the best epoch kept. `--channels all --position-loss mse
-  --center rest --rest-from pieces` is the recipe before 2026-12-13 (models/README.md compares).
+- cadenza-gru96: the thesis's MFCC condition's 32 channels, mfcc_0..15 and mfcc_delta_0..15
+  (IMPROVED_CHANNELS; `--channels all` for every engine channel), random 4 s windows, batches of 16,
+  Adam 1e-3, Gaussian noise (0.05) on the scaled features, free-running from the rest pose; the loss
+  ignores a 0.5 s burn-in and sums 5 times the mean joint distance in metres (the card's APE;
+  `--position-loss mse` for the scaled MSE), the MSE of 0.1 s displacements (velocity), the squared
+  difference of each window's mean absolute 0.1 s displacement per coordinate from the truth's
+  (motion energy: against the regression to a still pose) and 4 times the squared mean offset of
+  each window from the training frames' per-joint geometric median (posture: a posture guessed from
+  music alone does not carry over to new music, the motion around it does; `--center rest` pulls to
+  the rest pose instead). Its rest pose and that median are taken over every training frame, the
+  validation block included (training_frames; `--rest-from pieces` for only the frames it steps on):
+  they are statistics of the training split, not something early stopping tunes. At most 150 epochs,
+  patience 10 on the free-running validation segment's loss, the best epoch kept. `--channels all
+  --position-loss mse --center rest --rest-from pieces` is the recipe before 2026-12-13
+  (models/README.md compares).
 """
 
 import argparse
@@ -51,7 +52,7 @@ THESIS = {f"thesis-lstm64-{c}": c for c in CONDITIONS}
 IMPROVED = "cadenza-gru96"
 IMPROVED_HIDDEN = 96
 IMPROVED_NOISE = 0.05
-IMPROVED_CHANNELS = [f"mfcc_{i}" for i in range(16)]  # the static MFCCs: the spectrum's shape, where on the keyboard the notes are
+IMPROVED_CHANNELS = CONDITIONS["MFCC"]  # 16 MFCCs and their deltas: the spectrum's shape, where on the keyboard the notes are
 POSITION_WEIGHT = 5.0  # the joint-distance term in metres, beside the scaled-unit terms
 MODELS = [*THESIS, IMPROVED]
 
@@ -324,7 +325,7 @@ def main(argv=None):
     parser.add_argument("--rest-from", choices=["training", "pieces"], default="training",
                         help="cadenza-gru's rest pose and median from every training frame (default) or only those it steps on")
     parser.add_argument("--channels", help="cadenza-gru's inputs: 'all', or comma-separated channel names "
-                                           f"(default the 16 static MFCCs, {IMPROVED_CHANNELS[0]}..{IMPROVED_CHANNELS[-1]})")
+                                           "(default the thesis's MFCC condition: mfcc_0..15, mfcc_delta_0..15)")
     args = parser.parse_args(argv)
     data = load_set(args.dataset)
     if data["manifest"]["fps"] != 100:

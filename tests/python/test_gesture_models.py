@@ -59,7 +59,7 @@ def synthetic_set(seed=0):
 @pytest.fixture(scope="module")
 def checkpoints():
     data = synthetic_set()
-    # cadenza-gru on every synthetic channel (its default, the static MFCCs, are not in this set)
+    # cadenza-gru on every synthetic channel (its default, the MFCCs, are not in this set)
     return data, {name: train(name, data, epochs=3, channels=CHANNELS, log=lambda _: None)
                   for name in ("thesis-lstm64-PBR", "cadenza-gru96")}
 
@@ -208,7 +208,7 @@ def test_the_export_follows_the_format(checkpoints, tmp_path):
         assert rest == pytest.approx(0.5 * checkpoint["rest"].numpy(), abs=1e-5)  # metres, joint range -0.5..0.5
 
 
-@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 16),
+@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 32),
                                                   ("thesis-lstm64-pbr.onnx", "thesis-lstm64-PBR", 3)])
 def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     import onnxruntime
@@ -340,9 +340,9 @@ def test_the_still_baselines_and_cadenzas_rest_come_from_training_frames_only():
     assert before["mean pose"] == pytest.approx(Unscale(data["scaler"]["joints"])(frames.mean(axis=0)))
 
 
-def test_cadenza_gru_defaults_to_the_static_mfccs_and_records_its_recipe(checkpoints):
+def test_cadenza_gru_defaults_to_the_mfccs_and_records_its_recipe(checkpoints):
     assert model_channels("cadenza-gru96", ["pitch"] + IMPROVED_CHANNELS) == IMPROVED_CHANNELS
-    assert IMPROVED_CHANNELS == [f"mfcc_{i}" for i in range(16)]
+    assert IMPROVED_CHANNELS == [f"mfcc_{i}" for i in range(16)] + [f"mfcc_delta_{i}" for i in range(16)]
     assert model_channels("cadenza-gru96", CHANNELS, "all") == CHANNELS
     assert model_channels("cadenza-gru96", CHANNELS, "rms, pitch") == ["rms", "pitch"]
     assert model_channels("thesis-lstm64-PR", CHANNELS, "all") == ["pitch", "rms"]

@@ -87,9 +87,11 @@ def main() -> int:
     if binary is None:
         sys.exit("build/*/benchmark-model is missing: run tools/cadenza build target=template_release")
     print(f"C++ runtime: {binary.relative_to(REPO)}; {os.cpu_count()} cores, one thread each")
-    for model, kind, features in ((REPO / "models" / "default.onnx", "gru", 49),
-                                  (REPO / "models" / "thesis-lstm64-pbr.onnx", "lstm", 3)):
-        print(f"\n{model.name}")
+    import onnx
+
+    for model, kind in ((REPO / "models" / "default.onnx", "gru"), (REPO / "models" / "thesis-lstm64-pbr.onnx", "lstm")):
+        features = onnx.load(model).graph.input[0].type.tensor_type.shape.dim[1].dim_value  # the file's F
+        print(f"\n{model.name} ({features} input channels)")
         print(f"  C++ onnxruntime:              {cpp(binary, model, args.steps)}")
         for batch in (1, 100):
             print(f"  PyTorch eager, batch {batch:3d}:     "

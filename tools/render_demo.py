@@ -40,6 +40,15 @@ def run(command, **kwargs):
     return done
 
 
+def scale_framing(path, size):
+    """framing.json's pixels are the rendered frame's; the video is scaled to `size`."""
+    framing = json.loads(path.read_text())
+    sx, sy = size[0] / framing["size"][0], size[1] / framing["size"][1]
+    framing["frames"] = [[[round(x * sx, 1), round(y * sy, 1)] for x, y in frame] for frame in framing["frames"]]
+    framing["size"] = list(size)
+    path.write_text(json.dumps(framing))
+
+
 def render(music, out, seconds, size, fps):
     out.mkdir(parents=True, exist_ok=True)
     print("render: building the extension and the bundled music", flush=True)
@@ -54,15 +63,18 @@ def render(music, out, seconds, size, fps):
         if seconds:
             demo_args += ["--seconds", str(seconds)]
         print("render: playing the demo with the movie writer (Xvfb, software OpenGL)", flush=True)
+        # The movie writer records at the project's viewport size (1280x720); ffmpeg scales to `size`.
         run(
-            ["xvfb-run", "-a", "-s", f"-screen 0 {size[0]}x{size[1]}x24",
+            ["xvfb-run", "-a", "-s", "-screen 0 1280x720x24",
              "godot", "--path", str(PROJECT), "--rendering-method", "gl_compatibility",
-             "--write-movie", str(movie), "--fixed-fps", str(fps), "--resolution", f"{size[0]}x{size[1]}",
+             "--write-movie", str(movie), "--fixed-fps", str(fps),
              "--audio-driver", "Dummy", "res://demo/stage.tscn", "--", *demo_args],
             timeout=3600,
         )
+        scale_framing(framing, size)
         video = scratch / "performance.mp4"
-        run(["ffmpeg", "-v", "error", "-y", "-i", str(movie), "-c:v", "libx264", "-preset", "medium",
+        run(["ffmpeg", "-v", "error", "-y", "-i", str(movie), "-vf", f"scale={size[0]}:{size[1]}:flags=lanczos",
+             "-c:v", "libx264", "-preset", "medium",
              "-crf", "20", "-pix_fmt", "yuv420p", "-c:a", "aac", "-b:a", "160k", "-movflags", "+faststart",
              str(video)])
         length = float(run(["ffprobe", "-v", "error", "-show_entries", "format=duration", "-of", "csv=p=0",

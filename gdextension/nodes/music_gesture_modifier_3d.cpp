@@ -32,6 +32,16 @@ struct PlayerState {
 	bool plays_live() const { return playing && stream.is_valid() && !plays_stream(); }
 };
 
+// Every modifier with midi_input hears every MIDI input, so they are opened once per process (a
+// second open restarts the driver's input thread, which ALSA reports as an error).
+void open_midi_inputs_once() {
+	static bool opened = false; // main thread only
+	if (!opened) {
+		gd::OS::singleton().open_midi_inputs();
+		opened = true;
+	}
+}
+
 PlayerState state_of(const gd::Node &node) {
 	PlayerState state;
 	if (auto player = object_cast<gd::AudioStreamPlayer>(node)) {
@@ -178,7 +188,7 @@ void MusicGestureModifier3D::set_midi_input(bool enabled) {
 	config.frame_rate = static_cast<int>(frame_rate);
 	midi_ = enabled ? std::make_unique<midi::SymbolicAnalyzer>(config) : nullptr;
 	if (enabled && is_inside_tree() && !gd::Engine::singleton().is_editor_hint()) {
-		gd::OS::singleton().open_midi_inputs();
+		open_midi_inputs_once();
 	}
 	set_process_input(enabled);
 	update_configuration_warnings();
@@ -303,7 +313,7 @@ gd::Node MusicGestureModifier3D::source_player() const {
 
 void MusicGestureModifier3D::_notification(int what) {
 	if (what == gd::Node::NOTIFICATION_READY && midi_ && !gd::Engine::singleton().is_editor_hint()) {
-		gd::OS::singleton().open_midi_inputs();
+		open_midi_inputs_once();
 		set_process_input(true);
 	}
 	if (what == gd::Node::NOTIFICATION_PARENTED || what == gd::Node::NOTIFICATION_UNPARENTED) {

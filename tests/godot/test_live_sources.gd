@@ -148,6 +148,10 @@ func test_live_sources_it_cannot_use_are_reported() -> void:
 func test_live_midi_notes_drive_the_gestures() -> void:
 	var modifier := _rigged()
 	modifier.midi_input = true
+	var listener := _rigged()  # a second character: the inputs are opened once, without an error
+	listener.midi_input = true
+	var listener_onsets := [0]
+	listener.onset.connect(func(_strength): listener_onsets[0] += 1)
 	assert_eq(
 		modifier._get_configuration_warnings(), PackedStringArray(), "MIDI counts as a source"
 	)
@@ -166,6 +170,7 @@ func test_live_midi_notes_drive_the_gestures() -> void:
 			played += 1
 		await get_tree().process_frame
 	assert_true(onsets[0] >= played - 2, "%d onsets for %d notes" % [onsets[0], played])
+	assert_eq(listener_onsets[0], onsets[0], "every character hears every note")
 	var pitch: float = modifier.get_features()["pitch"]
 	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f" % pitch)
 	modifier.midi_input = false

@@ -3,6 +3,7 @@
 #include "allocation_counter.h"
 #include "core/model/gesture_model.h"
 #include "core/model/model_worker.h"
+#include "gesture_test_music.h"
 
 #include <doctest/doctest.h>
 
@@ -10,18 +11,33 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
+#include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 using namespace cadenza;
 using features::Channel;
 using model::GestureModel;
+using model::JointPositions;
 
 namespace {
 
 // The tests run from the repository root; __FILE__ is relative to it.
 std::string model_path(const char *name) {
 	return (std::filesystem::path(__FILE__).parent_path() / "data" / "models" / name).string();
+}
+
+std::string shipped_model(const char *name) {
+	return (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models" / name).string();
+}
+
+std::unique_ptr<GestureModel> load(const std::string &path) {
+	std::string error;
+	auto model = GestureModel::load_file(path, &error);
+	REQUIRE_MESSAGE(model, error);
+	return model;
 }
 
 std::string refusal(const char *name) {
@@ -167,7 +183,7 @@ TEST_CASE("the worker drops frames rather than block when it is far behind, and 
 		std::this_thread::yield();
 	}
 	REQUIRE(worker.failed());
-	CHECK(worker.failure() == "the model predicted a value that is not a finite number");
+	CHECK(worker.failure() == "the model predicted a value that is not a finite number within its bounds");
 }
 
 TEST_CASE("a model that predicts non-finite values falls back to its rest pose and says so") {
@@ -178,17 +194,118 @@ TEST_CASE("a model that predicts non-finite values falls back to its rest pose a
 	frame[Channel::Rms] = 0.5f;
 	const auto &joints = model->step(frame);
 	CHECK(joints[5].y == model->info().rest_pose[5].y);
-	CHECK(model->failure() == "the model predicted a value that is not a finite number");
+	CHECK(model->failure() == "the model predicted a value that is not a finite number within its bounds");
 	model->reset();
 	CHECK(model->failure().empty());
+}
+
+TEST_CASE("a prediction out of bounds gives the rest pose and the state of a new performance") {
+	auto model = load(model_path("linear.onnx"));
+	auto fresh = load(model_path("linear.onnx"));
+	features::Frame wild, calm;
+	wild[Channel::Rms] = 1000.0f; // joints move 1000 x W, up to 100 m: far out of bounds
+	calm[Channel::Rms] = 0.3f;
+	calm[Channel::Beat] = 1.0f;
+	model->step(calm);
+	CHECK(model->step(wild)[13].z == model->info().rest_pose[13].z);
+	CHECK(model->failure() == "the model predicted a value that is not a finite number within its bounds");
+	// Had the state been kept, it would hold what the calm frame fed back (and the wild one would
+	// have fed 1000); zeroed, the next frame is a first frame.
+	CHECK(model->step(calm) == fresh->step(calm));
+}
+
+TEST_CASE("a batched step gives every character what it would get alone") {
+	for (const std::string &path :
+			{model_path("linear.onnx"), shipped_model("default.onnx"), shipped_model("thesis-lstm64-pbr.onnx")}) {
+		CAPTURE(path);
+		constexpr int characters = 5;
+		auto batch = load(path);
+		batch->set_characters(characters);
+		std::vector<std::unique_ptr<GestureModel>> alone;
+		for (int c = 0; c < characters; ++c) {
+			alone.push_back(load(path));
+		}
+		std::mt19937 rng(3);
+		std::uniform_real_distribution<float> value(-1.0f, 1.0f);
+		std::vector<features::Frame> frames(characters);
+		std::vector<const features::Frame *> pointers;
+		for (const auto &frame : frames) {
+			pointers.push_back(&frame);
+		}
+		// Every character each step, then a shuffled subset: rows are not characters.
+		const std::vector<int> all = {0, 1, 2, 3, 4}, some = {3, 0, 4};
+		for (int k = 0; k < 30; ++k) {
+			const std::vector<int> &stepped = k % 3 == 2 ? some : all;
+			for (auto &frame : frames) {
+				for (float &v : frame.values) {
+					v = value(rng);
+				}
+			}
+			batch->step(stepped, std::span(pointers).first(stepped.size()));
+			for (size_t row = 0; row < stepped.size(); ++row) {
+				const int c = stepped[row];
+				const JointPositions &expected = alone[static_cast<size_t>(c)]->step(frames[row]);
+				for (size_t j = 0; j < expected.size(); ++j) {
+					CHECK(batch->joints(c)[j].x == doctest::Approx(expected[j].x).epsilon(1e-6));
+					CHECK(batch->joints(c)[j].y == doctest::Approx(expected[j].y).epsilon(1e-6));
+					CHECK(batch->joints(c)[j].z == doctest::Approx(expected[j].z).epsilon(1e-6));
+				}
+				CHECK(batch->failure(c).empty());
+			}
+		}
+	}
+}
+
+TEST_CASE("resetting one character leaves the others as they were") {
+	auto batch = load(model_path("linear.onnx"));
+	batch->set_characters(3);
+	auto fresh = load(model_path("linear.onnx")), carried = load(model_path("linear.onnx"));
+	features::Frame frame;
+	frame[Channel::Rms] = 0.4f;
+	frame[Channel::Beat] = 1.0f;
+	const std::vector<int> all = {0, 1, 2};
+	const std::vector<const features::Frame *> frames(3, &frame);
+	for (int k = 0; k < 3; ++k) {
+		batch->step(all, frames);
+		carried->step(frame);
+	}
+	batch->reset(1);
+	CHECK(batch->joints(1) == batch->info().rest_pose); // the rest pose until the next step
+	batch->step(all, frames);
+	const JointPositions &next = carried->step(frame);
+	CHECK(batch->joints(0) == next);
+	CHECK(batch->joints(1) == fresh->step(frame));
+	CHECK(batch->joints(2) == next);
+	CHECK(batch->joints(0) != batch->joints(1)); // the state matters, so the checks above tell
+}
+
+TEST_CASE("characters added later start at the rest pose; those there keep their state") {
+	auto batch = load(model_path("linear.onnx"));
+	auto carried = load(model_path("linear.onnx")), fresh = load(model_path("linear.onnx"));
+	features::Frame frame;
+	frame[Channel::Rms] = 0.7f;
+	batch->step(frame);
+	carried->step(frame);
+	batch->set_characters(4);
+	CHECK(batch->joints(3) == batch->info().rest_pose);
+	const std::vector<int> both = {0, 3};
+	const std::vector<const features::Frame *> frames(2, &frame);
+	batch->step(both, frames);
+	CHECK(batch->joints(0) == carried->step(frame));
+	CHECK(batch->joints(3) == fresh->step(frame));
 }
 
 TEST_CASE("models that break the format are refused with the rule they break") {
 	CHECK(refusal("misnamed.onnx") ==
 			"'" + model_path("misnamed.onnx") +
 					"': a Cadenza model's inputs are named features and state, its outputs joints and state_out");
-	CHECK(refusal("dynamic.onnx").find("fixed N (features [-1, 2]") != std::string::npos);
-	CHECK(refusal("short_joints.onnx").find("joints must be [1, 42]") != std::string::npos);
+	CHECK(refusal("unbatched.onnx").find("a symbolic batch dimension N and a fixed k (features [1, 2], state [N, 3]") !=
+			std::string::npos);
+	CHECK(refusal("format1.onnx").find("model format 1 is not supported (this is format 2, with a batch dimension") !=
+			std::string::npos);
+	CHECK(refusal("huge_state.onnx").find("state [N, 1099511627776] is larger than this runtime carries") !=
+			std::string::npos);
+	CHECK(refusal("short_joints.onnx").find("joints must be [N, 42]") != std::string::npos);
 	CHECK(refusal("no_rest_pose.onnx").find("has no cadenza.rest_pose metadata") != std::string::npos);
 	CHECK(refusal("unknown_channel.onnx").find("channel 'loudnesss'") != std::string::npos);
 	CHECK(refusal("future_schema.onnx")
@@ -218,4 +335,54 @@ TEST_CASE("corrupt bytes are refused, never crash") {
 	error.clear();
 	CHECK_FALSE(GestureModel::load_memory(flipped.data(), flipped.size(), &error));
 	CHECK_FALSE(error.empty());
+}
+
+TEST_CASE("characters that use one model share one batch, each with its own state, joining and leaving") {
+	features::Frame frame;
+	frame[Channel::Rms] = 0.2f;
+	frame[Channel::Beat] = 1.0f;
+	auto wait_for = [](model::ModelWorker &worker, int64_t index, model::Prediction *prediction) {
+		for (int spin = 0; spin < 2000000; ++spin) {
+			if (worker.latest(prediction) && prediction->frame_index == index) {
+				return true;
+			}
+			std::this_thread::yield();
+		}
+		return false;
+	};
+	auto first = std::make_unique<model::ModelWorker>(load(model_path("linear.onnx")));
+	model::ModelWorker second(load(model_path("linear.onnx"))); // loaded again: same bytes, same batch
+	model::ModelWorker other(load(model_path("poisoned.onnx")));
+	CHECK(first->batch_size() == 2);
+	CHECK(second.batch_size() == 2);
+	CHECK(other.batch_size() == 1);
+
+	model::Prediction a, b;
+	frame.index = 0;
+	REQUIRE(first->push(frame));
+	REQUIRE(wait_for(*first, 0, &a));
+	const float at_start = a.joints[3].y;
+	frame.index = 1;
+	REQUIRE(first->push(frame)); // `first` is a frame ahead of `second` now
+	REQUIRE(wait_for(*first, 1, &a));
+	frame.index = 0;
+	REQUIRE(second.push(frame));
+	REQUIRE(wait_for(second, 0, &b));
+	CHECK(b.joints[3].y == at_start);
+	CHECK(a.joints[3].y - at_start == doctest::Approx(0.22f).epsilon(1e-3));
+
+	first.reset(); // leaves while `second` runs on
+	CHECK(second.batch_size() == 1);
+	frame.index = 1;
+	REQUIRE(second.push(frame));
+	REQUIRE(wait_for(second, 1, &b));
+	CHECK(b.joints[3].y == a.joints[3].y);
+	model::ModelWorker third(load(model_path("linear.onnx"))); // takes the place `first` left, afresh
+	CHECK(third.batch_size() == 2);
+	frame.index = 0;
+	REQUIRE(third.push(frame));
+	REQUIRE(wait_for(third, 0, &a));
+	CHECK(a.joints[3].y == at_start);
+	CHECK_FALSE(second.failed());
+	CHECK_FALSE(third.failed());
 }

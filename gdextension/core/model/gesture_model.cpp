@@ -8,19 +8,24 @@
 #include <onnxruntime_cxx_api.h>
 #undef ORT_API_MANUAL_INIT
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <optional>
 #include <string_view>
+#include <utility>
 
 namespace cadenza::model {
 
 namespace {
 
-constexpr int format_version = 1;
+constexpr int format_version = 2;
 constexpr int output_size = 3 * body::joint_count;
+// Far above any model's state (the shipped ones carry 138 and 212 numbers), far below what a
+// hostile file could make the runtime allocate per character.
+constexpr int64_t largest_state = 1 << 16;
 
 Ort::Env &environment() {
 	// One per process, made on first use; onnxruntime's own messages only when they are errors.
@@ -42,11 +47,11 @@ std::vector<std::string_view> split(std::string_view list, char separator) {
 	}
 }
 
-// The one tensor shape a name must have, as "[1, 42]".
+// A tensor shape as "[N, 42]", N for a symbolic dimension.
 std::string shape_text(const std::vector<int64_t> &shape) {
 	std::string text = "[";
 	for (size_t i = 0; i < shape.size(); ++i) {
-		text += (i ? ", " : "") + std::to_string(shape[i]);
+		text += (i ? ", " : "") + (shape[i] < 0 ? std::string("N") : std::to_string(shape[i]));
 	}
 	return text + "]";
 }
@@ -57,13 +62,35 @@ struct GestureModel::Session {
 	Ort::Session session{nullptr};
 	Ort::MemoryInfo memory = Ort::MemoryInfo::CreateCpu(OrtArenaAllocator, OrtMemTypeDefault);
 	Ort::RunOptions run_options;
-	Ort::IoBinding binding{nullptr};
-	std::vector<float> features, state, next_state, joints;
-	std::vector<Ort::Value> values; // over the buffers above, bound once
+	// One row per character of a batch, for up to `rows` characters.
+	size_t rows = 0;
+	std::vector<float> features, state, joints, next_state;
+	// For a batch of n: values[4 (n - 1) ...] are features, state, joints, state_out over the
+	// first n rows, so a run hands onnxruntime tensors that already exist.
+	std::vector<Ort::Value> values;
+
+	void make_rows(size_t count, size_t feature_size, size_t state_size) {
+		rows = count;
+		features.assign(rows * feature_size, 0.0f);
+		state.assign(rows * state_size, 0.0f);
+		joints.assign(rows * output_size, 0.0f);
+		next_state.assign(rows * state_size, 0.0f);
+		values.clear();
+		for (size_t n = 1; n <= rows; ++n) {
+			for (auto [buffer, width] : {std::pair{&features, feature_size}, {&state, state_size},
+						 {&joints, size_t{output_size}}, {&next_state, state_size}}) {
+				const std::array<int64_t, 2> shape = {static_cast<int64_t>(n), static_cast<int64_t>(width)};
+				values.push_back(
+						Ort::Value::CreateTensor<float>(memory, buffer->data(), n * width, shape.data(), shape.size()));
+			}
+		}
+	}
 };
 
-GestureModel::GestureModel(std::unique_ptr<Session> session, ModelInfo info) :
-		session_(std::move(session)), info_(std::move(info)), joints_(info_.rest_pose) {}
+GestureModel::GestureModel(std::unique_ptr<Session> session, ModelInfo info, std::string bytes) :
+		session_(std::move(session)), info_(std::move(info)), bytes_(std::move(bytes)) {
+	set_characters(1);
+}
 
 GestureModel::~GestureModel() = default;
 
@@ -101,10 +128,33 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		options.SetIntraOpNumThreads(1);
 		options.SetInterOpNumThreads(1);
 		options.AddConfigEntry("session.intra_op.allow_spinning", "0");
+		options.AddConfigEntry("session.inter_op.allow_spinning", "0");
 		options.SetGraphOptimizationLevel(GraphOptimizationLevel::ORT_ENABLE_ALL);
 		s->session = Ort::Session(environment(), data, size, options);
 
+		// The version first: a file of another version breaks the rules below for that reason.
 		Ort::AllocatorWithDefaultOptions allocator;
+		const Ort::ModelMetadata metadata = s->session.GetModelMetadata();
+		auto meta = [&](const char *key) -> std::optional<std::string> {
+			auto value = metadata.LookupCustomMetadataMapAllocated(key, allocator);
+			return value ? std::optional<std::string>(value.get()) : std::nullopt;
+		};
+		for (const char *key : {"cadenza.format", "cadenza.schema_version", "cadenza.channels", "cadenza.frame_rate",
+					 "cadenza.joints", "cadenza.rest_pose"}) {
+			if (!meta(key)) {
+				return fail(std::string("the model has no ") + key + " metadata (see models/FORMAT.md)");
+			}
+		}
+		if (text::parse_number<double>(*meta("cadenza.format")) != format_version) {
+			return fail("model format " + *meta("cadenza.format") + " is not supported (this is format " +
+						std::to_string(format_version) +
+						", with a batch dimension: export the model again with python3 -m training.onnx_export)");
+		}
+		if (text::parse_number<double>(*meta("cadenza.schema_version")) != features::schema_version) {
+			return fail("the model was trained on feature schema " + *meta("cadenza.schema_version") +
+						"; this engine computes schema " + std::to_string(features::schema_version));
+		}
+
 		if (s->session.GetInputCount() != 2 || s->session.GetOutputCount() != 2) {
 			return fail("a Cadenza model has two inputs (features, state) and two outputs (joints, state_out)");
 		}
@@ -130,42 +180,29 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		if (!features_shape || !state_shape || !joints_shape || !state_out_shape) {
 			return fail("a Cadenza model's inputs are named features and state, its outputs joints and state_out");
 		}
-		auto fixed_row = [](const std::vector<int64_t> &shape) {
-			return shape.size() == 2 && shape[0] == 1 && shape[1] > 0;
+		// onnxruntime reports a symbolic dimension as -1.
+		auto batched_row = [](const std::vector<int64_t> &shape) {
+			return shape.size() == 2 && shape[0] < 0 && shape[1] > 0;
 		};
-		if (!fixed_row(*features_shape) || !fixed_row(*state_shape) || !fixed_row(*joints_shape) ||
-				!fixed_row(*state_out_shape)) {
-			return fail("every input and output is a float32 tensor of shape [1, N] with a fixed N (features " +
+		if (!batched_row(*features_shape) || !batched_row(*state_shape) || !batched_row(*joints_shape) ||
+				!batched_row(*state_out_shape)) {
+			return fail("every input and output is a float32 tensor of shape [N, k], a symbolic batch dimension N "
+						"and a fixed k (features " +
 						shape_text(*features_shape) + ", state " + shape_text(*state_shape) + ", joints " +
 						shape_text(*joints_shape) + ", state_out " + shape_text(*state_out_shape) + ")");
 		}
 		if ((*joints_shape)[1] != output_size) {
-			return fail("joints must be [1, 42] (14 joints, x y z), not " + shape_text(*joints_shape));
+			return fail("joints must be [N, 42] (14 joints, x y z), not " + shape_text(*joints_shape));
 		}
 		if ((*state_shape)[1] != (*state_out_shape)[1]) {
 			return fail("state " + shape_text(*state_shape) + " and state_out " + shape_text(*state_out_shape) +
 						" must have the same size");
 		}
+		if ((*state_shape)[1] > largest_state) {
+			return fail("state " + shape_text(*state_shape) + " is larger than this runtime carries (" +
+						std::to_string(largest_state) + " numbers)");
+		}
 
-		const Ort::ModelMetadata metadata = s->session.GetModelMetadata();
-		auto meta = [&](const char *key) -> std::optional<std::string> {
-			auto value = metadata.LookupCustomMetadataMapAllocated(key, allocator);
-			return value ? std::optional<std::string>(value.get()) : std::nullopt;
-		};
-		for (const char *key : {"cadenza.format", "cadenza.schema_version", "cadenza.channels", "cadenza.frame_rate",
-					 "cadenza.joints", "cadenza.rest_pose"}) {
-			if (!meta(key)) {
-				return fail(std::string("the model has no ") + key + " metadata (see models/FORMAT.md)");
-			}
-		}
-		if (text::parse_number<double>(*meta("cadenza.format")) != format_version) {
-			return fail("model format " + *meta("cadenza.format") + " is not supported (this is format " +
-						std::to_string(format_version) + ")");
-		}
-		if (text::parse_number<double>(*meta("cadenza.schema_version")) != features::schema_version) {
-			return fail("the model was trained on feature schema " + *meta("cadenza.schema_version") +
-						"; this engine computes schema " + std::to_string(features::schema_version));
-		}
 		ModelInfo info;
 		info.name = meta("cadenza.name").value_or("unnamed");
 		info.description = meta("cadenza.description").value_or("");
@@ -213,69 +250,95 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		}
 		info.state_size = static_cast<int>((*state_shape)[1]);
 
-		s->features.assign(info.channels.size(), 0.0f);
-		s->state.assign(static_cast<size_t>(info.state_size), 0.0f);
-		s->next_state.assign(static_cast<size_t>(info.state_size), 0.0f);
-		s->joints.assign(output_size, 0.0f);
-		auto over = [&](std::vector<float> &buffer) {
-			const std::array<int64_t, 2> shape = {1, static_cast<int64_t>(buffer.size())};
-			return Ort::Value::CreateTensor<float>(s->memory, buffer.data(), buffer.size(), shape.data(), shape.size());
-		};
-		s->values.push_back(over(s->features));
-		s->values.push_back(over(s->state));
-		s->values.push_back(over(s->joints));
-		s->values.push_back(over(s->next_state));
-		s->binding = Ort::IoBinding(s->session);
-		s->binding.BindInput("features", s->values[0]);
-		s->binding.BindInput("state", s->values[1]);
-		s->binding.BindOutput("joints", s->values[2]);
-		s->binding.BindOutput("state_out", s->values[3]);
-		return std::unique_ptr<GestureModel>(new GestureModel(std::move(s), std::move(info)));
+		return std::unique_ptr<GestureModel>(
+				new GestureModel(std::move(s), std::move(info), std::string(static_cast<const char *>(data), size)));
 	} catch (const Ort::Exception &e) {
 		return fail(std::string("not a model onnxruntime can run: ") + e.what());
 	}
 }
 
+void GestureModel::set_characters(int count) {
+	const auto state_size = static_cast<size_t>(info_.state_size);
+	states_.resize(static_cast<size_t>(count) * state_size, 0.0f);
+	joints_.resize(static_cast<size_t>(count), info_.rest_pose);
+	failures_.resize(static_cast<size_t>(count));
+	if (session_->rows < static_cast<size_t>(count)) {
+		session_->make_rows(static_cast<size_t>(count), info_.channels.size(), state_size);
+	}
+}
+
+void GestureModel::reset(int character) {
+	const auto state_size = static_cast<size_t>(info_.state_size);
+	std::fill_n(
+			states_.begin() + static_cast<ptrdiff_t>(static_cast<size_t>(character) * state_size), state_size, 0.0f);
+	joints_[static_cast<size_t>(character)] = info_.rest_pose;
+	failures_[static_cast<size_t>(character)].clear();
+}
+
 void GestureModel::reset() {
-	std::fill(session_->state.begin(), session_->state.end(), 0.0f);
-	joints_ = info_.rest_pose;
-	failure_.clear();
+	for (int c = 0; c < characters(); ++c) {
+		reset(c);
+	}
+}
+
+void GestureModel::step(std::span<const int> characters, std::span<const features::Frame *const> frames) {
+	Session &s = *session_;
+	const size_t count = std::min(characters.size(), frames.size());
+	if (count == 0) {
+		return;
+	}
+	const size_t feature_size = info_.channels.size(), state_size = static_cast<size_t>(info_.state_size);
+	for (size_t k = 0; k < count; ++k) {
+		float *row = &s.features[k * feature_size];
+		for (size_t i = 0; i < feature_size; ++i) {
+			const float value = (*frames[k])[info_.channels[i]];
+			row[i] = std::isfinite(value) ? value : 0.0f;
+		}
+		std::copy_n(&states_[static_cast<size_t>(characters[k]) * state_size], state_size, &s.state[k * state_size]);
+	}
+	// The recovery rule of models/FORMAT.md: the rest pose, and the state of a new performance.
+	auto start_over = [&](int character, const char *why) {
+		reset(character);
+		failures_[static_cast<size_t>(character)] = why;
+	};
+	static constexpr const char *input_names[] = {"features", "state"};
+	static constexpr const char *output_names[] = {"joints", "state_out"};
+	Ort::Value *values = &s.values[4 * (count - 1)];
+	try {
+		s.session.Run(s.run_options, input_names, values, 2, output_names, values + 2, 2);
+	} catch (const Ort::Exception &e) {
+		for (size_t k = 0; k < count; ++k) {
+			start_over(characters[k], e.what());
+		}
+		return;
+	}
+	for (size_t k = 0; k < count; ++k) {
+		const float *joints = &s.joints[k * output_size], *state = &s.next_state[k * state_size];
+		bool sound = true;
+		for (size_t i = 0; i < output_size; ++i) {
+			sound = sound && std::isfinite(joints[i]) && std::abs(joints[i]) <= joint_bound;
+		}
+		for (size_t i = 0; i < state_size; ++i) {
+			sound = sound && std::isfinite(state[i]);
+		}
+		const int character = characters[k];
+		if (!sound) {
+			start_over(character, "the model predicted a value that is not a finite number within its bounds");
+			continue;
+		}
+		std::copy_n(state, state_size, &states_[static_cast<size_t>(character) * state_size]);
+		JointPositions &out = joints_[static_cast<size_t>(character)];
+		for (size_t j = 0; j < out.size(); ++j) {
+			out[j] = {joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]};
+		}
+	}
 }
 
 const JointPositions &GestureModel::step(const features::Frame &frame) {
-	Session &s = *session_;
-	for (size_t i = 0; i < info_.channels.size(); ++i) {
-		const float value = frame[info_.channels[i]];
-		s.features[i] = std::isfinite(value) ? value : 0.0f;
-	}
-	try {
-		s.session.Run(s.run_options, s.binding);
-	} catch (const Ort::Exception &e) {
-		if (failure_.empty()) {
-			failure_ = e.what(); // assigned once: a failing model is not run into the ground
-		}
-		joints_ = info_.rest_pose;
-		return joints_;
-	}
-	bool finite = true;
-	for (const float value : s.joints) {
-		finite = finite && std::isfinite(value);
-	}
-	for (const float value : s.next_state) {
-		finite = finite && std::isfinite(value);
-	}
-	if (!finite) {
-		if (failure_.empty()) {
-			failure_ = "the model predicted a value that is not a finite number";
-		}
-		joints_ = info_.rest_pose;
-		return joints_;
-	}
-	std::copy(s.next_state.begin(), s.next_state.end(), s.state.begin());
-	for (size_t j = 0; j < joints_.size(); ++j) {
-		joints_[j] = {s.joints[3 * j], s.joints[3 * j + 1], s.joints[3 * j + 2]};
-	}
-	return joints_;
+	const int character = 0;
+	const features::Frame *frames[] = {&frame};
+	step(std::span(&character, 1), frames);
+	return joints_[0];
 }
 
 gestures::BodyOffsets learned_offsets(const ModelInfo &info, const JointPositions &joints) {

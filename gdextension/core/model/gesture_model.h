@@ -1,9 +1,12 @@
-// A learned gesture model (models/FORMAT.md) run by onnxruntime, one feature frame at a time.
+// A learned gesture model (models/FORMAT.md) run by onnxruntime, one feature frame at a time for
+// any number of characters, in one batched run.
 //
 // Loading checks everything the format promises (inputs, outputs, shapes, metadata, channels,
-// joints, rest pose) and refuses a model that breaks a rule with a message naming it. After
-// loading, a step copies the model's channels out of the frame into a buffer bound to the
-// session once, runs it and carries the recurrent state; Cadenza allocates nothing per step.
+// joints, rest pose) and refuses a model that breaks a rule with a message naming it. Each
+// character has its own recurrent state. A step copies the characters' channels and states into
+// buffers that onnxruntime reads in place (tensors made over them once per batch size, when the
+// number of characters changes), runs the session once and copies the new states back; Cadenza
+// allocates nothing per step.
 #pragma once
 
 #include "core/body/canonical_body.h"
@@ -12,6 +15,7 @@
 
 #include <array>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,28 +36,48 @@ gestures::BodyOffsets learned_offsets(const ModelInfo &info, const JointPosition
 
 class GestureModel {
 public:
-	// On failure returns null and says why in `error`.
+	// On failure returns null and says why in `error`. The model starts with one character.
 	static std::unique_ptr<GestureModel> load_file(const std::string &path, std::string *error);
 	static std::unique_ptr<GestureModel> load_memory(const void *data, size_t size, std::string *error);
 	~GestureModel();
 
 	const ModelInfo &info() const { return info_; }
-	// Runs one frame and returns the predicted joints (hip-centred metres). If the model fails or
-	// predicts a non-finite value, returns the rest pose, keeps the state it had and sets failed().
+	// The file's bytes, which tell two loads of one model from two models.
+	const std::string &bytes() const { return bytes_; }
+
+	// Room for `count` characters; those already there keep their state, new ones start at the
+	// rest pose. Allocates: call it when characters come and go, not per frame.
+	void set_characters(int count);
+	int characters() const { return static_cast<int>(states_.size() / static_cast<size_t>(info_.state_size)); }
+
+	// One frame for each listed character (distinct, each < characters()), all in one run: then
+	// joints(characters[k]) is the prediction from frames[k]. A character whose prediction or state
+	// is not finite, or whose joints leave `joint_bound`, gets the rest pose and starts over from it
+	// (its state is zeroed); failure() says so.
+	void step(std::span<const int> characters, std::span<const features::Frame *const> frames);
+	const JointPositions &joints(int character) const { return joints_[static_cast<size_t>(character)]; }
+	// Character 0 alone (the command line, baking): its prediction.
 	const JointPositions &step(const features::Frame &frame);
-	// Zero state: the start of a performance.
+
+	// Zero state, the rest pose: the start of a performance, for one character or all of them.
+	void reset(int character);
 	void reset();
-	// Why the latest step failed; empty while steps succeed.
-	const std::string &failure() const { return failure_; }
+	// Why the latest step went wrong for a character since its reset; empty while it succeeds.
+	const std::string &failure(int character = 0) const { return failures_[static_cast<size_t>(character)]; }
+
+	// A predicted joint coordinate beyond this many metres from the hips is a model out of control.
+	static constexpr float joint_bound = 4.0f;
 
 private:
 	struct Session;
-	GestureModel(std::unique_ptr<Session> session, ModelInfo info);
+	GestureModel(std::unique_ptr<Session> session, ModelInfo info, std::string bytes);
 
 	std::unique_ptr<Session> session_;
 	ModelInfo info_;
-	JointPositions joints_{};
-	std::string failure_;
+	std::string bytes_;
+	std::vector<float> states_; // characters x state_size, each row a character's carried state
+	std::vector<JointPositions> joints_;
+	std::vector<std::string> failures_;
 };
 
 } // namespace cadenza::model

@@ -1,7 +1,10 @@
-// Runs a GestureModel on a thread of its own, so the per-frame path never enters onnxruntime,
-// which allocates on every run. Frames go in through a lock-free ring and the newest prediction
-// comes back through a triple buffer: pushing, reading and resetting neither lock nor allocate.
-// A prediction for frame k is ready a few microseconds of model time after it is pushed.
+// Runs GestureModels on threads of their own, so the per-frame path never enters onnxruntime,
+// which allocates on every run. Every character that uses one model (the same file bytes) shares
+// one session and one thread: each round, the thread takes at most one queued frame from every
+// character and steps them all in one batched run. Frames go in through a lock-free ring per
+// character and its newest prediction comes back through a triple buffer: pushing, reading and
+// resetting neither lock nor allocate. Characters join and leave while the others run; only
+// that, off the per-frame path, takes the lock a round holds.
 #pragma once
 
 #include "core/model/gesture_model.h"
@@ -11,53 +14,60 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <thread>
+#include <string>
 
 namespace cadenza::model {
 
 struct Prediction {
 	int64_t frame_index = -1; // of the features it answers
 	JointPositions joints{};
-	gestures::BodyOffsets offsets; // the joints as offsets from the model's rest pose, made here
+	gestures::BodyOffsets offsets; // the joints as offsets from the model's rest pose, made off the caller's thread
 };
 
+// One character's place in the batch of its model.
 class ModelWorker {
 public:
+	// Joins the characters already running a model with the same bytes as `model` (then `model`
+	// itself is dropped), or starts that model's thread with it.
 	explicit ModelWorker(std::unique_ptr<GestureModel> model);
-	~ModelWorker(); // stops and joins the thread
+	~ModelWorker(); // leaves the batch; the last character to leave stops its thread
 	ModelWorker(const ModelWorker &) = delete;
 	ModelWorker &operator=(const ModelWorker &) = delete;
 
-	const ModelInfo &info() const { return model_->info(); }
-	// Queues a frame; false if the worker is `capacity` frames behind (the frame is dropped).
+	const ModelInfo &info() const;
+	// Queues a frame; false if this character is `capacity` frames behind (the frame is dropped).
 	bool push(const features::Frame &frame);
 	// The newest prediction since the last call, if there is one.
 	bool latest(Prediction *prediction);
-	// The model starts a new performance before the next frame queued after this call.
-	void reset() { reset_requested_.store(true, std::memory_order_release); }
-	// True once the model has failed (it then predicts its rest pose); the reason is failure().
-	bool failed() const { return failed_.load(std::memory_order_acquire); }
+	// This character starts a new performance before the next frame queued after this call.
+	void reset() { slot_->reset_requested.store(true, std::memory_order_release); }
+	// True once the model has failed for this character (see GestureModel::step for what it then
+	// predicts); the reason is failure().
+	bool failed() const { return slot_->failed.load(std::memory_order_acquire); }
 	// Why, for the Output panel; read it only once failed() is true. Not for the per-frame path.
-	const std::string &failure() const { return failure_; }
+	const std::string &failure() const { return slot_->failure; }
+	// How many characters share this one's run, this one included. Not for the per-frame path.
+	int batch_size() const;
 
 	static constexpr size_t capacity = 64;
 
-private:
+	class Batch; // a model, its thread and its characters' slots (model_worker.cpp)
 	struct Job {
 		features::Frame frame;
 		bool reset_first = false;
 	};
-	void run();
+	struct Slot {
+		int character = 0; // in the batch's GestureModel
+		realtime::SpscRing<Job, capacity> jobs;
+		realtime::TripleBuffer<Prediction> predictions;
+		std::atomic<bool> reset_requested{false};
+		std::atomic<bool> failed{false};
+		std::string failure; // written by the thread once, before failed
+	};
 
-	std::unique_ptr<GestureModel> model_;
-	realtime::SpscRing<Job, capacity> jobs_;
-	std::atomic<uint32_t> pushes_{0}; // what the worker sleeps on
-	realtime::TripleBuffer<Prediction> predictions_;
-	std::atomic<bool> reset_requested_{false};
-	std::atomic<bool> failed_{false};
-	std::string failure_; // written by the worker once, before failed_
-	std::atomic<bool> stopping_{false};
-	std::thread thread_;
+private:
+	std::shared_ptr<Batch> batch_;
+	std::unique_ptr<Slot> slot_;
 };
 
 } // namespace cadenza::model

@@ -4,8 +4,9 @@
     tools/cadenza exec python3 tests/unit/data/models/make_test_models.py [OUT_DIR]
 
 They are made with onnx's helper, not trained: `linear.onnx` follows models/FORMAT.md with known
-arithmetic (joints = rest pose + features x W + sum(state) / 10, state_out = state / 2 +
-[features, 1]) so a test can check every number, and each other file breaks one rule of the format. The files are committed;
+arithmetic, row by row of the batch (joints = rest pose + features x W + sum(state) / 10, state_out
+= state / 2 + [features, 1]) so a test can check every number, and each other file breaks one rule
+of the format. The files are committed;
 tests/python/test_test_models.py checks that this script still makes exactly them.
 """
 
@@ -28,10 +29,11 @@ REST_POSE = np.round(np.linspace(-0.5, 0.5, 42), 4)
 WEIGHTS = np.round(np.sin(np.arange(84, dtype=np.float64)).reshape(2, 42) / 10.0, 3).astype(np.float32)
 
 
-def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]), joints=("joints", [1, 42]),
-          state_out=("state_out", [1, 3]), metadata=None, poison=False):
+def model(name="linear", features=("features", ["N", 2]), state=("state", ["N", 3]), joints=("joints", ["N", 42]),
+          state_out=("state_out", ["N", 3]), metadata=None, poison=False, feedback=True):
+    """feedback=False: state_out = state / 2 alone, which fits any state width."""
     meta = {
-        "cadenza.format": "1",
+        "cadenza.format": "2",
         "cadenza.schema_version": str(SCHEMA),
         "cadenza.channels": CHANNELS,
         "cadenza.frame_rate": "100",
@@ -47,13 +49,15 @@ def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]),
     nodes = [
         helper.make_node("MatMul", [features[0], "weights"], ["moved"]),
         helper.make_node("Add", ["moved", "rest"], ["placed"]),
-        helper.make_node("ReduceSum", [state[0]], ["total"], keepdims=1),
+        helper.make_node("ReduceSum", [state[0], "rows"], ["total"], keepdims=1),
         helper.make_node("Mul", ["total", "tenth"], ["drift"]),
         helper.make_node("Add", ["placed", "drift"], ["posed"]),
         helper.make_node("Div" if poison else "Identity", ["posed", "zero"] if poison else ["posed"], [joints[0]]),
         helper.make_node("Mul", [state[0], "half"], ["halved"]),
-        helper.make_node("Concat", [features[0], "one"], ["fed"], axis=1),
-        helper.make_node("Add", ["halved", "fed"], [state_out[0]]),
+        helper.make_node("MatMul", [features[0], "widen"], ["widened"]),
+        helper.make_node("Add", ["widened", "one"], ["fed"]),  # [features, 1] in every row
+        helper.make_node("Add", ["halved", "fed"], [state_out[0]]) if feedback else
+        helper.make_node("Identity", ["halved"], [state_out[0]]),
     ]
     initializers = [
         numpy_helper.from_array(np.ascontiguousarray(WEIGHTS[:, :width]), "weights"),
@@ -61,7 +65,9 @@ def model(name="linear", features=("features", [1, 2]), state=("state", [1, 3]),
         numpy_helper.from_array(np.zeros((1, width), np.float32), "zero"),
         numpy_helper.from_array(np.array([0.5], np.float32), "half"),
         numpy_helper.from_array(np.array([0.1], np.float32), "tenth"),
-        numpy_helper.from_array(np.ones((1, 1), np.float32), "one"),
+        numpy_helper.from_array(np.eye(2, 3, dtype=np.float32), "widen"),
+        numpy_helper.from_array(np.array([[0, 0, 1]], np.float32), "one"),
+        numpy_helper.from_array(np.array([1], np.int64), "rows"),
     ]
     graph = helper.make_graph(
         nodes, name,
@@ -80,8 +86,11 @@ def models():
         "linear.onnx": model(),
         "poisoned.onnx": model("poisoned", poison=True),
         "misnamed.onnx": model("misnamed", features=("x", [1, 2])),
-        "dynamic.onnx": model("dynamic", features=("features", ["batch", 2])),
-        "short_joints.onnx": model("short", joints=("joints", [1, 39])),
+        "unbatched.onnx": model("unbatched", features=("features", [1, 2])),
+        "format1.onnx": model("format1", metadata={"cadenza.format": "1"}),
+        "huge_state.onnx": model("huge_state", state=("state", ["N", 1 << 40]), state_out=("state_out", ["N", 1 << 40]),
+                                  feedback=False),
+        "short_joints.onnx": model("short", joints=("joints", ["N", 39])),
         "no_rest_pose.onnx": model("no_rest_pose", metadata={"cadenza.rest_pose": None}),
         "unknown_channel.onnx": model("unknown_channel", metadata={"cadenza.channels": "rms,loudnesss"}),
         "future_schema.onnx": model("future_schema", metadata={"cadenza.schema_version": str(SCHEMA + 1)}),

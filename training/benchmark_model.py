@@ -5,7 +5,7 @@
     tools/cadenza exec python3 training/benchmark_model.py [--steps 20000]
 
 Prints figures; asserts nothing. For each shipped model (models/*.onnx): the C++ runtime
-(build/<variant>/benchmark-model: one model, and 100 characters each with their own model), then
+(build/<variant>/benchmark-model: one character, and 100 characters in one batched run), then
 the same architecture in PyTorch eager, one step per call under torch.no_grad() at batch 1 and
 batch 100, and onnxruntime from Python at batch 1. One thread everywhere.
 """
@@ -73,8 +73,8 @@ def onnxruntime_python(model: Path, steps: int) -> float:
     options = onnxruntime.SessionOptions()
     options.intra_op_num_threads = options.inter_op_num_threads = 1
     session = onnxruntime.InferenceSession(str(model), options, providers=["CPUExecutionProvider"])
-    features = np.random.rand(*session.get_inputs()[0].shape).astype(np.float32)
-    state = np.zeros(session.get_inputs()[1].shape, np.float32)
+    features = np.random.rand(1, session.get_inputs()[0].shape[1]).astype(np.float32)
+    state = np.zeros((1, session.get_inputs()[1].shape[1]), np.float32)
     return per_step(lambda: session.run(None, {"features": features, "state": state}), steps)
 
 
@@ -90,11 +90,11 @@ def main() -> int:
     for model, kind, features in ((REPO / "models" / "default.onnx", "gru", 49),
                                   (REPO / "models" / "thesis-lstm64-pbr.onnx", "lstm", 3)):
         print(f"\n{model.name}")
-        print(f"  C++ onnxruntime:              {cpp(binary, model, args.steps)}")
+        print(f"  C++ onnxruntime:                {cpp(binary, model, args.steps)}")
         for batch in (1, 100):
-            print(f"  PyTorch eager, batch {batch:3d}:     "
+            print(f"  PyTorch eager, batch {batch:3d}:      "
                   f"{torch_eager(kind, features, batch, max(200, args.steps // (10 * batch))):.2f} us per character-step")
-        print(f"  onnxruntime Python, batch 1: {onnxruntime_python(model, args.steps // 4):.2f} us per step")
+        print(f"  onnxruntime Python, batch 1:    {onnxruntime_python(model, args.steps // 4):.2f} us per step")
     return 0
 
 

@@ -15,6 +15,7 @@
 #include <iterator>
 #include <optional>
 #include <string_view>
+#include <tuple>
 #include <utility>
 
 namespace cadenza::model {
@@ -65,9 +66,11 @@ struct GestureModel::Session {
 	// One row per character of a batch, for up to `rows` characters.
 	size_t rows = 0;
 	std::vector<float> features, state, joints, next_state;
-	// For a batch of n: values[4 (n - 1) ...] are features, state, joints, state_out over the
-	// first n rows, so a run hands onnxruntime tensors that already exist.
-	std::vector<Ort::Value> values;
+	// For a batch of n: bindings[n - 1] binds features, state, joints and state_out over the first
+	// n rows, so a run finds its tensors made and bound (a run by names costs several microseconds
+	// more: it looks the names up and makes its feeds each time).
+	std::vector<Ort::Value> values; // what the bindings read and write
+	std::vector<Ort::IoBinding> bindings;
 
 	void make_rows(size_t count, size_t feature_size, size_t state_size) {
 		rows = count;
@@ -75,13 +78,21 @@ struct GestureModel::Session {
 		state.assign(rows * state_size, 0.0f);
 		joints.assign(rows * output_size, 0.0f);
 		next_state.assign(rows * state_size, 0.0f);
+		bindings.clear();
 		values.clear();
 		for (size_t n = 1; n <= rows; ++n) {
-			for (auto [buffer, width] : {std::pair{&features, feature_size}, {&state, state_size},
-						 {&joints, size_t{output_size}}, {&next_state, state_size}}) {
+			Ort::IoBinding &binding = bindings.emplace_back(session);
+			for (auto [name, buffer, width, input] : {std::tuple{"features", &features, feature_size, true},
+						 {"state", &state, state_size, true}, {"joints", &joints, size_t{output_size}, false},
+						 {"state_out", &next_state, state_size, false}}) {
 				const std::array<int64_t, 2> shape = {static_cast<int64_t>(n), static_cast<int64_t>(width)};
 				values.push_back(
 						Ort::Value::CreateTensor<float>(memory, buffer->data(), n * width, shape.data(), shape.size()));
+				if (input) {
+					binding.BindInput(name, values.back());
+				} else {
+					binding.BindOutput(name, values.back());
+				}
 			}
 		}
 	}
@@ -301,11 +312,8 @@ void GestureModel::step(std::span<const int> characters, std::span<const feature
 		reset(character);
 		failures_[static_cast<size_t>(character)] = why;
 	};
-	static constexpr const char *input_names[] = {"features", "state"};
-	static constexpr const char *output_names[] = {"joints", "state_out"};
-	Ort::Value *values = &s.values[4 * (count - 1)];
 	try {
-		s.session.Run(s.run_options, input_names, values, 2, output_names, values + 2, 2);
+		s.session.Run(s.run_options, s.bindings[count - 1]);
 	} catch (const Ort::Exception &e) {
 		for (size_t k = 0; k < count; ++k) {
 			start_over(characters[k], e.what());

@@ -94,31 +94,36 @@ def _raw_features(data, x_scaled):
 
 
 def test_onnx_matches_pytorch_frame_by_frame_with_the_state_carried(checkpoints, tmp_path):
+    """At batch 1, and with three different sequences in one batch, each row as PyTorch computes it."""
     import onnxruntime
 
     data, trained = checkpoints
-    _, x, _ = data["segments"][-1]
     joints = data["scaler"]["joints"]
     low, high = np.asarray(joints["min"]), np.asarray(joints["max"])
+    _, x, _ = data["segments"][-1]
+    batch = np.stack([x, x[::-1], 0.5 * x])  # the held-out segment, reversed, quieter
     for name, checkpoint in trained.items():
         model, _ = load_model(checkpoint)
         index = [CHANNELS.index(c) for c in checkpoint["channels"]]
         with torch.no_grad():
-            expected = model(torch.tensor(x[None, :, index]), checkpoint["rest"])[0].numpy()
+            expected = model(torch.tensor(batch[:, :, index]), checkpoint["rest"]).numpy()
         expected = (expected + 1.0) / 2.0 * (high - low) + low
         path = tmp_path / f"{name}.onnx"
         export(checkpoint, path)
         session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-        state = np.zeros((1, state_size(checkpoint)), dtype=np.float32)
-        raw = _raw_features(data, x)
-        raw[:, -1] = 123.0  # the channel constant in training is ignored, whatever it reads live
-        raw = raw[:, index]
-        got = []
-        for frame in raw:
-            out, state = session.run(["joints", "state_out"], {"features": frame[None], "state": state})
-            got.append(out[0])
-        assert np.abs(np.array(got) - expected).max() < 1e-5, name  # the issue asks 1e-5, the brief 1e-4
-        assert np.ptp(np.array(got)[:, 3:], axis=0).max() > 1e-3, f"{name}: the output never moves"
+        raw = _raw_features(data, batch)
+        raw[:, :, -1] = 123.0  # the channel constant in training is ignored, whatever it reads live
+        raw = raw[:, :, index]
+        for rows in ([0], [0, 1, 2]):
+            state = np.zeros((len(rows), state_size(checkpoint)), dtype=np.float32)
+            got = []
+            for t in range(raw.shape[1]):
+                out, state = session.run(["joints", "state_out"], {"features": raw[rows, t], "state": state})
+                got.append(out)
+            got = np.stack(got, axis=1)
+            assert np.abs(got - expected[rows]).max() < 1e-5, (name, rows)  # the issue asks 1e-5
+            assert np.ptp(got[:, :, 3:], axis=1).max() > 1e-3, f"{name}: the output never moves"
+        assert np.abs(expected[0] - expected[1]).max() > 1e-3  # different rows, so mixing them up would show
 
 
 def format_keys():
@@ -129,7 +134,7 @@ def format_keys():
 def check_format(proto):
     """Everything models/FORMAT.md asks of a file; returns its metadata."""
     assert max(o.version for o in proto.opset_import if o.domain in ("", "ai.onnx")) >= 17
-    shapes = {v.name: ([d.dim_value for d in v.type.tensor_type.shape.dim], v.type.tensor_type.elem_type)
+    shapes = {v.name: ([d.dim_param or d.dim_value for d in v.type.tensor_type.shape.dim], v.type.tensor_type.elem_type)
               for v in (*proto.graph.input, *proto.graph.output)}
     meta = {p.key: p.value for p in proto.metadata_props}
     assert set(meta) == set(format_keys()) and len(format_keys()) == 9
@@ -137,9 +142,11 @@ def check_format(proto):
     s = shapes["state"][0][1]
     assert [v.name for v in proto.graph.input] == ["features", "state"]
     assert [v.name for v in proto.graph.output] == ["joints", "state_out"]
-    assert shapes["features"] == ([1, f], onnx.TensorProto.FLOAT) and shapes["state"] == ([1, s], onnx.TensorProto.FLOAT)
-    assert shapes["joints"] == ([1, 42], onnx.TensorProto.FLOAT) and shapes["state_out"] == ([1, s], onnx.TensorProto.FLOAT)
-    assert s > 0 and meta["cadenza.format"] == "1" and meta["cadenza.schema_version"] == str(engine_schema_version())
+    n = shapes["features"][0][0]
+    assert isinstance(n, str) and n  # the symbolic batch dimension, the same name everywhere
+    assert shapes["features"] == ([n, f], onnx.TensorProto.FLOAT) and shapes["state"] == ([n, s], onnx.TensorProto.FLOAT)
+    assert shapes["joints"] == ([n, 42], onnx.TensorProto.FLOAT) and shapes["state_out"] == ([n, s], onnx.TensorProto.FLOAT)
+    assert 0 < s <= 65536 and meta["cadenza.format"] == "2" and meta["cadenza.schema_version"] == str(engine_schema_version())
     assert meta["cadenza.frame_rate"] == "100" and meta["cadenza.joints"] == ",".join(JOINTS)
     rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
     assert rest.shape == (42,) and np.isfinite(rest).all() and np.abs(rest[:3]).max() < 1e-6
@@ -213,10 +220,11 @@ def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     assert meta["cadenza.name"] == name and len(meta["cadenza.channels"].split(",")) == channels
     assert meta["cadenza.licence"] == "GPL-3.0-or-later" and path.stat().st_size < 256_000  # small
     session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    state = np.zeros(session.get_inputs()[1].shape, dtype=np.float32)
-    joints, state = session.run(None, {"features": np.zeros((1, channels), np.float32), "state": state})
+    state = np.zeros((2, session.get_inputs()[1].shape[1]), dtype=np.float32)
+    joints, state = session.run(None, {"features": np.zeros((2, channels), np.float32), "state": state})
     rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
-    assert np.isfinite(joints).all() and np.abs(joints[0] - rest).max() < 0.3  # near the rest pose, in metres
+    assert joints.shape == (2, 42) and np.isfinite(joints).all()
+    assert np.abs(joints - rest).max() < 0.3  # near the rest pose, in metres
 
 
 def test_the_exporter_refuses_a_model_not_at_100_frames_per_second(checkpoints, tmp_path):

@@ -84,8 +84,8 @@ int main(int argc, char **argv) {
 	for (const int characters : {1, 100}) {
 		model->set_characters(characters);
 		const Timing run = time_runs(*model, characters == 1 ? steps : steps / 20);
-		std::printf("batch %d: %.2f us per character-step (CPU %.2f; %.1f us per run)\n", characters,
-				run.wall / characters, run.cpu / characters, run.wall);
+		std::printf("batch %d: %.2f us (CPU %.2f) per character-step\n", characters, run.wall / characters,
+				run.cpu / characters);
 	}
 	return 0;
 }

@@ -7,7 +7,9 @@
 Prints figures; asserts nothing. For each shipped model (models/*.onnx): the C++ runtime
 (build/<variant>/benchmark-model: one character, and 100 characters in one batched run), then
 the same architecture in PyTorch eager, one step per call under torch.no_grad() at batch 1 and
-batch 100, and onnxruntime from Python at batch 1. One thread everywhere.
+batch 100, and onnxruntime from Python at batch 1. One thread everywhere. Each figure is wall
+time and, in brackets, the timing thread's CPU time: on a shared machine the gap is time spent
+waiting for a core.
 """
 
 from __future__ import annotations
@@ -32,16 +34,21 @@ def cpp(binary: Path, model: Path, steps: int) -> str:
     return out.stdout.strip().replace("\n", "; ")
 
 
-def per_step(fn, steps: int) -> float:
+def per_step(fn, steps: int) -> np.ndarray:
+    """(wall, CPU) microseconds per call."""
     for _ in range(50):
         fn()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     for _ in range(steps):
         fn()
-    return (time.perf_counter() - start) / steps * 1e6
+    return np.array([time.perf_counter() - start, time.thread_time() - cpu]) / steps * 1e6
 
 
-def torch_eager(kind: str, features: int, batch: int, steps: int) -> float:
+def text(us: np.ndarray) -> str:
+    return f"{us[0]:.2f} us (CPU {us[1]:.2f})"
+
+
+def torch_eager(kind: str, features: int, batch: int, steps: int) -> np.ndarray:
     import torch
 
     torch.set_num_threads(1)
@@ -67,7 +74,7 @@ def torch_eager(kind: str, features: int, batch: int, steps: int) -> float:
         return per_step(step, steps) / batch
 
 
-def onnxruntime_python(model: Path, steps: int) -> float:
+def onnxruntime_python(model: Path, steps: int) -> np.ndarray:
     import onnxruntime
 
     options = onnxruntime.SessionOptions()
@@ -93,8 +100,8 @@ def main() -> int:
         print(f"  C++ onnxruntime:                {cpp(binary, model, args.steps)}")
         for batch in (1, 100):
             print(f"  PyTorch eager, batch {batch:3d}:      "
-                  f"{torch_eager(kind, features, batch, max(200, args.steps // (10 * batch))):.2f} us per character-step")
-        print(f"  onnxruntime Python, batch 1:    {onnxruntime_python(model, args.steps // 4):.2f} us per step")
+                  f"{text(torch_eager(kind, features, batch, max(200, args.steps // (10 * batch))))} per character-step")
+        print(f"  onnxruntime Python, batch 1:    {text(onnxruntime_python(model, args.steps // 4))} per step")
     return 0
 
 

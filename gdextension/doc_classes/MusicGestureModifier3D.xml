@@ -48,7 +48,7 @@
 			Listen to notes played live on a MIDI instrument ([InputEventMIDI], from every input [method OS.open_midi_inputs] opens): whenever the [member source] player is not playing, the notes' melody, dynamics, onsets and the beat found in their timing drive the gestures. For performers who play special MIDI instruments.
 		</member>
 		<member name="model" type="String" setter="set_model" getter="get_model" default="&quot;&quot;">
-			A learned gesture model ([code].onnx[/code], in Cadenza's model format: models/FORMAT.md in the repository) to mix with the procedural gestures, by [member GestureProfile.mix_learned]. It runs on a worker thread of its own. A file that cannot be used is reported once in the Output panel and as a configuration warning, and the procedural gestures carry on.
+			A learned gesture model ([code].onnx[/code], in Cadenza's model format: models/FORMAT.md in the repository) to mix with the procedural gestures, by [member GestureProfile.mix_learned]. It runs off the main thread: every modifier that uses the same model file shares one worker thread and one onnxruntime session, and their frames step together in one batched run. A file that cannot be used is reported once in the Output panel and as a configuration warning, and the procedural gestures carry on.
 		</member>
 		<member name="profile" type="Resource" setter="set_profile" getter="get_profile">
 			The [GestureProfile] with every gesture's settings; the shipped presets are in [code]res://addons/cadenza/presets/[/code]. Without one, the [code]normal[/code] preset's values are used. Several characters can share one profile.

@@ -6,7 +6,8 @@
 // is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
 // to the position the listener hears. With midi_input, notes played live on a MIDI instrument
 // (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
-// (models/FORMAT.md) runs on a worker thread of its own (ModelWorker) and joins the mix.
+// (models/FORMAT.md) runs on a worker thread shared by every modifier that uses the same model, in
+// one batched run (ModelWorker), and joins the mix.
 #pragma once
 
 #include "binding/class_db.h"

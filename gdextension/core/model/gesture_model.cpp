@@ -67,8 +67,8 @@ struct GestureModel::Session {
 	size_t rows = 0;
 	std::vector<float> features, state, joints, next_state;
 	// For a batch of n: bindings[n - 1] binds features, state, joints and state_out over the first
-	// n rows, so a run finds its tensors made and bound (a run by names costs several microseconds
-	// more: it looks the names up and makes its feeds each time).
+	// n rows, so a run finds its tensors made and bound. (A run by names over the same tensors
+	// measured the same to within noise, 0.1-0.2 us.)
 	std::vector<Ort::Value> values; // what the bindings read and write
 	std::vector<Ort::IoBinding> bindings;
 

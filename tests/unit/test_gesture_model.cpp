@@ -186,6 +186,19 @@ TEST_CASE("the worker drops frames rather than block when it is far behind, and 
 	CHECK(worker.failure() == "the model predicted a value that is not a finite number within its bounds");
 }
 
+TEST_CASE("loads of one file share one session; each has its own characters") {
+	auto first = load(model_path("linear.onnx")), second = load(model_path("linear.onnx"));
+	auto other = load(model_path("poisoned.onnx"));
+	CHECK(&first->bytes() == &second->bytes()); // one loaded file, not two copies
+	CHECK(&first->bytes() != &other->bytes());
+	features::Frame frame;
+	frame[Channel::Rms] = 0.5f;
+	const JointPositions at_start = first->step(frame);
+	const JointPositions carried = first->step(frame);
+	CHECK(carried != at_start);
+	CHECK(second->step(frame) == at_start); // its own first frame: the state is not shared
+}
+
 TEST_CASE("a model that predicts non-finite values falls back to its rest pose and says so") {
 	std::string error;
 	auto model = GestureModel::load_file(model_path("poisoned.onnx"), &error);

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 #include <optional>
 #include <string_view>
 #include <tuple>
@@ -57,10 +58,18 @@ std::string shape_text(const std::vector<int64_t> &shape) {
 	return text + "]";
 }
 
+// A model file's onnxruntime session, checked: one per distinct file in the process, shared by every
+// GestureModel of it (onnxruntime's Run may be called from several threads at once).
+struct Loaded {
+	Ort::Session session{nullptr};
+	ModelInfo info;
+	std::string bytes;
+};
+
 } // namespace
 
 struct GestureModel::Session {
-	Ort::Session session{nullptr};
+	std::shared_ptr<Loaded> loaded;
 	Ort::MemoryInfo memory = Ort::MemoryInfo::CreateCpu(OrtArenaAllocator, OrtMemTypeDefault);
 	Ort::RunOptions run_options;
 	// One row per character of a batch, for up to `rows` characters.
@@ -81,7 +90,7 @@ struct GestureModel::Session {
 		bindings.clear();
 		values.clear();
 		for (size_t n = 1; n <= rows; ++n) {
-			Ort::IoBinding &binding = bindings.emplace_back(session);
+			Ort::IoBinding &binding = bindings.emplace_back(loaded->session);
 			for (auto [name, buffer, width, input] : {std::tuple{"features", &features, feature_size, true},
 						 {"state", &state, state_size, true}, {"joints", &joints, size_t{output_size}, false},
 						 {"state_out", &next_state, state_size, false}}) {
@@ -98,8 +107,8 @@ struct GestureModel::Session {
 	}
 };
 
-GestureModel::GestureModel(std::unique_ptr<Session> session, ModelInfo info, std::string bytes) :
-		session_(std::move(session)), info_(std::move(info)), bytes_(std::move(bytes)) {
+GestureModel::GestureModel(std::unique_ptr<Session> session, ModelInfo info) :
+		session_(std::move(session)), info_(std::move(info)) {
 	set_characters(1);
 }
 
@@ -119,20 +128,16 @@ std::unique_ptr<GestureModel> GestureModel::load_file(const std::string &path, s
 	return model;
 }
 
-std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t size, std::string *error) {
-	auto fail = [&](const std::string &why) -> std::unique_ptr<GestureModel> {
+namespace {
+
+// Makes and checks a session for a model file's bytes; null (with why in `error`) if it breaks a rule.
+std::shared_ptr<Loaded> open_session(const void *data, size_t size, std::string *error) {
+	auto fail = [&](const std::string &why) -> std::shared_ptr<Loaded> {
 		*error = why;
 		return nullptr;
 	};
-	if (size == 0) {
-		return fail("the model file is empty");
-	}
-	std::string problem;
-	if (!onnxruntime(&problem)) {
-		return fail(problem);
-	}
 	try {
-		auto s = std::make_unique<Session>();
+		auto s = std::make_shared<Loaded>();
 		Ort::SessionOptions options;
 		// A model of a few thousand weights: threads would cost more than they save, and spinning
 		// ones would burn a core the game needs.
@@ -268,6 +273,45 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 	}
 }
 
+} // namespace
+
+std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t size, std::string *error) {
+	if (size == 0) {
+		*error = "the model file is empty";
+		return nullptr;
+	}
+	if (!onnxruntime(error)) {
+		return nullptr;
+	}
+	// Loading a session takes milliseconds; a file loaded before (another character's) takes none.
+	static std::mutex mutex;
+	static std::vector<std::weak_ptr<Loaded>> loaded_files;
+	const std::lock_guard lock(mutex);
+	std::erase_if(loaded_files, [](const auto &file) { return file.expired(); });
+	const std::string_view bytes(static_cast<const char *>(data), size);
+	std::shared_ptr<Loaded> loaded;
+	for (const auto &file : loaded_files) {
+		if (auto found = file.lock(); found && found->bytes == bytes) {
+			loaded = std::move(found);
+			break;
+		}
+	}
+	if (!loaded) {
+		loaded = open_session(data, size, error);
+		if (!loaded) {
+			return nullptr;
+		}
+		loaded_files.push_back(loaded);
+	}
+	auto session = std::make_unique<Session>();
+	session->loaded = loaded;
+	return std::unique_ptr<GestureModel>(new GestureModel(std::move(session), loaded->info));
+}
+
+const std::string &GestureModel::bytes() const {
+	return session_->loaded->bytes;
+}
+
 void GestureModel::set_characters(int count) {
 	const auto state_size = static_cast<size_t>(info_.state_size);
 	states_.resize(static_cast<size_t>(count) * state_size, 0.0f);
@@ -313,7 +357,7 @@ void GestureModel::step(std::span<const int> characters, std::span<const feature
 		failures_[static_cast<size_t>(character)] = why;
 	};
 	try {
-		s.session.Run(s.run_options, s.bindings[count - 1]);
+		s.loaded->session.Run(s.run_options, s.bindings[count - 1]);
 	} catch (const Ort::Exception &e) {
 		for (size_t k = 0; k < count; ++k) {
 			start_over(characters[k], e.what());

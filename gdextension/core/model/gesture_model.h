@@ -36,14 +36,15 @@ gestures::BodyOffsets learned_offsets(const ModelInfo &info, const JointPosition
 
 class GestureModel {
 public:
-	// On failure returns null and says why in `error`. The model starts with one character.
+	// On failure returns null and says why in `error`. The model starts with one character. Every
+	// GestureModel of one file's bytes shares one onnxruntime session, made by the first.
 	static std::unique_ptr<GestureModel> load_file(const std::string &path, std::string *error);
 	static std::unique_ptr<GestureModel> load_memory(const void *data, size_t size, std::string *error);
 	~GestureModel();
 
 	const ModelInfo &info() const { return info_; }
 	// The file's bytes, which tell two loads of one model from two models.
-	const std::string &bytes() const { return bytes_; }
+	const std::string &bytes() const;
 
 	// Room for `count` characters; those already there keep their state, new ones start at the
 	// rest pose. Allocates: call it when characters come and go, not per frame.
@@ -70,11 +71,10 @@ public:
 
 private:
 	struct Session;
-	GestureModel(std::unique_ptr<Session> session, ModelInfo info, std::string bytes);
+	GestureModel(std::unique_ptr<Session> session, ModelInfo info);
 
 	std::unique_ptr<Session> session_;
 	ModelInfo info_;
-	std::string bytes_;
 	std::vector<float> states_; // characters x state_size, each row a character's carried state
 	std::vector<JointPositions> joints_;
 	std::vector<std::string> failures_;

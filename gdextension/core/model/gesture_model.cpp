@@ -266,8 +266,9 @@ std::shared_ptr<Loaded> open_session(const void *data, size_t size, std::string 
 		}
 		info.state_size = static_cast<int>((*state_shape)[1]);
 
-		return std::unique_ptr<GestureModel>(
-				new GestureModel(std::move(s), std::move(info), std::string(static_cast<const char *>(data), size)));
+		s->info = std::move(info);
+		s->bytes.assign(static_cast<const char *>(data), size);
+		return s;
 	} catch (const Ort::Exception &e) {
 		return fail(std::string("not a model onnxruntime can run: ") + e.what());
 	}

@@ -1,43 +1,8 @@
-extends "../godot_runner/test_case.gd"
-## MusicGestureModifier3D on a humanoid, with music the test makes: a click track as an
-## AudioStreamWAV, analysed by the real feature engine through the stream's own playback.
+extends "modifier_test_case.gd"
+## MusicGestureModifier3D on a humanoid: baking, the gestures' shape, mixing, models, failure
+## behaviour, editing while the music plays.
 
 const Bake := preload("res://addons/cadenza/bake.gd")
-const ClickTrack := preload("click_track.gd")
-const BPM := 120.0
-const SECONDS := 10.0
-
-var _clicks: AudioStreamWAV
-
-
-func before_all() -> void:
-	_clicks = ClickTrack.make(BPM, SECONDS)
-
-
-func _humanoid() -> Skeleton3D:
-	var skeleton := Skeleton3D.new()
-	CadenzaHumanoid.build_skeleton(skeleton, 1.75)
-	return skeleton
-
-
-func _rigged(profile: Resource = null) -> MusicGestureModifier3D:
-	var skeleton := _humanoid()
-	var modifier := MusicGestureModifier3D.new()
-	modifier.profile = profile
-	skeleton.add_child(modifier)
-	add_child_autofree(skeleton)
-	return modifier
-
-
-## A profile with every gesture and breathing off, then `weights` turned on.
-func _only(weights: Dictionary) -> Resource:
-	var profile: Resource = GestureProfile.new()
-	for name in ["head_bob", "sway", "lift", "pitch_follow", "phrase", "shrug"]:
-		profile.set(name + "_weight", 0.0)
-	profile.breathing_depth_degrees = 0.0
-	for name in weights:
-		profile.set(name, weights[name])
-	return profile
 
 
 func _track(animation: Animation, bone: String) -> int:
@@ -76,10 +41,42 @@ func test_bake_gives_a_track_per_mapped_bone_and_the_same_keys_every_time() -> v
 	assert_eq(first.get_track_count(), 15, "14 rotation tracks and the hips' position")
 	for t in first.get_track_count():
 		assert_eq(first.track_get_key_count(t), int(SECONDS * 30) + 1)
-	var second: Animation = modifier.bake_animation(_clicks, 30)
+	assert_true(_same_keys(modifier.bake_animation(_clicks, 30), first), "the same keys")
+
+
+func _same_keys(first: Animation, second: Animation) -> bool:
+	if first.get_track_count() != second.get_track_count():
+		return false
 	for t in first.get_track_count():
+		if first.track_get_key_count(t) != second.track_get_key_count(t):
+			return false
 		for k in first.track_get_key_count(t):
-			assert_eq(second.track_get_key_value(t, k), first.track_get_key_value(t, k))
+			if first.track_get_key_value(t, k) != second.track_get_key_value(t, k):
+				return false
+	return true
+
+
+func test_a_bake_in_slices_shows_progress_and_bakes_the_same_keys() -> void:
+	var modifier := _rigged()
+	var whole: Animation = modifier.bake_animation(_clicks, 30)
+	var bake: GestureBake = modifier.start_bake(_clicks, 30)
+	var progress: Array[float] = [bake.get_progress()]
+	while not bake.process(0.2):
+		progress.append(bake.get_progress())
+		await get_tree().process_frame
+	progress.append(bake.get_progress())
+	assert_eq(progress[0], 0.0)
+	assert_eq(progress[-1], 1.0)
+	for k in range(1, progress.size()):
+		assert_true(progress[k] >= progress[k - 1], "progress never goes back")
+	var between := progress.filter(func(p): return p > 0.0 and p < 1.0)
+	assert_true(between.size() >= 3, "slices: %s" % [progress])
+	assert_true(bake.is_finished())
+	assert_true(_same_keys(bake.get_animation(), whole), "sliced = whole")
+	var abandoned: GestureBake = modifier.start_bake(_clicks, 30)
+	abandoned.process(0.1)
+	assert_null(abandoned.get_animation(), "nothing before it is finished")
+	abandoned = null  # dropped halfway: its analysis stops
 
 
 func test_the_head_nods_on_the_beats_and_rests_between_them() -> void:
@@ -243,29 +240,45 @@ func test_without_weights_or_with_influence_zero_the_base_pose_stays() -> void:
 		assert_almost_eq((base.inverse() * rotation).get_angle(), 0.0, 1e-5)
 
 
-func test_plays_live_with_an_audio_player_and_reports_beats() -> void:
+func test_gesture_weights_read_what_the_gestures_use_as_they_glide() -> void:
+	var profile: Resource = GestureProfile.new()
+	profile.head_bob_weight = 0.3
+	profile.mix_learned = 0.5
+	var modifier := _rigged(profile)
+	modifier.expressiveness = 0.5
+	modifier.reset()  # the next frame starts at the settings
+	await get_tree().process_frame
+	await get_tree().process_frame
+	var weights: Dictionary = modifier.get_gesture_weights()
+	assert_almost_eq(weights["head_bob_weight"], 0.3, 1e-6, "a performance starts at its settings")
+	assert_almost_eq(weights["mix_learned"], 0.5, 1e-6)
+	assert_almost_eq(weights["mix_expressiveness"], 0.5, 1e-6, "the character's expressiveness")
+	assert_false(weights.has("mix_response_seconds"), "only shares, masks and weights")
+	assert_true(weights.has("sway_weight") and weights.has("mix_left_arm"))
+	profile.head_bob_weight = 1.0
+	await get_tree().process_frame
+	await get_tree().process_frame
+	var gliding: float = modifier.get_gesture_weights()["head_bob_weight"]
+	assert_true(gliding > 0.3 and gliding < 0.95, "on its way: %f" % gliding)
+	await get_tree().create_timer(2.0).timeout
+	assert_almost_eq(modifier.get_gesture_weights()["head_bob_weight"], 1.0, 1e-3)
+	assert_eq(modifier.features, modifier.get_features())
+
+
+func test_the_debug_group_shows_state_without_storing_it() -> void:
 	var modifier := _rigged()
-	var skeleton := modifier.get_parent() as Skeleton3D
-	var player := AudioStreamPlayer.new()
-	player.stream = _clicks
-	skeleton.add_child(player)
-	modifier.source = modifier.get_path_to(player)
-	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
-	var beats: Array = []
-	modifier.beat.connect(func(index, strength): beats.append([index, strength]))
-	var head := skeleton.find_bone("Head")
-	var turns: Array[float] = []
-	skeleton.skeleton_updated.connect(
-		func(): turns.append(skeleton.get_bone_pose_rotation(head).get_angle())
-	)
-	player.play()
-	await get_tree().create_timer(3.0).timeout
-	player.stop()
-	assert_true(beats.size() >= 2, "beats heard: %s" % [beats])
-	for k in range(1, beats.size()):
-		assert_eq(beats[k][0], beats[k - 1][0] + 1, "beats are counted")
-	assert_true(turns.max() - turns.min() > deg_to_rad(0.5), "the head moved")
-	assert_true(modifier.get_features()["tempo"] > 60.0, str(modifier.get_features()["tempo"]))
+	var in_debug := {}
+	var group := ""
+	for property in modifier.get_property_list():
+		if property.usage & (PROPERTY_USAGE_GROUP | PROPERTY_USAGE_CATEGORY):
+			group = property.name
+		elif group == "Debug":
+			in_debug[property.name] = property.usage
+	assert_eq(in_debug.keys(), ["editor_preview", "features", "gesture_weights"])
+	for shown in ["features", "gesture_weights"]:
+		assert_ne(in_debug[shown] & PROPERTY_USAGE_READ_ONLY, 0, shown + " is read-only")
+		assert_eq(in_debug[shown] & PROPERTY_USAGE_STORAGE, 0, shown + " is not saved")
+	assert_true(modifier.editor_preview, "the editor previews by default")
 
 
 func test_a_source_that_is_not_a_player_is_reported() -> void:
@@ -325,33 +338,6 @@ func test_a_corrupt_model_is_reported_and_the_gestures_carry_on() -> void:
 	assert_true(warnings.size() == 2 and "The model is not used" in warnings[0], str(warnings))
 	assert_almost_eq(_motion(modifier.bake_animation(_clicks, 30), skeleton), reference, 1e-9)
 	DirAccess.remove_absolute(path)
-
-
-func test_live_midi_notes_drive_the_gestures() -> void:
-	var modifier := _rigged()
-	modifier.midi_input = true
-	assert_eq(
-		modifier._get_configuration_warnings(), PackedStringArray(), "MIDI counts as a source"
-	)
-	var onsets := [0]
-	modifier.onset.connect(func(_strength): onsets[0] += 1)
-	var start := Time.get_ticks_msec()
-	var played := 0
-	while Time.get_ticks_msec() - start < 2500:
-		if Time.get_ticks_msec() - start >= played * 250:  # a note every quarter second
-			var note := InputEventMIDI.new()
-			note.message = MIDI_MESSAGE_NOTE_ON
-			note.pitch = 60 + played % 8
-			note.velocity = 100
-			Input.parse_input_event(note)
-			Input.flush_buffered_events()
-			played += 1
-		await get_tree().process_frame
-	assert_true(onsets[0] >= played - 2, "%d onsets for %d notes" % [onsets[0], played])
-	var pitch: float = modifier.get_features()["pitch"]
-	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f" % pitch)
-	modifier.midi_input = false
-	assert_eq(modifier._get_configuration_warnings().size(), 1, "no source again")
 
 
 func test_the_shipped_default_model_loads_and_moves_the_body() -> void:
@@ -426,4 +412,17 @@ func test_bake_to_file_writes_whole_files_and_keeps_existing_ones() -> void:
 	modifier.source = NodePath()
 	expect_engine_error("set the modifier's source")
 	assert_eq(Bake.bake_to_file(modifier, "user://cadenza_unused.res"), ERR_UNCONFIGURED)
-	DirAccess.remove_absolute(path)
+	modifier.source = modifier.get_path_to(player)
+	var seen: Array[float] = []
+	var stepped := "user://cadenza_bake_test_in_steps.tres"
+	assert_eq(await Bake.bake_to_file_in_steps(modifier, stepped, 30, true, seen.append), OK)
+	assert_true(seen.size() >= 2 and seen[-1] == 1.0, str(seen))
+	assert_true(
+		_same_keys(
+			ResourceLoader.load(stepped, "", ResourceLoader.CACHE_MODE_IGNORE),
+			ResourceLoader.load(path, "", ResourceLoader.CACHE_MODE_IGNORE)
+		),
+		"in steps = at once"
+	)
+	for file in [path, stepped]:
+		DirAccess.remove_absolute(file)

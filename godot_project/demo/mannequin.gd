@@ -4,6 +4,7 @@ extends Skeleton3D
 ## view of Bogaers (2020): a sphere on each of the 14 canonical joints, a stick to its parent.
 ## The body only follows the bones, so any humanoid rig with these names can take its place.
 
+const Materials := preload("materials.gd")
 const HEIGHT := 1.75
 # Cadenza moves the upper body only, but a seated pianist needs legs: [bone, parent, rest offset].
 const LEGS := [
@@ -104,8 +105,8 @@ func thesis_links() -> Array[Node]:
 
 
 func _build_body() -> void:
-	var wood := _material(Color(0.86, 0.69, 0.49), 0.55)
-	var joints := _material(Color(0.62, 0.45, 0.3), 0.45)
+	var wood := Materials.surface(Color(0.86, 0.69, 0.49), 0.55)
+	var joints := Materials.surface(Color(0.62, 0.45, 0.3), 0.45)
 	for limb in LIMBS:
 		var to := get_bone_rest(find_bone(limb[1])).origin
 		_capsule(_attach(_body, limb[0]), Vector3.ZERO, to, limb[2], wood)
@@ -126,8 +127,8 @@ func _build_body() -> void:
 
 
 func _build_thesis_view() -> void:
-	var joint_material := _material(Color(0.9, 0.2, 0.15), 0.4)
-	var link_material := _material(Color(0.92, 0.92, 0.95), 0.6)
+	var joint_material := Materials.surface(Color(0.9, 0.2, 0.15), 0.4)
+	var link_material := Materials.surface(Color(0.92, 0.92, 0.95), 0.6)
 	for joint in CadenzaHumanoid.joint_names():
 		var bone := find_bone(joint)
 		var sphere := MeshInstance3D.new()
@@ -188,10 +189,3 @@ func _sphere_mesh(radius: float, material: Material) -> SphereMesh:
 	mesh.height = 2.0 * radius
 	mesh.material = material
 	return mesh
-
-
-func _material(color: Color, roughness: float) -> StandardMaterial3D:
-	var material := StandardMaterial3D.new()
-	material.albedo_color = color
-	material.roughness = roughness
-	return material

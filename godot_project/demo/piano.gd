@@ -5,6 +5,7 @@ extends Node3D
 ## on the floor under the middle of the keyboard's front edge; the keys run along X with the lowest
 ## (A0) at +X, which is the left hand of a pianist facing +Z.
 
+const Materials := preload("materials.gd")
 const KEY_TOP := 0.74  # height of the white keys' top, metres
 const WHITE_WIDTH := 0.0235
 const WHITE_LENGTH := 0.15
@@ -32,8 +33,8 @@ const LID_OPEN_DEGREES := 32.0
 
 
 func _ready() -> void:
-	var ebony := _material(Color(0.02, 0.02, 0.025), 0.15)
-	var ivory := _material(Color(0.95, 0.93, 0.88), 0.3)
+	var ebony := Materials.surface(Color(0.02, 0.02, 0.025), 0.15)
+	var ivory := Materials.surface(Color(0.95, 0.93, 0.88), 0.3)
 	_build_keys(ivory, ebony)
 	# Key bed and the cheeks either side of the keys.
 	var keyboard_width := WHITE_WIDTH * _white_count()
@@ -129,10 +130,3 @@ func _slab(bottom: float, height: float, material: Material, parent: Node3D) -> 
 	slab.position.y = bottom
 	parent.add_child(slab)
 	return slab
-
-
-func _material(color: Color, roughness: float) -> StandardMaterial3D:
-	var material := StandardMaterial3D.new()
-	material.albedo_color = color
-	material.roughness = roughness
-	return material

@@ -78,6 +78,34 @@ bool identical(const std::vector<Frame> &a, const std::vector<Frame> &b) {
 	return true;
 }
 
+// The frames of analyse_offline(), after `pushed` sample frames through push(), its reader handing
+// out the rest in `chunks` (each at most what it is asked for).
+std::vector<Frame> analyse_offline(const AudioAnalyzerSettings &settings, const std::vector<float> &audio,
+		const std::vector<int64_t> &chunks, int channels = 1, int64_t pushed = 0, int64_t *sanitized = nullptr) {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create(settings, &error);
+	REQUIRE_MESSAGE(analyzer, error);
+	std::vector<Frame> frames;
+	auto keep = [&](const Frame &f) { frames.push_back(f); };
+	analyzer->push(audio.data(), pushed, channels, keep);
+	const int64_t total = static_cast<int64_t>(audio.size()) / channels;
+	int64_t at = pushed;
+	size_t c = 0;
+	analyzer->analyse_offline(
+			channels,
+			[&](float *interleaved, int64_t capacity) {
+				const int64_t n = std::min({chunks[c++ % chunks.size()], capacity, total - at});
+				std::copy_n(audio.data() + at * channels, n * channels, interleaved);
+				at += n;
+				return n;
+			},
+			keep);
+	if (sanitized) {
+		*sanitized = analyzer->sanitized_samples();
+	}
+	return frames;
+}
+
 } // namespace
 
 TEST_CASE("the same audio in any chunking gives the same frames, bit for bit") {
@@ -106,6 +134,40 @@ TEST_CASE("chunking does not matter at any sample rate, through the rate halving
 		CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333, 4097, 2})));
 		CHECK(identical(whole, analyse(settings, audio, random_chunks(static_cast<uint32_t>(sample_rate), 20000))));
 	}
+}
+
+TEST_CASE("offline analysis on two threads gives push()'s frames, bit for bit, at any rate and chunking") {
+	for (const int64_t sample_rate : {8000, 22050, 44100, 48000, 96000, 192000}) {
+		for (const int channels : {1, 2}) {
+			CAPTURE(sample_rate);
+			CAPTURE(channels);
+			const std::vector<float> mono = test_signal(sample_rate, 3.0, 100.0, static_cast<uint32_t>(sample_rate));
+			std::vector<float> audio(mono.size() * static_cast<size_t>(channels));
+			for (size_t i = 0; i < audio.size(); ++i) {
+				// A second channel of its own, and a few NaNs for the sanitiser's count.
+				audio[i] = i % 2 ? 0.5f * mono[(i * 7) % mono.size()] : mono[i / static_cast<size_t>(channels)];
+			}
+			audio[777] = std::numeric_limits<float>::quiet_NaN();
+			const int64_t frames_in = static_cast<int64_t>(mono.size());
+			for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
+				const AudioAnalyzerSettings settings{sample_rate, sample_rate == 22050 ? 60 : 100, delta};
+				const auto pushed = analyse(settings, audio, {frames_in}, channels);
+				int64_t sanitized = 0;
+				CHECK(identical(pushed, analyse_offline(settings, audio, {4096}, channels, 0, &sanitized)));
+				CHECK(sanitized == 1);
+				CHECK(identical(pushed, analyse_offline(settings, audio, {1, 4095, 300, 7}, channels)));
+				CHECK(identical(
+						pushed, analyse_offline(settings, audio,
+										random_chunks(static_cast<uint32_t>(sample_rate + channels), 4096), channels)));
+				// Going on from a stream pushed partway, inside a hop and a frame.
+				CHECK(identical(pushed, analyse_offline(settings, audio, {4096}, channels, 12345)));
+			}
+		}
+	}
+}
+
+TEST_CASE("offline analysis of no audio gives no frames") {
+	CHECK(analyse_offline({48000, 100, DeltaMode::Centred}, {}, {4096}).empty());
 }
 
 TEST_CASE("audio from 40 kHz up is analysed at half its rate or less, with the same hop and window in time") {

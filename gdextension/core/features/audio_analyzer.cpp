@@ -9,10 +9,13 @@
 #include <aubio/aubio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace cadenza::features {
@@ -20,8 +23,8 @@ namespace cadenza::features {
 namespace {
 
 constexpr int mel_bands = 40;
-constexpr float max_amplitude = 16.0f; // samples beyond +-16 full scale count as +-16
-constexpr int input_block = 4096;	   // input samples taken at a time, at most
+constexpr float max_amplitude = 16.0f;					  // samples beyond +-16 full scale count as +-16
+constexpr int input_block = AudioAnalyzer::offline_block; // input samples taken at a time, at most
 constexpr float mfcc_max_hz = 8000.0f;
 constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
@@ -518,9 +521,21 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	const int64_t to_hop =
 			static_cast<int64_t>(a.hop - hop_fill_) * (int64_t{1} << a.decimator.stages()) - a.decimator.pending();
 	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
-	float *mono = a.block.data();
+	float *analysed = a.block.data();
+	a.add(analysed, to_analysis_rate(interleaved, n, channels, analysed), hop_fill_);
+	samples_ += n;
+	if (hop_fill_ == static_cast<int>(a.hop)) {
+		float midi = 0.0f, confidence = 0.0f;
+		a.yin.push(a.hop_buffer, midi, confidence);
+		analyse_hop(midi, confidence);
+		hop_fill_ = 0;
+	}
+	return n;
+}
+
+int AudioAnalyzer::to_analysis_rate(const float *interleaved, int64_t count, int channels, float *out) {
 	const float scale = 1.0f / static_cast<float>(channels);
-	for (int64_t i = 0; i < n; ++i) {
+	for (int64_t i = 0; i < count; ++i) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
@@ -531,24 +546,16 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 				++sanitized_samples_;
 			}
 		}
-		mono[i] = sum * scale;
+		out[i] = sum * scale;
 	}
-	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
-	samples_ += n;
-	if (hop_fill_ == static_cast<int>(a.hop)) {
-		analyse_hop();
-		hop_fill_ = 0;
-	}
-	return n;
+	return aubio_->decimator.process(out, static_cast<int>(count), out);
 }
 
-void AudioAnalyzer::analyse_hop() {
+void AudioAnalyzer::analyse_hop(float midi, float confidence) {
 	Aubio &a = *aubio_;
 	a.magnitudes(a.hop_spectrum);
 	onset_hop(a);
 	tempo_hop(a);
-	float midi = 0.0f, confidence = 0.0f;
-	a.yin.push(a.hop_buffer, midi, confidence);
 	pitch_ = finite_or(midi, 0.0f);
 	pitch_confidence_ = std::clamp(finite_or(confidence, 0.0f), 0.0f, 1.0f);
 }
@@ -729,6 +736,158 @@ void AudioAnalyzer::finish_frame(Frame &frame) {
 									   2.0f * (coefficient(centre + 2, i) - coefficient(centre - 2, i))) /
 							   10.0f;
 	}
+}
+
+namespace {
+
+// An input block at the analysis rate, with the pitch of every hop completed in it, on its way
+// from analyse_offline()'s reading thread to its analysing one.
+struct AnalysedBlock {
+	std::vector<float> samples; // `count` of them used
+	int count = 0;
+	int64_t input_end = 0;						  // input sample frames read up to the block's end
+	std::vector<std::pair<float, float>> pitches; // (MIDI note, confidence) of each hop, oldest first
+	bool last = false;							  // the stream ends with it
+};
+
+// One writer, one reader, no lock: each side waits (std::atomic::wait) only on a full or empty ring.
+class BlockRing {
+public:
+	BlockRing(int blocks, int samples, int hops) : blocks_(static_cast<size_t>(blocks)) {
+		for (AnalysedBlock &block : blocks_) {
+			block.samples.resize(static_cast<size_t>(samples));
+			block.pitches.reserve(static_cast<size_t>(hops));
+		}
+	}
+
+	// The writer's next block; null once the reader has given up.
+	AnalysedBlock *to_fill() {
+		const int64_t written = written_.load(std::memory_order_relaxed);
+		for (int64_t taken = taken_.load(std::memory_order_acquire); written - taken == size();
+				taken = taken_.load(std::memory_order_acquire)) {
+			taken_.wait(taken, std::memory_order_acquire);
+		}
+		return abandoned_.load(std::memory_order_acquire) ? nullptr : &blocks_[static_cast<size_t>(written % size())];
+	}
+	void filled() {
+		written_.fetch_add(1, std::memory_order_release);
+		written_.notify_one();
+	}
+
+	const AnalysedBlock &to_take() {
+		const int64_t taken = taken_.load(std::memory_order_relaxed);
+		for (int64_t written = written_.load(std::memory_order_acquire); written == taken;
+				written = written_.load(std::memory_order_acquire)) {
+			written_.wait(written, std::memory_order_acquire);
+		}
+		return blocks_[static_cast<size_t>(taken % size())];
+	}
+	void taken() {
+		taken_.fetch_add(1, std::memory_order_release);
+		taken_.notify_one();
+	}
+	// The reader stops early (on_frame threw): the writer's wait for room ends, with no block.
+	void abandon() {
+		abandoned_.store(true, std::memory_order_release);
+		taken_.fetch_add(size(), std::memory_order_release);
+		taken_.notify_one();
+	}
+
+private:
+	int64_t size() const { return static_cast<int64_t>(blocks_.size()); }
+
+	std::vector<AnalysedBlock> blocks_;
+	std::atomic<int64_t> written_{0}, taken_{0};
+	std::atomic<bool> abandoned_{false};
+};
+
+} // namespace
+
+// The reading thread does what consume() does before the hop's analysis (the input stage) and
+// the pitch tracker, which needs nothing but the hop's samples; the calling thread takes the
+// samples through the same hop and frame boundaries as push() and gets each hop's pitch from
+// the block that completed it. Both count analysis-rate samples from the same origin, so hops
+// fall at the same samples on both sides.
+void AudioAnalyzer::analyse_offline(
+		int channels, const Reader &read, const std::function<void(const Frame &)> &on_frame) {
+	Aubio &a = *aubio_;
+	const int stages = a.decimator.stages();
+	const int hop = static_cast<int>(a.hop);
+	BlockRing ring(16, input_block, input_block / hop + 1);
+	std::thread reader([&, hop_fill = hop_fill_, input_end = samples_]() mutable {
+		std::vector<float> input(static_cast<size_t>(input_block) * static_cast<size_t>(channels));
+		const std::unique_ptr<fvec_t, void (*)(fvec_t *)> pitch_hop(new_fvec(a.hop), &del_fvec);
+		std::copy_n(a.hop_buffer->data, hop_fill, pitch_hop->data);
+		for (bool last = false; !last;) {
+			AnalysedBlock *block = ring.to_fill();
+			if (!block) {
+				return;
+			}
+			const int64_t got = std::max<int64_t>(0, read(input.data(), input_block));
+			last = got == 0;
+			block->count = to_analysis_rate(input.data(), got, channels, block->samples.data());
+			input_end += got;
+			block->input_end = input_end;
+			block->last = last;
+			block->pitches.clear();
+			for (int i = 0; i < block->count;) {
+				const int n = std::min(block->count - i, hop - hop_fill);
+				std::copy_n(block->samples.data() + i, n, pitch_hop->data + hop_fill);
+				hop_fill += n;
+				i += n;
+				if (hop_fill == hop) {
+					float midi = 0.0f, confidence = 0.0f;
+					a.yin.push(pitch_hop.get(), midi, confidence);
+					block->pitches.emplace_back(midi, confidence);
+					hop_fill = 0;
+				}
+			}
+			ring.filled();
+		}
+	});
+	// Frame k is due once the input holds its audio; its analysis-rate samples then end at
+	// frame_end(k) >> stages, with every hop completed up to there analysed, as in push().
+	auto frame_at = [&](int64_t input_end) {
+		const int64_t end = frame_end(next_frame_);
+		return end <= input_end && end >> stages == a.analysed;
+	};
+	try {
+		for (bool last = false; !last;) {
+			const AnalysedBlock &block = ring.to_take();
+			last = block.last;
+			const float *x = block.samples.data();
+			size_t pitch = 0;
+			for (int left = block.count;;) {
+				while (frame_at(block.input_end)) {
+					compute_frame();
+					while (const Frame *frame = pop_frame()) {
+						on_frame(*frame);
+					}
+				}
+				if (left == 0) {
+					break;
+				}
+				const int n = static_cast<int>(
+						std::min<int64_t>({left, hop - hop_fill_, (frame_end(next_frame_) >> stages) - a.analysed}));
+				a.add(x, n, hop_fill_);
+				x += n;
+				left -= n;
+				if (hop_fill_ == hop) {
+					analyse_hop(block.pitches[pitch].first, block.pitches[pitch].second);
+					++pitch;
+					hop_fill_ = 0;
+				}
+			}
+			samples_ = block.input_end;
+			ring.taken();
+		}
+	} catch (...) {
+		ring.abandon();
+		reader.join();
+		throw;
+	}
+	reader.join();
+	flush(on_frame);
 }
 
 } // namespace cadenza::features

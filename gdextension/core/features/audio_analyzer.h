@@ -25,6 +25,7 @@
 #include "core/features/feature_schema.h"
 #include "core/features/frame_clock.h"
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -87,6 +88,17 @@ public:
 		return true;
 	}
 
+	// Supplies up to `capacity` (offline_block) sample frames of interleaved PCM into
+	// `interleaved`; returns how many, 0 at the end of the stream.
+	using Reader = std::function<int64_t(float *interleaved, int64_t capacity)>;
+	static constexpr int offline_block = 4096;
+
+	// Offline: the frames of the rest of the stream that `read` supplies, then flush()'s, split
+	// over two threads. A second thread calls `read`, downmixes, halves the rate and tracks the
+	// pitch; the calling thread does the rest and calls on_frame. The frames are those of push()
+	// and flush(), bit for bit. Starts a thread and allocates: not for the audio thread.
+	void analyse_offline(int channels, const Reader &read, const std::function<void(const Frame &)> &on_frame);
+
 	const AudioAnalyzerSettings &settings() const { return settings_; }
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
@@ -110,8 +122,12 @@ private:
 	bool frame_due() const { return frame_end(next_frame_) <= samples_; }
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
+	// Downmixes `count` (<= the input block) sample frames and halves their rate into `out`;
+	// returns how many samples at the analysis rate it wrote.
+	int to_analysis_rate(const float *interleaved, int64_t count, int channels, float *out);
 	const Frame *pop_frame();
-	void analyse_hop();
+	// The hop just completed, with its pitch as the pitch tracker found it.
+	void analyse_hop(float midi, float confidence);
 	void onset_hop(Aubio &a);
 	void tempo_hop(Aubio &a);
 	void compute_frame();

@@ -4,6 +4,7 @@
 
 #include <aubio/aubio.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -70,23 +71,31 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 		*error = "'" + path + "': " + why;
 		return false;
 	}
-	const std::unique_ptr<fvec_t, void (*)(fvec_t *)> buffer(new_fvec(block), &del_fvec);
 	AudioFileSummary result;
 	result.sample_rate = sample_rate;
 	auto count = [&](const Frame &frame) {
 		++result.frames;
 		on_frame(frame);
 	};
-	uint_t read = block;
-	while (read == block) {
-		aubio_source_do(source.get(), buffer.get(), &read);
-		analyzer->push(buffer->data, read, 1, count);
+	// aubio's source downmixes to mono; it decodes on the analyser's reading thread, straight into
+	// the analyser's block.
+	static_assert(block == AudioAnalyzer::offline_block);
+	bool ended = false;
+	auto read = [&](float *mono, int64_t) -> int64_t {
+		if (ended) {
+			return 0;
+		}
+		fvec_t into{block, mono};
+		uint_t read = 0;
+		aubio_source_do(source.get(), &into, &read);
+		ended = read < block;
 		result.samples += read;
 		if (duration > 0) {
 			progress(std::min(1.0, static_cast<double>(result.samples) / static_cast<double>(duration)));
 		}
-	}
-	analyzer->flush(count);
+		return read;
+	};
+	analyzer->analyse_offline(1, read, count);
 	result.sanitized_samples = analyzer->sanitized_samples();
 	result.window_seconds = analyzer->window_seconds();
 	result.analysis_rate = analyzer->analysis_rate();

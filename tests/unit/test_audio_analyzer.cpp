@@ -166,8 +166,15 @@ TEST_CASE("offline analysis on two threads gives push()'s frames, bit for bit, a
 	}
 }
 
-TEST_CASE("offline analysis of no audio gives no frames") {
-	CHECK(analyse_offline({48000, 100, DeltaMode::Centred}, {}, {4096}).empty());
+TEST_CASE("offline analysis of no audio gives push()'s frames for no audio") {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create({48000, 100, DeltaMode::Centred}, &error);
+	std::vector<Frame> pushed;
+	auto keep = [&](const Frame &f) { pushed.push_back(f); };
+	analyzer->push(nullptr, 0, 1, keep); // frame 0, whose audio (none) is all in
+	analyzer->flush(keep);
+	CHECK(pushed.size() == 1);
+	CHECK(identical(pushed, analyse_offline({48000, 100, DeltaMode::Centred}, {}, {4096})));
 }
 
 TEST_CASE("audio from 40 kHz up is analysed at half its rate or less, with the same hop and window in time") {

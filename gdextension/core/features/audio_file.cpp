@@ -1,6 +1,7 @@
 #include "core/features/audio_file.h"
 
 #include "core/features/aubio_log.h"
+#include "core/features/wav_source.h"
 
 #include <aubio/aubio.h>
 
@@ -56,15 +57,17 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	route_aubio_log();
 	take_aubio_errors();
 	constexpr uint_t block = 4096;
+	// Plain PCM WAV is read directly (the same samples as aubio's source, faster); the rest by aubio.
+	const std::unique_ptr<WavSource> wav = WavSource::open(path);
 	const std::unique_ptr<aubio_source_t, void (*)(aubio_source_t *)> source(
-			new_aubio_source(path.c_str(), 0, block), &del_aubio_source);
-	if (!source) {
+			wav ? nullptr : new_aubio_source(path.c_str(), 0, block), &del_aubio_source);
+	if (!wav && !source) {
 		const std::string why = take_aubio_errors();
 		*error = "cannot read audio from '" + path + "'" + (why.empty() ? "" : ": " + why);
 		return false;
 	}
-	const int64_t sample_rate = aubio_source_get_samplerate(source.get());
-	const int64_t duration = aubio_source_get_duration(source.get());
+	const int64_t sample_rate = wav ? wav->sample_rate() : aubio_source_get_samplerate(source.get());
+	const int64_t duration = wav ? wav->declared_frames() : aubio_source_get_duration(source.get());
 	std::string why;
 	auto analyzer = AudioAnalyzer::create({sample_rate, frame_rate, delta}, &why);
 	if (!analyzer) {
@@ -77,17 +80,21 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 		++result.frames;
 		on_frame(frame);
 	};
-	// aubio's source downmixes to mono; it decodes on the analyser's reading thread, straight into
-	// the analyser's block.
+	// Both sources downmix to mono; they decode on the analyser's reading thread, straight into the
+	// analyser's block.
 	static_assert(block == AudioAnalyzer::offline_block);
 	bool ended = false;
 	auto read = [&](float *mono, int64_t) -> int64_t {
 		if (ended) {
 			return 0;
 		}
-		fvec_t into{block, mono};
 		uint_t read = 0;
-		aubio_source_do(source.get(), &into, &read);
+		if (wav) {
+			read = static_cast<uint_t>(wav->read(mono, block));
+		} else {
+			fvec_t into{block, mono};
+			aubio_source_do(source.get(), &into, &read);
+		}
 		ended = read < block;
 		result.samples += read;
 		if (duration > 0) {
@@ -104,7 +111,7 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 		*summary = result;
 	}
 	// A file shorter than its header says was cut off: its features would be silently short.
-	const int64_t declared = wav_declared_frames(path);
+	const int64_t declared = wav ? wav->declared_frames() : wav_declared_frames(path);
 	if (declared > result.samples) {
 		*error = "'" + path + "' is cut off: its header promises " + std::to_string(declared) + " samples, only " +
 				 std::to_string(result.samples) + " are there";

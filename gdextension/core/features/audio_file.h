@@ -1,5 +1,6 @@
-// Offline analysis of an audio file (WAV, FLAC, OGG, MP3, ... whatever aubio's source reads), at
-// the file's own sample rate, through the same AudioAnalyzer the live path uses.
+// Offline analysis of an audio file (WAV, FLAC, OGG, MP3, ... whatever aubio's source reads; plain
+// PCM WAV read directly, wav_source.h), at the file's own sample rate, through the same
+// AudioAnalyzer the live path uses, on two threads (AudioAnalyzer::analyse_offline()).
 #pragma once
 
 #include "core/features/audio_analyzer.h"

@@ -1,0 +1,147 @@
+#include "core/features/wav_source.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace cadenza::features {
+
+namespace {
+
+constexpr int64_t block_frames = 4096; // read from the file at a time
+
+uint32_t little_endian(const unsigned char *p, int bytes) {
+	uint32_t value = 0;
+	for (int i = bytes - 1; i >= 0; --i) {
+		value = value << 8 | p[i];
+	}
+	return value;
+}
+
+constexpr uint16_t format_pcm = 1, format_float = 3, format_extensible = 0xfffe;
+
+} // namespace
+
+std::unique_ptr<WavSource> WavSource::open(const std::string &path) {
+	std::unique_ptr<WavSource> source(new WavSource());
+	source->file_ = std::fopen(path.c_str(), "rb");
+	std::FILE *f = source->file_;
+	unsigned char head[12];
+	if (!f || std::fread(head, 1, 12, f) != 12 || std::memcmp(head, "RIFF", 4) != 0 ||
+			std::memcmp(head + 8, "WAVE", 4) != 0) {
+		return nullptr;
+	}
+	int64_t block_align = 0;
+	unsigned char chunk[8];
+	while (std::fread(chunk, 1, 8, f) == 8) {
+		const uint32_t size = little_endian(chunk + 4, 4);
+		if (std::memcmp(chunk, "fmt ", 4) == 0 && size >= 16 && block_align == 0) {
+			unsigned char fmt[40] = {};
+			const uint32_t kept = std::min<uint32_t>(size, sizeof fmt);
+			if (std::fread(fmt, 1, kept, f) != kept || std::fseek(f, size - kept + (size & 1), SEEK_CUR) != 0) {
+				return nullptr;
+			}
+			uint32_t format = little_endian(fmt, 2);
+			source->channels_ = static_cast<int>(little_endian(fmt + 2, 2));
+			source->sample_rate_ = little_endian(fmt + 4, 4);
+			block_align = little_endian(fmt + 12, 2);
+			const int bits = static_cast<int>(little_endian(fmt + 14, 2));
+			if (format == format_extensible) {
+				// The sub-format's first two bytes are the format tag; valid bits must fill the container.
+				if (size < 40 || static_cast<int>(little_endian(fmt + 18, 2)) != bits) {
+					return nullptr;
+				}
+				format = little_endian(fmt + 24, 2);
+			}
+			source->bytes_ = bits / 8;
+			const bool integer = format == format_pcm && bits % 8 == 0 && bits >= 8 && bits <= 32;
+			const bool floating = format == format_float && (bits == 32 || bits == 64);
+			if (!(integer || floating) || source->channels_ < 1 || source->sample_rate_ < 1 ||
+					block_align != int64_t{source->channels_} * source->bytes_) {
+				return nullptr;
+			}
+			source->encoding_ = floating ? Encoding::Float : (bits == 8 ? Encoding::UnsignedInt : Encoding::SignedInt);
+		} else if (std::memcmp(chunk, "data", 4) == 0) {
+			// A size of 0 or ~0 marks a stream written without knowing its length: aubio's source then.
+			if (block_align == 0 || size == 0 || size == 0xffffffffu) {
+				return nullptr;
+			}
+			source->declared_frames_ = source->left_ = size / block_align;
+			source->raw_.resize(static_cast<size_t>(block_frames * block_align));
+			source->interleaved_.resize(static_cast<size_t>(block_frames * source->channels_));
+			return source;
+		} else if (std::fseek(f, size + (size & 1), SEEK_CUR) != 0) {
+			return nullptr;
+		}
+	}
+	return nullptr;
+}
+
+WavSource::~WavSource() {
+	if (file_) {
+		std::fclose(file_);
+	}
+}
+
+int64_t WavSource::read(float *mono, int64_t count) {
+	int64_t done = 0;
+	while (done < count && left_ > 0) {
+		const int64_t want = std::min({count - done, left_, block_frames});
+		const size_t frame_bytes = static_cast<size_t>(channels_ * bytes_);
+		const auto got = static_cast<int64_t>(std::fread(raw_.data(), frame_bytes, static_cast<size_t>(want), file_));
+		if (got == 0) {
+			left_ = 0; // cut off
+			break;
+		}
+		left_ -= got;
+		// libav's PCM decoders and swresample's conversions to float: integers scaled by 2^-(bits-1) (24
+		// bits widened to 32 first), 8 bits unsigned about 128, doubles rounded to float.
+		const int64_t values = got * channels_;
+		const unsigned char *p = raw_.data();
+		float *x = interleaved_.data();
+		switch (encoding_) {
+			case Encoding::UnsignedInt:
+				for (int64_t i = 0; i < values; ++i) {
+					x[i] = static_cast<float>(static_cast<int>(p[i]) - 0x80) * (1.0f / (1 << 7));
+				}
+				break;
+			case Encoding::SignedInt:
+				if (bytes_ == 2) { // the common case, without the general loop's byte gathering
+					for (int64_t i = 0; i < values; ++i) {
+						int16_t v;
+						std::memcpy(&v, p + 2 * i, 2);
+						x[i] = static_cast<float>(v) * (1.0f / (1 << 15));
+					}
+					break;
+				}
+				for (int64_t i = 0; i < values; ++i, p += bytes_) {
+					const uint32_t raw = little_endian(p, bytes_) << (32 - 8 * bytes_);
+					x[i] = static_cast<float>(static_cast<int32_t>(raw)) * (1.0f / static_cast<float>(1u << 31));
+				}
+				break;
+			case Encoding::Float:
+				for (int64_t i = 0; i < values; ++i, p += bytes_) {
+					if (bytes_ == 4) {
+						std::memcpy(&x[i], p, 4);
+					} else {
+						double d;
+						std::memcpy(&d, p, 8);
+						x[i] = static_cast<float>(d);
+					}
+				}
+				break;
+		}
+		// aubio's downmix: the channels summed in float from 0, times 1/channels in double.
+		const double scale = 1.0 / channels_;
+		for (int64_t i = 0; i < got; ++i) {
+			float sum = 0.0f;
+			for (int c = 0; c < channels_; ++c) {
+				sum += x[i * channels_ + c];
+			}
+			mono[done + i] = static_cast<float>(sum * scale);
+		}
+		done += got;
+	}
+	return done;
+}
+
+} // namespace cadenza::features

@@ -302,13 +302,29 @@ TEST_CASE("a frame is handed out as soon as its audio and its look-ahead are in"
 }
 
 TEST_CASE("stereo is downmixed: a signal in both channels equals the mono signal") {
-	const std::vector<float> mono = test_signal(44100, 1.0);
+	// Mono takes its own vectorised path: samples far past full scale, NaN, infinity and -0 included.
+	std::vector<float> mono = test_signal(44100, 1.0);
+	const float odd[] = {40.0f, -40.0f, 16.0f, -16.5f, std::numeric_limits<float>::quiet_NaN(),
+			std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), -0.0f, 1e-40f, 3.0f};
+	for (size_t i = 0; i < std::size(odd); ++i) {
+		mono[5000 + 3 * i] = odd[i];
+	}
 	std::vector<float> stereo(mono.size() * 2);
 	for (size_t i = 0; i < mono.size(); ++i) {
 		stereo[2 * i] = stereo[2 * i + 1] = mono[i];
 	}
-	const AudioAnalyzerSettings settings{44100, 100, DeltaMode::Causal};
-	CHECK(identical(analyse(settings, mono, {512}), analyse(settings, stereo, {300}, 2)));
+	for (const int64_t rate : {44100, 22050}) {
+		const AudioAnalyzerSettings settings{rate, 100, DeltaMode::Causal};
+		std::string error;
+		auto analyzer = AudioAnalyzer::create(settings, &error);
+		std::vector<Frame> frames;
+		auto keep = [&](const Frame &f) { frames.push_back(f); };
+		analyzer->push(mono.data(), 777, 1, keep); // blocks not a multiple of four
+		analyzer->push(mono.data() + 777, static_cast<int64_t>(mono.size()) - 777, 1, keep);
+		analyzer->flush(keep);
+		CHECK(analyzer->sanitized_samples() == 3);
+		CHECK(identical(frames, analyse(settings, stereo, {300}, 2)));
+	}
 }
 
 TEST_CASE("silence gives finite, quiet, unvoiced frames") {

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <cstring>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -57,6 +58,38 @@ uint_t hop_for(double analysis_rate) {
 // after a blast); such an answer carries no information, so it reads as `fallback`.
 float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
+}
+
+// to_analysis_rate() for mono, four samples at a time (GCC's and Clang's portable vectors: the
+// compiler does not vectorise the branches of the plain loop): each sample bounded to
+// +-max_amplitude, NaN and infinity as 0 and counted in `sanitized`, plus 0 as in the plain loop's
+// sum, to the bit. Returns how many samples it did, a multiple of four.
+int64_t bounded_mono(const float *in, int64_t count, float *out, int64_t &sanitized) {
+	using Floats = float __attribute__((vector_size(16)));
+	using Bits = int32_t __attribute__((vector_size(16)));
+	auto bits_of = [](Floats x) {
+		Bits b;
+		std::memcpy(&b, &x, sizeof b);
+		return b;
+	};
+	const Floats zero = {}, low = zero - max_amplitude, high = zero + max_amplitude;
+	Bits not_finite = {};
+	int64_t i = 0;
+	for (; i + 4 <= count; i += 4) {
+		Floats x;
+		std::memcpy(&x, in + i, sizeof x);
+		const Bits bits = bits_of(x);
+		const Bits finite = (bits & 0x7f800000) != 0x7f800000; // all ones where finite
+		not_finite -= ~finite;
+		const Bits below = x<low, above = x> high;
+		const Bits bounded = ((below & bits_of(low)) | (above & bits_of(high)) | (~(below | above) & bits)) & finite;
+		Floats y;
+		std::memcpy(&y, &bounded, sizeof y);
+		y = 0.0f + y;
+		std::memcpy(out + i, &y, sizeof y);
+	}
+	sanitized += not_finite[0] + not_finite[1] + not_finite[2] + not_finite[3];
+	return i;
 }
 
 // aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
@@ -535,7 +568,8 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 
 int AudioAnalyzer::to_analysis_rate(const float *interleaved, int64_t count, int channels, float *out) {
 	const float scale = 1.0f / static_cast<float>(channels);
-	for (int64_t i = 0; i < count; ++i) {
+	int64_t i = channels == 1 ? bounded_mono(interleaved, count, out, sanitized_samples_) : 0;
+	for (; i < count; ++i) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];

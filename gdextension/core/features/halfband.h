@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <vector>
 
@@ -63,6 +64,7 @@ public:
 			stage.buffer.assign(static_cast<size_t>(taps - 1 + max_block), 0.0f);
 		}
 		taps_phase_.assign(static_cast<size_t>(max_block / 2 + taps), 0.0f);
+		centre_phase_.assign(static_cast<size_t>(max_block / 2 + 1), 0.0f);
 	}
 
 	int stages() const { return static_cast<int>(stages_.size()); }
@@ -96,28 +98,31 @@ public:
 			// block size).
 			const float *window = buffer + (stage.odd ? 0 : 1);
 			const int produced = (n + (stage.odd ? 1 : 0)) / 2;
-			float *phase = taps_phase_.data();
+			float *phase = taps_phase_.data(), *centre = centre_phase_.data();
 			for (int i = 0; i < produced + 2 * side - 1; ++i) {
 				phase[i] = window[2 * i];
 			}
-			// Eight outputs at a time stay in registers through all the taps.
+			for (int i = 0; i < produced; ++i) {
+				centre[i] = window[2 * i + delay];
+			}
+			// Eight outputs at a time, in two vectors through all the taps (lane by lane the same sums).
 			int m = 0;
-			for (; m + 8 <= produced; m += 8) {
-				float sum[8];
-				for (int k = 0; k < 8; ++k) {
-					sum[k] = 0.5f * window[2 * (m + k) + delay];
+			for (; m + 2 * lanes <= produced; m += 2 * lanes) {
+				Lanes sum[2];
+				for (int r = 0; r < 2; ++r) {
+					sum[r] = 0.5f * load(centre + m + r * lanes);
 				}
 				for (int j = 0; j < side; ++j) {
 					const float h = h_[static_cast<size_t>(j)];
-					const float *left = phase + m + side - 1 - j, *right = phase + m + side + j;
-					for (int k = 0; k < 8; ++k) {
-						sum[k] += h * (left[k] + right[k]);
+					for (int r = 0; r < 2; ++r) {
+						const int at = m + r * lanes;
+						sum[r] += h * (load(phase + at + side - 1 - j) + load(phase + at + side + j));
 					}
 				}
-				std::copy_n(sum, 8, out + m);
+				std::memcpy(out + m, sum, sizeof sum);
 			}
 			for (; m < produced; ++m) {
-				float sum = 0.5f * window[2 * m + delay];
+				float sum = 0.5f * centre[m];
 				for (int j = 0; j < side; ++j) {
 					sum += h_[static_cast<size_t>(j)] * (phase[m + side - 1 - j] + phase[m + side + j]);
 				}
@@ -135,12 +140,21 @@ public:
 	}
 
 private:
+	// GCC's and Clang's portable vectors: an SSE register on plain x86-64.
+	static constexpr int lanes = 4;
+	using Lanes = float __attribute__((vector_size(lanes * sizeof(float))));
+	static Lanes load(const float *p) {
+		Lanes v;
+		std::memcpy(&v, p, sizeof v);
+		return v;
+	}
+
 	struct Stage {
 		std::vector<float> buffer;
 		bool odd = false; // one input of a pair taken
 	};
 
-	std::vector<float> taps_phase_; // scratch of process()
+	std::vector<float> taps_phase_, centre_phase_; // scratch of process(): the two parities of a window
 	std::vector<Stage> stages_;
 	std::array<float, side> h_{};
 };

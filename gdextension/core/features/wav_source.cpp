@@ -130,14 +130,21 @@ int64_t WavSource::read(float *mono, int64_t count) {
 				}
 				break;
 		}
-		// aubio's downmix: the channels summed in float from 0, times 1/channels in double.
-		const double scale = 1.0 / channels_;
-		for (int64_t i = 0; i < got; ++i) {
-			float sum = 0.0f;
-			for (int c = 0; c < channels_; ++c) {
-				sum += x[i * channels_ + c];
+		// aubio's downmix: the channels summed in float from 0, times 1/channels in double (for mono
+		// just 0 + x, which the compiler vectorises).
+		if (channels_ == 1) {
+			for (int64_t i = 0; i < got; ++i) {
+				mono[done + i] = 0.0f + x[i];
 			}
-			mono[done + i] = static_cast<float>(sum * scale);
+		} else {
+			const double scale = 1.0 / channels_;
+			for (int64_t i = 0; i < got; ++i) {
+				float sum = 0.0f;
+				for (int c = 0; c < channels_; ++c) {
+					sum += x[i * channels_ + c];
+				}
+				mono[done + i] = static_cast<float>(sum * scale);
+			}
 		}
 		done += got;
 	}

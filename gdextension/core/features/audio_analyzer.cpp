@@ -2,6 +2,7 @@
 
 #include "core/features/aubio_log.h"
 #include "core/features/halfband.h"
+#include "core/features/lanes.h"
 #include "core/features/real_fft.h"
 
 // For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
@@ -14,7 +15,6 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
-#include <cstring>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -60,33 +60,20 @@ float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
 }
 
-// to_analysis_rate() for mono, four samples at a time (GCC's and Clang's portable vectors: the
-// compiler does not vectorise the branches of the plain loop): each sample bounded to
+// to_analysis_rate() for mono, four samples at a time (lanes.h): each sample bounded to
 // +-max_amplitude, NaN and infinity as 0 and counted in `sanitized`, plus 0 as in the plain loop's
 // sum, to the bit. Returns how many samples it did, a multiple of four.
 int64_t bounded_mono(const float *in, int64_t count, float *out, int64_t &sanitized) {
-	using Floats = float __attribute__((vector_size(16)));
-	using Bits = int32_t __attribute__((vector_size(16)));
-	auto bits_of = [](Floats x) {
-		Bits b;
-		std::memcpy(&b, &x, sizeof b);
-		return b;
-	};
+	using namespace lanes;
 	const Floats zero = {}, low = zero - max_amplitude, high = zero + max_amplitude;
-	Bits not_finite = {};
+	Mask not_finite = {};
 	int64_t i = 0;
-	for (; i + 4 <= count; i += 4) {
-		Floats x;
-		std::memcpy(&x, in + i, sizeof x);
-		const Bits bits = bits_of(x);
-		const Bits finite = (bits & 0x7f800000) != 0x7f800000; // all ones where finite
+	for (; i + width <= count; i += width) {
+		const Floats x = load(in + i);
+		const Mask finite = (bits(x) & 0x7f800000) != 0x7f800000; // exponent not all ones
 		not_finite -= ~finite;
-		const Bits below = x<low, above = x> high;
-		const Bits bounded = ((below & bits_of(low)) | (above & bits_of(high)) | (~(below | above) & bits)) & finite;
-		Floats y;
-		std::memcpy(&y, &bounded, sizeof y);
-		y = 0.0f + y;
-		std::memcpy(out + i, &y, sizeof y);
+		const Floats bounded = select(x < low, low, select(x > high, high, x));
+		store(out + i, 0.0f + select(finite, bounded, zero));
 	}
 	sanitized += not_finite[0] + not_finite[1] + not_finite[2] + not_finite[3];
 	return i;
@@ -132,7 +119,6 @@ public:
 		for (auto &h : halves_) {
 			h.assign(static_cast<size_t>(fft_.bins()), {});
 		}
-		sqdiff_.assign(half_, 0.0f);
 		running_.assign(half_, 0.0f);
 		yin_ = new_fvec(half_);
 	}
@@ -161,23 +147,23 @@ public:
 		std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
 		correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
 
-		// sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W), for each lag tau < W.
+		// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
+		// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two
+		// sums' chains of additions then overlap.
 		smpl_t head = 0.0f;
 		for (uint_t j = 0; j < half_; ++j) {
 			head += x[j] * x[j];
 		}
-		smpl_t moving = head;
-		for (uint_t tau = 0; tau < half_; ++tau) {
-			if (tau > 0) {
-				moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
-			}
-			sqdiff_[tau] = head + moving;
-		}
-		smpl_t *yin = yin_->data;
+		smpl_t *yin = yin_->data, *running = running_.data();
 		const smpl_t *correlation = fft_.samples(); // size_ times r(tau)
 		const smpl_t scale = 2.0f / static_cast<smpl_t>(size_);
-		for (uint_t tau = 0; tau < half_; ++tau) {
-			yin[tau] = sqdiff_[tau] - scale * correlation[tau];
+		smpl_t moving = head, sum = 0.0f;
+		yin[0] = (head + moving) - scale * correlation[0];
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
+			yin[tau] = (head + moving) - scale * correlation[tau];
+			sum += yin[tau];
+			running[tau] = sum;
 		}
 
 		const smpl_t period = dip(yin);
@@ -207,19 +193,23 @@ private:
 		fft_.inverse();
 	}
 
-	// The cumulative mean normalised difference, in place; the period at its first dip under the
-	// tolerance, else at its minimum, refined by a parabola (0 for none). aubio normalises as it
-	// searches; normalising first (the running sums, then the independent divisions) gives the
-	// same values and the same dip.
+	// The cumulative mean normalised difference, in place, from the running sums of the difference;
+	// the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
+	// for none). aubio normalises as it searches; normalising first gives the same values and the
+	// same dip.
 	smpl_t dip(smpl_t *yin) {
-		smpl_t *running = running_.data();
-		smpl_t sum = 0.0f;
-		for (uint_t tau = 1; tau < half_; ++tau) {
-			sum += yin[tau];
-			running[tau] = sum;
-		}
+		const smpl_t *running = running_.data();
 		yin[0] = 1.0f;
-		for (uint_t tau = 1; tau < half_; ++tau) {
+		// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
+		using namespace lanes;
+		const Floats one = Floats{} + 1.0f;
+		int tau = 1;
+		for (; tau + width <= static_cast<int>(half_); tau += width) {
+			const Floats r = load(running + tau), lags = Floats{0.0f, 1.0f, 2.0f, 3.0f} + static_cast<float>(tau);
+			const Mask nonzero = r != 0.0f;
+			store(yin + tau, select(nonzero, load(yin + tau) * (lags / select(nonzero, r, one)), one));
+		}
+		for (; tau < static_cast<int>(half_); ++tau) {
 			yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
 		}
 		for (uint_t period = 2; period + 3 < half_; ++period) {
@@ -237,7 +227,7 @@ private:
 	std::vector<smpl_t> window_;
 	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
 	uint_t newest_ = 0;
-	std::vector<smpl_t> sqdiff_, running_;
+	std::vector<smpl_t> running_; // running sums of the difference function
 	fvec_t *yin_ = nullptr;
 	uint_t peak_ = 0;
 };
@@ -448,21 +438,28 @@ struct AudioAnalyzer::Aubio {
 		}
 	}
 
-	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.
-	double magnitudes(cvec_t *out) {
-		double energy = 0.0;
+	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`.
+	void magnitudes(cvec_t *out) {
 		const smpl_t *last = ring->data + ring_pos;
 		float *windowed = fft.samples();
 		for (uint_t i = 0; i < window; ++i) {
 			windowed[i] = last[i] * hann->data[i];
-			energy += static_cast<double>(last[i]) * last[i];
 		}
 		fft.forward();
 		const std::complex<float> *x = fft.spectrum();
 		for (uint_t k = 0; k < bins; ++k) {
 			out->norm[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
 		}
-		return energy;
+	}
+
+	// The energy of the last `window` samples (frames only: the hops do not need it).
+	double energy() const {
+		double sum = 0.0;
+		const smpl_t *last = ring->data + ring_pos;
+		for (uint_t i = 0; i < window; ++i) {
+			sum += static_cast<double>(last[i]) * last[i];
+		}
+		return sum;
 	}
 };
 
@@ -687,7 +684,8 @@ void AudioAnalyzer::compute_frame() {
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
-	const double energy = a.magnitudes(a.spectrum);
+	a.magnitudes(a.spectrum);
+	const double energy = a.energy();
 	a.cepstra();
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);

@@ -8,11 +8,12 @@
 // onto it; 0.38..0.5 of the output rate keeps some aliased energy from just above it.
 #pragma once
 
+#include "core/features/lanes.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <numbers>
 #include <vector>
 
@@ -105,21 +106,24 @@ public:
 			for (int i = 0; i < produced; ++i) {
 				centre[i] = window[2 * i + delay];
 			}
-			// Eight outputs at a time, in two vectors through all the taps (lane by lane the same sums).
+			// Eight outputs at a time, in two vectors (lanes.h) through all the taps.
+			using namespace lanes;
 			int m = 0;
-			for (; m + 2 * lanes <= produced; m += 2 * lanes) {
-				Lanes sum[2];
+			for (; m + 2 * width <= produced; m += 2 * width) {
+				Floats sum[2];
 				for (int r = 0; r < 2; ++r) {
-					sum[r] = 0.5f * load(centre + m + r * lanes);
+					sum[r] = 0.5f * load(centre + m + r * width);
 				}
 				for (int j = 0; j < side; ++j) {
 					const float h = h_[static_cast<size_t>(j)];
 					for (int r = 0; r < 2; ++r) {
-						const int at = m + r * lanes;
+						const int at = m + r * width;
 						sum[r] += h * (load(phase + at + side - 1 - j) + load(phase + at + side + j));
 					}
 				}
-				std::memcpy(out + m, sum, sizeof sum);
+				for (int r = 0; r < 2; ++r) {
+					store(out + m + r * width, sum[r]);
+				}
 			}
 			for (; m < produced; ++m) {
 				float sum = 0.5f * centre[m];
@@ -140,15 +144,6 @@ public:
 	}
 
 private:
-	// GCC's and Clang's portable vectors: an SSE register on plain x86-64.
-	static constexpr int lanes = 4;
-	using Lanes = float __attribute__((vector_size(lanes * sizeof(float))));
-	static Lanes load(const float *p) {
-		Lanes v;
-		std::memcpy(&v, p, sizeof v);
-		return v;
-	}
-
 	struct Stage {
 		std::vector<float> buffer;
 		bool odd = false; // one input of a pair taken

@@ -2,15 +2,17 @@
 """Benchmarks Cadenza's feature engine against the thesis's librosa pipeline on the same audio.
 
     tools/cadenza exec python3 training/benchmark_features.py [--minutes 10] [--out build/benchmark]
+        [--baseline-cli PATH]
 
 Prints figures; it is not a test and asserts nothing. In one run, on one synthesised piece of music:
 
   - the C++ engine through the release CLI (`cadenza-cli features`, every feature on, 100 frames/s):
     wall and CPU time of a run over the whole file minus a run over its first second, so process
     start, aubio's set-up and file opening cancel out (decoding the WAV and writing the .npy stay in);
-    the best of --repeats runs. From that: cost per 10 ms frame (us), offline real-time factor, and the
-    share of one core a live stream at the file's rate (48 kHz by default) takes: CPU seconds per second
-    of audio.
+    the best of --repeats runs. From that: cost per 10 ms frame (us), offline real-time factor (by wall
+    clock: the CLI analyses a file on two threads; and by CPU time), and the share of one core a live
+    stream at the file's rate (48 kHz by default) takes: CPU seconds per second of audio. With
+    --baseline-cli, another build (say, main's) is timed the same way, the two taking turns.
   - the thesis's pipeline, librosa: load (resampled to 22050 Hz, librosa.load's default), MFCC x16 with
     40 mel bands, their delta, RMS, beat_track, and pitch with pyin (and, as the cheap alternative, yin),
     all at 100 frames/s. pyin is slow, so the librosa side runs on the first --librosa-seconds (60 by
@@ -91,18 +93,25 @@ def timed_cli(cli: Path, wav: Path, out: Path) -> tuple[float, float]:
     return wall, cpu
 
 
-def bench_engine(cli: Path, long_wav: Path, short_wav: Path, work: Path, repeats: int) -> dict:
-    timed_cli(cli, short_wav, work / "warm.npy")  # page cache, dynamic loader
-    runs = {"long": [], "short": []}
+def bench_engines(clis: list[Path], long_wav: Path, short_wav: Path, work: Path, repeats: int) -> list[dict]:
+    """Times each CLI on both files, the CLIs taking turns, so that a busy machine slows them alike."""
+    runs = [{"long": [], "short": []} for _ in clis]
+    for cli in clis:
+        timed_cli(cli, short_wav, work / "warm.npy")  # page cache, dynamic loader
     for _ in range(repeats):
-        runs["short"].append(timed_cli(cli, short_wav, work / "short.npy"))
-        runs["long"].append(timed_cli(cli, long_wav, work / "long.npy"))
-    best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in runs.items()}
+        for cli, r in zip(clis, runs):
+            r["short"].append(timed_cli(cli, short_wav, work / "short.npy"))
+            r["long"].append(timed_cli(cli, long_wav, work / "long.npy"))
     for name in ("warm", "short", "long"):
         for suffix in (".npy", ".schema.json"):
             (work / (name + suffix)).unlink(missing_ok=True)
-    return {"runs": runs, "wall": best["long"][0] - best["short"][0], "cpu": best["long"][1] - best["short"][1],
-            "short_wall": best["short"][0], "long_wall": best["long"][0]}
+    engines = []
+    for cli, r in zip(clis, runs):
+        best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in r.items()}
+        engines.append({"cli": str(cli), "runs": r, "wall": best["long"][0] - best["short"][0],
+                        "cpu": best["long"][1] - best["short"][1], "short_wall": best["short"][0],
+                        "long_wall": best["long"][0]})
+    return engines
 
 
 def bench_librosa(wav: Path, seconds: float, sr: int, fps: int) -> dict:
@@ -142,6 +151,8 @@ def main(argv=None) -> int:
                         help="how much of the audio the librosa pipeline runs on (scaled to the whole)")
     parser.add_argument("--librosa-sr", type=int, default=22050, help="rate librosa.load resamples to")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--baseline-cli", type=Path,
+                        help="another build's CLI (say, main's) to time alongside, taking turns with --cli")
     parser.add_argument("--out", type=Path, default=REPO / "build" / "benchmark")
     args = parser.parse_args(argv)
     if not args.cli.exists():
@@ -158,8 +169,10 @@ def main(argv=None) -> int:
     excerpt(long_wav, short_wav, 1.0)
     print(f"  audio ready ({time.perf_counter() - t0:.1f} s)")
 
-    print(f"  C++ engine: {args.cli} ({args.repeats} runs of {args.minutes:g} min and of 1 s)")
-    engine = bench_engine(args.cli, long_wav, short_wav, out, args.repeats)
+    clis = [args.cli] + ([args.baseline_cli] if args.baseline_cli else [])
+    print(f"  C++ engine: {', '.join(map(str, clis))} ({args.repeats} runs each of {args.minutes:g} min and of 1 s)")
+    engines = bench_engines(clis, long_wav, short_wav, out, args.repeats)
+    engine = engines[0]
     analysed = total - 1.0
     lib_seconds = min(args.librosa_seconds, total)
     print(f"  librosa pipeline on the first {lib_seconds:g} s, resampled to {args.librosa_sr} Hz")
@@ -177,6 +190,9 @@ def main(argv=None) -> int:
 
     row("Cadenza engine, C++ (every feature)", engine["wall"], engine["cpu"], analysed,
         f"{args.minutes:g} min minus 1 s run")
+    if args.baseline_cli:
+        row("  baseline build of the engine", engines[1]["wall"], engines[1]["cpu"], analysed,
+            str(args.baseline_cli))
     steps = lib["steps"]
     for name, s in steps.items():
         row(f"  librosa {name}", s["wall"] * scale, s["cpu"] * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
@@ -195,16 +211,21 @@ def main(argv=None) -> int:
     e = rows[0]
     thesis = rows[-2]
     print()
-    print(f"C++ engine: {e['us_per_10ms']:.1f} us of CPU per 10 ms frame, {e['x_real_time']:.0f}x real time offline, "
-          f"{100 * e['core_share']:.3f}% of one core for a live {args.sr} Hz stream "
-          f"(targets: >= 1000x, < 1%)")
+    print(f"C++ engine: {e['us_per_10ms']:.1f} us of CPU per 10 ms frame, {e['x_real_time']:.0f}x real time offline "
+          f"by wall clock ({analysed / e['cpu']:.0f}x by CPU time), {100 * e['core_share']:.3f}% of one core for a "
+          f"live {args.sr} Hz stream (targets: >= 1000x, < 1%)")
     print(f"the thesis pipeline (pyin) takes {thesis['wall']:.0f} s for {total:.0f} s of audio "
           f"({thesis['x_real_time']:.2f}x real time); the engine is {thesis['wall'] / e['wall']:.0f}x faster")
-    print(f"engine runs: {args.minutes:g} min best {engine['long_wall']:.3f} s wall, 1 s best "
-          f"{engine['short_wall']:.3f} s wall; CLI time includes decoding the WAV and writing the .npy")
+    for run in engines:
+        walls = [w for w, _ in run["runs"]["long"]]
+        cpus = [c for _, c in run["runs"]["long"]]
+        print(f"engine runs of {run['cli']}: {args.minutes:g} min {min(walls):.3f}-{max(walls):.3f} s wall, "
+              f"{min(cpus):.3f}-{max(cpus):.3f} s CPU; 1 s best {run['short_wall']:.3f} s wall")
+    print("CLI time includes decoding the WAV and writing the .npy; offline, the CLI analyses on two threads")
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; Python "
           f"{platform.python_version()}, numpy {np.__version__}, librosa {librosa.__version__}")
     report = {"cli": str(args.cli), "minutes": args.minutes, "sr": args.sr, "librosa": lib, "engine": engine,
+              "baseline": engines[1] if args.baseline_cli else None,
               "rows": rows, "cpus": os.cpu_count(), "librosa_version": librosa.__version__}
     (out / "benchmark.json").write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {out / 'benchmark.json'}")

@@ -21,6 +21,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -103,9 +104,16 @@ bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delt
 	if (!analyzer) {
 		return false;
 	}
-	auto keep = [&](const features::Frame &f) { frames->push_back(f); };
-	analyzer->push(audio.samples.data(), static_cast<int64_t>(audio.frames()), audio.channels, keep);
-	analyzer->flush(keep);
+	int64_t read = 0;
+	analyzer->analyse_offline(
+			audio.channels,
+			[&](float *interleaved, int64_t capacity) {
+				const int64_t n = std::min(capacity, static_cast<int64_t>(audio.frames()) - read);
+				std::copy_n(audio.samples.data() + read * audio.channels, n * audio.channels, interleaved);
+				read += n;
+				return n;
+			},
+			[&](const features::Frame &f) { frames->push_back(f); });
 	metadata->sample_rate = audio.sample_rate;
 	metadata->lookahead_frames = analyzer->lookahead_frames();
 	metadata->window_seconds = analyzer->window_seconds();

@@ -12,6 +12,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -178,6 +179,28 @@ TEST_CASE("offline analysis of no audio gives push()'s frames for no audio") {
 	analyzer->flush(keep);
 	CHECK(pushed.size() == 1);
 	CHECK(identical(pushed, analyse_offline({48000, 100, DeltaMode::Centred}, {}, {4096})));
+}
+
+TEST_CASE("an exception from on_frame comes out of offline analysis, its reading thread stopped") {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create({48000, 100, DeltaMode::Causal}, &error);
+	const std::vector<float> audio = test_signal(48000, 10.0);
+	int64_t at = 0, frames = 0;
+	auto read = [&](float *out, int64_t capacity) {
+		const int64_t n = std::min(capacity, static_cast<int64_t>(audio.size()) - at);
+		std::copy_n(audio.data() + at, n, out);
+		at += n;
+		return n;
+	};
+	CHECK_THROWS_AS(analyzer->analyse_offline(1, read,
+							[&](const Frame &) {
+								if (++frames == 50) {
+									throw std::runtime_error("stop");
+								}
+							}),
+			std::runtime_error);
+	CHECK(frames == 50);
+	CHECK(at < static_cast<int64_t>(audio.size())); // the reader stopped before the end
 }
 
 TEST_CASE("audio from 40 kHz up is analysed at half its rate or less, with the same hop and window in time") {

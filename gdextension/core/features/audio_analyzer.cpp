@@ -91,6 +91,23 @@ smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
 	return sum;
 }
 
+// aubio's "centroid" descriptor (cvec_centroid: the magnitude-weighted mean bin, 0 for silence) and
+// its "specflux" of one spectrum in one pass, each summed in aubio's order, so the same to the bit:
+// the three chains of additions overlap.
+void centroid_and_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous, smpl_t &centroid, smpl_t &flux) {
+	smpl_t sum = 0.0f, weighted = 0.0f, rises = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		const smpl_t x = spectrum->norm[k];
+		sum += x;
+		weighted += static_cast<smpl_t>(k) * x;
+		const smpl_t rise = x - previous[k];
+		rises += rise > 0.0f ? rise : 0.0f;
+		previous[k] = x;
+	}
+	centroid = sum == 0.0f ? 0.0f : weighted / sum;
+	flux = rises;
+}
+
 // aubio's "hfc" descriptor: magnitudes weighted by bin number (from 1).
 smpl_t high_frequency_content(const cvec_t *spectrum) {
 	smpl_t sum = 0.0f;
@@ -268,8 +285,6 @@ struct AudioAnalyzer::Aubio {
 	// allocates scratch memory on every call, which the audio path must not.
 	std::vector<smpl_t> dct_matrix;
 	fvec_t *cepstrum;
-	aubio_specdesc_t *centroid;
-	fvec_t *descriptor;
 	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
 
 	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
@@ -326,9 +341,7 @@ struct AudioAnalyzer::Aubio {
 					mel, static_cast<smpl_t>(sr), 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sr) - 1.0f));
 			sparse_bands(aubio_filterbank_get_coeffs(mel));
 		}
-		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
 		frame_flux.assign(bins, 0.0f);
-		descriptor = new_fvec(1);
 
 		hop_spectrum = new_cvec(window);
 		compressed = new_cvec(window);
@@ -372,8 +385,6 @@ struct AudioAnalyzer::Aubio {
 		del(onset_peaks, del_aubio_peakpicker);
 		del(compressed, del_cvec);
 		del(hop_spectrum, del_cvec);
-		del(descriptor, del_fvec);
-		del(centroid, del_aubio_specdesc);
 		del(cepstrum, del_fvec);
 		{
 			const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -399,9 +410,9 @@ struct AudioAnalyzer::Aubio {
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum && centroid &&
-			   descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames &&
-			   tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
+		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum &&
+			   hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames && tempo_candidates && beats &&
+			   onset_value && tempo_value && peak && yin.complete();
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -696,9 +707,10 @@ void AudioAnalyzer::compute_frame() {
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);
 	}
-	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
-	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
-	f[Channel::SpectralFlux] = finite_or(spectral_flux(a.spectrum, a.frame_flux), 0.0f);
+	smpl_t centroid = 0.0f, flux = 0.0f;
+	centroid_and_flux(a.spectrum, a.frame_flux, centroid, flux);
+	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(centroid * sr / a.window), 0.0f);
+	f[Channel::SpectralFlux] = finite_or(flux, 0.0f);
 
 	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
 	f[Channel::Rms] = rms;

@@ -79,18 +79,6 @@ int64_t bounded_mono(const float *in, int64_t count, float *out, int64_t &saniti
 	return i;
 }
 
-// aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
-// which it keeps. Branch-free, in aubio's order, so the sums are the same to the bit.
-smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
-	smpl_t sum = 0.0f;
-	for (uint_t k = 0; k < spectrum->length; ++k) {
-		const smpl_t rise = spectrum->norm[k] - previous[k];
-		sum += rise > 0.0f ? rise : 0.0f;
-		previous[k] = spectrum->norm[k];
-	}
-	return sum;
-}
-
 // aubio's "centroid" descriptor (cvec_centroid: the magnitude-weighted mean bin, 0 for silence) and
 // its "specflux" of one spectrum in one pass, each summed in aubio's order, so the same to the bit:
 // the three chains of additions overlap.
@@ -108,13 +96,21 @@ void centroid_and_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous, sm
 	flux = rises;
 }
 
-// aubio's "hfc" descriptor: magnitudes weighted by bin number (from 1).
-smpl_t high_frequency_content(const cvec_t *spectrum) {
-	smpl_t sum = 0.0f;
+// The hop's two detection functions in one pass over its spectrum, each summed in aubio's order, so
+// the same to the bit: aubio_onset's "hfc" of log(1 + magnitude) (cvec_logmag, then the magnitudes
+// weighted by bin number from 1) and aubio_tempo's "specflux" (the summed rises of the magnitudes
+// since the previous hop's, which it keeps). The flux's additions overlap the logarithms.
+void hop_novelty(const cvec_t *spectrum, std::vector<smpl_t> &previous, smpl_t &hfc, smpl_t &flux) {
+	smpl_t weighted = 0.0f, rises = 0.0f;
 	for (uint_t k = 0; k < spectrum->length; ++k) {
-		sum += static_cast<smpl_t>(k + 1) * spectrum->norm[k];
+		const smpl_t x = spectrum->norm[k];
+		weighted += static_cast<smpl_t>(k + 1) * std::log(1.0f * x + 1.0f);
+		const smpl_t rise = x - previous[k];
+		rises += rise > 0.0f ? rise : 0.0f;
+		previous[k] = x;
 	}
-	return sum;
+	hfc = weighted;
+	flux = rises;
 }
 
 // aubio's ROUND, whose rounding the ported onset and tempo logic must keep.
@@ -288,7 +284,7 @@ struct AudioAnalyzer::Aubio {
 	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
 
 	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
-	cvec_t *hop_spectrum, *compressed;
+	cvec_t *hop_spectrum;
 	std::vector<smpl_t> tempo_flux; // the previous hop's magnitudes
 	aubio_peakpicker_t *onset_peaks, *tempo_peaks;
 	fvec_t *onset_value, *tempo_value, *peak;
@@ -344,7 +340,6 @@ struct AudioAnalyzer::Aubio {
 		frame_flux.assign(bins, 0.0f);
 
 		hop_spectrum = new_cvec(window);
-		compressed = new_cvec(window);
 		// aubio_onset "default": high-frequency content of log(1 + magnitude), threshold 0.058,
 		// 50 ms between onsets, -70 dB silence, onset times moved back by 4.3 hops.
 		onset_peaks = new_aubio_peakpicker();
@@ -383,7 +378,6 @@ struct AudioAnalyzer::Aubio {
 		del(tempo_frames, del_fvec);
 		del(tempo_peaks, del_aubio_peakpicker);
 		del(onset_peaks, del_aubio_peakpicker);
-		del(compressed, del_cvec);
 		del(hop_spectrum, del_cvec);
 		del(cepstrum, del_fvec);
 		{
@@ -411,8 +405,8 @@ struct AudioAnalyzer::Aubio {
 
 	bool complete() const {
 		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum &&
-			   hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames && tempo_candidates && beats &&
-			   onset_value && tempo_value && peak && yin.complete();
+			   hop_spectrum && onset_peaks && tempo_peaks && tempo_frames && tempo_candidates && beats && onset_value &&
+			   tempo_value && peak && yin.complete();
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -602,18 +596,18 @@ int AudioAnalyzer::to_analysis_rate(const float *interleaved, int64_t count, int
 void AudioAnalyzer::analyse_hop(float midi, float confidence) {
 	Aubio &a = *aubio_;
 	a.magnitudes(a.hop_spectrum);
-	onset_hop(a);
-	tempo_hop(a);
+	smpl_t hfc = 0.0f, flux = 0.0f;
+	hop_novelty(a.hop_spectrum, a.tempo_flux, hfc, flux);
+	onset_hop(a, hfc);
+	tempo_hop(a, flux);
 	pitch_ = finite_or(midi, 0.0f);
 	pitch_confidence_ = std::clamp(finite_or(confidence, 0.0f), 0.0f, 1.0f);
 }
 
 // aubio_onset_do on the shared spectrum: a peak of the detection function is an onset unless the
 // hop is silent or it comes within minioi of the last one; onset times are moved back by the delay.
-void AudioAnalyzer::onset_hop(Aubio &a) {
-	std::copy_n(a.hop_spectrum->norm, a.bins, a.compressed->norm);
-	cvec_logmag(a.compressed, 1.0f);
-	a.onset_value->data[0] = high_frequency_content(a.compressed);
+void AudioAnalyzer::onset_hop(Aubio &a, float hfc) {
+	a.onset_value->data[0] = hfc;
 	aubio_peakpicker_do(a.onset_peaks, a.onset_value, a.peak);
 	bool onset = false;
 	if (a.peak->data[0] > 0.0f) {
@@ -654,8 +648,8 @@ void AudioAnalyzer::onset_hop(Aubio &a) {
 
 // aubio_tempo_do on the shared spectrum: the peak-picked detection function fills a window that
 // the beat tracker reads every quarter window; a beat is due when the hop reaches a predicted one.
-void AudioAnalyzer::tempo_hop(Aubio &a) {
-	a.tempo_value->data[0] = spectral_flux(a.hop_spectrum, a.tempo_flux);
+void AudioAnalyzer::tempo_hop(Aubio &a, float flux) {
+	a.tempo_value->data[0] = flux;
 	if (a.tempo_block == static_cast<sint_t>(a.tempo_step) - 1) {
 		aubio_beattracking_do(a.beats, a.tempo_frames, a.tempo_candidates);
 		smpl_t *frames = a.tempo_frames->data;

@@ -128,8 +128,9 @@ private:
 	const Frame *pop_frame();
 	// The hop just completed, with its pitch as the pitch tracker found it.
 	void analyse_hop(float midi, float confidence);
-	void onset_hop(Aubio &a);
-	void tempo_hop(Aubio &a);
+	// The onset and tempo trackers' steps, on the hop's detection functions.
+	void onset_hop(Aubio &a, float hfc);
+	void tempo_hop(Aubio &a, float flux);
 	void compute_frame();
 	void finish_frame(Frame &frame);
 

@@ -12,6 +12,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -81,6 +82,34 @@ bool identical(const std::vector<Frame> &a, const std::vector<Frame> &b) {
 	return true;
 }
 
+// The frames of analyse_offline(), after `pushed` sample frames through push(), its reader handing
+// out the rest in `chunks` (each at most what it is asked for).
+std::vector<Frame> analyse_offline(const AudioAnalyzerSettings &settings, const std::vector<float> &audio,
+		const std::vector<int64_t> &chunks, int channels = 1, int64_t pushed = 0, int64_t *sanitized = nullptr) {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create(settings, &error);
+	REQUIRE_MESSAGE(analyzer, error);
+	std::vector<Frame> frames;
+	auto keep = [&](const Frame &f) { frames.push_back(f); };
+	analyzer->push(audio.data(), pushed, channels, keep);
+	const int64_t total = static_cast<int64_t>(audio.size()) / channels;
+	int64_t at = pushed;
+	size_t c = 0;
+	analyzer->analyse_offline(
+			channels,
+			[&](float *interleaved, int64_t capacity) {
+				const int64_t n = std::min({chunks[c++ % chunks.size()], capacity, total - at});
+				std::copy_n(audio.data() + at * channels, n * channels, interleaved);
+				at += n;
+				return n;
+			},
+			keep);
+	if (sanitized) {
+		*sanitized = analyzer->sanitized_samples();
+	}
+	return frames;
+}
+
 } // namespace
 
 TEST_CASE("the same audio in any chunking gives the same frames, bit for bit") {
@@ -109,6 +138,69 @@ TEST_CASE("chunking does not matter at any sample rate, through the rate halving
 		CHECK(identical(whole, analyse(settings, audio, {441, 7, 4096, 1, 333, 4097, 2})));
 		CHECK(identical(whole, analyse(settings, audio, random_chunks(static_cast<uint32_t>(sample_rate), 20000))));
 	}
+}
+
+TEST_CASE("offline analysis on two threads gives push()'s frames, bit for bit, at any rate and chunking") {
+	for (const int64_t sample_rate : {8000, 22050, 44100, 48000, 96000, 192000}) {
+		for (const int channels : {1, 2}) {
+			CAPTURE(sample_rate);
+			CAPTURE(channels);
+			const std::vector<float> mono = test_signal(sample_rate, 3.0, 100.0, static_cast<uint32_t>(sample_rate));
+			std::vector<float> audio(mono.size() * static_cast<size_t>(channels));
+			for (size_t i = 0; i < audio.size(); ++i) {
+				// A second channel of its own, and a few NaNs for the sanitiser's count.
+				audio[i] = i % 2 ? 0.5f * mono[(i * 7) % mono.size()] : mono[i / static_cast<size_t>(channels)];
+			}
+			audio[777] = std::numeric_limits<float>::quiet_NaN();
+			const int64_t frames_in = static_cast<int64_t>(mono.size());
+			for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
+				const AudioAnalyzerSettings settings{sample_rate, sample_rate == 22050 ? 60 : 100, delta};
+				const auto pushed = analyse(settings, audio, {frames_in}, channels);
+				int64_t sanitized = 0;
+				CHECK(identical(pushed, analyse_offline(settings, audio, {4096}, channels, 0, &sanitized)));
+				CHECK(sanitized == 1);
+				CHECK(identical(pushed, analyse_offline(settings, audio, {1, 4095, 300, 7}, channels)));
+				CHECK(identical(
+						pushed, analyse_offline(settings, audio,
+										random_chunks(static_cast<uint32_t>(sample_rate + channels), 4096), channels)));
+				// Going on from a stream pushed partway, inside a hop and a frame.
+				CHECK(identical(pushed, analyse_offline(settings, audio, {4096}, channels, 12345)));
+			}
+		}
+	}
+}
+
+TEST_CASE("offline analysis of no audio gives push()'s frames for no audio") {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create({48000, 100, DeltaMode::Centred}, &error);
+	std::vector<Frame> pushed;
+	auto keep = [&](const Frame &f) { pushed.push_back(f); };
+	analyzer->push(nullptr, 0, 1, keep); // frame 0, whose audio (none) is all in
+	analyzer->flush(keep);
+	CHECK(pushed.size() == 1);
+	CHECK(identical(pushed, analyse_offline({48000, 100, DeltaMode::Centred}, {}, {4096})));
+}
+
+TEST_CASE("an exception from on_frame comes out of offline analysis, its reading thread stopped") {
+	std::string error;
+	auto analyzer = AudioAnalyzer::create({48000, 100, DeltaMode::Causal}, &error);
+	const std::vector<float> audio = test_signal(48000, 10.0);
+	int64_t at = 0, frames = 0;
+	auto read = [&](float *out, int64_t capacity) {
+		const int64_t n = std::min(capacity, static_cast<int64_t>(audio.size()) - at);
+		std::copy_n(audio.data() + at, n, out);
+		at += n;
+		return n;
+	};
+	CHECK_THROWS_AS(analyzer->analyse_offline(1, read,
+							[&](const Frame &) {
+								if (++frames == 50) {
+									throw std::runtime_error("stop");
+								}
+							}),
+			std::runtime_error);
+	CHECK(frames == 50);
+	CHECK(at < static_cast<int64_t>(audio.size())); // the reader stopped before the end
 }
 
 TEST_CASE("audio from 40 kHz up is analysed at half its rate or less, with the same hop and window in time") {
@@ -236,13 +328,29 @@ TEST_CASE("a frame is handed out as soon as its audio and its look-ahead are in"
 }
 
 TEST_CASE("stereo is downmixed: a signal in both channels equals the mono signal") {
-	const std::vector<float> mono = test_signal(44100, 1.0);
+	// Mono takes its own vectorised path: samples far past full scale, NaN, infinity and -0 included.
+	std::vector<float> mono = test_signal(44100, 1.0);
+	const float odd[] = {40.0f, -40.0f, 16.0f, -16.5f, std::numeric_limits<float>::quiet_NaN(),
+			std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), -0.0f, 1e-40f, 3.0f};
+	for (size_t i = 0; i < std::size(odd); ++i) {
+		mono[5000 + 3 * i] = odd[i];
+	}
 	std::vector<float> stereo(mono.size() * 2);
 	for (size_t i = 0; i < mono.size(); ++i) {
 		stereo[2 * i] = stereo[2 * i + 1] = mono[i];
 	}
-	const AudioAnalyzerSettings settings{44100, 100, DeltaMode::Causal};
-	CHECK(identical(analyse(settings, mono, {512}), analyse(settings, stereo, {300}, 2)));
+	for (const int64_t rate : {44100, 22050}) {
+		const AudioAnalyzerSettings settings{rate, 100, DeltaMode::Causal};
+		std::string error;
+		auto analyzer = AudioAnalyzer::create(settings, &error);
+		std::vector<Frame> frames;
+		auto keep = [&](const Frame &f) { frames.push_back(f); };
+		analyzer->push(mono.data(), 777, 1, keep); // blocks not a multiple of four
+		analyzer->push(mono.data() + 777, static_cast<int64_t>(mono.size()) - 777, 1, keep);
+		analyzer->flush(keep);
+		CHECK(analyzer->sanitized_samples() == 3);
+		CHECK(identical(frames, analyse(settings, stereo, {300}, 2)));
+	}
 }
 
 TEST_CASE("silence gives finite, quiet, unvoiced frames") {

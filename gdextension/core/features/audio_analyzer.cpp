@@ -2,6 +2,7 @@
 
 #include "core/features/aubio_log.h"
 #include "core/features/halfband.h"
+#include "core/features/lanes.h"
 #include "core/features/real_fft.h"
 
 // For the peak picker and beat tracker that aubio_onset and aubio_tempo are made of.
@@ -9,10 +10,13 @@
 #include <aubio/aubio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace cadenza::features {
@@ -20,8 +24,8 @@ namespace cadenza::features {
 namespace {
 
 constexpr int mel_bands = 40;
-constexpr float max_amplitude = 16.0f; // samples beyond +-16 full scale count as +-16
-constexpr int input_block = 4096;	   // input samples taken at a time, at most
+constexpr float max_amplitude = 16.0f;					  // samples beyond +-16 full scale count as +-16
+constexpr int input_block = AudioAnalyzer::offline_block; // input samples taken at a time, at most
 constexpr float mfcc_max_hz = 8000.0f;
 constexpr float voiced_confidence = 0.8f; // YIN confidence above which a pitch is trusted
 constexpr float voiced_rms = 0.003f;	  // about -50 dBFS: quieter than this is not a note
@@ -56,25 +60,57 @@ float finite_or(float x, float fallback) {
 	return std::isfinite(x) ? x : fallback;
 }
 
-// aubio's "specflux" descriptor: the summed rises of the magnitudes since the previous spectrum,
-// which it keeps. Branch-free, in aubio's order, so the sums are the same to the bit.
-smpl_t spectral_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous) {
-	smpl_t sum = 0.0f;
-	for (uint_t k = 0; k < spectrum->length; ++k) {
-		const smpl_t rise = spectrum->norm[k] - previous[k];
-		sum += rise > 0.0f ? rise : 0.0f;
-		previous[k] = spectrum->norm[k];
+// to_analysis_rate() for mono, four samples at a time (lanes.h): each sample bounded to
+// +-max_amplitude, NaN and infinity as 0 and counted in `sanitized`, plus 0 as in the plain loop's
+// sum, to the bit. Returns how many samples it did, a multiple of four.
+int64_t bounded_mono(const float *in, int64_t count, float *out, int64_t &sanitized) {
+	using namespace lanes;
+	const Floats zero = {}, low = zero - max_amplitude, high = zero + max_amplitude;
+	Mask not_finite = {};
+	int64_t i = 0;
+	for (; i + width <= count; i += width) {
+		const Floats x = load(in + i);
+		const Mask finite = (bits(x) & 0x7f800000) != 0x7f800000; // exponent not all ones
+		not_finite -= ~finite;
+		const Floats bounded = select(x < low, low, select(x > high, high, x));
+		store(out + i, 0.0f + select(finite, bounded, zero));
 	}
-	return sum;
+	sanitized += not_finite[0] + not_finite[1] + not_finite[2] + not_finite[3];
+	return i;
 }
 
-// aubio's "hfc" descriptor: magnitudes weighted by bin number (from 1).
-smpl_t high_frequency_content(const cvec_t *spectrum) {
-	smpl_t sum = 0.0f;
+// aubio's "centroid" descriptor (cvec_centroid: the magnitude-weighted mean bin, 0 for silence) and
+// its "specflux" of one spectrum in one pass, each summed in aubio's order, so the same to the bit:
+// the three chains of additions overlap.
+void centroid_and_flux(const cvec_t *spectrum, std::vector<smpl_t> &previous, smpl_t &centroid, smpl_t &flux) {
+	smpl_t sum = 0.0f, weighted = 0.0f, rises = 0.0f;
 	for (uint_t k = 0; k < spectrum->length; ++k) {
-		sum += static_cast<smpl_t>(k + 1) * spectrum->norm[k];
+		const smpl_t x = spectrum->norm[k];
+		sum += x;
+		weighted += static_cast<smpl_t>(k) * x;
+		const smpl_t rise = x - previous[k];
+		rises += rise > 0.0f ? rise : 0.0f;
+		previous[k] = x;
 	}
-	return sum;
+	centroid = sum == 0.0f ? 0.0f : weighted / sum;
+	flux = rises;
+}
+
+// The hop's two detection functions in one pass over its spectrum, each summed in aubio's order, so
+// the same to the bit: aubio_onset's "hfc" of log(1 + magnitude) (cvec_logmag, then the magnitudes
+// weighted by bin number from 1) and aubio_tempo's "specflux" (the summed rises of the magnitudes
+// since the previous hop's, which it keeps). The flux's additions overlap the logarithms.
+void hop_novelty(const cvec_t *spectrum, std::vector<smpl_t> &previous, smpl_t &hfc, smpl_t &flux) {
+	smpl_t weighted = 0.0f, rises = 0.0f;
+	for (uint_t k = 0; k < spectrum->length; ++k) {
+		const smpl_t x = spectrum->norm[k];
+		weighted += static_cast<smpl_t>(k + 1) * std::log(1.0f * x + 1.0f);
+		const smpl_t rise = x - previous[k];
+		rises += rise > 0.0f ? rise : 0.0f;
+		previous[k] = x;
+	}
+	hfc = weighted;
+	flux = rises;
 }
 
 // aubio's ROUND, whose rounding the ported onset and tempo logic must keep.
@@ -96,7 +132,6 @@ public:
 		for (auto &h : halves_) {
 			h.assign(static_cast<size_t>(fft_.bins()), {});
 		}
-		sqdiff_.assign(half_, 0.0f);
 		running_.assign(half_, 0.0f);
 		yin_ = new_fvec(half_);
 	}
@@ -125,23 +160,23 @@ public:
 		std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
 		correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
 
-		// sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W), for each lag tau < W.
+		// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
+		// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two
+		// sums' chains of additions then overlap.
 		smpl_t head = 0.0f;
 		for (uint_t j = 0; j < half_; ++j) {
 			head += x[j] * x[j];
 		}
-		smpl_t moving = head;
-		for (uint_t tau = 0; tau < half_; ++tau) {
-			if (tau > 0) {
-				moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
-			}
-			sqdiff_[tau] = head + moving;
-		}
-		smpl_t *yin = yin_->data;
+		smpl_t *yin = yin_->data, *running = running_.data();
 		const smpl_t *correlation = fft_.samples(); // size_ times r(tau)
 		const smpl_t scale = 2.0f / static_cast<smpl_t>(size_);
-		for (uint_t tau = 0; tau < half_; ++tau) {
-			yin[tau] = sqdiff_[tau] - scale * correlation[tau];
+		smpl_t moving = head, sum = 0.0f;
+		yin[0] = (head + moving) - scale * correlation[0];
+		for (uint_t tau = 1; tau < half_; ++tau) {
+			moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
+			yin[tau] = (head + moving) - scale * correlation[tau];
+			sum += yin[tau];
+			running[tau] = sum;
 		}
 
 		const smpl_t period = dip(yin);
@@ -171,19 +206,23 @@ private:
 		fft_.inverse();
 	}
 
-	// The cumulative mean normalised difference, in place; the period at its first dip under the
-	// tolerance, else at its minimum, refined by a parabola (0 for none). aubio normalises as it
-	// searches; normalising first (the running sums, then the independent divisions) gives the
-	// same values and the same dip.
+	// The cumulative mean normalised difference, in place, from the running sums of the difference;
+	// the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
+	// for none). aubio normalises as it searches; normalising first gives the same values and the
+	// same dip.
 	smpl_t dip(smpl_t *yin) {
-		smpl_t *running = running_.data();
-		smpl_t sum = 0.0f;
-		for (uint_t tau = 1; tau < half_; ++tau) {
-			sum += yin[tau];
-			running[tau] = sum;
-		}
+		const smpl_t *running = running_.data();
 		yin[0] = 1.0f;
-		for (uint_t tau = 1; tau < half_; ++tau) {
+		// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
+		using namespace lanes;
+		const Floats one = Floats{} + 1.0f;
+		int tau = 1;
+		for (; tau + width <= static_cast<int>(half_); tau += width) {
+			const Floats r = load(running + tau), lags = Floats{0.0f, 1.0f, 2.0f, 3.0f} + static_cast<float>(tau);
+			const Mask nonzero = r != 0.0f;
+			store(yin + tau, select(nonzero, load(yin + tau) * (lags / select(nonzero, r, one)), one));
+		}
+		for (; tau < static_cast<int>(half_); ++tau) {
 			yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
 		}
 		for (uint_t period = 2; period + 3 < half_; ++period) {
@@ -201,7 +240,7 @@ private:
 	std::vector<smpl_t> window_;
 	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
 	uint_t newest_ = 0;
-	std::vector<smpl_t> sqdiff_, running_;
+	std::vector<smpl_t> running_; // running sums of the difference function
 	fvec_t *yin_ = nullptr;
 	uint_t peak_ = 0;
 };
@@ -242,12 +281,10 @@ struct AudioAnalyzer::Aubio {
 	// allocates scratch memory on every call, which the audio path must not.
 	std::vector<smpl_t> dct_matrix;
 	fvec_t *cepstrum;
-	aubio_specdesc_t *centroid;
-	fvec_t *descriptor;
 	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
 
 	// Hops: the spectrum onsets and tempo share, and each one's detection function state.
-	cvec_t *hop_spectrum, *compressed;
+	cvec_t *hop_spectrum;
 	std::vector<smpl_t> tempo_flux; // the previous hop's magnitudes
 	aubio_peakpicker_t *onset_peaks, *tempo_peaks;
 	fvec_t *onset_value, *tempo_value, *peak;
@@ -300,12 +337,9 @@ struct AudioAnalyzer::Aubio {
 					mel, static_cast<smpl_t>(sr), 0.0f, std::min(mfcc_max_hz, 0.5f * static_cast<float>(sr) - 1.0f));
 			sparse_bands(aubio_filterbank_get_coeffs(mel));
 		}
-		centroid = new_aubio_specdesc(const_cast<char_t *>("centroid"), window);
 		frame_flux.assign(bins, 0.0f);
-		descriptor = new_fvec(1);
 
 		hop_spectrum = new_cvec(window);
-		compressed = new_cvec(window);
 		// aubio_onset "default": high-frequency content of log(1 + magnitude), threshold 0.058,
 		// 50 ms between onsets, -70 dB silence, onset times moved back by 4.3 hops.
 		onset_peaks = new_aubio_peakpicker();
@@ -344,10 +378,7 @@ struct AudioAnalyzer::Aubio {
 		del(tempo_frames, del_fvec);
 		del(tempo_peaks, del_aubio_peakpicker);
 		del(onset_peaks, del_aubio_peakpicker);
-		del(compressed, del_cvec);
 		del(hop_spectrum, del_cvec);
-		del(descriptor, del_fvec);
-		del(centroid, del_aubio_specdesc);
 		del(cepstrum, del_fvec);
 		{
 			const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
@@ -373,9 +404,9 @@ struct AudioAnalyzer::Aubio {
 	}
 
 	bool complete() const {
-		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum && centroid &&
-			   descriptor && hop_spectrum && compressed && onset_peaks && tempo_peaks && tempo_frames &&
-			   tempo_candidates && beats && onset_value && tempo_value && peak && yin.complete();
+		return hop_buffer && ring && hann && fft.valid() && spectrum && mel && bands && dct && cepstrum &&
+			   hop_spectrum && onset_peaks && tempo_peaks && tempo_frames && tempo_candidates && beats && onset_value &&
+			   tempo_value && peak && yin.complete();
 	}
 
 	// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product
@@ -418,21 +449,28 @@ struct AudioAnalyzer::Aubio {
 		}
 	}
 
-	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`; their energy.
-	double magnitudes(cvec_t *out) {
-		double energy = 0.0;
+	// The magnitude spectrum of the Hann-windowed last `window` samples into `out`.
+	void magnitudes(cvec_t *out) {
 		const smpl_t *last = ring->data + ring_pos;
 		float *windowed = fft.samples();
 		for (uint_t i = 0; i < window; ++i) {
 			windowed[i] = last[i] * hann->data[i];
-			energy += static_cast<double>(last[i]) * last[i];
 		}
 		fft.forward();
 		const std::complex<float> *x = fft.spectrum();
 		for (uint_t k = 0; k < bins; ++k) {
 			out->norm[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
 		}
-		return energy;
+	}
+
+	// The energy of the last `window` samples (frames only: the hops do not need it).
+	double energy() const {
+		double sum = 0.0;
+		const smpl_t *last = ring->data + ring_pos;
+		for (uint_t i = 0; i < window; ++i) {
+			sum += static_cast<double>(last[i]) * last[i];
+		}
+		return sum;
 	}
 };
 
@@ -524,9 +562,22 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	const int64_t to_hop =
 			static_cast<int64_t>(a.hop - hop_fill_) * (int64_t{1} << a.decimator.stages()) - a.decimator.pending();
 	const int64_t n = std::min({count, frame_end(next_frame_) - samples_, to_hop, int64_t{input_block}});
-	float *mono = a.block.data();
+	float *analysed = a.block.data();
+	a.add(analysed, to_analysis_rate(interleaved, n, channels, analysed), hop_fill_);
+	samples_ += n;
+	if (hop_fill_ == static_cast<int>(a.hop)) {
+		float midi = 0.0f, confidence = 0.0f;
+		a.yin.push(a.hop_buffer, midi, confidence);
+		analyse_hop(midi, confidence);
+		hop_fill_ = 0;
+	}
+	return n;
+}
+
+int AudioAnalyzer::to_analysis_rate(const float *interleaved, int64_t count, int channels, float *out) {
 	const float scale = 1.0f / static_cast<float>(channels);
-	for (int64_t i = 0; i < n; ++i) {
+	int64_t i = channels == 1 ? bounded_mono(interleaved, count, out, sanitized_samples_) : 0;
+	for (; i < count; ++i) {
 		float sum = 0.0f;
 		for (int c = 0; c < channels; ++c) {
 			const float x = interleaved[i * channels + c];
@@ -537,34 +588,26 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 				++sanitized_samples_;
 			}
 		}
-		mono[i] = sum * scale;
+		out[i] = sum * scale;
 	}
-	a.add(mono, a.decimator.process(mono, static_cast<int>(n), mono), hop_fill_);
-	samples_ += n;
-	if (hop_fill_ == static_cast<int>(a.hop)) {
-		analyse_hop();
-		hop_fill_ = 0;
-	}
-	return n;
+	return aubio_->decimator.process(out, static_cast<int>(count), out);
 }
 
-void AudioAnalyzer::analyse_hop() {
+void AudioAnalyzer::analyse_hop(float midi, float confidence) {
 	Aubio &a = *aubio_;
 	a.magnitudes(a.hop_spectrum);
-	onset_hop(a);
-	tempo_hop(a);
-	float midi = 0.0f, confidence = 0.0f;
-	a.yin.push(a.hop_buffer, midi, confidence);
+	smpl_t hfc = 0.0f, flux = 0.0f;
+	hop_novelty(a.hop_spectrum, a.tempo_flux, hfc, flux);
+	onset_hop(a, hfc);
+	tempo_hop(a, flux);
 	pitch_ = finite_or(midi, 0.0f);
 	pitch_confidence_ = std::clamp(finite_or(confidence, 0.0f), 0.0f, 1.0f);
 }
 
 // aubio_onset_do on the shared spectrum: a peak of the detection function is an onset unless the
 // hop is silent or it comes within minioi of the last one; onset times are moved back by the delay.
-void AudioAnalyzer::onset_hop(Aubio &a) {
-	std::copy_n(a.hop_spectrum->norm, a.bins, a.compressed->norm);
-	cvec_logmag(a.compressed, 1.0f);
-	a.onset_value->data[0] = high_frequency_content(a.compressed);
+void AudioAnalyzer::onset_hop(Aubio &a, float hfc) {
+	a.onset_value->data[0] = hfc;
 	aubio_peakpicker_do(a.onset_peaks, a.onset_value, a.peak);
 	bool onset = false;
 	if (a.peak->data[0] > 0.0f) {
@@ -605,8 +648,8 @@ void AudioAnalyzer::onset_hop(Aubio &a) {
 
 // aubio_tempo_do on the shared spectrum: the peak-picked detection function fills a window that
 // the beat tracker reads every quarter window; a beat is due when the hop reaches a predicted one.
-void AudioAnalyzer::tempo_hop(Aubio &a) {
-	a.tempo_value->data[0] = spectral_flux(a.hop_spectrum, a.tempo_flux);
+void AudioAnalyzer::tempo_hop(Aubio &a, float flux) {
+	a.tempo_value->data[0] = flux;
 	if (a.tempo_block == static_cast<sint_t>(a.tempo_step) - 1) {
 		aubio_beattracking_do(a.beats, a.tempo_frames, a.tempo_candidates);
 		smpl_t *frames = a.tempo_frames->data;
@@ -652,14 +695,16 @@ void AudioAnalyzer::compute_frame() {
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
-	const double energy = a.magnitudes(a.spectrum);
+	a.magnitudes(a.spectrum);
+	const double energy = a.energy();
 	a.cepstra();
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = finite_or(a.cepstrum->data[i], 0.0f);
 	}
-	aubio_specdesc_do(a.centroid, a.spectrum, a.descriptor);
-	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(a.descriptor->data[0] * sr / a.window), 0.0f);
-	f[Channel::SpectralFlux] = finite_or(spectral_flux(a.spectrum, a.frame_flux), 0.0f);
+	smpl_t centroid = 0.0f, flux = 0.0f;
+	centroid_and_flux(a.spectrum, a.frame_flux, centroid, flux);
+	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(centroid * sr / a.window), 0.0f);
+	f[Channel::SpectralFlux] = finite_or(flux, 0.0f);
 
 	const auto rms = static_cast<float>(std::sqrt(energy / a.window));
 	f[Channel::Rms] = rms;
@@ -735,6 +780,158 @@ void AudioAnalyzer::finish_frame(Frame &frame) {
 									   2.0f * (coefficient(centre + 2, i) - coefficient(centre - 2, i))) /
 							   10.0f;
 	}
+}
+
+namespace {
+
+// An input block at the analysis rate, with the pitch of every hop completed in it, on its way
+// from analyse_offline()'s reading thread to its analysing one.
+struct AnalysedBlock {
+	std::vector<float> samples; // `count` of them used
+	int count = 0;
+	int64_t input_end = 0;						  // input sample frames read up to the block's end
+	std::vector<std::pair<float, float>> pitches; // (MIDI note, confidence) of each hop, oldest first
+	bool last = false;							  // the stream ends with it
+};
+
+// One writer, one reader, no lock: each side waits (std::atomic::wait) only on a full or empty ring.
+class BlockRing {
+public:
+	BlockRing(int blocks, int samples, int hops) : blocks_(static_cast<size_t>(blocks)) {
+		for (AnalysedBlock &block : blocks_) {
+			block.samples.resize(static_cast<size_t>(samples));
+			block.pitches.reserve(static_cast<size_t>(hops));
+		}
+	}
+
+	// The writer's next block; null once the reader has given up.
+	AnalysedBlock *to_fill() {
+		const int64_t written = written_.load(std::memory_order_relaxed);
+		for (int64_t taken = taken_.load(std::memory_order_acquire); written - taken == size();
+				taken = taken_.load(std::memory_order_acquire)) {
+			taken_.wait(taken, std::memory_order_acquire);
+		}
+		return abandoned_.load(std::memory_order_acquire) ? nullptr : &blocks_[static_cast<size_t>(written % size())];
+	}
+	void filled() {
+		written_.fetch_add(1, std::memory_order_release);
+		written_.notify_one();
+	}
+
+	const AnalysedBlock &to_take() {
+		const int64_t taken = taken_.load(std::memory_order_relaxed);
+		for (int64_t written = written_.load(std::memory_order_acquire); written == taken;
+				written = written_.load(std::memory_order_acquire)) {
+			written_.wait(written, std::memory_order_acquire);
+		}
+		return blocks_[static_cast<size_t>(taken % size())];
+	}
+	void taken() {
+		taken_.fetch_add(1, std::memory_order_release);
+		taken_.notify_one();
+	}
+	// The reader stops early (on_frame threw): the writer's wait for room ends, with no block.
+	void abandon() {
+		abandoned_.store(true, std::memory_order_release);
+		taken_.fetch_add(size(), std::memory_order_release);
+		taken_.notify_one();
+	}
+
+private:
+	int64_t size() const { return static_cast<int64_t>(blocks_.size()); }
+
+	std::vector<AnalysedBlock> blocks_;
+	std::atomic<int64_t> written_{0}, taken_{0};
+	std::atomic<bool> abandoned_{false};
+};
+
+} // namespace
+
+// The reading thread does what consume() does before the hop's analysis (the input stage) and
+// the pitch tracker, which needs nothing but the hop's samples; the calling thread takes the
+// samples through the same hop and frame boundaries as push() and gets each hop's pitch from
+// the block that completed it. Both count analysis-rate samples from the same origin, so hops
+// fall at the same samples on both sides.
+void AudioAnalyzer::analyse_offline(
+		int channels, const Reader &read, const std::function<void(const Frame &)> &on_frame) {
+	Aubio &a = *aubio_;
+	const int stages = a.decimator.stages();
+	const int hop = static_cast<int>(a.hop);
+	BlockRing ring(16, input_block, input_block / hop + 1);
+	std::thread reader([&, hop_fill = hop_fill_, input_end = samples_]() mutable {
+		std::vector<float> input(static_cast<size_t>(input_block) * static_cast<size_t>(channels));
+		const std::unique_ptr<fvec_t, void (*)(fvec_t *)> pitch_hop(new_fvec(a.hop), &del_fvec);
+		std::copy_n(a.hop_buffer->data, hop_fill, pitch_hop->data);
+		for (bool last = false; !last;) {
+			AnalysedBlock *block = ring.to_fill();
+			if (!block) {
+				return;
+			}
+			const int64_t got = std::max<int64_t>(0, read(input.data(), input_block));
+			last = got == 0;
+			block->count = to_analysis_rate(input.data(), got, channels, block->samples.data());
+			input_end += got;
+			block->input_end = input_end;
+			block->last = last;
+			block->pitches.clear();
+			for (int i = 0; i < block->count;) {
+				const int n = std::min(block->count - i, hop - hop_fill);
+				std::copy_n(block->samples.data() + i, n, pitch_hop->data + hop_fill);
+				hop_fill += n;
+				i += n;
+				if (hop_fill == hop) {
+					float midi = 0.0f, confidence = 0.0f;
+					a.yin.push(pitch_hop.get(), midi, confidence);
+					block->pitches.emplace_back(midi, confidence);
+					hop_fill = 0;
+				}
+			}
+			ring.filled();
+		}
+	});
+	// Frame k is due once the input holds its audio; its analysis-rate samples then end at
+	// frame_end(k) >> stages, with every hop completed up to there analysed, as in push().
+	auto frame_at = [&](int64_t input_end) {
+		const int64_t end = frame_end(next_frame_);
+		return end <= input_end && end >> stages == a.analysed;
+	};
+	try {
+		for (bool last = false; !last;) {
+			const AnalysedBlock &block = ring.to_take();
+			last = block.last;
+			const float *x = block.samples.data();
+			size_t pitch = 0;
+			for (int left = block.count;;) {
+				while (frame_at(block.input_end)) {
+					compute_frame();
+					while (const Frame *frame = pop_frame()) {
+						on_frame(*frame);
+					}
+				}
+				if (left == 0) {
+					break;
+				}
+				const int n = static_cast<int>(
+						std::min<int64_t>({left, hop - hop_fill_, (frame_end(next_frame_) >> stages) - a.analysed}));
+				a.add(x, n, hop_fill_);
+				x += n;
+				left -= n;
+				if (hop_fill_ == hop) {
+					analyse_hop(block.pitches[pitch].first, block.pitches[pitch].second);
+					++pitch;
+					hop_fill_ = 0;
+				}
+			}
+			samples_ = block.input_end;
+			ring.taken();
+		}
+	} catch (...) {
+		ring.abandon();
+		reader.join();
+		throw;
+	}
+	reader.join();
+	flush(on_frame);
 }
 
 } // namespace cadenza::features

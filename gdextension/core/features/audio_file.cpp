@@ -1,9 +1,11 @@
 #include "core/features/audio_file.h"
 
 #include "core/features/aubio_log.h"
+#include "core/features/wav_source.h"
 
 #include <aubio/aubio.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -55,38 +57,52 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	route_aubio_log();
 	take_aubio_errors();
 	constexpr uint_t block = 4096;
+	// Plain PCM WAV is read directly (the same samples as aubio's source, faster); the rest by aubio.
+	const std::unique_ptr<WavSource> wav = WavSource::open(path);
 	const std::unique_ptr<aubio_source_t, void (*)(aubio_source_t *)> source(
-			new_aubio_source(path.c_str(), 0, block), &del_aubio_source);
-	if (!source) {
+			wav ? nullptr : new_aubio_source(path.c_str(), 0, block), &del_aubio_source);
+	if (!wav && !source) {
 		const std::string why = take_aubio_errors();
 		*error = "cannot read audio from '" + path + "'" + (why.empty() ? "" : ": " + why);
 		return false;
 	}
-	const int64_t sample_rate = aubio_source_get_samplerate(source.get());
-	const int64_t duration = aubio_source_get_duration(source.get());
+	const int64_t sample_rate = wav ? wav->sample_rate() : aubio_source_get_samplerate(source.get());
+	const int64_t duration = wav ? wav->declared_frames() : aubio_source_get_duration(source.get());
 	std::string why;
 	auto analyzer = AudioAnalyzer::create({sample_rate, frame_rate, delta}, &why);
 	if (!analyzer) {
 		*error = "'" + path + "': " + why;
 		return false;
 	}
-	const std::unique_ptr<fvec_t, void (*)(fvec_t *)> buffer(new_fvec(block), &del_fvec);
 	AudioFileSummary result;
 	result.sample_rate = sample_rate;
 	auto count = [&](const Frame &frame) {
 		++result.frames;
 		on_frame(frame);
 	};
-	uint_t read = block;
-	while (read == block) {
-		aubio_source_do(source.get(), buffer.get(), &read);
-		analyzer->push(buffer->data, read, 1, count);
+	// Both sources downmix to mono; they decode on the analyser's reading thread, straight into the
+	// analyser's block.
+	static_assert(block == AudioAnalyzer::offline_block);
+	bool ended = false;
+	auto read = [&](float *mono, int64_t) -> int64_t {
+		if (ended) {
+			return 0;
+		}
+		uint_t read = 0;
+		if (wav) {
+			read = static_cast<uint_t>(wav->read(mono, block));
+		} else {
+			fvec_t into{block, mono};
+			aubio_source_do(source.get(), &into, &read);
+		}
+		ended = read < block;
 		result.samples += read;
 		if (duration > 0) {
 			progress(std::min(1.0, static_cast<double>(result.samples) / static_cast<double>(duration)));
 		}
-	}
-	analyzer->flush(count);
+		return read;
+	};
+	analyzer->analyse_offline(1, read, count);
 	result.sanitized_samples = analyzer->sanitized_samples();
 	result.window_seconds = analyzer->window_seconds();
 	result.analysis_rate = analyzer->analysis_rate();
@@ -95,7 +111,7 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 		*summary = result;
 	}
 	// A file shorter than its header says was cut off: its features would be silently short.
-	const int64_t declared = wav_declared_frames(path);
+	const int64_t declared = wav ? wav->declared_frames() : wav_declared_frames(path);
 	if (declared > result.samples) {
 		*error = "'" + path + "' is cut off: its header promises " + std::to_string(declared) + " samples, only " +
 				 std::to_string(result.samples) + " are there";

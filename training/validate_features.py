@@ -41,6 +41,7 @@ import sys
 import time
 import wave
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -842,6 +843,30 @@ def make_material(quick: bool, sampled: bool):
     return mfcc_pieces, pitch_pieces, beat_pieces
 
 
+def traumerei(cli: Path, work: Path) -> Piece:
+    """The demo's Träumerei as the build plays it (FluidR3's sampled piano, cadenza-cli render), with
+    rubato: ritardandi at the phrase ends and two fermatas. Its beats are annotated by its own score:
+    every quarter note, timed by the tempo map tools/score_to_midi.py writes into the MIDI file."""
+    import importlib.util
+    import librosa
+
+    tools = Path(__file__).resolve().parent.parent / "tools"
+    spec = importlib.util.spec_from_file_location("score_to_midi", tools / "score_to_midi.py")
+    score_to_midi = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(score_to_midi)
+    score = score_to_midi.parse_score(score_to_midi.DEFAULT_SCORE.read_text())
+    _, occurrences = score_to_midi.performance(score)
+    changes = score_to_midi.tempo_changes(score, occurrences)
+    quarters = int(sum(score.bar_beats(bar) for bar, _ in occurrences))
+    beats = np.array([score_to_midi.seconds_at(changes, Fraction(k)) for k in range(quarters)])
+    wav = work / "traumerei_rendered.wav"
+    subprocess.run([str(cli), "render", str(score_to_midi.DEFAULT_OUT), "--out", str(wav), "--quiet"], check=True)
+    y, sr = librosa.load(wav, sr=None, mono=True)
+    return Piece("Träumerei (FluidR3 piano, rubato)", sr, y, beats=beats,
+                 description="the demo's piece rendered by cadenza-cli render; beats from its score's tempo map "
+                             "(♩ = 72 with ritardandi and fermatas)")
+
+
 def pink_bursts(sr: int, duration: float, rng) -> np.ndarray:
     n = int(duration * sr)
     white = np.fft.rfft(rng.standard_normal(n))
@@ -860,6 +885,8 @@ def run_suite(cli: Path, work: Path, quick: bool = False, sampled: bool | None =
         sampled = fluidsynth_usable()
     started = time.time()
     mfcc_pieces, pitch_pieces, beat_pieces = make_material(quick, sampled)
+    if sampled and not quick:
+        beat_pieces.append(traumerei(cli, work))
     cache: dict[str, Features] = {}
 
     def features_of(piece: Piece) -> Features:

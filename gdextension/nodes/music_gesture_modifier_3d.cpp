@@ -89,8 +89,10 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.group("Model");
 	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
 	b.group("Mix");
-	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE, "GestureProfile"}, "set_profile", "get_profile");
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
+	// Every gesture's slider lives in the profile, so characters can share and swap them as resources.
+	b.group("Gestures");
+	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE, "GestureProfile"}, "set_profile", "get_profile");
 	b.group("Body");
 	b.property({"bone_map", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_bone_map", "get_bone_map");
 	b.group("Debug");

@@ -100,6 +100,7 @@ func test_property_list_has_range_hints_groups_and_subgroups():
 	assert_ne(expressiveness.usage & PROPERTY_USAGE_EDITOR, 0, "shown in the inspector")
 	assert_eq(_group_of(modifier, "expressiveness"), ["Mix", ""])
 	assert_eq(_group_of(modifier, "source"), ["Source", ""])
+	assert_eq(_group_of(modifier, "profile"), ["Gestures", ""])
 	var profile := GestureProfile.new()
 	assert_eq(_group_of(profile, "mix_head"), ["Mix", ""])
 	assert_eq(_group_of(profile, "breathing_depth_degrees"), ["Gestures", "Breathing"])

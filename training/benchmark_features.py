@@ -23,7 +23,6 @@ Prints figures; it is not a test and asserts nothing. In one run, on one synthes
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import platform
@@ -37,16 +36,8 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 
-
-def load_validator():
-    spec = importlib.util.spec_from_file_location("validate_features", REPO / "training" / "validate_features.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-V = load_validator()
+sys.path.insert(0, str(REPO))  # run as a script, the repository is not on the path
+from training import validate_features as V  # noqa: E402  the validation's material and engine call
 
 
 def make_music(path: Path, sr: int, seconds: float, seed: int = 7) -> None:

@@ -21,7 +21,6 @@ FluidSynth is usable, the FluidR3 band and cello and piano melodies and Traumere
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import subprocess
 import sys
@@ -31,16 +30,8 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 
-
-def load_validator():
-    spec = importlib.util.spec_from_file_location("validate_features", REPO / "training" / "validate_features.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-V = load_validator()
+sys.path.insert(0, str(REPO))  # run as a script, the repository is not on the path
+from training import validate_features as V  # noqa: E402  the validation's material and engine call
 
 
 def write_audio(path: Path, y: np.ndarray, sr: int, subtype: str) -> None:

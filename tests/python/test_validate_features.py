@@ -10,30 +10,19 @@ melody: 0% gross errors against pyin and against the notes, voicing agreement 0.
 beat F-measure 0.98; the 20 s band with swing and 2% drift: tempo +1.4%, F 0.98.
 """
 
-import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
-
 pytest.importorskip("librosa")
 pytest.importorskip("mir_eval")
 
+from training import validate_features as validator  # noqa: E402  needs librosa
 
-def load_validator():
-    spec = importlib.util.spec_from_file_location("validate_features", REPO / "training" / "validate_features.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
 def results(cli, tmp_path_factory):
-    validator = load_validator()
     return validator.run_suite(cli, tmp_path_factory.mktemp("validation"), quick=True, log=lambda *_: None)
 
 
@@ -97,7 +86,6 @@ def test_beats_of_a_band_with_swing_and_drift(results):
 
 
 def test_the_report_renders(results):
-    validator = load_validator()
     text = "\n".join(validator.report_lines(results))
     assert "## (a) MFCC" in text and "## (b) Pitch" in text and "## (c) Tempo" in text
     assert not any(np.isnan(c) for m in results["mfcc"] for c in m["matched_corr"])

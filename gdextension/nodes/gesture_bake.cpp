@@ -8,10 +8,6 @@
 
 namespace cadenza {
 
-namespace {
-constexpr double frame_rate = 100.0; // the feature engine's, as the modifier runs it
-}
-
 void GestureBake::bind_members(gd::ClassBinder<GestureBake> &b) {
 	using Self = GestureBake;
 	b.method("process", &Self::process, {"max_msec"}, {gd::Variant(10.0)});
@@ -24,10 +20,11 @@ void GestureBake::bind_members(gd::ClassBinder<GestureBake> &b) {
 void GestureBake::start(Setup setup) {
 	retarget_.bind(setup.skeleton, setup.bone_map);
 	fps_ = setup.fps;
+	frame_rate_ = static_cast<double>(setup.frame_rate);
 	model_ = std::move(setup.model);
-	analysis_ = std::make_unique<StreamAnalysis>(setup.stream, static_cast<int64_t>(frame_rate),
-			static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
-	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate, setup.profile);
+	analysis_ = std::make_unique<StreamAnalysis>(
+			setup.stream, setup.frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate_, setup.profile);
 	engine_->set_performance_length(analysis_->length_seconds());
 
 	animation_ = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
@@ -95,7 +92,7 @@ void GestureBake::finish() {
 
 void GestureBake::add_key() {
 	const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
-	const gestures::BodyOffsets offsets = engine_->offsets_at(t - 1.0 / frame_rate);
+	const gestures::BodyOffsets offsets = engine_->offsets_at(t - 1.0 / frame_rate_);
 	for (size_t j = 0; j < tracks_.size(); ++j) {
 		if (tracks_[j] >= 0) {
 			animation_->rotation_track_insert_key(

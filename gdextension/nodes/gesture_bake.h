@@ -28,6 +28,7 @@ public:
 		std::unique_ptr<model::GestureModel> model; // null: procedural only
 		gd::Ref<gd::AudioStream> stream;			// with a length
 		int64_t fps = 30;
+		int64_t frame_rate = 100; // feature frames per second, as the modifier steps them
 	};
 	// Reads the skeleton and starts analysing; on a new instance, main thread.
 	void start(Setup setup);
@@ -54,6 +55,7 @@ private:
 	std::array<int64_t, body::joint_count> tracks_{};
 	int64_t hips_position_track_ = -1;
 	int64_t fps_ = 30;
+	double frame_rate_ = 100.0;
 	int64_t keys_ = 0, next_key_ = 0, next_frame_ = 0;
 	bool finished_ = true; // until started
 };

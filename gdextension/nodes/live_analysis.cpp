@@ -1,10 +1,10 @@
 #include "nodes/live_analysis.h"
 
+#include "nodes/shared_registry.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
-#include <mutex>
 
 namespace cadenza {
 
@@ -27,32 +27,26 @@ std::pair<int64_t, int64_t> find_effect(gd::AudioServer audio, GDExtensionObject
 } // namespace
 
 std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, int64_t frame_rate, std::string *error) {
-	// Taken when a modifier starts listening to a bus, never per frame.
-	static std::mutex mutex;
-	static std::map<std::string, std::weak_ptr<LiveAnalysis>> analyses;
-	const std::lock_guard lock(mutex);
-	std::erase_if(analyses, [](const auto &entry) { return entry.second.expired(); });
+	static SharedRegistry<std::pair<std::string, int64_t>, LiveAnalysis> analyses;
 	const std::string name = bus.utf8();
-	if (auto existing = analyses[name].lock(); existing && existing->analyzer_->settings().frame_rate == frame_rate) {
-		return existing;
-	}
-	gd::AudioServer audio = gd::AudioServer::singleton();
-	const int64_t index = audio.get_bus_index(bus);
-	if (index < 0) {
-		*error = "there is no audio bus '" + name + "'";
-		return nullptr;
-	}
-	auto analyzer = features::AudioAnalyzer::create(
-			{static_cast<int64_t>(std::lround(audio.get_mix_rate())), frame_rate, features::DeltaMode::Causal}, error);
-	if (!analyzer) {
-		return nullptr;
-	}
-	auto capture = gd::create_ref<gd::AudioEffectCapture>(gd::AudioEffectCapture::get_class_static());
-	capture->set_buffer_length(static_cast<float>(capture_seconds));
-	audio.add_bus_effect(index, gd::Ref<gd::AudioEffect>(*capture));
-	auto analysis = std::make_shared<LiveAnalysis>(std::move(analyzer), std::move(capture), bus);
-	analyses[name] = analysis;
-	return analysis;
+	return analyses.get({name, frame_rate}, [&]() -> std::shared_ptr<LiveAnalysis> {
+		gd::AudioServer audio = gd::AudioServer::singleton();
+		const int64_t index = audio.get_bus_index(bus);
+		if (index < 0) {
+			*error = "there is no audio bus '" + name + "'";
+			return nullptr;
+		}
+		auto analyzer = features::AudioAnalyzer::create(
+				{static_cast<int64_t>(std::lround(audio.get_mix_rate())), frame_rate, features::DeltaMode::Causal},
+				error);
+		if (!analyzer) {
+			return nullptr;
+		}
+		auto capture = gd::create_ref<gd::AudioEffectCapture>(gd::AudioEffectCapture::get_class_static());
+		capture->set_buffer_length(static_cast<float>(capture_seconds));
+		audio.add_bus_effect(index, gd::Ref<gd::AudioEffect>(*capture));
+		return std::make_shared<LiveAnalysis>(std::move(analyzer), std::move(capture), bus);
+	});
 }
 
 LiveAnalysis::LiveAnalysis(std::unique_ptr<features::AudioAnalyzer> analyzer, gd::Ref<gd::AudioEffectCapture> capture,

@@ -554,7 +554,8 @@ gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
 	}
 	std::string model_error;
 	GestureBake::Setup setup{skeleton, bone_map_, effective_profile(),
-			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, fps};
+			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, fps,
+			frame_rate};
 	auto bake = gd::create_ref<gd::RefCounted>(GestureBake::get_class_static());
 	gd::instance_of<GestureBake>(bake.ptr())->start(std::move(setup));
 	return bake;

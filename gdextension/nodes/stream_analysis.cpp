@@ -1,11 +1,11 @@
 #include "nodes/stream_analysis.h"
 
 #include "core/features/audio_analyzer.h"
+#include "nodes/shared_registry.h"
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <mutex>
+#include <tuple>
 
 namespace cadenza {
 
@@ -24,18 +24,9 @@ StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t f
 
 std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(
 		const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) {
-	// Taken when a modifier meets a new stream, never per frame.
-	static std::mutex mutex;
-	static std::map<GDExtensionObjectPtr, std::weak_ptr<StreamAnalysis>> analyses;
-	const std::lock_guard lock(mutex);
-	std::erase_if(analyses, [](const auto &entry) { return entry.second.expired(); });
-	if (auto existing = analyses[stream.ptr()].lock();
-			existing && existing->frame_rate_ == frame_rate && existing->sample_rate_ == sample_rate) {
-		return existing;
-	}
-	auto analysis = std::make_shared<StreamAnalysis>(stream, frame_rate, sample_rate);
-	analyses[stream.ptr()] = analysis;
-	return analysis;
+	static SharedRegistry<std::tuple<GDExtensionObjectPtr, int64_t, double>, StreamAnalysis> analyses;
+	return analyses.get({stream.ptr(), frame_rate, sample_rate},
+			[&] { return std::make_shared<StreamAnalysis>(stream, frame_rate, sample_rate); });
 }
 
 StreamAnalysis::~StreamAnalysis() {

@@ -1,0 +1,35 @@
+// One object per key, shared by everything that uses it: made on first use, freed with its last
+// user. One feature engine per music source, however many characters listen to it. Taken when a
+// user starts listening to something new, never per frame.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace cadenza {
+
+template <typename Key, typename T> class SharedRegistry {
+public:
+	// The object for `key` while anything holds it, else what make() returns (kept unless null).
+	template <typename Make> std::shared_ptr<T> get(const Key &key, Make &&make) {
+		const std::lock_guard lock(mutex_);
+		std::erase_if(objects_, [](const auto &entry) { return entry.second.expired(); });
+		if (const auto found = objects_.find(key); found != objects_.end()) {
+			if (auto existing = found->second.lock()) {
+				return existing;
+			}
+		}
+		std::shared_ptr<T> made = make();
+		if (made) {
+			objects_[key] = made;
+		}
+		return made;
+	}
+
+private:
+	std::mutex mutex_;
+	std::map<Key, std::weak_ptr<T>> objects_;
+};
+
+} // namespace cadenza

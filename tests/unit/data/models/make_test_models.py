@@ -41,7 +41,7 @@ def model(name="linear", features=("features", ["N", 2]), state=("state", ["N", 
         "cadenza.rest_pose": ",".join(f"{v:g}" for v in REST_POSE),
         "cadenza.name": name,
         "cadenza.description": "a test model with known arithmetic, not trained",
-        "cadenza.licence": "GPL-2.0-or-later",
+        "cadenza.licence": "GPL-3.0-or-later",
     }
     meta.update(metadata or {})
     meta = {k: v for k, v in meta.items() if v is not None}

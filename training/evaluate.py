@@ -50,6 +50,7 @@ from scipy.spatial.transform import Rotation
 from .atomic import replacing, write_json
 from .engine_features import default_cli
 from .models import COORDS
+from .motion import joint_speed, mean_derivative, moving_joints, window_speeds
 from .skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS
 from .take import load_take
 from .train import MODELS, REPO, geometric_median, load_model, load_set, training_frames
@@ -58,25 +59,10 @@ FREEZE_SPEED = 0.02  # m/s, mean over the 13 moving joints
 KINEMATIC_SMOOTHING = 0.08  # s
 BEAT_SIGMA = 0.1  # s
 REFERENCE_SMOOTHING = 1 / 30  # s, one frame of the source video
-MOVING = [i for i, name in enumerate(JOINTS) if name != "Hips"]
-
-
-def _joints(positions):
-    return np.asarray(positions, dtype=np.float64).reshape(len(positions), len(JOINTS), 3)[:, MOVING]
 
 
 def ape(pred, truth):
-    return float(np.linalg.norm(_joints(pred) - _joints(truth), axis=-1).mean())
-
-
-def mean_derivative(positions, fps, order):
-    """Mean norm per joint and frame of the `order`-th finite difference, in metres / s^order."""
-    return float(np.linalg.norm(np.diff(_joints(positions), n=order, axis=0), axis=-1).mean() * fps ** order)
-
-
-def joint_speed(positions, fps):
-    """Mean joint speed (m/s) of each frame step: (frames - 1,)."""
-    return np.linalg.norm(np.diff(_joints(positions), axis=0), axis=-1).mean(axis=1) * fps
+    return float(np.linalg.norm(moving_joints(pred) - moving_joints(truth), axis=-1).mean())
 
 
 def kinematic_beats(positions, fps, smoothing=KINEMATIC_SMOOTHING):
@@ -96,13 +82,6 @@ def beat_alignment(kinematic, music, sigma=BEAT_SIGMA):
         return 0.0
     d = np.abs(music[:, None] - kinematic[None, :]).min(axis=1)
     return float(np.exp(-d ** 2 / (2 * sigma ** 2)).mean())
-
-
-def window_speeds(positions, fps, statistic=np.mean, window=1.0):
-    """`statistic` of the mean joint speed over each whole 1 s window."""
-    speed = joint_speed(positions, fps)
-    size = int(round(window * fps))
-    return statistic(speed[:len(speed) // size * size].reshape(-1, size), axis=1)
 
 
 def freeze_fraction(pred, truth, fps, threshold=FREEZE_SPEED):

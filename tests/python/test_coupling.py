@@ -1,0 +1,144 @@
+"""training.coupling on motion whose relation to the notes is known: a nod whose still points fall
+on the notes, the same nod half a beat late, motion that ignores the notes, motion whose speed
+follows the note density, a pose that stops; and the notes of a MIDI file through the engine."""
+
+import mido
+import numpy as np
+import pytest
+from scipy.ndimage import gaussian_filter1d
+
+from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets
+from training.engine_features import default_cli
+from training.skeleton import rest_positions
+
+FPS = 30.0
+
+
+def nodding(times, fps=FPS, amplitude=0.05, period=1.0):
+    """The rest pose with the head joints swinging along z as cos(2 pi t / period): the speed is 0
+    (a kinematic beat) every half period from t = 0."""
+    t = np.asarray(times)
+    positions = np.repeat(rest_positions().reshape(1, 14, 3), len(t), axis=0).astype(float)
+    positions[:, 4:6, 2] += amplitude * np.cos(2 * np.pi * t / period)[:, None]
+    return positions
+
+
+def beats_120(seconds):
+    return np.arange(0.0, seconds, 0.5)
+
+
+def test_merged_onsets_make_a_chord_one_event_with_its_loudest_velocity():
+    times, velocities = merge_onsets([0.0, 0.02, 0.049, 0.2, 0.26], [0.3, 0.9, 0.5, 0.4, 0.6])
+    assert times.tolist() == [0.0, 0.2, 0.26]
+    assert velocities.tolist() == [0.9, 0.4, 0.6]
+
+
+def test_alignment_scores_distance_in_frames():
+    assert alignment([10, 20], [10, 20]) == pytest.approx(1.0)
+    assert alignment([13], [10, 40]) == pytest.approx(np.exp(-9 / 18))  # 3 frames: exp(-1/2)
+    assert alignment([], [1]) == 0.0
+
+
+def test_a_nod_still_on_every_beat_is_far_above_random_and_half_a_beat_late_is_below():
+    seconds = 30
+    t = np.arange(int(seconds * FPS)) / FPS
+    beats = beats_120(seconds)
+    on_beat = coupling(nodding(t), FPS, beats, np.full(len(beats), 0.7))
+    late = coupling(nodding(t - 0.25), FPS, beats, np.full(len(beats), 0.7))
+    assert on_beat["ba"] > 0.9 and on_beat["z"] > 5, on_beat
+    assert late["ba"] < on_beat["random_mean"] and late["z"] < -3, late
+    assert on_beat["frozen_share"] == 0.0
+
+
+def test_motion_that_ignores_the_music_is_not_called_aligned():
+    rng = np.random.default_rng(7)
+    frames = int(60 * FPS)
+    wander = np.cumsum(rng.normal(0, 1, (frames, 14, 3)), axis=0)
+    positions = rest_positions().reshape(1, 14, 3) + 0.001 * gaussian_smooth(wander, 4)
+    onsets = np.sort(rng.uniform(0, 60, 120))
+    result = coupling(positions, FPS, onsets, rng.uniform(0.2, 1.0, len(onsets)))
+    assert abs(result["z"]) < 3, result
+    assert abs(result["r_speed_density"]) < 0.5 and abs(result["r_speed_velocity"]) < 0.5, result
+
+
+def gaussian_smooth(values, sigma):
+    return gaussian_filter1d(values, sigma, axis=0)
+
+
+def test_speed_that_follows_the_note_density_and_loudness_correlates_with_both():
+    # 40 s: each second has n notes of velocity n / 8 and the nod is n times as wide.
+    rng = np.random.default_rng(3)
+    counts = rng.integers(0, 8, 40)
+    onsets = np.concatenate([s + (np.arange(n) + 0.5) / max(n, 1) for s, n in enumerate(counts)])
+    velocities = np.concatenate([np.full(n, n / 8) for n in counts])
+    t = np.arange(int(40 * FPS)) / FPS
+    amplitude = gaussian_smooth(np.repeat(counts, int(FPS)).astype(float), 3) * 0.01 + 1e-4
+    positions = nodding(t, amplitude=1.0)
+    rest = rest_positions().reshape(14, 3)
+    positions[:, 4:6, 2] = rest[4:6, 2] + amplitude[:, None] * np.cos(2 * np.pi * t * 2)[:, None]
+    result = coupling(positions, FPS, onsets, velocities)
+    assert result["r_speed_density"] > 0.8 and result["r_speed_velocity"] > 0.8, result
+    steady = coupling(nodding(t), FPS, onsets, velocities)
+    assert abs(steady["r_speed_density"]) < 0.3, steady
+
+
+def test_a_pose_that_stops_is_counted_frozen():
+    t = np.arange(int(20 * FPS)) / FPS
+    positions = nodding(t)
+    stop = (t >= 8) & (t < 14)
+    positions[stop] = positions[np.flatnonzero(stop)[0]]
+    result = coupling(positions, FPS, beats_120(20), np.full(40, 0.5))
+    assert result["frozen_share"] == pytest.approx(3 / 10)  # the windows 8-10, 10-12 and 12-14 s of ten
+
+
+def test_bad_motion_is_refused_with_a_reason():
+    t = np.arange(int(10 * FPS)) / FPS
+    with pytest.raises(ValueError, match="too short"):
+        coupling(nodding(t[:30]), FPS, [0.5], [0.5])
+    broken = nodding(t)
+    broken[5, 3, 1] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        coupling(broken, FPS, [0.5], [0.5])
+    with pytest.raises(ValueError, match="no note onsets"):
+        coupling(nodding(t), FPS, [], [])
+
+
+def write_midi(path, notes, bpm=120):
+    """notes: (start beat, length in beats, key, velocity)."""
+    file = mido.MidiFile(ticks_per_beat=480)
+    track = mido.MidiTrack()
+    file.tracks.append(track)
+    track.append(mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(bpm), time=0))
+    events = sorted([(round(s * 480), 1, mido.Message("note_on", note=k, velocity=v)) for s, _, k, v in notes] +
+                    [(round((s + d) * 480), 0, mido.Message("note_off", note=k, velocity=0)) for s, d, k, _ in notes],
+                    key=lambda e: (e[0], e[1]))
+    now = 0
+    for tick, _, message in events:
+        track.append(message.copy(time=tick - now))
+        now = tick
+    file.save(path)
+    return path
+
+
+def test_the_notes_of_a_midi_file_come_from_the_engine_at_their_times(tmp_path):
+    notes = [(b * 0.5, 0.25, 60 + b % 5, 20 + 6 * b) for b in range(16)] + [(4.0, 1.0, 48, 127)]
+    times, velocities = midi_onsets(write_midi(tmp_path / "notes.mid", notes), default_cli())
+    events, loudest = merge_onsets(times, velocities)
+    played = np.arange(16) * 0.25  # seconds at 120 BPM
+    assert len(events) == 16
+    assert np.all(events - played >= 0) and np.all(events - played <= 0.011)  # frame k sees notes before k / 100
+    expected = np.array([20 + 6 * b for b in range(16)]) / 127
+    expected[8] = 1.0  # the chord at beat 4 sounds with its loudest note
+    assert np.allclose(loudest, expected, atol=1e-6)
+
+
+def test_the_command_prints_the_figures_and_refuses_a_wrong_shape(tmp_path, capsys):
+    midi = write_midi(tmp_path / "beat.mid", [(b, 0.5, 60, 90) for b in range(40)])
+    t = np.arange(int(20 * FPS)) / FPS
+    np.save(tmp_path / "nod.npy", nodding(t))
+    assert main(["--joints", str(tmp_path / "nod.npy"), "--notes", str(midi), "--json", str(tmp_path / "c.json")]) == 0
+    out = capsys.readouterr().out
+    assert "BA " in out and "z +" in out and (tmp_path / "c.json").exists()
+    np.save(tmp_path / "flat.npy", np.zeros((600, 13)))
+    assert main(["--joints", str(tmp_path / "flat.npy"), "--notes", str(midi)]) == 2
+    assert "expected (frames, 14, 3)" in capsys.readouterr().err

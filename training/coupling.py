@@ -1,12 +1,17 @@
 """How closely a character's motion follows the music: beat alignment against random frames, the
 correlation of motion speed with onset density and loudness, frozen windows and jerk.
 
-    python3 -m training.coupling --joints MOTION.npy --notes MUSIC.mid [--fps 30] [--json OUT.json]
+    python3 -m training.coupling --music AUDIO --notes MUSIC.mid [--profile NAME] [--no-model] [--json OUT]
+    python3 -m training.coupling --joints MOTION.npy --notes MUSIC.mid [--fps 30] [--json OUT]
 
-MOTION.npy holds joint positions, (frames, 14, 3) or (frames, 42) in metres, in the order of
-training.skeleton.JOINTS, sampled at --fps. The music's note onsets come from MUSIC.mid through the
-project's feature engine (`cadenza-cli features --fps 100`: the `onset` flag and `onset_strength`,
-velocity / 127, of the symbolic analysis), so they are the notes the character was given.
+With --music, the motion is the node's own: tools/node_motion.gd runs the real Godot (headless) with a
+MusicGestureModifier3D on Cadenza's canonical humanoid, bakes AUDIO (procedural gestures and the
+learned model blended as the node blends them; --no-model for the procedural gestures alone) and
+reads the 14 joint positions of every frame back. With --joints, MOTION.npy holds joint positions,
+(frames, 14, 3) or (frames, 42) in metres, in the order of training.skeleton.JOINTS, at --fps.
+The music's note onsets come from MUSIC.mid through the project's feature engine (`cadenza-cli
+features --fps 100`: the `onset` flag and `onset_strength`, velocity / 127, of the symbolic
+analysis), so they are the notes the music was played or rendered from.
 
 The figures (issue 13's definitions; frames at --fps, 30 unless said):
 - BA, beat alignment: kinematic beats are the strict local minima of the mean joint speed (central
@@ -23,7 +28,8 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
 """
 
 import argparse
-import json
+import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -32,7 +38,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
 from .atomic import write_json
-from .engine_features import engine_features
+from .engine_features import REPO, engine_features
 from .motion import frame_speed, mean_derivative, window_means
 
 SPEED_SMOOTHING_FRAMES = 2.0
@@ -119,7 +125,8 @@ def coupling(positions, fps, onset_times, onset_velocities):
     result["r_speed_velocity"] = pearson(window_speed, mean_velocity)
 
     frozen_windows = window_means(speed, int(round(FROZEN_WINDOW * fps)))
-    result["frozen_share"] = float((frozen_windows < FROZEN_SHARE_OF_MEDIAN * np.median(speed)).mean())
+    median = np.median(speed)
+    result["frozen_share"] = float((frozen_windows < FROZEN_SHARE_OF_MEDIAN * median).mean()) if median > 0 else 1.0
     result["mean_speed"] = float(speed.mean())
     result["jerk"] = mean_derivative(positions, fps, 3)
     result["events"] = int(len(times))
@@ -137,6 +144,22 @@ def midi_onsets(midi: Path, cli: Path | None = None):
     return frames / EVENT_FRAME_RATE, values[frames, channels.index("onset_strength")]
 
 
+def node_motion(music: Path, fps: int = 30, profile: str = "normal", model: str | None = None):
+    """(frames, 14, 3) joint positions the node bakes for `music` (tools/node_motion.gd in the real
+    Godot: $GODOT, else godot on PATH); model None is the demo's default, "none" no model."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "motion.f32"
+        command = [os.environ.get("GODOT", "godot"), "--headless", "--audio-driver", "Dummy", "--path",
+                   str(REPO / "godot_project"), "-s", str(REPO / "tools" / "node_motion.gd"), "--",
+                   str(Path(music).resolve()), str(out), "--fps", str(fps), "--profile", profile]
+        proc = subprocess.run(command + (["--model", model] if model else []), capture_output=True, text=True)
+        errors = [line for line in (proc.stdout + proc.stderr).splitlines()
+                  if line.startswith(("ERROR", "SCRIPT ERROR", "node_motion:"))]
+        if proc.returncode != 0 or errors or not out.exists():
+            raise RuntimeError(f"the node's bake of {music} failed ({proc.returncode}):\n" + "\n".join(errors[-20:]))
+        return np.fromfile(out, dtype=np.float32).reshape(-1, 14, 3)
+
+
 def load_positions(path: Path):
     positions = np.load(path)
     if positions.ndim == 2 and positions.shape[1] == 42:
@@ -148,13 +171,19 @@ def load_positions(path: Path):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--joints", type=Path, required=True, help="joint positions (frames, 14, 3) .npy")
+    motion = parser.add_mutually_exclusive_group(required=True)
+    motion.add_argument("--music", type=Path, help="audio the node bakes (.wav, .ogg, .mp3)")
+    motion.add_argument("--joints", type=Path, help="joint positions (frames, 14, 3) .npy")
     parser.add_argument("--notes", type=Path, required=True, help="the MIDI file the music plays")
-    parser.add_argument("--fps", type=float, default=30.0, help="frame rate of --joints (default 30)")
+    parser.add_argument("--fps", type=int, default=30, help="frame rate (default 30)")
+    parser.add_argument("--profile", default="normal", help="the node's preset, with --music (default normal)")
+    parser.add_argument("--no-model", action="store_true", help="procedural gestures alone, with --music")
     parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args(argv)
     try:
-        result = coupling(load_positions(args.joints), args.fps, *midi_onsets(args.notes))
+        positions = (node_motion(args.music, args.fps, args.profile, "none" if args.no_model else None)
+                     if args.music else load_positions(args.joints))
+        result = coupling(positions, args.fps, *midi_onsets(args.notes))
     except (OSError, ValueError, RuntimeError) as error:
         print(f"coupling: {error}", file=sys.stderr)
         return 2

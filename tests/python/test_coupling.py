@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 from scipy.ndimage import gaussian_filter1d
 
-from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets
+from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets, node_motion
 from training.engine_features import default_cli
-from training.skeleton import rest_positions
+from training.skeleton import JOINT_TABLE, rest_positions
+from training.validate_features import click_track, write_wav
 
 FPS = 30.0
 
@@ -89,6 +90,31 @@ def test_a_pose_that_stops_is_counted_frozen():
     positions[stop] = positions[np.flatnonzero(stop)[0]]
     result = coupling(positions, FPS, beats_120(20), np.full(40, 0.5))
     assert result["frozen_share"] == pytest.approx(3 / 10)  # the windows 8-10, 10-12 and 12-14 s of ten
+
+
+def test_a_pose_that_never_moves_is_frozen_throughout():
+    still = np.repeat(rest_positions().reshape(1, 14, 3), int(10 * FPS), axis=0)
+    assert coupling(still, FPS, beats_120(10), np.full(20, 0.5))["frozen_share"] == 1.0
+
+
+def test_the_node_moves_a_rigid_body_from_its_rest_pose_and_its_model_adds_motion(tmp_path):
+    # A 120 BPM click track through the real node in Godot: the first frame (nothing heard yet) is
+    # the canonical rest pose, every bone keeps its length in every frame, the procedural gestures
+    # move the body and the shipped model adds motion of its own.
+    y, _ = click_track(44100, 120, 12.0, np.random.default_rng(1))
+    music = tmp_path / "clicks.wav"
+    write_wav(music, y, 44100)
+    with_model, procedural = node_motion(music), node_motion(music, model="none")
+    assert with_model.shape == procedural.shape and abs(len(procedural) - 12.0 * FPS) <= 1
+    assert np.abs(procedural[0] - rest_positions()).max() < 1e-4
+    for child, (_, parent, offset) in enumerate(JOINT_TABLE):
+        if parent >= 0:
+            lengths = np.linalg.norm(procedural[:, child] - procedural[:, parent], axis=-1)
+            assert np.allclose(lengths, np.linalg.norm(offset), atol=1e-4), JOINT_TABLE[child][0]
+    still = coupling(np.repeat(procedural[:1], len(procedural), axis=0), FPS, [0.5], [0.5])
+    moving = coupling(procedural, FPS, np.arange(0.5, 12, 0.5), np.full(23, 0.5))
+    assert still["mean_speed"] == 0 and moving["mean_speed"] > 0.005, moving
+    assert np.abs(with_model - procedural).max() > 0.005
 
 
 def test_bad_motion_is_refused_with_a_reason():

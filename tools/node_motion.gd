@@ -95,7 +95,9 @@ func _joint_positions(skeleton: Skeleton3D, animation: Animation) -> PackedFloat
 			var parent := skeleton.get_bone_parent(bone)
 			globals.append(local if parent < 0 else globals[parent] * local)
 		for joint in joints:
-			positions.append_array([globals[joint].origin.x, globals[joint].origin.y, globals[joint].origin.z])
+			positions.append_array(
+				[globals[joint].origin.x, globals[joint].origin.y, globals[joint].origin.z]
+			)
 	return positions
 
 

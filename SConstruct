@@ -1,9 +1,12 @@
-# Cadenza's build: the GDExtension library, the engine-independent core and its unit tests, and the
-# demo's music rendered from its MIDI file.
+# Cadenza's build: the GDExtension library, the engine-independent core, its command line and unit
+# tests, for Linux, Windows and macOS from this one machine, and the demo's music rendered from its
+# MIDI file.
 #
-#   scons                          debug variant (template_debug) and unit tests
+#   scons                          Linux, debug variant (template_debug), CLI and unit tests
 #   scons target=template_release  release variant
-#   scons asan=yes                 debug variant with AddressSanitizer and UBSan
+#   scons platform=windows         Windows x86_64 (platform=macos: a universal arm64 + x86_64 binary)
+#   scons asan=yes                 native Linux debug variant with AddressSanitizer and UBSan
+#   scons fuzz=yes                 the libFuzzer targets (native clang)
 #
 # The engine's C interface header and API description are dumped from the Godot being built
 # against (GODOT or godot=PATH) into build/godot_api/, and the typed wrappers are generated from
@@ -11,11 +14,13 @@
 import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 EnsureSConsVersion(4, 0)
 
 variables = Variables(None, ARGUMENTS)
+variables.Add(EnumVariable("platform", "Platform the binaries are for", "linux", ("linux", "windows", "macos")))
 variables.Add(EnumVariable("target", "Build variant", "template_debug", ("template_debug", "template_release")))
 variables.Add(BoolVariable("asan", "Build with AddressSanitizer and UndefinedBehaviorSanitizer", False))
 variables.Add(BoolVariable("fuzz", "Build the libFuzzer targets in tests/fuzz/ (clang) instead", False))
@@ -23,8 +28,6 @@ variables.Add("godot", "Godot executable the API is taken from", os.environ.get(
 env = Environment(variables=variables, ENV={"PATH": os.environ["PATH"], "HOME": os.environ.get("HOME", "/root")})
 Help(variables.GenerateHelpText(env))
 env.Tool("compilation_db")
-# Everything is compiled position-independent, so the core links into the extension and the tests.
-env["STATIC_AND_SHARED_OBJECTS_ARE_THE_SAME"] = True
 env.Decider("content-timestamp")
 
 # --- the engine: version check and API dump -------------------------------------------------------
@@ -76,35 +79,114 @@ def embed_class_docs(target, source, env):
 
 class_docs = env.Command(f"{gen_dir}/class_docs.gen.h", sorted(Glob("gdextension/doc_classes/*.xml")), embed_class_docs)
 
-# --- compiling ------------------------------------------------------------------------------------
+# --- toolchains and third-party packages ----------------------------------------------------------
+#
+# The shipped binaries are built with Zig (clang, lld and libc++, linked statically) for each
+# platform from this one machine: Linux against glibc 2.28 (the official Godot builds' floor),
+# Windows through MinGW-w64 against the UCRT, macOS as an arm64 and an x86_64 slice merged into a
+# universal binary. asan=yes and fuzz=yes are native Linux builds (g++, clang: Zig has no ASan
+# runtime) on the same aubio sources and the same onnxruntime. tools/fetch_deps.py fetches the
+# pinned packages; see README.md, "How the portable build works".
 
-variant = "fuzz" if env["fuzz"] else env["target"] + ("_asan" if env["asan"] else "")
+sys.path.insert(0, str(Path("tools").resolve()))
+import fetch_deps  # noqa: E402
+
+
+def fetched(name):
+    try:
+        return fetch_deps.fetch(name)
+    except fetch_deps.FetchError as error:
+        Exit(f"scons: {error}")
+
+
+ONNXRUNTIME_VERSION = "1.23.2"
+# Per platform: the Zig target of each slice (macOS: two, merged), the binaries' names and
+# onnxruntime's library, which ships beside them.
+PLATFORMS = {
+    "linux": dict(slices={"x86_64": "x86_64-linux-gnu.2.28"}, arch="x86_64", library=".so", program="",
+                  onnxruntime=f"libonnxruntime.so.{ONNXRUNTIME_VERSION}", libs=["dl", "pthread", "m"]),
+    "windows": dict(slices={"x86_64": "x86_64-windows-gnu"}, arch="x86_64", library=".dll", program=".exe",
+                    onnxruntime="onnxruntime.dll", libs=[]),
+    "macos": dict(slices={"arm64": "aarch64-macos.11.0", "x86_64": "x86_64-macos.10.15"}, arch="universal",
+                  library=".dylib", program="", onnxruntime=f"libonnxruntime.{ONNXRUNTIME_VERSION}.dylib", libs=[]),
+}
+platform = PLATFORMS[env["platform"]]
+native = env["asan"] or env["fuzz"]
+if native and env["platform"] != "linux":
+    Exit("scons: asan=yes and fuzz=yes are native Linux builds; leave platform out")
+
+if env["fuzz"]:
+    variant = "fuzz"
+elif env["asan"]:
+    variant = env["target"] + "_asan"
+elif env["platform"] == "linux":
+    variant = env["target"]
+else:
+    variant = f"{env['platform']}.{env['target']}"
 build_dir = f"build/{variant}"
+bin_dir = "godot_project/addons/cadenza/bin"
+
+
+def onnxruntime_library(slice_name):
+    """The official onnxruntime library of the platform's slice, from its wheel."""
+    package = {"linux": "onnxruntime-linux-x86_64", "windows": "onnxruntime-windows-x86_64"}.get(
+        env["platform"], f"onnxruntime-macos-{slice_name}")
+    return File(str(fetched(package) / "onnxruntime" / "capi" / platform["onnxruntime"]))
+
+
+# aubio 0.4.9's C library from its source distribution, with its own FFT (Ooura's): no FFTW, no
+# libav, no libsndfile, no libsamplerate. The same sources for every build, so every platform
+# computes the same features. aubio's build (waf) would write this configuration header.
+aubio_src = fetched("aubio") / "aubio-0.4.9" / "src"
+aubio_config = ["HAVE_STDLIB_H", "HAVE_STDIO_H", "HAVE_MATH_H", "HAVE_STRING_H", "HAVE_ERRNO_H",
+                "HAVE_LIMITS_H", "HAVE_STDARG_H", "HAVE_C99_VARARGS_MACROS", "HAVE_MEMCPY_HACKS",
+                "HAVE_WAVREAD", "HAVE_WAVWRITE"]
+aubio_config_text = "".join(f"#define {name} 1\n" for name in aubio_config)
+if env["platform"] == "windows":
+    # The UCRT has strerror_s with its arguments in another order; utils/windll.c (DllMain for
+    # aubio as a DLL) is left out everywhere.
+    aubio_config_text += "#define strerror_r(errnum, buffer, size) strerror_s(buffer, size, errnum)\n"
+aubio_sources = sorted(p for p in aubio_src.rglob("*.c") if p.relative_to(aubio_src).as_posix() != "utils/windll.c")
+# <aubio/aubio.h> as an installed aubio would be included, and Debian's header-only doctest for
+# the unit tests: one folder of links, since the cross builds must not see the build machine's
+# /usr/include.
+third_party_include = Path(build_dir) / "include"
+third_party_include.mkdir(parents=True, exist_ok=True)
+for name, folder in (("aubio", str(aubio_src)), ("doctest", "/usr/include/doctest")):
+    link = third_party_include / name
+    if not link.is_symlink() or os.readlink(link) != folder:
+        if link.is_symlink():
+            link.unlink()
+        link.symlink_to(folder)
+
+# onnxruntime's C API header, from Debian's libonnxruntime-dev (the wheels have none).
+onnxruntime_includes = [include[2:] for include in subprocess.check_output(
+    ["pkg-config", "--cflags-only-I", "libonnxruntime"], text=True).split()]
+
+# --- compiling ------------------------------------------------------------------------------------
 
 env.Append(
     CXXFLAGS=["-std=c++20"],
-    CCFLAGS=["-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"],
+    CCFLAGS=["-fvisibility=hidden", "-Wall", "-Wextra", "-Wpedantic", "-Werror"],
     CPPPATH=["gdextension", gen_dir],
-    CPPDEFINES=[("CADENZA_GODOT_MINIMUM_MAJOR", minimum[0]), ("CADENZA_GODOT_MINIMUM_MINOR", minimum[1])],
+    CPPDEFINES=[("CADENZA_GODOT_MINIMUM_MAJOR", minimum[0]), ("CADENZA_GODOT_MINIMUM_MINOR", minimum[1]),
+                ("CADENZA_ONNXRUNTIME_LIBRARY", f'\\"{platform["onnxruntime"]}\\"')],
 )
-# The engine's header is not ours to keep warning-free.
-env.Append(CCFLAGS=["-isystem", api_dir])
-# The core's native libraries: aubio (audio features; libavutil to quiet the decoder it uses),
-# FFTW's single-precision r2c/c2r (the analyser's FFTs: aubio 0.4.9 plans FFTW's slower r2r),
-# FluidSynth (MIDI to audio).
-env.ParseConfig("pkg-config --libs aubio fftw3f fluidsynth libavutil")
-# onnxruntime (learned gestures) is opened at run time, not linked: see
-# gdextension/core/model/onnxruntime_library.h. Its headers are not ours to keep warning-free.
-for include in subprocess.check_output(["pkg-config", "--cflags-only-I", "libonnxruntime"], text=True).split():
-    env.Append(CCFLAGS=["-isystem", include[2:]])
-onnxruntime_libdir = subprocess.check_output(["pkg-config", "--variable=libdir", "libonnxruntime"], text=True).strip()
-onnxruntime_soname = re.search(r"SONAME\s+(\S+)", subprocess.check_output(
-    ["objdump", "-p", os.path.join(onnxruntime_libdir, "libonnxruntime.so")], text=True)).group(1)
-env.Append(CPPDEFINES=[("CADENZA_ONNXRUNTIME_LIBRARY", f'\\"{onnxruntime_soname}\\"')], LIBS=["dl"])
+# Headers not ours to keep warning-free: the engine's, aubio's, doctest's, onnxruntime's.
+for include in [api_dir, str(third_party_include)] + onnxruntime_includes:
+    env.Append(CCFLAGS=["-isystem", include])
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
 else:
     env.Append(CCFLAGS=["-O2", "-g"])
+if env["platform"] != "windows":
+    env.Append(CCFLAGS=["-fPIC"])
+env.Append(LIBS=platform["libs"])
+# Everything is compiled position-independent, so the core links into the extension and the tests.
+env["STATIC_AND_SHARED_OBJECTS_ARE_THE_SAME"] = True
+env["OBJSUFFIX"] = env["SHOBJSUFFIX"] = ".o"  # zig refuses SCons's .os
+env["PROGSUFFIX"] = platform["program"]
+
 if env["fuzz"]:
     env.Replace(CC="clang", CXX="clang++")
     env.Append(CCFLAGS=["-fsanitize=fuzzer-no-link,address,undefined", "-fno-sanitize-recover=undefined",
@@ -117,27 +199,87 @@ if env["asan"]:
     Default(no_deepbind.SharedLibrary(f"build/{env['target']}_asan/no_deepbind", "tools/asan/no_deepbind.c"))
 
 
-def objects(sources):
-    return [env.Object(f"{build_dir}/obj/{os.path.splitext(str(s))[0]}.o", s) for s in sources]
+def slice_env(zig_target):
+    """The environment for one Zig target. -O2 at link time as well: Zig builds its libc++ and
+    libc stubs per target and optimisation into its cache (minutes, once), so every variant shares
+    one optimised build of them."""
+    zig = str(fetched("zig") / "ziglang" / "zig")
+    slice_environment = env.Clone(
+        CC=f"{zig} cc -target {zig_target}", CXX=f"{zig} c++ -target {zig_target}",
+        AR=f"{zig} ar", RANLIB=f"{zig} ranlib")
+    slice_environment.Append(LINKFLAGS=["-O2"])
+    return slice_environment
 
 
-core = env.StaticLibrary(f"{build_dir}/cadenza_core", objects(sorted(Glob("gdextension/core/*/*.cpp"))))
-
-binding_sources = sorted(Glob("gdextension/binding/*.cpp")) + [generated[2]]
-node_sources = sorted(Glob("gdextension/nodes/*.cpp"))
-binding_objects = objects(binding_sources)
-node_objects = objects(node_sources)
-env.Depends(binding_objects + node_objects, generated + class_docs)
-
-library = env.SharedLibrary(
-    f"godot_project/addons/cadenza/bin/libcadenza.linux.{env['target']}.x86_64.so",
-    binding_objects + node_objects,
-    LIBS=[core] + env["LIBS"],
-    SHLIBPREFIX="",
-    LINKFLAGS=env["LINKFLAGS"] + ["-Wl,--no-undefined", "-Wl,-z,defs"],
-)
+exports = Path(build_dir) / "exports.map"
+exports_text = "{\n\tglobal: cadenza_library_init;\n\tlocal: *;\n};\n"  # Linux: the entry point only
+if not exports.exists() or exports.read_text() != exports_text:
+    exports.write_text(exports_text)
+library_link_flags = {
+    "linux": ["-Wl,--no-undefined", "-Wl,-z,defs", f"-Wl,--version-script={exports}"],
+    "windows": [],  # a DLL exports what is marked dllexport: the entry point only
+    "macos": ["-Wl,-exported_symbol,_cadenza_library_init"],
+}[env["platform"]]
 
 
+def build_slice(slice_env, out):
+    """aubio, the core and the binaries of one target in `out`: {name: node}."""
+    def objects(sources, into="obj", build_env=slice_env):
+        return [build_env.Object(f"{out}/{into}/{os.path.splitext(str(s))[0]}.o", s) for s in sources]
+
+    aubio_env = slice_env.Clone(CCFLAGS=[f for f in slice_env["CCFLAGS"] if f not in ("-Werror", "-Wpedantic")] + ["-w"],
+                                CFLAGS=["-std=gnu99"], CPPDEFINES=["HAVE_CONFIG_H"],
+                                CPPPATH=[f"{out}/aubio_config", str(aubio_src)])
+    config = aubio_env.Textfile(f"{out}/aubio_config/config.h", [aubio_env.Value(aubio_config_text)], LINESEPARATOR="")
+    aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", str(p))
+                     for p in aubio_sources]
+    aubio_env.Depends(aubio_objects, config)
+    aubio = aubio_env.StaticLibrary(f"{out}/aubio", aubio_objects)
+
+    core = slice_env.StaticLibrary(f"{out}/cadenza_core", objects(sorted(Glob("gdextension/core/*/*.cpp"))))
+    libs = [core, aubio] + slice_env["LIBS"]
+    binding_objects = objects(sorted(Glob("gdextension/binding/*.cpp")) + [generated[2]])
+    node_objects = objects(sorted(Glob("gdextension/nodes/*.cpp")))
+    slice_env.Depends(binding_objects + node_objects, generated + class_docs)
+    built = {
+        "library": slice_env.SharedLibrary(f"{out}/libcadenza{platform['library']}", binding_objects + node_objects,
+                                           LIBS=libs, SHLIBPREFIX="", SHLIBSUFFIX=platform["library"],
+                                           LINKFLAGS=slice_env["LINKFLAGS"] + library_link_flags),
+        "cadenza-cli": slice_env.Program(f"{out}/cadenza-cli", objects(sorted(Glob("gdextension/cli/*.cpp"))), LIBS=libs),
+        "benchmark-model": slice_env.Program(f"{out}/benchmark-model", objects(["tools/benchmark_model.cpp"]), LIBS=libs),
+        "unit_tests": slice_env.Program(f"{out}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=libs),
+    }
+    if env["fuzz"]:
+        # One fuzzer per tests/fuzz/fuzz_*.cpp; tools/run_tests.py runs each for a bounded time.
+        fuzz_link = ["-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=undefined"]
+        built.update({os.path.splitext(os.path.basename(str(s)))[0]: slice_env.Program(
+            f"{out}/{os.path.splitext(os.path.basename(str(s)))[0]}", objects([s]), LIBS=libs, LINKFLAGS=fuzz_link)
+            for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))})
+    return built
+
+
+if native:
+    built = build_slice(env, build_dir)
+    built_onnxruntime = onnxruntime_library("x86_64")
+elif len(platform["slices"]) == 1:
+    built = build_slice(slice_env(next(iter(platform["slices"].values()))), build_dir)
+    built_onnxruntime = onnxruntime_library("x86_64")
+else:
+    # macOS: each slice in its folder, then one universal binary of each (llvm-lipo), onnxruntime too.
+    slices = {name: build_slice(slice_env(target), f"{build_dir}/{name}") for name, target in platform["slices"].items()}
+    lipo = "llvm-lipo -create $SOURCES -output $TARGET"
+    built = {name: env.Command(f"{build_dir}/{os.path.basename(str(node[0]))}", [s[name] for s in slices.values()], lipo)
+             for name, node in next(iter(slices.values())).items()}
+    built_onnxruntime = env.Command(f"{build_dir}/slices/{platform['onnxruntime']}",
+                                    [onnxruntime_library(name) for name in platform["slices"]], lipo)
+
+# The extension under Godot's name for it, and onnxruntime beside it and beside the programs: each
+# binary opens the onnxruntime in its own folder (gdextension/core/model/onnxruntime_library.h).
+library_name = f"libcadenza.{env['platform']}.{env['target']}.{platform['arch']}{platform['library']}"
+library = env.InstallAs(f"{bin_dir}/{library_name}", built["library"])
+onnxruntime_copies = [env.InstallAs(f"{folder}/{platform['onnxruntime']}", built_onnxruntime)
+                      for folder in (bin_dir, build_dir)]
+cli, benchmark_model, unit_tests = built["cadenza-cli"], built["benchmark-model"], built["unit_tests"]
 
 def list_extension(target, source, env):
     """Lists the extension in the project's extension_list.cfg, as an import would. Godot then loads
@@ -153,26 +295,35 @@ def list_extension(target, source, env):
 
 extension_list = env.Command("godot_project/.godot/extension_list.cfg", gdextension_file, list_extension)
 
-cli = env.Program(f"{build_dir}/cadenza-cli", objects(sorted(Glob("gdextension/cli/*.cpp"))), LIBS=[core] + env["LIBS"])
-benchmark_model = env.Program(f"{build_dir}/benchmark-model", objects(["tools/benchmark_model.cpp"]), LIBS=[core] + env["LIBS"])
+# --- the build machine's MIDI renderer ------------------------------------------------------------
+#
+# The demo's music is rendered from its committed MIDI by FluidSynth (LGPL-2.1, Debian's) and
+# Debian's FluidR3 GM soundfont. That is a tool of this machine, not part of what ships: a native
+# program (sid's g++ and libfluidsynth) in build/tools/, with its own tests.
+tool_env = Environment(ENV=env["ENV"], CXX="g++", CXXFLAGS=["-std=c++20"], CPPPATH=["gdextension", "tools", "tests/unit"],
+                       CCFLAGS=["-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror"])
+tool_env.ParseConfig("pkg-config --cflags --libs fluidsynth")
+tool_env.Decider("content-timestamp")
 
-unit_tests = env.Program(f"{build_dir}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=[core] + env["LIBS"])
+
+def tool_objects(sources):
+    return [tool_env.Object(f"build/tools/obj/{os.path.splitext(str(s))[0]}.o", s) for s in sources]
+
+
+render_library = tool_env.StaticLibrary("build/tools/cadenza_render", tool_objects(
+    ["tools/render/midi_render.cpp", "gdextension/core/midi/smf_reader.cpp", "gdextension/core/midi/tempo_map.cpp"]))
+render_tool = tool_env.Program("build/tools/cadenza-render", tool_objects(["tools/render/main.cpp"]),
+                               LIBS=[render_library] + tool_env["LIBS"])
+render_tests = tool_env.Program("build/tools/render_tests", tool_objects(["tools/render/test_midi_render.cpp"]),
+                                LIBS=[render_library] + tool_env["LIBS"])
+# The demo's music (never committed: see ASSETS.md).
+demo_music = tool_env.Command("godot_project/demo/music/traumerei.wav",
+                              [render_tool, "godot_project/demo/music/traumerei.mid"],
+                              "${SOURCES[0]} ${SOURCES[1]} --out $TARGET --quiet")
 
 if env["fuzz"]:
-    # One fuzzer per tests/fuzz/fuzz_*.cpp; tools/run_tests.py runs each for a bounded time.
-    fuzz_link = ["-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=undefined"]
-    Default([env.Program(f"{build_dir}/{os.path.splitext(os.path.basename(str(s)))[0]}", objects([s]),
-                         LIBS=[core] + env["LIBS"], LINKFLAGS=fuzz_link) for s in sorted(Glob("tests/fuzz/fuzz_*.cpp"))])
+    Default([node for name, node in built.items() if name.startswith("fuzz_")], onnxruntime_copies)
 else:
-    # The demo's music, rendered from the committed MIDI by the CLI just built (never committed:
-    # see ASSETS.md). Sanitizer builds skip leak checks here, as their test runs do.
-    render_env = env.Clone()
-    if env["asan"]:
-        render_env["ENV"]["ASAN_OPTIONS"] = "detect_leaks=0"
-    demo_music = render_env.Command(
-        "godot_project/demo/music/traumerei.wav",
-        [cli, "godot_project/demo/music/traumerei.mid"],
-        "${SOURCES[0]} render ${SOURCES[1]} --out $TARGET --quiet",
-    )
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-    Default(library, extension_list, cli, benchmark_model, unit_tests, demo_music, "compiledb")
+    Default(library, onnxruntime_copies, extension_list, cli, benchmark_model, unit_tests, render_tool, render_tests,
+            demo_music, "compiledb")

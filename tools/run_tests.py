@@ -88,6 +88,9 @@ def main():
     results = []
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
+    # The build machine's MIDI renderer (FluidSynth), which is not part of what ships.
+    code, out = run("MIDI renderer tests", ["build/tools/render_tests"])
+    results.append(("render", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
 
     # The editor loading the extension must print no error or warning at all.
     code, out = run("import", [GODOT, "--headless", "--path", "godot_project", "--import"], test_env)

@@ -14,8 +14,8 @@ It also says how many outputs are identical to the bit.
 The audio (build/compare/audio, made once): the validation's synthetic band at 44.1 kHz (stereo, with
 a second part of its own in the right channel) and at 48 kHz, a melody at 22.05 kHz, pink noise bursts
 at 96 kHz, clicks over digital silence, the band as 24-bit and 32-bit float WAV and as FLAC and, where
-FluidSynth is usable, the FluidR3 band and cello and piano melodies and Traumerei rendered by
-`cadenza-cli render`.
+FluidSynth is usable, the FluidR3 band and cello and piano melodies and Traumerei rendered by the
+build's build/tools/cadenza-render.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def write_audio(path: Path, y: np.ndarray, sr: int, subtype: str) -> None:
     soundfile.write(str(path), np.clip(y, -1.0, 1.0), sr, subtype=subtype)
 
 
-def make_audio(work: Path, cli: Path) -> list[Path]:
+def make_audio(work: Path) -> list[Path]:
     work.mkdir(parents=True, exist_ok=True)
     done = work / "done"
     if done.exists():
@@ -76,7 +76,8 @@ def make_audio(work: Path, cli: Path) -> list[Path]:
             nn = V.random_melody(rng, 20.0, low, high)
             add(f"melody_fluidr3_{name}_44100.wav", V.sampled_melody(44100, nn, 20.0, program, rng), 44100)
         traumerei = work / "traumerei_48000.wav"
-        subprocess.run([str(cli), "render", str(REPO / "godot_project" / "demo" / "music" / "traumerei.mid"),
+        subprocess.run([str(REPO / "build" / "tools" / "cadenza-render"),
+                        str(REPO / "godot_project" / "demo" / "music" / "traumerei.mid"),
                         "--out", str(traumerei), "--rate", "48000", "--quiet"], check=True)
         files.append(traumerei)
     done.write_text("\n".join(p.name for p in files) + "\n")
@@ -97,7 +98,7 @@ def main(argv=None) -> int:
     parser.add_argument("--tolerance", type=float, default=1e-5, help="of each channel's typical range")
     parser.add_argument("--out", type=Path, default=REPO / "build" / "compare")
     args = parser.parse_args(argv)
-    files = make_audio(args.out / "audio", args.cli)
+    files = make_audio(args.out / "audio")
     results = []  # (file, mode, reference, candidate)
     for audio in files:
         for fps, delta in ((100, "causal"), (60, "centred")):

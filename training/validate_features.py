@@ -843,8 +843,8 @@ def make_material(quick: bool, sampled: bool):
     return mfcc_pieces, pitch_pieces, beat_pieces
 
 
-def traumerei(cli: Path, work: Path) -> Piece:
-    """The demo's Träumerei as the build plays it (FluidR3's sampled piano, cadenza-cli render), with
+def traumerei(work: Path) -> Piece:
+    """The demo's Träumerei as the build plays it (FluidR3's sampled piano, build/tools/cadenza-render), with
     rubato: ritardandi at the phrase ends and two fermatas. Its beats are annotated by its own score:
     every quarter note, timed by the tempo map tools/score_to_midi.py writes into the MIDI file."""
     import importlib.util
@@ -860,10 +860,11 @@ def traumerei(cli: Path, work: Path) -> Piece:
     quarters = int(sum(score.bar_beats(bar) for bar, _ in occurrences))
     beats = np.array([score_to_midi.seconds_at(changes, Fraction(k)) for k in range(quarters)])
     wav = work / "traumerei_rendered.wav"
-    subprocess.run([str(cli), "render", str(score_to_midi.DEFAULT_OUT), "--out", str(wav), "--quiet"], check=True)
+    subprocess.run([str(tools.parent / "build" / "tools" / "cadenza-render"), str(score_to_midi.DEFAULT_OUT),
+                    "--out", str(wav), "--quiet"], check=True)
     y, sr = librosa.load(wav, sr=None, mono=True)
     return Piece("Träumerei (FluidR3 piano, rubato)", sr, y, beats=beats,
-                 description="the demo's piece rendered by cadenza-cli render; beats from its score's tempo map "
+                 description="the demo's piece rendered by the build's cadenza-render; beats from its score's tempo map "
                              "(♩ = 72 with ritardandi and fermatas)")
 
 
@@ -886,7 +887,7 @@ def run_suite(cli: Path, work: Path, quick: bool = False, sampled: bool | None =
     started = time.time()
     mfcc_pieces, pitch_pieces, beat_pieces = make_material(quick, sampled)
     if sampled and not quick:
-        beat_pieces.append(traumerei(cli, work))
+        beat_pieces.append(traumerei(work))
     cache: dict[str, Features] = {}
 
     def features_of(piece: Piece) -> Features:

@@ -202,43 +202,4 @@ bool write_gesture_csv(const std::string &path, const std::vector<features::Fram
 	});
 }
 
-bool write_wav(const std::string &path, const std::vector<int16_t> &samples, int sample_rate, int channels,
-		std::string *error) {
-	constexpr uint32_t bytes_per_sample = 2;
-	const uint64_t data_bytes = samples.size() * bytes_per_sample;
-	if (data_bytes > UINT32_MAX - 36) {
-		*error = "'" + path + "': too long for a WAV file (4 GB)";
-		return false;
-	}
-	return write_atomically(path, error, [&](std::ostream &out) {
-		std::string bytes;
-		auto u16 = [&](uint32_t v) {
-			bytes += static_cast<char>(v & 0xff);
-			bytes += static_cast<char>((v >> 8) & 0xff);
-		};
-		auto u32 = [&](uint32_t v) {
-			u16(v & 0xffff);
-			u16(v >> 16);
-		};
-		const auto rate = static_cast<uint32_t>(sample_rate), count = static_cast<uint32_t>(channels);
-		bytes += "RIFF";
-		u32(static_cast<uint32_t>(36 + data_bytes));
-		bytes += "WAVEfmt ";
-		u32(16);
-		u16(1); // PCM
-		u16(count);
-		u32(rate);
-		u32(rate * count * bytes_per_sample);
-		u16(count * bytes_per_sample);
-		u16(16);
-		bytes += "data";
-		u32(static_cast<uint32_t>(data_bytes));
-		bytes.reserve(bytes.size() + data_bytes);
-		for (const int16_t sample : samples) {
-			u16(static_cast<uint16_t>(sample)); // little-endian, as WAV is
-		}
-		out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-	});
-}
-
 } // namespace cadenza::cli

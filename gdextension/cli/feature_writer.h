@@ -40,8 +40,5 @@ bool write_csv(const std::string &path, const std::vector<features::Frame> &fram
 bool write_gesture_csv(const std::string &path, const std::vector<features::Frame> &frames,
 		const std::vector<gestures::BodyOffsets> &poses, std::string *error);
 bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
-// A 16-bit PCM WAV of interleaved samples.
-bool write_wav(const std::string &path, const std::vector<int16_t> &samples, int sample_rate, int channels,
-		std::string *error);
 
 } // namespace cadenza::cli

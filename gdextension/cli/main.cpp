@@ -1,20 +1,19 @@
 // cadenza-cli: the command line of Cadenza's core, what the training pipeline calls.
 //
 //   cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]
-//                        [--render] [--beats-from-onsets] [--quiet]
-//   cadenza-cli gestures IN --out OUT.csv [--profile NAME|FILE] [--fps N] [--render] ...
+//                        [--beats-from-onsets] [--quiet]
+//   cadenza-cli gestures IN --out OUT.csv [--profile NAME|FILE] [--fps N] ...
 //
 // `features` writes the feature frames of the audio or MIDI file IN to OUT (.npy with
 // OUT.schema.json beside it, or CSV), computed by the same feature engine the Godot node runs.
 // `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame.
 //   cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy
 // runs a learned model (models/FORMAT.md) through the C++ runtime over a features file.
-//   cadenza-cli render IN.mid --out OUT.wav [--rate N] [--quiet]
-// plays a Standard MIDI File with FluidSynth and the FluidR3 GM soundfont into a 16-bit WAV.
+// MIDI is analysed from its notes; to analyse how a MIDI file sounds, render it to WAV first
+// (build/tools/cadenza-render on the build machine).
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
 #include "core/gestures/gesture_engine.h"
-#include "core/midi/midi_render.h"
 #include "core/midi/smf_reader.h"
 #include "core/midi/symbolic_analyzer.h"
 #include "core/model/gesture_model.h"
@@ -36,14 +35,13 @@ using namespace cadenza;
 
 constexpr const char *usage_text =
 		"usage: cadenza-cli features IN --out OUT [--fps N] [--delta causal|centred] [--format npy|csv]\n"
-		"                            [--render] [--beats-from-onsets] [--quiet]\n"
-		"  IN      an audio file (WAV, FLAC, OGG, MP3, ...) or a Standard MIDI File\n"
+		"                            [--beats-from-onsets] [--quiet]\n"
+		"  IN      a WAV file, a Standard MIDI File, or any audio ffmpeg decodes (FLAC, OGG, MP3, ...;\n"
+		"          needs ffmpeg on the PATH)\n"
 		"  --out   where to write: OUT.npy (with OUT.schema.json) or OUT.csv\n"
 		"  --fps   feature frames per second (default 100)\n"
 		"  --delta MFCC deltas: causal (default, no look-ahead) or centred (the thesis's, 2 frames ahead)\n"
 		"  --format npy or csv (default: from OUT's extension, else npy)\n"
-		"  --render MIDI only: play it with FluidSynth (FluidR3 GM) and analyse that audio, so models\n"
-		"          trained on audio see the features they know; without it, features come from the notes\n"
 		"  --beats-from-onsets  MIDI only: beats from the notes' timing, not the file's tempo map (for\n"
 		"          performances recorded without a click, whose map says nothing about the music)\n"
 		"\n"
@@ -54,13 +52,7 @@ constexpr const char *usage_text =
 		"\n"
 		"usage: cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy\n"
 		"  a learned model's predicted joints (frames x 42: 14 joints, x y z, hip-centred metres) for a\n"
-		"  features file from `cadenza-cli features` (its schema file beside it)\n"
-		"\n"
-		"usage: cadenza-cli render IN.mid --out OUT.wav [--rate N] [--quiet]\n"
-		"  plays the Standard MIDI File IN with FluidSynth and the FluidR3 GM soundfont (no reverb or\n"
-		"  chorus, 2 s of release after the end) into a mono 16-bit PCM WAV, its peak at -3 dBFS; the\n"
-		"  same file always gives the same bytes\n"
-		"  --rate  samples per second (default 44100, Godot's mix rate; 8000 to 96000)\n";
+		"  features file from `cadenza-cli features` (its schema file beside it)\n";
 
 int usage(const char *problem) {
 	std::fprintf(stderr, "cadenza-cli: %s\n%s", problem, usage_text);
@@ -78,48 +70,20 @@ bool is_midi_file(const std::string &path) {
 	return in.read(magic, 4) && std::memcmp(magic, "MThd", 4) == 0;
 }
 
-// The frames of a MIDI file: from its notes, or from FluidSynth's rendering of it.
-bool analyse_midi(const std::string &path, int64_t fps, features::DeltaMode delta, bool render, bool beats_from_onsets,
-		std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata, std::string *error) {
+// The frames of a MIDI file, from its notes.
+bool analyse_midi(const std::string &path, int64_t fps, bool beats_from_onsets, std::vector<features::Frame> *frames,
+		cli::FeatureMetadata *metadata, std::string *error) {
 	midi::SmfResult smf = midi::read_smf_file(path);
 	if (!smf.ok()) {
 		*error = "'" + path + "' is not a readable MIDI file: " + smf.error.describe();
 		return false;
 	}
-	metadata->source_kind = render ? "midi-rendered" : "midi";
-	if (!render) {
-		midi::SymbolicConfig config;
-		config.frame_rate = static_cast<int>(fps);
-		config.beats_from_onsets = beats_from_onsets;
-		*frames = midi::analyze_file(*smf.file, config);
-		metadata->provided = midi::SymbolicAnalyzer::provided_channels();
-		return true;
-	}
-	const midi::RenderResult audio = midi::render_midi(*smf.file);
-	if (!audio.ok()) {
-		*error = "cannot render '" + path + "': " + audio.error;
-		return false;
-	}
-	auto analyzer = features::AudioAnalyzer::create({audio.sample_rate, fps, delta}, error);
-	if (!analyzer) {
-		return false;
-	}
-	int64_t read = 0;
-	analyzer->analyse_offline(
-			audio.channels,
-			[&](float *interleaved, int64_t capacity) {
-				const int64_t n = std::min(capacity, static_cast<int64_t>(audio.frames()) - read);
-				std::copy_n(audio.samples.data() + read * audio.channels, n * audio.channels, interleaved);
-				read += n;
-				return n;
-			},
-			[&](const features::Frame &f) { frames->push_back(f); });
-	metadata->sample_rate = audio.sample_rate;
-	metadata->lookahead_frames = analyzer->lookahead_frames();
-	metadata->window_seconds = analyzer->window_seconds();
-	metadata->analysis_rate = analyzer->analysis_rate();
-	metadata->filter_delay_seconds = analyzer->decimation_delay_seconds();
-	metadata->provided = analyzer->provided_channels();
+	metadata->source_kind = "midi";
+	midi::SymbolicConfig config;
+	config.frame_rate = static_cast<int>(fps);
+	config.beats_from_onsets = beats_from_onsets;
+	*frames = midi::analyze_file(*smf.file, config);
+	metadata->provided = midi::SymbolicAnalyzer::provided_channels();
 	return true;
 }
 
@@ -151,7 +115,7 @@ struct Options {
 	std::string in, out, format, profile = "normal";
 	long fps = 100;
 	features::DeltaMode delta = features::DeltaMode::Causal;
-	bool quiet = false, render = false, beats_from_onsets = false;
+	bool quiet = false, beats_from_onsets = false;
 };
 
 // Returns 0 when the options are good, else the exit status after saying what is wrong.
@@ -196,8 +160,6 @@ int parse_options(int argc, char **argv, bool gestures, Options *options) {
 			o.profile = v;
 		} else if (arg == "--quiet") {
 			o.quiet = true;
-		} else if (arg == "--render") {
-			o.render = true;
 		} else if (arg == "--beats-from-onsets") {
 			o.beats_from_onsets = true;
 		} else if (!arg.empty() && arg[0] == '-') {
@@ -211,8 +173,8 @@ int parse_options(int argc, char **argv, bool gestures, Options *options) {
 	if (o.in.empty() || o.out.empty()) {
 		return usage(gestures ? "gestures needs IN and --out OUT" : "features needs IN and --out OUT");
 	}
-	if ((o.render || o.beats_from_onsets) && !is_midi_file(o.in)) {
-		return usage(o.render ? "--render is for MIDI input" : "--beats-from-onsets is for MIDI input");
+	if (o.beats_from_onsets && !is_midi_file(o.in)) {
+		return usage("--beats-from-onsets is for MIDI input");
 	}
 	if (o.format.empty()) {
 		o.format = ends_with(o.out, ".csv") ? "csv" : "npy";
@@ -227,7 +189,7 @@ bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::
 	metadata->delta = o.delta == features::DeltaMode::Centred ? "centred" : "causal";
 	std::string error;
 	if (is_midi_file(o.in)) {
-		if (!analyse_midi(o.in, o.fps, o.delta, o.render, o.beats_from_onsets, frames, metadata, &error)) {
+		if (!analyse_midi(o.in, o.fps, o.beats_from_onsets, frames, metadata, &error)) {
 			std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
 			return false;
 		}
@@ -412,74 +374,6 @@ int model_command(int argc, char **argv) {
 	return 0;
 }
 
-int render_command(int argc, char **argv) {
-	std::string in, out;
-	midi::RenderOptions options = midi::playback_options();
-	long rate = options.sample_rate;
-	bool quiet = false;
-	for (int i = 0; i < argc; ++i) {
-		const std::string arg = argv[i];
-		if (arg == "--out") {
-			if (i + 1 >= argc) {
-				return usage("--out needs a path");
-			}
-			out = argv[++i];
-		} else if (arg == "--rate") {
-			char *end = nullptr;
-			rate = i + 1 < argc ? std::strtol(argv[++i], &end, 10) : 0;
-			if (!end || *end != '\0' || rate < 8000 || rate > 96000) {
-				return usage("--rate needs a whole number from 8000 to 96000");
-			}
-		} else if (arg == "--quiet") {
-			quiet = true;
-		} else if (!arg.empty() && arg[0] == '-') {
-			return usage(("unknown option " + arg).c_str());
-		} else if (in.empty()) {
-			in = arg;
-		} else {
-			return usage("render takes one input");
-		}
-	}
-	if (in.empty() || out.empty()) {
-		return usage("render needs IN.mid and --out OUT.wav");
-	}
-	if (!ends_with(out, ".wav")) {
-		return usage("render writes WAV: --out must end in .wav");
-	}
-	const midi::SmfResult smf = midi::read_smf_file(in);
-	if (!smf.ok()) {
-		std::fprintf(stderr, "cadenza-cli: '%s' is not a readable MIDI file: %s\n", in.c_str(),
-				smf.error.describe().c_str());
-		return 1;
-	}
-	ProgressBar bar(!quiet && isatty(STDERR_FILENO));
-	options.sample_rate = static_cast<int>(rate);
-	options.progress = [&](double fraction) { bar.show(fraction); };
-	const midi::RenderResult audio = midi::render_midi(*smf.file, options);
-	bar.done();
-	if (!audio.ok()) {
-		std::fprintf(stderr, "cadenza-cli: cannot render '%s': %s\n", in.c_str(), audio.error.c_str());
-		return 1;
-	}
-	int64_t clipped = 0;
-	const std::vector<int16_t> pcm = midi::to_pcm16(audio.samples, &clipped);
-	std::string error;
-	if (!cli::write_wav(out, pcm, audio.sample_rate, audio.channels, &error)) {
-		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
-		return 1;
-	}
-	if (clipped > 0) {
-		std::fprintf(stderr, "cadenza-cli: warning: %lld samples of '%s' were clipped to full scale\n",
-				static_cast<long long>(clipped), out.c_str());
-	}
-	if (!quiet) {
-		std::fprintf(stderr, "cadenza-cli: %.2f s of %s (%d Hz, %s, 16-bit) -> %s\n",
-				static_cast<double>(audio.frames()) / audio.sample_rate, in.c_str(), audio.sample_rate,
-				audio.channels == 1 ? "mono" : "stereo", out.c_str());
-	}
-	return 0;
-}
-
 } // namespace
 
 int main(int argc, char **argv) {
@@ -491,9 +385,6 @@ int main(int argc, char **argv) {
 	}
 	if (argc >= 2 && std::strcmp(argv[1], "model") == 0) {
 		return model_command(argc - 2, argv + 2);
-	}
-	if (argc >= 2 && std::strcmp(argv[1], "render") == 0) {
-		return render_command(argc - 2, argv + 2);
 	}
 	if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
 		std::fputs(usage_text, stdout);

@@ -5,7 +5,6 @@
 #include "nodes/cadenza_humanoid.h"
 #include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
-#include "nodes/midi_renderer.h"
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include <string>
@@ -18,7 +17,6 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 		gd::register_class<cadenza::CadenzaHumanoid>(gd::ClassKind::Abstract);
 		gd::register_class<cadenza::GestureProfile>();
 		gd::register_class<cadenza::GestureBake>();
-		gd::register_class<cadenza::MidiRenderer>();
 		gd::register_class<cadenza::MusicGestureModifier3D>();
 	} else if (level == GDEXTENSION_INITIALIZATION_EDITOR) {
 		for (const cadenza::ClassDoc &doc : cadenza::class_docs) {
@@ -35,9 +33,15 @@ void deinitialize(void *, GDExtensionInitializationLevel level) {
 
 } // namespace
 
-extern "C" __attribute__((visibility("default"))) GDExtensionBool cadenza_library_init(
-		GDExtensionInterfaceGetProcAddress get_proc_address, GDExtensionClassLibraryPtr library,
-		GDExtensionInitialization *initialization) {
+// The one symbol each library exports (SConstruct keeps every other one hidden).
+#ifdef _WIN32
+#define CADENZA_ENTRY_POINT __declspec(dllexport)
+#else
+#define CADENZA_ENTRY_POINT __attribute__((visibility("default")))
+#endif
+
+extern "C" CADENZA_ENTRY_POINT GDExtensionBool cadenza_library_init(GDExtensionInterfaceGetProcAddress get_proc_address,
+		GDExtensionClassLibraryPtr library, GDExtensionInitialization *initialization) {
 	if (!gd::api::load(get_proc_address, library)) {
 		return false;
 	}

@@ -119,9 +119,7 @@ func _transport() -> Control:
 	_open_dialog.file_mode = FileDialog.FILE_MODE_OPEN_FILE
 	_open_dialog.access = FileDialog.ACCESS_FILESYSTEM
 	_open_dialog.use_native_dialog = true
-	_open_dialog.filters = PackedStringArray(
-		["*.wav, *.ogg, *.mp3 ; Audio", "*.mid, *.midi ; MIDI", "*.wav, *.ogg, *.mp3, *.mid ; All"]
-	)
+	_open_dialog.filters = PackedStringArray(["*.wav, *.ogg, *.mp3 ; Audio"])
 	_open_dialog.file_selected.connect(_stage.load_music)
 	add_child(_open_dialog)
 	return box

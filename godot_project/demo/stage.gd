@@ -25,7 +25,6 @@ const Framing := preload("framing.gd")
 const Bake := preload("res://addons/cadenza/bake.gd")
 const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
-const MIDI_EXTENSIONS := ["mid", "midi"]
 # The hands rest on these keys (F3 and C5: an open position around middle C).
 const LEFT_HAND_KEY := 53
 const RIGHT_HAND_KEY := 72
@@ -191,11 +190,6 @@ func _read_music(path: String) -> AudioStream:
 	if not FileAccess.file_exists(path):
 		push_error("demo: cannot open %s: no such file" % path)
 		return null
-	if extension in MIDI_EXTENSIONS:
-		if not ClassDB.class_exists("MidiRenderer"):
-			push_error("demo: this build cannot play MIDI files (no MidiRenderer): %s" % path)
-			return null
-		return ClassDB.class_call_static("MidiRenderer", "render_file", path)
 	var stream: AudioStream
 	match extension:
 		"wav":
@@ -205,7 +199,7 @@ func _read_music(path: String) -> AudioStream:
 		"mp3":
 			stream = AudioStreamMP3.load_from_file(path)
 		_:
-			push_error("demo: %s is not an audio (.wav, .ogg, .mp3) or MIDI file" % path)
+			push_error("demo: %s is not an audio file (.wav, .ogg, .mp3)" % path)
 	return stream
 
 

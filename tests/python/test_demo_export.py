@@ -1,6 +1,6 @@
 """The demo exported as a standalone Linux build (tools/export_demo.py, `tools/cadenza export`),
-run as a user would run it: its --self-test passes on the native libraries exported beside it, and
-fails when the pianist does not move or an error is printed."""
+run as a user would run it: its --self-test passes with the portable extension and the onnxruntime
+exported beside it, and fails when the pianist does not move or an error is printed."""
 
 import os
 import re
@@ -12,10 +12,12 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "build" / "export"
-GAME = OUT / "cadenza-demo"  # the launcher
+GAME = OUT / "cadenza-demo.x86_64"
+EXTENSION = "libcadenza.linux.template_release.x86_64.so"
+ONNXRUNTIME = "libonnxruntime.so.1.23.2"
 VERDICT = "cadenza self-test: "
-# Libraries the extension needs that Godot does not load itself (onnxruntime is opened by soname).
-LOADED = ("libaubio.so", "libfftw3f.so", "libavutil.so", "libonnxruntime.so")
+# What the portable extension may need: glibc's own libraries.
+GLIBC = re.compile(r"^(libc|libm|libdl|libpthread|librt|ld-linux-x86-64)\.so")
 ENGINE_PROBLEM = re.compile(r"^(SCRIPT )?(ERROR|WARNING): ", re.M)
 
 
@@ -24,7 +26,7 @@ def exported(tmp_path_factory):
     proc = subprocess.run([sys.executable, str(REPO / "tools" / "export_demo.py"), "--out", str(OUT)],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout
-    # Started through a link elsewhere, as from a menu or ~/bin: the launcher still finds its folder.
+    # Started through a link elsewhere, as from a menu or ~/bin: the game still finds its folder.
     link = tmp_path_factory.mktemp("bin") / "cadenza-demo"
     link.symlink_to(GAME)
     return OUT, link
@@ -38,13 +40,14 @@ def self_test(game, *args, env=None):
     return proc.returncode, verdicts, proc.stdout
 
 
-def test_the_export_holds_the_game_the_extension_and_the_model(exported):
+def test_the_export_holds_the_game_the_extension_onnxruntime_and_the_model(exported):
     exported, _ = exported
-    assert os.access(GAME, os.X_OK) and os.access(exported / "cadenza-demo.x86_64", os.X_OK)
-    assert (exported / "libcadenza.linux.template_release.x86_64.so").is_file()
-    bundled = {p.name for p in (exported / "cadenza_libs").iterdir()}
-    for wanted in LOADED:
-        assert any(name.startswith(wanted) for name in bundled), wanted
+    assert os.access(GAME, os.X_OK)
+    assert (exported / EXTENSION).is_file() and (exported / ONNXRUNTIME).is_file()
+    assert not list(exported.glob("*/*.so*")), "no folder of bundled system libraries"
+    needed = re.findall(r"NEEDED\s+(\S+)", subprocess.check_output(["objdump", "-p", str(exported / EXTENSION)],
+                                                                    text=True))
+    assert needed and all(GLIBC.match(name) for name in needed), needed
     # Not embedded (see export_presets.cfg): the model file is packed into the .pck.
     assert b"demo/models/default.onnx" in (exported / "cadenza-demo.pck").read_bytes()
 
@@ -57,13 +60,9 @@ def test_the_self_test_passes_on_the_libraries_beside_the_game(exported):
     assert code == 0, out[-3000:]
     assert len(verdicts) == 1 and verdicts[0].startswith(VERDICT + "PASS ("), verdicts
     assert not ENGINE_PROBLEM.search(out), ENGINE_PROBLEM.findall(out)
-    bundled = {p.name for p in (exported / "cadenza_libs").iterdir()}
-    loaded = {Path(path).name: Path(path).parent
-              for path in re.findall(r"calling init: (\S+)", out) if Path(path).name in bundled}
-    for wanted in LOADED:
-        assert any(name.startswith(wanted) for name in loaded), f"{wanted} was not loaded"
-    elsewhere = {name: str(folder) for name, folder in loaded.items() if folder != exported / "cadenza_libs"}
-    assert not elsewhere, f"bundled libraries loaded from elsewhere: {elsewhere}"
+    loaded = {Path(path).name: Path(path).parent for path in re.findall(r"calling init: (\S+)", out)}
+    for wanted in (EXTENSION, ONNXRUNTIME):
+        assert loaded.get(wanted) == exported, f"{wanted} was loaded from {loaded.get(wanted)}, not the export"
 
 
 def test_the_self_test_fails_when_the_pianist_does_not_move(exported):

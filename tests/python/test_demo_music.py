@@ -1,6 +1,6 @@
 """The demo's music: the note encoding of Schumann's Träumerei (tools/scores/traumerei.txt), the MIDI
 file tools/score_to_midi.py makes of it (committed, and checked to be exactly what the script makes),
-and `cadenza-cli render`, which plays MIDI into WAV for the build."""
+and build/tools/cadenza-render, the build machine's tool that plays MIDI into WAV (FluidSynth)."""
 
 import fnmatch
 import json
@@ -18,6 +18,7 @@ import score_to_midi  # noqa: E402
 
 SCORE = REPO / "tools/scores/traumerei.txt"
 MIDI = REPO / "godot_project/demo/music/traumerei.mid"
+RENDER = REPO / "build/tools/cadenza-render"
 # aubio flags an onset 40-50 ms after it (core/features/audio_analyzer.h), within a 10 ms frame.
 ONSET_LATENCY = (0.0, 0.1)
 
@@ -43,8 +44,9 @@ def feature_column(cli, source, out, name):
     return np.load(out)[:, index], schema["frame_rate"]
 
 
-def render(cli, midi, out, *options):
-    return subprocess.run([str(cli), "render", str(midi), "--out", str(out), *map(str, options)],
+def render(midi, out, *options):
+    assert RENDER.exists(), "tools/cadenza build builds it"
+    return subprocess.run([str(RENDER), str(midi), "--out", str(out), *map(str, options)],
                           capture_output=True, text=True, timeout=120)
 
 
@@ -155,7 +157,7 @@ def test_our_smf_reader_reads_every_onset_at_its_time(cli, score, tmp_path):
 
 def test_the_rendered_piece_has_its_onsets_where_the_notes_start(cli, score, tmp_path):
     wav = tmp_path / "traumerei.wav"
-    proc = render(cli, MIDI, wav, "--quiet")
+    proc = render(MIDI, wav, "--quiet")
     assert proc.returncode == 0, proc.stderr
     onset, rate = feature_column(cli, wav, tmp_path / "audio.npy", "onset")
     heard = np.flatnonzero(onset > 0.5) / rate
@@ -173,10 +175,10 @@ def test_the_rendered_piece_has_its_onsets_where_the_notes_start(cli, score, tmp
     assert max(agreement(times + 0.25)) < 0.3
 
 
-def test_render_writes_16_bit_mono_wav_as_long_as_the_music(cli, tmp_path):
+def test_render_writes_16_bit_mono_wav_as_long_as_the_music(tmp_path):
     midi = small_midi(tmp_path / "two.mid", [(0, 1, 60), (2, 1, 67)])  # 1.5 s at 120 BPM
     out = tmp_path / "two.wav"
-    proc = render(cli, midi, out)
+    proc = render(midi, out)
     assert proc.returncode == 0, proc.stderr
     assert "44100 Hz, mono, 16-bit" in proc.stderr
     with wave.open(str(out)) as w:
@@ -189,46 +191,46 @@ def test_render_writes_16_bit_mono_wav_as_long_as_the_music(cli, tmp_path):
     assert envelope[0] > 0.01 and envelope[2] > 0.01, "the two notes"
     assert envelope[1] < envelope[0] / 3, "the gap between them"
     assert envelope[3] < envelope[2] / 30, "silence at the end"
-    rate = render(cli, midi, tmp_path / "low.wav", "--rate", "22050", "--quiet")
+    rate = render(midi, tmp_path / "low.wav", "--rate", "22050", "--quiet")
     assert rate.returncode == 0 and wave.open(str(tmp_path / "low.wav")).getframerate() == 22050
 
 
-def test_render_is_deterministic(cli, tmp_path):
+def test_render_is_deterministic(tmp_path):
     midi = small_midi(tmp_path / "chord.mid", [(0, 2, 60), (0, 2, 64), (0.5, 2, 67), (1, 1, 72)])
     first, second = tmp_path / "a.wav", tmp_path / "b.wav"
-    assert render(cli, midi, first, "--quiet").returncode == 0
-    assert render(cli, midi, second, "--quiet").returncode == 0
+    assert render(midi, first, "--quiet").returncode == 0
+    assert render(midi, second, "--quiet").returncode == 0
     assert first.read_bytes() == second.read_bytes()
 
 
-def test_render_refuses_bad_input_and_leaves_no_file(cli, tmp_path):
+def test_render_refuses_bad_input_and_leaves_no_file(tmp_path):
     out = tmp_path / "out.wav"
-    missing = render(cli, tmp_path / "nothing.mid", out)
+    missing = render(tmp_path / "nothing.mid", out)
     assert missing.returncode == 1 and "nothing.mid' is not a readable MIDI file" in missing.stderr
     text = tmp_path / "notes.mid"
     text.write_text("these are not notes\n")
-    assert "is not a readable MIDI file" in render(cli, text, out).stderr
+    assert "is not a readable MIDI file" in render(text, out).stderr
     truncated = tmp_path / "truncated.mid"
     truncated.write_bytes(MIDI.read_bytes()[:100])
-    cut = render(cli, truncated, out)
+    cut = render(truncated, out)
     assert cut.returncode == 1 and "byte" in cut.stderr, cut.stderr
-    assert render(cli, MIDI, tmp_path / "out.mp3").returncode == 2, "only WAV"
-    assert render(cli, MIDI, out, "--rate", "1000").returncode == 2
-    assert render(cli, MIDI, out, "--stereo").returncode == 2
+    assert render(MIDI, tmp_path / "out.mp3").returncode == 2, "only WAV"
+    assert render(MIDI, out, "--rate", "1000").returncode == 2
+    assert render(MIDI, out, "--stereo").returncode == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.mid", "truncated.mid"]
 
 
-def test_a_failed_write_keeps_the_previous_file(cli, tmp_path):
+def test_a_failed_write_keeps_the_previous_file(tmp_path):
     midi = small_midi(tmp_path / "one.mid", [(0, 1, 60)])
     out = tmp_path / "out.wav"
     out.write_bytes(b"previous")
     blocked = tmp_path / "out.wav.partial"
     blocked.mkdir()  # the temporary file cannot be made
-    proc = render(cli, midi, out)
+    proc = render(midi, out)
     assert proc.returncode == 1 and "cannot write" in proc.stderr
     assert out.read_bytes() == b"previous"
     blocked.rmdir()
-    assert render(cli, midi, out, "--quiet").returncode == 0
+    assert render(midi, out, "--quiet").returncode == 0
     assert out.read_bytes()[:4] == b"RIFF" and not blocked.exists()
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+REPO = Path(__file__).resolve().parents[2]
 CHANNELS = 49
 HOP = {22050: 256, 44100: 512, 48000: 512}  # the power of two nearest 11.6 ms
 
@@ -366,6 +367,35 @@ def unwritable(kind, folder):
 
 @pytest.mark.parametrize("kind", ["missing-folder", "missing-folder-csv", "parent-is-a-file", "out-is-a-folder",
                                   "schema-blocked", "read-only-folder"])
+def test_other_formats_are_decoded_by_ffmpeg_into_the_same_features(cli, tmp_path):
+    """FLAC is lossless: through ffmpeg it must give the WAV's features exactly."""
+    sr = 44100
+    y = np.concatenate([tone(sr, 1.0, freq=220.0), tone(sr, 1.0, freq=330.0) * 0.5])
+    wav = write_wav(tmp_path / "in.wav", y, sr)
+    flac = tmp_path / "-in.flac"  # a name like an option stays a file name
+    subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-i", str(wav), str(flac)], check=True)
+    direct, _, _ = features(cli, wav, tmp_path / "w.npy")
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    proc = subprocess.run([str(cli), "features", str(flac), "--out", str(tmp_path / "f.npy"), "--quiet"],
+                          capture_output=True, text=True, timeout=60, env={**os.environ, "TMPDIR": str(scratch)})
+    assert proc.returncode == 0, proc.stderr
+    decoded = np.load(tmp_path / "f.npy")
+    np.testing.assert_array_equal(decoded, direct)
+    assert not list(scratch.iterdir()), "the decoded WAV and ffmpeg's messages are removed"
+
+
+def test_without_ffmpeg_other_formats_fail_naming_it(cli, tmp_path):
+    wav = write_wav(tmp_path / "in.wav", tone(44100, 0.3), 44100)
+    flac = tmp_path / "in.flac"
+    subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-i", str(wav), str(flac)], check=True)
+    before = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
+    proc = subprocess.run([str(cli), "features", str(flac), "--out", str(tmp_path / "f.npy")], capture_output=True,
+                          text=True, timeout=60, env={**os.environ, "PATH": str(tmp_path / "nowhere")})
+    assert_failed_cleanly(proc, tmp_path, before, mention="ffmpeg, which is not on the PATH")
+    assert features(cli, wav, tmp_path / "w.npy")[0].shape[0] > 0, "WAV needs no ffmpeg"
+
+
 def test_unwritable_output_fails_with_one_line_and_leaves_nothing(cli, tmp_path, kind):
     if kind == "read-only-folder" and os.geteuid() == 0:
         pytest.skip("root writes into read-only folders")
@@ -466,17 +496,17 @@ def test_midi_file_gives_symbolic_features_on_the_same_clock(cli, tmp_path):
 
 
 def test_rendered_midi_gives_audio_features_that_follow_the_notes(cli, tmp_path):
+    """MIDI as it sounds: rendered by the build machine's FluidSynth tool, then analysed as audio."""
     melody = [(beat, 0.9, 69 if beat % 2 == 0 else 72, 110) for beat in range(20)]
     path = midi_file(tmp_path / "m.mid", melody)
-    proc = run(cli, "features", path, "--out", tmp_path / "r.npy", "--render")
-    assert proc.returncode == 0, proc.stderr
-    frames = np.load(tmp_path / "r.npy")
-    schema = json.loads((tmp_path / "r.schema.json").read_text())
-    assert schema["source_kind"] == "midi-rendered" and schema["sample_rate"] > 0
+    rendered = subprocess.run([str(REPO / "build/tools/cadenza-render"), str(path), "--out", str(tmp_path / "m.wav"),
+                               "--quiet"], capture_output=True, text=True, timeout=120)
+    assert rendered.returncode == 0, rendered.stderr
+    frames, schema, col = features(cli, tmp_path / "m.wav", tmp_path / "r.npy")
+    assert schema["source_kind"] == "audio" and schema["sample_rate"] == 44100
     assert all(c["provided"] for c in schema["channels"])
-    names = [c["name"] for c in schema["channels"]]
-    pitch, voiced, rms = (frames[:, names.index(n)] for n in ("pitch", "voiced", "rms"))
-    assert rms[100:900].mean() > 0.003, "FluidSynth made sound (about -40 dBFS at its default gain)"
+    pitch, voiced, rms = (frames[:, col[n]] for n in ("pitch", "voiced", "rms"))
+    assert rms[100:900].mean() > 0.003, "FluidSynth made sound"
     heard = np.round(pitch[(voiced > 0)][20:])
     assert np.mean(np.isin(heard, [69, 72])) > 0.8
 
@@ -488,12 +518,6 @@ def test_corrupt_midi_fails_with_the_byte_offset_and_writes_nothing(cli, tmp_pat
     before = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
     proc = run(cli, "features", bad, "--out", tmp_path / "bad.npy")
     assert_failed_cleanly(proc, tmp_path, before, mention="byte ")
-
-
-def test_render_needs_midi_input(cli, tmp_path):
-    path = write_wav(tmp_path / "t.wav", tone(44100, 0.5), 44100)
-    proc = run(cli, "features", path, "--out", tmp_path / "t.npy", "--render")
-    assert proc.returncode == 2 and "--render is for MIDI" in proc.stderr
 
 
 def test_beats_from_onsets_ignore_a_tempo_map_that_says_nothing(cli, tmp_path):

@@ -15,8 +15,14 @@ inline constexpr int64_t test_sample_rate = 44100;
 
 // A click track: a 20 ms decaying noise burst on every beat, over a quiet noise floor, `gain` loud.
 inline std::vector<float> click_track(double bpm, double seconds, float gain = 1.0f) {
+	// Gaussian noise by Box-Muller from mt19937's own output, which the standard fixes (its
+	// distributions it does not): the same clicks with libc++ and libstdc++.
 	std::mt19937 rng(7);
-	std::normal_distribution<float> noise(0.0f, 1.0f);
+	auto noise = [&rng] {
+		const double u1 = (static_cast<double>(rng()) + 0.5) / 4294967296.0;
+		const double u2 = static_cast<double>(rng()) / 4294967296.0;
+		return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));
+	};
 	std::vector<float> out(static_cast<size_t>(seconds * test_sample_rate));
 	const double period = 60.0 / bpm * test_sample_rate;
 	for (size_t i = 0; i < out.size(); ++i) {
@@ -24,7 +30,7 @@ inline std::vector<float> click_track(double bpm, double seconds, float gain = 1
 		const float burst = since < 0.02 * test_sample_rate
 									? 0.6f * std::exp(-static_cast<float>(since) / (0.004f * test_sample_rate))
 									: 0.0f;
-		out[i] = gain * (burst + 0.001f) * noise(rng);
+		out[i] = gain * (burst + 0.001f) * noise();
 	}
 	return out;
 }

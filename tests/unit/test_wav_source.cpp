@@ -1,6 +1,5 @@
 #include "core/features/wav_source.h"
 
-#include <aubio/aubio.h>
 #include <doctest/doctest.h>
 
 #include <cstring>
@@ -70,18 +69,39 @@ std::string wav_bytes(uint16_t format, int bits, int channels, int64_t frames, b
 	return file + body;
 }
 
-std::vector<float> read_with_aubio(const std::string &path) {
-	aubio_source_t *source = new_aubio_source(path.c_str(), 0, 4096);
-	REQUIRE(source);
-	fvec_t *buffer = new_fvec(4096);
+// The mono samples of a wav_bytes() file, one sample at a time, by the rules wav_source.h keeps:
+// libav's PCM decoders' (integers scaled by 2^-(bits-1), 8 bits unsigned about 128, doubles
+// rounded to float) and aubio's downmix (the channels summed in float from 0, times 1/channels in
+// double), which is what aubio's source read for such files.
+std::vector<float> reference_mono(const std::string &file, uint16_t format, int bits, int channels, int64_t frames) {
+	const size_t bytes = static_cast<size_t>(bits / 8);
+	const auto *data = reinterpret_cast<const unsigned char *>(file.data()) + file.size() -
+					   static_cast<size_t>(frames * channels) * bytes; // the data chunk comes last
 	std::vector<float> out;
-	uint_t read = 4096;
-	while (read == 4096) {
-		aubio_source_do(source, buffer, &read);
-		out.insert(out.end(), buffer->data, buffer->data + read);
+	for (int64_t f = 0; f < frames; ++f) {
+		float sum = 0.0f;
+		for (int c = 0; c < channels; ++c) {
+			const unsigned char *p = data + static_cast<size_t>(f * channels + c) * bytes;
+			float x = 0.0f;
+			if (format == 3 && bits == 32) {
+				std::memcpy(&x, p, 4);
+			} else if (format == 3) {
+				double wide;
+				std::memcpy(&wide, p, 8);
+				x = static_cast<float>(wide);
+			} else if (bits == 8) {
+				x = static_cast<float>(p[0] - 128) / 128.0f;
+			} else {
+				uint32_t raw = 0;
+				for (size_t i = 0; i < bytes; ++i) {
+					raw |= uint32_t{p[i]} << (8 * i);
+				}
+				x = static_cast<float>(static_cast<int32_t>(raw << (32 - bits))) / 2147483648.0f;
+			}
+			sum += x;
+		}
+		out.push_back(static_cast<float>(sum * (1.0 / channels)));
 	}
-	del_fvec(buffer);
-	del_aubio_source(source);
 	return out;
 }
 
@@ -108,7 +128,7 @@ std::string temp_file(const std::string &name, const std::string &bytes) {
 
 } // namespace
 
-TEST_CASE("plain PCM WAV read directly gives the samples of aubio's source, bit for bit") {
+TEST_CASE("plain PCM WAV read directly gives the samples aubio's source gave, bit for bit") {
 	struct Format {
 		uint16_t tag;
 		int bits;
@@ -123,9 +143,9 @@ TEST_CASE("plain PCM WAV read directly gives the samples of aubio's source, bit 
 				CAPTURE(channels);
 				CAPTURE(extensible);
 				const int64_t frames = 10007;
-				const std::string path = temp_file(
-						"wav_source.wav", wav_bytes(format.tag, format.bits, channels, frames, extensible, seed++));
-				const std::vector<float> expected = read_with_aubio(path);
+				const std::string bytes = wav_bytes(format.tag, format.bits, channels, frames, extensible, seed++);
+				const std::string path = temp_file("wav_source.wav", bytes);
+				const std::vector<float> expected = reference_mono(bytes, format.tag, format.bits, channels, frames);
 				REQUIRE(expected.size() == static_cast<size_t>(frames));
 				for (const int64_t chunk : {4096, 1000, 1}) {
 					const std::vector<float> got = read_directly(path, chunk);
@@ -138,7 +158,7 @@ TEST_CASE("plain PCM WAV read directly gives the samples of aubio's source, bit 
 	}
 }
 
-TEST_CASE("WAV files the direct reader does not handle are left to aubio's source") {
+TEST_CASE("WAV files the direct reader does not handle are left to ffmpeg") {
 	const std::string pcm = wav_bytes(1, 16, 1, 100, false, 9);
 	auto with_format = [&](uint16_t tag) {
 		std::string bytes = pcm;

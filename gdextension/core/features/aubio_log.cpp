@@ -1,9 +1,6 @@
 #include "core/features/aubio_log.h"
 
 #include <aubio/aubio.h>
-extern "C" {
-#include <libavutil/log.h>
-}
 
 #include <mutex>
 #include <utility>
@@ -31,8 +28,6 @@ void route_aubio_log() {
 	std::call_once(once, [] {
 		aubio_log_set_function(&drop, nullptr);
 		aubio_log_set_level_function(AUBIO_LOG_ERR, &keep_error, nullptr);
-		// aubio reads files through libav, which prints its own notes; aubio's error says enough.
-		av_log_set_level(AV_LOG_QUIET);
 	});
 }
 

@@ -1,5 +1,4 @@
-// aubio (and libav, which it reads files through) print errors and warnings to stdout/stderr
-// themselves. Cadenza routes them here instead (libav's are silenced):
+// aubio prints errors and warnings to stdout/stderr itself. Cadenza routes them here instead:
 // warnings are dropped (Cadenza checks its own settings), errors are kept per thread so the caller
 // can put them in its own message.
 #pragma once

@@ -168,8 +168,8 @@ public:
 			head += x[j] * x[j];
 		}
 		smpl_t *yin = yin_->data, *running = running_.data();
-		const smpl_t *correlation = fft_.samples(); // size_ times r(tau)
-		const smpl_t scale = 2.0f / static_cast<smpl_t>(size_);
+		const smpl_t *correlation = fft_.samples(); // r(tau)
+		constexpr smpl_t scale = 2.0f;
 		smpl_t moving = head, sum = 0.0f;
 		yin[0] = (head + moving) - scale * correlation[0];
 		for (uint_t tau = 1; tau < half_; ++tau) {
@@ -189,7 +189,7 @@ private:
 	static constexpr smpl_t tolerance = 0.15f;
 	static constexpr smpl_t pitch_silence_db = -50.0f;
 
-	// size_ r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
+	// r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
 	void correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
 		std::complex<float> *p = fft_.spectrum();
 		auto term = [&](int k, float sign) {
@@ -277,8 +277,8 @@ struct AudioAnalyzer::Aubio {
 	std::vector<smpl_t> mel_weights;
 	fvec_t *bands;
 	aubio_dct_t *dct;
-	// aubio's DCT as a matrix (mfcc_count x mel_bands), read off aubio_dct_do once: its FFTW plan
-	// allocates scratch memory on every call, which the audio path must not.
+	// aubio's DCT as a matrix (mfcc_count x mel_bands), read off aubio_dct_do once: only the first
+	// mfcc_count of its mel_bands coefficients are kept.
 	std::vector<smpl_t> dct_matrix;
 	fvec_t *cepstrum;
 	std::vector<smpl_t> frame_flux; // the previous frame's magnitudes
@@ -313,10 +313,7 @@ struct AudioAnalyzer::Aubio {
 
 		mel = new_aubio_filterbank(mel_bands, window);
 		bands = new_fvec(mel_bands);
-		{
-			const std::lock_guard<std::mutex> lock(fftw_planner_mutex()); // aubio's DCT plans with FFTW
-			dct = new_aubio_dct(mel_bands);
-		}
+		dct = new_aubio_dct(mel_bands);
 		cepstrum = new_fvec(mel_bands);
 		if (dct && cepstrum) {
 			fvec_t *unit = new_fvec(mel_bands);
@@ -380,10 +377,7 @@ struct AudioAnalyzer::Aubio {
 		del(onset_peaks, del_aubio_peakpicker);
 		del(hop_spectrum, del_cvec);
 		del(cepstrum, del_fvec);
-		{
-			const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-			del(dct, del_aubio_dct);
-		}
+		del(dct, del_aubio_dct);
 		del(bands, del_fvec);
 		del(mel, del_aubio_filterbank);
 		del(spectrum, del_cvec);

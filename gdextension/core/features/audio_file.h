@@ -1,6 +1,7 @@
-// Offline analysis of an audio file (WAV, FLAC, OGG, MP3, ... whatever aubio's source reads; plain
-// PCM WAV read directly, wav_source.h), at the file's own sample rate, through the same
-// AudioAnalyzer the live path uses, on two threads (AudioAnalyzer::analyse_offline()).
+// Offline analysis of an audio file at its own sample rate, through the same AudioAnalyzer the live
+// path uses, on two threads (AudioAnalyzer::analyse_offline()). Plain PCM WAV is read directly
+// (wav_source.h); any other format (FLAC, OGG, MP3, ...) is decoded by running ffmpeg, when it is
+// on the PATH, into a temporary float WAV, so the shipped binaries link no decoder.
 #pragma once
 
 #include "core/features/audio_analyzer.h"

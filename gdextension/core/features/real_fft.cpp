@@ -1,47 +1,53 @@
 #include "core/features/real_fft.h"
 
-#include <fftw3.h>
-
-#include <mutex>
+#include <aubio/aubio.h>
 
 namespace cadenza::features {
 
-std::mutex &fftw_planner_mutex() {
-	static std::mutex mutex;
-	return mutex;
-}
-
 RealFft::RealFft(int size) : size_(size) {
-	samples_ = static_cast<float *>(fftwf_malloc(sizeof(float) * static_cast<size_t>(size)));
-	spectrum_ = static_cast<std::complex<float> *>(fftwf_malloc(sizeof(fftwf_complex) * static_cast<size_t>(bins())));
-	if (!samples_ || !spectrum_) {
-		return;
+	if (size < 2 || (size & (size - 1)) != 0) {
+		return; // Ooura's FFT takes powers of two only
 	}
-	auto *spectrum = reinterpret_cast<fftwf_complex *>(spectrum_);
-	const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-	// FFTW_PRESERVE_INPUT keeps samples() for callers that read them after forward().
-	forward_ = fftwf_plan_dft_r2c_1d(size, samples_, spectrum, FFTW_ESTIMATE | FFTW_PRESERVE_INPUT);
-	inverse_ = fftwf_plan_dft_c2r_1d(size, spectrum, samples_, FFTW_ESTIMATE);
+	samples_.assign(static_cast<size_t>(size), 0.0f);
+	packed_.assign(static_cast<size_t>(size), 0.0f);
+	spectrum_.assign(static_cast<size_t>(bins()), {});
+	fft_ = new_aubio_fft(static_cast<uint_t>(size));
+	if (fft_) {
+		// Ooura's FFT fills its tables on its first call: here, not on the audio thread.
+		forward();
+		inverse();
+	}
 }
 
 RealFft::~RealFft() {
-	const std::lock_guard<std::mutex> lock(fftw_planner_mutex());
-	if (forward_) {
-		fftwf_destroy_plan(static_cast<fftwf_plan>(forward_));
+	if (fft_) {
+		del_aubio_fft(fft_);
 	}
-	if (inverse_) {
-		fftwf_destroy_plan(static_cast<fftwf_plan>(inverse_));
-	}
-	fftwf_free(samples_);
-	fftwf_free(spectrum_);
 }
 
 void RealFft::forward() {
-	fftwf_execute(static_cast<fftwf_plan>(forward_));
+	const fvec_t in{static_cast<uint_t>(size_), samples_.data()};
+	fvec_t packed{static_cast<uint_t>(size_), packed_.data()};
+	aubio_fft_do_complex(fft_, &in, &packed);
+	const int half = size_ / 2;
+	spectrum_[0] = {packed_[0], 0.0f};
+	for (int k = 1; k < half; ++k) {
+		spectrum_[k] = {packed_[k], packed_[size_ - k]};
+	}
+	spectrum_[half] = {packed_[half], 0.0f};
 }
 
 void RealFft::inverse() {
-	fftwf_execute(static_cast<fftwf_plan>(inverse_));
+	const int half = size_ / 2;
+	packed_[0] = spectrum_[0].real();
+	for (int k = 1; k < half; ++k) {
+		packed_[k] = spectrum_[k].real();
+		packed_[size_ - k] = spectrum_[k].imag();
+	}
+	packed_[half] = spectrum_[half].real();
+	const fvec_t packed{static_cast<uint_t>(size_), packed_.data()};
+	fvec_t out{static_cast<uint_t>(size_), samples_.data()};
+	aubio_fft_rdo_complex(fft_, &packed, &out);
 }
 
 } // namespace cadenza::features

@@ -1,41 +1,40 @@
-// Real FFTs of one size through FFTW's r2c/c2r interface, whose codelets use the CPU's vector
-// units (aubio 0.4.9 plans FFTW's r2r half-complex transforms, which do not). Planned once with
-// FFTW_ESTIMATE, so making one costs no measuring; forward() and inverse() neither allocate nor lock.
+// Real FFTs of one size (a power of two) through aubio's FFT, which is Ooura's in this build, the
+// same on every platform. Its tables are made in the constructor, so forward() and inverse()
+// neither allocate nor lock, and no state is shared between instances or threads.
 #pragma once
 
 #include <complex>
-#include <mutex>
+#include <vector>
+
+struct _aubio_fft_t;
 
 namespace cadenza::features {
 
-// FFTW's planner is not thread-safe: whatever makes or destroys a plan holds this, RealFft and the
-// aubio objects that plan with FFTW (analysers on several threads plan at the same time).
-std::mutex &fftw_planner_mutex();
-
 class RealFft {
 public:
-	// Allocates and plans (FFTW's planner is not thread-safe: a mutex guards it); not for the audio
-	// thread. valid() is false if FFTW could not.
+	// Allocates; not for the audio thread. valid() is false if aubio could not (a size that is no
+	// power of two, or no memory).
 	explicit RealFft(int size);
 	~RealFft();
 	RealFft(const RealFft &) = delete;
 	RealFft &operator=(const RealFft &) = delete;
 
-	bool valid() const { return forward_ != nullptr && inverse_ != nullptr; }
+	bool valid() const { return fft_ != nullptr; }
 	int size() const { return size_; }
 	int bins() const { return size_ / 2 + 1; }
-	float *samples() { return samples_; }				  // size() values, forward()'s input, inverse()'s output
-	std::complex<float> *spectrum() { return spectrum_; } // bins() values
-	// samples() to spectrum(), unnormalised; samples() keeps its values.
+	float *samples() { return samples_.data(); }				 // size() values, forward()'s input, inverse()'s output
+	std::complex<float> *spectrum() { return spectrum_.data(); } // bins() values
+	// samples() to spectrum(), unnormalised (FFTW's sign convention); samples() keeps its values.
 	void forward();
-	// spectrum() to samples(), unnormalised (size() times the signal); spectrum() is overwritten.
+	// spectrum() to samples(), normalised (the signal itself); spectrum() keeps its values.
 	void inverse();
 
 private:
 	int size_;
-	float *samples_ = nullptr;
-	std::complex<float> *spectrum_ = nullptr;
-	void *forward_ = nullptr, *inverse_ = nullptr; // fftwf_plan
+	_aubio_fft_t *fft_ = nullptr;
+	std::vector<float> samples_;
+	std::vector<float> packed_; // aubio's layout: r0, r1, ..., r(n/2), i(n/2-1), ..., i1
+	std::vector<std::complex<float>> spectrum_;
 };
 
 } // namespace cadenza::features

@@ -61,7 +61,7 @@ std::unique_ptr<WavSource> WavSource::open(const std::string &path) {
 			}
 			source->encoding_ = floating ? Encoding::Float : (bits == 8 ? Encoding::UnsignedInt : Encoding::SignedInt);
 		} else if (std::memcmp(chunk, "data", 4) == 0) {
-			// A size of 0 or ~0 marks a stream written without knowing its length: aubio's source then.
+			// A size of 0 or ~0 marks a stream written without knowing its length: ffmpeg then.
 			if (block_align == 0 || size == 0 || size == 0xffffffffu) {
 				return nullptr;
 			}

@@ -1,7 +1,7 @@
 // Plain PCM WAV files read straight from disk, downmixed to mono: the samples aubio's source (through
-// libav) gives for them, bit for bit, at a fraction of its cost. Integer PCM of 8, 16, 24 and 32 bits
+// libav) gave for them, bit for bit, at a fraction of its cost. Integer PCM of 8, 16, 24 and 32 bits
 // and IEEE float of 32 and 64 bits, WAVE_FORMAT_EXTENSIBLE included; anything else is left to
-// aubio's source.
+// ffmpeg (audio_file.h).
 #pragma once
 
 #include <cstdint>

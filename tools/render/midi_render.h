@@ -43,7 +43,7 @@ struct RenderResult {
 	size_t frames() const { return channels ? samples.size() / static_cast<size_t>(channels) : 0; }
 };
 
-// How Cadenza renders MIDI for listening (the CLI's render command, Godot's MidiRenderer): 44.1 kHz,
+// How the build renders MIDI for listening (build/tools/cadenza-render): 44.1 kHz,
 // Godot's default mix rate, so it plays without resampling; mono, since the character listens to
 // one signal (5.3 MB a minute as 16-bit PCM); the peak at -3 dBFS, loud enough to play as it is,
 // with headroom for the mix.

@@ -1,6 +1,7 @@
-// MIDI rendered to audio with FluidSynth and the General MIDI soundfont.
-#include "core/midi/midi_render.h"
+// MIDI rendered to audio with FluidSynth and the General MIDI soundfont (build/tools/render_tests).
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include "core/midi/smf_reader.h"
+#include "render/midi_render.h"
 
 #include "test_midi_smf_builder.h"
 

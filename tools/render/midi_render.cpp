@@ -1,4 +1,4 @@
-#include "core/midi/midi_render.h"
+#include "render/midi_render.h"
 
 #include "core/midi/smf_reader.h"
 

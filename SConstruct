@@ -216,7 +216,9 @@ exports_text = "{\n\tglobal: cadenza_library_init;\n\tlocal: *;\n};\n"  # Linux:
 if not exports.exists() or exports.read_text() != exports_text:
     exports.write_text(exports_text)
 library_link_flags = {
-    "linux": ["-Wl,--no-undefined", "-Wl,-z,defs", f"-Wl,--version-script={exports}"],
+    # nodelete: Zig links no crtbegin, so nothing runs __cxa_finalize when Godot unloads the library;
+    # its static destructors, registered with __cxa_atexit, run at exit, and the code must still be there.
+    "linux": ["-Wl,--no-undefined", "-Wl,-z,defs", "-Wl,-z,nodelete", f"-Wl,--version-script={exports}"],
     "windows": [],  # a DLL exports what is marked dllexport: the entry point only
     "macos": ["-Wl,-exported_symbol,_cadenza_library_init"],
 }[env["platform"]]

@@ -161,7 +161,7 @@ func test_the_thesis_view_puts_a_sphere_on_each_joint_and_a_stick_to_each_parent
 
 func test_music_that_cannot_be_read_is_reported_and_the_music_goes_on() -> void:
 	var playing: AudioStream = _stage.music.stream
-	expect_engine_error("is not an audio (.wav, .ogg, .mp3) or MIDI file")
+	expect_engine_error("is not an audio file (.wav, .ogg, .mp3)")
 	_stage.load_music(ProjectSettings.globalize_path("res://project.godot"))
 	assert_eq(_stage.music.stream, playing)
 

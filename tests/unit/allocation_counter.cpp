@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstddef>
 #include <cstdlib>
+#include <new>
 
 namespace {
 std::atomic<long> count{0};
@@ -27,6 +28,20 @@ namespace {
 [[maybe_unused]] const int hooks_installed = __sanitizer_install_malloc_and_free_hooks(
 		[](const volatile void *, size_t) { ++count; }, [](const volatile void *) {});
 } // namespace
+#elif !defined(__GLIBC__)
+// Windows and macOS have no __libc_malloc to pass on to, and their C runtime is a system library:
+// the program's C++ allocations (the core's, libc++'s) are counted through the replaceable
+// operator new instead; aubio's mallocs and onnxruntime's allocations go uncounted there.
+void *operator new(size_t size) {
+	++count;
+	if (void *memory = std::malloc(size ? size : 1)) {
+		return memory;
+	}
+	throw std::bad_alloc();
+}
+void operator delete(void *memory) noexcept {
+	std::free(memory);
+}
 #else
 extern "C" {
 void *__libc_malloc(size_t);

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -21,7 +22,7 @@ inline std::vector<float> click_track(double bpm, double seconds, float gain = 1
 	auto noise = [&rng] {
 		const double u1 = (static_cast<double>(rng()) + 0.5) / 4294967296.0;
 		const double u2 = static_cast<double>(rng()) / 4294967296.0;
-		return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));
+		return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2));
 	};
 	std::vector<float> out(static_cast<size_t>(seconds * test_sample_rate));
 	const double period = 60.0 / bpm * test_sample_rate;
@@ -43,7 +44,7 @@ inline std::vector<float> tone(double from_note, double to_note, double seconds,
 		const double note =
 				from_note + (to_note - from_note) * static_cast<double>(i) / static_cast<double>(out.size());
 		phase += 440.0 * std::pow(2.0, (note - 69.0) / 12.0) / test_sample_rate;
-		out[i] = gain * static_cast<float>(std::sin(2.0 * M_PI * phase));
+		out[i] = gain * static_cast<float>(std::sin(2.0 * std::numbers::pi * phase));
 	}
 	return out;
 }

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -55,8 +56,8 @@ std::vector<float> band(double seconds) {
 		const double note = notes[static_cast<size_t>(t / 0.8) % 12];
 		const bool pause = std::fmod(t, 12.0) > 10.0;
 		audio[i] = pause ? 0.0f
-						 : audio[i] + 0.2f * static_cast<float>(
-													 std::sin(2 * M_PI * 440 * std::pow(2, (note - 69) / 12) * t));
+						 : audio[i] + 0.2f * static_cast<float>(std::sin(
+													 2 * std::numbers::pi * 440 * std::pow(2, (note - 69) / 12) * t));
 	}
 	return audio;
 }
@@ -108,7 +109,7 @@ TEST_CASE("in silence only breathing remains, within its documented range") {
 		}
 		CHECK(engine.offsets().root_position.length() == 0.0f);
 		CHECK(rise >= 0.0f);
-		CHECK(rise <= parameters.depth_degrees * M_PI / 180.0 + 1e-6);
+		CHECK(rise <= parameters.depth_degrees * std::numbers::pi / 180.0 + 1e-6);
 	}
 }
 

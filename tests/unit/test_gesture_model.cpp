@@ -112,7 +112,8 @@ TEST_CASE("a non-finite feature is read as 0") {
 	CHECK(model->step(frame)[0].x == doctest::Approx(expected_joint(0, 0.0f, 1.0f)));
 }
 
-TEST_CASE("onnxruntime allocates on every run, which is why models run on a worker thread") {
+TEST_CASE("onnxruntime allocates on every run, which is why models run on a worker thread" *
+		  doctest::skip(!test::counts_library_allocations)) {
 	std::string error;
 	auto model = GestureModel::load_file(model_path("linear.onnx"), &error);
 	REQUIRE(model);

@@ -10,6 +10,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 using namespace cadenza;
@@ -81,8 +82,8 @@ TEST_CASE("pitch following is relative: a steady note, high or low, settles back
 TEST_CASE("lift: a sustained loud note lifts and leans back; repeated notes do not") {
 	const auto held =
 			run<gestures::SustainLift>(test::analyse(test::tone(70, 70, 4.0, 0.5f)), gestures::LiftParameters{});
-	CHECK(held.back()[Joint::Spine].x < -0.5f * 2.5f * M_PI / 180.0f); // leaning back
-	CHECK(held.back().root_position.y > 0.004f);					   // risen
+	CHECK(held.back()[Joint::Spine].x < -0.5f * 2.5f * std::numbers::pi / 180.0f); // leaning back
+	CHECK(held.back().root_position.y > 0.004f);								   // risen
 	const auto repeated =
 			run<gestures::SustainLift>(test::analyse(test::click_track(300.0, 4.0, 1.0f)), gestures::LiftParameters{});
 	for (const BodyOffsets &pose : repeated) {
@@ -108,7 +109,7 @@ TEST_CASE("phrase shift: music after a silence starts a phrase and a new posture
 	REQUIRE(starts.size() >= 1);
 	CHECK(std::count_if(starts.begin(), starts.end(), [](double t) { return t > 4.9 && t < 5.2; }) == 1);
 	const BodyOffsets settled = poses[static_cast<size_t>(7.5 * 100)];
-	CHECK((settled[Joint::Spine] + settled[Joint::Head]).length() > 0.1f * 3.0f * M_PI / 180.0f);
+	CHECK((settled[Joint::Spine] + settled[Joint::Head]).length() > 0.1f * 3.0f * std::numbers::pi / 180.0f);
 	// The same seed gives the same postures; another seed others.
 	const auto again = run<gestures::PhraseShift>(frames, parameters);
 	CHECK(again[750][Joint::Head] == settled[Joint::Head]);
@@ -129,7 +130,7 @@ TEST_CASE("shrug: shoulders lift on accents and sink back between them") {
 		lowest = std::min(lowest, poses[k][Joint::LeftShoulder].z);
 		CHECK(poses[k][Joint::RightShoulder].z == doctest::Approx(-poses[k][Joint::LeftShoulder].z));
 	}
-	CHECK(highest > 0.1f * 4.0f * M_PI / 180.0f);
+	CHECK(highest > 0.1f * 4.0f * std::numbers::pi / 180.0f);
 	CHECK(lowest < 0.2f * highest); // sunk to about e^(-0.75 / 0.35) of it by the next beat
 }
 

@@ -64,11 +64,15 @@ bool write_wav(const std::string &path, const std::vector<int16_t> &samples, int
 	const std::string partial = path + ".partial";
 	{
 		std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+		if (!out) {
+			*error = "cannot write '" + path + "': " + std::strerror(errno);
+			return false;
+		}
 		out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 		out.close();
 		if (!out) {
-			std::remove(partial.c_str());
 			*error = "cannot write '" + path + "': " + std::strerror(errno);
+			std::remove(partial.c_str());
 			return false;
 		}
 	}

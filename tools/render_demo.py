@@ -58,6 +58,12 @@ def render(music, out, seconds, size, fps):
         scratch = Path(scratch)
         movie, baked, framing = scratch / "movie.avi", scratch / "performance.res", scratch / "framing.json"
         demo_args = ["--render", "--bake", str(baked), "--framing", str(framing)]
+        if music and Path(music).suffix.lower() in (".mid", ".midi"):
+            # The demo plays audio: MIDI is rendered first by the build machine's FluidSynth tool.
+            rendered = scratch / "music.wav"
+            run([str(REPO / "build" / "tools" / "cadenza-render"), str(Path(music).resolve()), "--out", str(rendered),
+                 "--quiet"])
+            music = rendered
         if music:
             demo_args += ["--music", str(Path(music).resolve())]
         if seconds:

@@ -191,5 +191,6 @@ TEST_CASE("a WAV cut off inside its data reads up to the cut") {
 	std::vector<float> out(1000);
 	CHECK(source->read(out.data(), 1000) == 1000 - 251); // 1001 bytes: 250 frames of 4 bytes and a part
 	CHECK(source->read(out.data(), 1000) == 0);
+	source.reset(); // Windows removes no file that is open
 	std::filesystem::remove(path);
 }

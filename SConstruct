@@ -219,8 +219,10 @@ library_link_flags = {
     # nodelete: Zig links no crtbegin, so nothing runs __cxa_finalize when Godot unloads the library;
     # its static destructors, registered with __cxa_atexit, run at exit, and the code must still be there.
     "linux": ["-Wl,--no-undefined", "-Wl,-z,defs", "-Wl,-z,nodelete", f"-Wl,--version-script={exports}"],
-    "windows": [],  # a DLL exports what is marked dllexport: the entry point only
-    "macos": ["-Wl,-exported_symbol,_cadenza_library_init"],
+    # A DLL exports what is marked dllexport; Zig's Mach-O linker has no export list, and with hidden
+    # visibility (Zig builds its libc++ hidden too) only the entry point is left: the entry point only.
+    "windows": [],
+    "macos": [],
 }[env["platform"]]
 
 

@@ -365,8 +365,6 @@ def unwritable(kind, folder):
     raise AssertionError(kind)
 
 
-@pytest.mark.parametrize("kind", ["missing-folder", "missing-folder-csv", "parent-is-a-file", "out-is-a-folder",
-                                  "schema-blocked", "read-only-folder"])
 def test_other_formats_are_decoded_by_ffmpeg_into_the_same_features(cli, tmp_path):
     """FLAC is lossless: through ffmpeg it must give the WAV's features exactly."""
     sr = 44100
@@ -396,6 +394,8 @@ def test_without_ffmpeg_other_formats_fail_naming_it(cli, tmp_path):
     assert features(cli, wav, tmp_path / "w.npy")[0].shape[0] > 0, "WAV needs no ffmpeg"
 
 
+@pytest.mark.parametrize("kind", ["missing-folder", "missing-folder-csv", "parent-is-a-file", "out-is-a-folder",
+                                  "schema-blocked", "read-only-folder"])
 def test_unwritable_output_fails_with_one_line_and_leaves_nothing(cli, tmp_path, kind):
     if kind == "read-only-folder" and os.geteuid() == 0:
         pytest.skip("root writes into read-only folders")

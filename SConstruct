@@ -228,8 +228,8 @@ library_link_flags = {
 
 def build_slice(slice_env, out):
     """aubio, the core and the binaries of one target in `out`: {name: node}."""
-    def objects(sources, into="obj", build_env=slice_env):
-        return [build_env.Object(f"{out}/{into}/{os.path.splitext(str(s))[0]}.o", s) for s in sources]
+    def objects(sources):
+        return [slice_env.Object(f"{out}/obj/{os.path.splitext(str(s))[0]}.o", s) for s in sources]
 
     aubio_env = slice_env.Clone(CCFLAGS=[f for f in slice_env["CCFLAGS"] if f not in ("-Werror", "-Wpedantic")] + ["-w"],
                                 CFLAGS=["-std=gnu99"], CPPDEFINES=["HAVE_CONFIG_H"],

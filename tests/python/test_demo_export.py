@@ -46,7 +46,7 @@ def test_the_export_holds_the_game_the_extension_and_the_model(exported):
     for wanted in LOADED:
         assert any(name.startswith(wanted) for name in bundled), wanted
     # Not embedded (see export_presets.cfg): the model file is packed into the .pck.
-    assert b"demo/models/default.onnx" in (exported / "cadenza-demo.pck").read_bytes()
+    assert b"addons/cadenza/models/default.onnx" in (exported / "cadenza-demo.pck").read_bytes()
 
 
 def test_the_self_test_passes_on_the_libraries_beside_the_game(exported):

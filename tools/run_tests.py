@@ -6,6 +6,7 @@ Run it through the entry point, which provisions the toolchain: `tools/cadenza t
 """
 
 import argparse
+import hashlib
 import os
 import re
 import subprocess
@@ -60,6 +61,25 @@ def fuzz(seconds):
     return ("fuzz", 0 if failed == 0 else 1, (passed, failed))
 
 
+def host_checks():
+    """The results tools/host_checks.py wrote on the host before this run (through `tools/cadenza
+    test`), counted only if they are of the binaries just built."""
+    results = REPO / "build" / "host_checks" / "results.txt"
+    print(f"\n=== host checks (outside the toolchain root): {results.relative_to(REPO)}", flush=True)
+    if not results.exists():
+        print("FAIL host checks: none recorded; run the tests with tools/cadenza test, which runs them on the host")
+        return ("host", 1, (0, 1))
+    lines = results.read_text().splitlines()
+    for line in lines:
+        kind, *rest = line.split()
+        if kind == "binary" and hashlib.sha256((REPO / "build" / "template_debug" / rest[0]).read_bytes()).hexdigest() != rest[1]:
+            print(f"FAIL host checks: recorded for an older build/template_debug/{rest[0]}")
+            return ("host", 1, (0, 1))
+    print("\n".join(line for line in lines if not line.startswith("binary ")))
+    passed, failed = sum(line.startswith("PASS") for line in lines), sum(line.startswith("FAIL") for line in lines)
+    return ("host", 0 if failed == 0 else 1, (passed, failed))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--asan", action="store_true", help="build and test with AddressSanitizer and UBSan")
@@ -86,6 +106,14 @@ def main():
         test_env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
 
     results = []
+    # The Windows programs (run under Wine by tests/python/test_windows_programs.py), then the addon
+    # package with every platform's libraries, its binaries checked (tools/package.py).
+    code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
+    results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
+    code, _ = run("package", [sys.executable, "tools/package.py"])
+    results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
+    results.append(host_checks())
+
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
     # The build machine's MIDI renderer (FluidSynth), which is not part of what ships.

@@ -1,0 +1,148 @@
+"""README.md's Install section, followed as a new user would: the package zip
+(build/package/cadenza-VERSION.zip, tools/package.py) unzipped into an empty Godot project in a
+folder outside the repository, the plugin enabled, the project imported by the real (headless)
+Godot, then a scene of the README's first steps: a Skeleton3D with humanoid bones
+(CadenzaHumanoid), an AudioStreamPlayer playing a click track, and a MusicGestureModifier3D with the
+shipped model. With the music the bones must travel further than with the same scene silent, and
+nothing may print an error or warning. This is the only test that sees the addon exactly as it
+ships: a file left out of the zip, a library that needs something the package lacks, or a model
+path that only works in this repository fails here."""
+
+import configparser
+import math
+import os
+import re
+import struct
+import subprocess
+import wave
+import zipfile
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+GODOT = os.environ.get("GODOT", "godot")
+SECONDS = 4.0
+
+MAIN = """extends Node3D
+## The README's first scene, built in code: a humanoid skeleton, music, the modifier.
+
+@export var play_music := true
+var _skeleton: Skeleton3D
+var _last: Array[Quaternion] = []
+var _travel := 0.0
+var _elapsed := 0.0
+
+
+func _ready() -> void:
+	_skeleton = Skeleton3D.new()
+	add_child(_skeleton)
+	CadenzaHumanoid.build_skeleton(_skeleton, 1.75)
+	var player := AudioStreamPlayer.new()
+	player.name = "Music"
+	player.stream = load("res://clicks.wav")
+	add_child(player)
+	var modifier := MusicGestureModifier3D.new()
+	modifier.model = "res://addons/cadenza/models/default.onnx"
+	_skeleton.add_child(modifier)
+	modifier.source = modifier.get_path_to(player)
+	_skeleton.skeleton_updated.connect(_measure)
+	if play_music:
+		player.play()
+
+
+func _measure() -> void:
+	var poses: Array[Quaternion] = []
+	for bone in _skeleton.get_bone_count():
+		poses.append(_skeleton.get_bone_pose_rotation(bone))
+	if _last.size() == poses.size():
+		for bone in poses.size():
+			_travel += rad_to_deg(_last[bone].angle_to(poses[bone]))
+	_last = poses
+
+
+func _process(delta: float) -> void:
+	_elapsed += delta
+	if _elapsed >= %(seconds)s:
+		print("bones: %%d, travel: %%.3f degrees" %% [_skeleton.get_bone_count(), _travel])
+		get_tree().quit()
+"""
+
+SCENE = """[gd_scene load_steps=2 format=3]
+
+[ext_resource type="Script" path="res://main.gd" id="1"]
+
+[node name="Main" type="Node3D"]
+script = ExtResource("1")
+play_music = %s
+"""
+
+
+def package():
+    config = configparser.ConfigParser()
+    config.read(REPO / "godot_project" / "addons" / "cadenza" / "plugin.cfg")
+    path = REPO / "build" / "package" / f"cadenza-{config['plugin']['version'].strip(chr(34))}.zip"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: tools/cadenza package writes it (tools/cadenza test does)")
+    return path
+
+
+def write_clicks(path, bpm=120, seconds=SECONDS + 2, rate=44100):
+    """20 ms decaying bursts on every beat, 16-bit mono."""
+    frames = bytearray()
+    period = int(60 / bpm * rate)
+    for i in range(int(seconds * rate)):
+        since = i % period
+        value = 0.6 * math.exp(-since / 176.4) * math.sin(since * 1.7) if since < 882 else 0.0
+        frames += struct.pack("<h", int(value * 32767))
+    with wave.open(str(path), "wb") as out:
+        out.setnchannels(1)
+        out.setsampwidth(2)
+        out.setframerate(rate)
+        out.writeframes(bytes(frames))
+
+
+def godot(project, *args):
+    proc = subprocess.run([GODOT, "--headless", "--audio-driver", "Dummy", "--path", str(project), *args],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    complaints = [line for line in proc.stdout.splitlines() if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line)]
+    assert proc.returncode == 0 and not complaints, proc.stdout
+    return proc.stdout
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory):
+    # A folder outside the repository, as a user's own project is.
+    folder = tmp_path_factory.mktemp("my-game")
+    assert REPO not in folder.parents
+    (folder / "project.godot").write_text(
+        'config_version=5\n\n[application]\n\nconfig/name="My game"\nrun/main_scene="res://main.tscn"\n'
+        'config/features=PackedStringArray("4.6")\n\n'
+        '[editor_plugins]\n\nenabled=PackedStringArray("res://addons/cadenza/plugin.cfg")\n')
+    with zipfile.ZipFile(package()) as archive:
+        archive.extractall(folder)
+    write_clicks(folder / "clicks.wav")
+    (folder / "main.gd").write_text(MAIN % {"seconds": SECONDS})
+    (folder / "main.tscn").write_text(SCENE % "true")
+    (folder / "silent.tscn").write_text(SCENE % "false")
+    godot(folder, "--import")
+    return folder
+
+
+def travel(out):
+    found = re.search(r"bones: (\d+), travel: ([0-9.]+) degrees", out)
+    assert found, out
+    return int(found[1]), float(found[2])
+
+
+def test_the_unzipped_addon_imports_without_a_complaint(project):
+    assert (project / "addons" / "cadenza" / "cadenza.gdextension").exists()
+    assert "res://addons/cadenza/cadenza.gdextension" in (project / ".godot" / "extension_list.cfg").read_text()
+
+
+def test_the_first_scene_moves_the_skeleton_to_the_music(project):
+    bones, with_music = travel(godot(project, "res://main.tscn"))
+    _, silent = travel(godot(project, "res://silent.tscn"))
+    print(f"{bones} bones travelled {with_music:.1f} degrees in {SECONDS} s with music, {silent:.1f} silent")
+    assert bones >= 14
+    assert with_music > 1.5 * silent and with_music > 10.0

@@ -2,13 +2,15 @@
 """Checks every native binary of a Cadenza package (the zip, or a folder) loads on a stock system:
 
 - Linux (ELF x86_64): the highest GLIBC_ symbol version needed is at most 2.28 (the official Godot
-  Linux builds' floor); NEEDED names only glibc's own libraries (and, for onnxruntime, the system
+  Linux builds' floor); NEEDED names only glibc's own libraries (for onnxruntime also the system
   libstdc++ and libgcc_s), plus the shipped onnxruntime.
-- Windows (PE x86_64): imports only the system DLLs in WINDOWS_SYSTEM_DLLS (for onnxruntime also the
-  VC++ runtime, which the game must ship: README "Ship your game"), plus the shipped onnxruntime.
-- macOS (Mach-O): both arm64 and x86_64 slices; load commands name only the system libraries in
-  MACOS_SYSTEM_LIBRARIES and @loader_path/ onnxruntime; minimum macOS per slice at most the stated
-  one (ours: arm64 11.0, x86_64 10.15; onnxruntime's: 13.4).
+- Windows (PE x86_64): imports only KERNEL32 and the UCRT (for onnxruntime also the other Windows
+  DLLs it uses and the VC++ runtime, which the game must ship: README "Ship your game"), plus the
+  shipped onnxruntime.
+- macOS (Mach-O): both arm64 and x86_64 slices; load commands name only /usr/lib/libSystem.B.dylib
+  (for onnxruntime also the system libraries and frameworks it uses) and @loader_path/ onnxruntime;
+  minimum macOS per slice at most the stated one (ours: arm64 11.0, x86_64 10.15; onnxruntime's 13.4).
+The lists are SYSTEM_LIBRARIES below.
 - Cadenza's own libraries export exactly the entry point, onnxruntime at least OrtGetApiBase.
 - Every library the .gdextension names is in the package, and no other native binary is.
 
@@ -29,26 +31,28 @@ from pathlib import Path
 
 ENTRY_POINT = "cadenza_library_init"
 GLIBC_FLOOR = (2, 28)
-LINUX_GLIBC_LIBRARIES = {"libc.so.6", "libm.so.6", "libdl.so.2", "libpthread.so.0", "librt.so.1",
-                         "ld-linux-x86-64.so.2"}
-# onnxruntime's official Linux build links the system C++ runtime (GCC 6's libstdc++ or later).
-LINUX_CXX_RUNTIME = {"libstdc++.so.6", "libgcc_s.so.1"}
-# Windows' own DLLs, present on every Windows 10 and later (the UCRT included).
-WINDOWS_SYSTEM_DLLS = {name.lower() for name in [
-    "KERNEL32.dll", "ADVAPI32.dll", "ntdll.dll", "USER32.dll", "SHELL32.dll", "ole32.dll", "OLEAUT32.dll",
-    "bcrypt.dll", "dbghelp.dll", "SETUPAPI.dll", "WS2_32.dll", "dxgi.dll", "dxcore.dll",
-    "api-ms-win-core-path-l1-1-0.dll", "api-ms-win-core-synch-l1-2-0.dll",
-    "api-ms-win-crt-runtime-l1-1-0.dll", "api-ms-win-crt-heap-l1-1-0.dll", "api-ms-win-crt-string-l1-1-0.dll",
-    "api-ms-win-crt-stdio-l1-1-0.dll", "api-ms-win-crt-math-l1-1-0.dll", "api-ms-win-crt-locale-l1-1-0.dll",
-    "api-ms-win-crt-time-l1-1-0.dll", "api-ms-win-crt-convert-l1-1-0.dll",
-    "api-ms-win-crt-environment-l1-1-0.dll", "api-ms-win-crt-filesystem-l1-1-0.dll",
-    "api-ms-win-crt-utility-l1-1-0.dll", "api-ms-win-crt-multibyte-l1-1-0.dll",
-    "api-ms-win-crt-process-l1-1-0.dll", "api-ms-win-crt-conio-l1-1-0.dll", "api-ms-win-crt-private-l1-1-0.dll"]}
-# The Microsoft Visual C++ runtime onnxruntime.dll is built against: not part of Windows itself.
-WINDOWS_VC_RUNTIME = {"msvcp140.dll", "vcruntime140.dll", "vcruntime140_1.dll"}
-MACOS_SYSTEM_LIBRARIES = {"/usr/lib/libSystem.B.dylib", "/usr/lib/libc++.1.dylib",
-                          "/System/Library/Frameworks/Foundation.framework/Versions/C/Foundation",
-                          "/System/Library/Frameworks/CoreFoundation.framework/Versions/A/CoreFoundation"}
+LINUX_GLIBC = {"libc.so.6", "libm.so.6", "libdl.so.2", "libpthread.so.0", "librt.so.1", "ld-linux-x86-64.so.2"}
+# Windows 10's own DLLs: the kernel and the Universal C Runtime (its api-ms-win-crt-* sets).
+WINDOWS_BASE = {"kernel32.dll"} | {f"api-ms-win-crt-{name}-l1-1-0.dll" for name in (
+    "runtime", "heap", "string", "stdio", "math", "locale", "time", "convert", "environment", "filesystem",
+    "utility", "multibyte", "process", "conio", "private")}
+# The Microsoft Visual C++ runtime onnxruntime.dll is built against: not part of Windows, so a game
+# ships its redistributable (README.md, "Ship your game").
+WINDOWS_VC_RUNTIME = {"msvcp140.dll", "msvcp140_1.dll", "vcruntime140.dll", "vcruntime140_1.dll"}
+# What each kind of shipped library may load from the system, besides the package's own files.
+SYSTEM_LIBRARIES = {
+    "linux": {"cadenza": LINUX_GLIBC,
+              # onnxruntime's official build links the system C++ runtime (GCC 6's or later).
+              "onnxruntime": LINUX_GLIBC | {"libstdc++.so.6", "libgcc_s.so.1"}},
+    "windows": {"cadenza": WINDOWS_BASE,
+                "onnxruntime": WINDOWS_BASE | WINDOWS_VC_RUNTIME | {
+                    "advapi32.dll", "dbghelp.dll", "setupapi.dll", "dxgi.dll", "api-ms-win-core-path-l1-1-0.dll"}},
+    "macos": {"cadenza": {"/usr/lib/libSystem.B.dylib"},
+              "onnxruntime": {"/usr/lib/libSystem.B.dylib", "/usr/lib/libc++.1.dylib", "/usr/lib/libobjc.A.dylib",
+                              "/usr/lib/libiconv.2.dylib"} | {
+                  f"/System/Library/Frameworks/{name}.framework/Versions/{version}/{name}"
+                  for name, version in (("Foundation", "C"), ("CoreFoundation", "A"), ("CoreML", "A"))}},
+}
 # Minimum macOS per slice: Cadenza's own, and onnxruntime 1.23.2's official build.
 MACOS_MINIMUM = {"cadenza": {"arm64": (11, 0), "x86_64": (10, 15)}, "onnxruntime": {"arm64": (13, 4), "x86_64": (13, 4)}}
 # Symbols zig's Mach-O linker puts in every image's export trie: the image header itself.
@@ -318,12 +322,13 @@ def problems(binary, shipped):
     if binary.kind == "linux":
         if binary.glibc > GLIBC_FLOOR:
             found.append(f"needs GLIBC_{version_text(binary.glibc)}, newer than {version_text(GLIBC_FLOOR)}")
-        allowed = LINUX_GLIBC_LIBRARIES | shipped | (LINUX_CXX_RUNTIME if kind == "onnxruntime" else set())
-        found += [f"needs {name}, which is neither glibc's nor shipped" for name in binary.needed if name not in allowed]
+        allowed = SYSTEM_LIBRARIES["linux"][kind] | shipped
+        found += [f"needs {name}, which is neither a system library it may use nor shipped"
+                  for name in binary.needed if name not in allowed]
         check_exports(binary.exports, ENTRY_POINT)
     elif binary.kind == "windows":
-        allowed = WINDOWS_SYSTEM_DLLS | {s.lower() for s in shipped} | (WINDOWS_VC_RUNTIME if kind == "onnxruntime" else set())
-        found += [f"imports {name}, which is neither a Windows system DLL nor shipped"
+        allowed = SYSTEM_LIBRARIES["windows"][kind] | {name.lower() for name in shipped}
+        found += [f"imports {name}, which is neither a system DLL it may use nor shipped"
                   for name in binary.needed if name.lower() not in allowed]
         check_exports(binary.exports, ENTRY_POINT)
     else:
@@ -341,8 +346,9 @@ def problems(binary, shipped):
                 found.append(f"{arch}: minimum macOS {version_text(minimum)}, newer than {version_text(stated)}")
             for dylib in dylibs:
                 local = dylib.startswith("@loader_path/") and dylib.removeprefix("@loader_path/") in shipped
-                if dylib not in MACOS_SYSTEM_LIBRARIES and not local:
-                    found.append(f"{arch}: loads {dylib}, which is neither a system library nor @loader_path/ shipped")
+                if dylib not in SYSTEM_LIBRARIES["macos"][kind] and not local:
+                    found.append(f"{arch}: loads {dylib}, which is neither a system library it may use nor "
+                                 "@loader_path/ shipped")
             check_exports(exports - MACOS_LINKER_SYMBOLS, "_" + ENTRY_POINT)
     return found
 

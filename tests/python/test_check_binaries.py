@@ -90,7 +90,7 @@ def test_a_linux_library_needing_a_library_glibc_lacks_fails(tmp_path, work):
     helper.unlink()
     ok, out = check(tmp_path, library)
     assert not ok
-    assert "needs libhelper.so.1, which is neither glibc's nor shipped" in out, out
+    assert "needs libhelper.so.1, which is neither a system library it may use nor shipped" in out, out
 
 
 def test_a_library_exporting_more_than_the_entry_point_fails(tmp_path, work):
@@ -116,7 +116,7 @@ def test_a_windows_dll_importing_a_dll_that_is_not_shipped_fails(tmp_path, work)
     helper.unlink()
     ok, out = check(tmp_path, library)
     assert not ok
-    assert "imports helper.dll, which is neither a Windows system DLL nor shipped" in out, out
+    assert "imports helper.dll, which is neither a system DLL it may use nor shipped" in out, out
 
 
 def test_a_windows_dll_exporting_more_fails(tmp_path, work):
@@ -164,7 +164,7 @@ def test_a_macos_library_loading_a_library_outside_the_system_fails(tmp_path, wo
                               flags=[str(helper)])
     ok, out = check(tmp_path, library)
     assert not ok
-    assert "loads /usr/local/lib/libhelper.dylib, which is neither a system library nor @loader_path/ shipped" in out, out
+    assert "loads /usr/local/lib/libhelper.dylib, which is neither a system library it may use nor @loader_path/ shipped" in out, out
 
 
 def test_an_unexpected_binary_and_a_missing_library_fail(tmp_path, work):

@@ -61,12 +61,22 @@ def godot_project_outside_the_repository():
     return None
 
 
+def system_folders_stay_the_roots():
+    # Named on the command line, /etc must still be the root's own (sid's), not the host's.
+    host = Path("/etc/debian_version").read_text().strip()
+    proc = run([str(REPO / "tools" / "cadenza"), "exec", "cat", "/etc/debian_version", "/etc"])
+    if host in proc.stdout.split() or "sid" not in proc.stdout:
+        return f"the root saw the host's /etc/debian_version ({host}): {proc.stdout[-500:]}"
+    return None
+
+
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
     checks = [("host unit_tests", unit_tests), ("host cadenza-cli features", features)]
     if not os.environ.get("CADENZA_IN_ROOT"):
         checks.append(("tools/cadenza exec godot --path a project outside the repository",
                        godot_project_outside_the_repository))
+        checks.append(("tools/cadenza exec never mounts a system folder", system_folders_stay_the_roots))
     lines = [f"binary {name} {sha256(BUILD / name)}" for name in ("unit_tests", "cadenza-cli") if (BUILD / name).exists()]
     for name, check in checks:
         try:

@@ -107,6 +107,7 @@ def write_zip(files, destination):
         code = check_binaries.main([partial])
         if code != 0:
             raise PackageError("the binaries fail tools/check_binaries.py (above); no package written")
+        os.chmod(partial, 0o644)  # mkstemp's file is private; the package is not
         os.replace(partial, destination)
     finally:
         if os.path.exists(partial):

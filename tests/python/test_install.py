@@ -121,6 +121,11 @@ def project(tmp_path_factory):
         '[editor_plugins]\n\nenabled=PackedStringArray("res://addons/cadenza/plugin.cfg")\n')
     with zipfile.ZipFile(package()) as archive:
         archive.extractall(folder)
+    # What the editor writes when it first finds the extension. A headless editor that has to find it
+    # during its first scan crashes in Godot 4.6 (godotengine/godot#111048; the windowed editor
+    # does not), so a headless first import needs it listed, as README.md's Install says.
+    (folder / ".godot").mkdir()
+    (folder / ".godot" / "extension_list.cfg").write_text("res://addons/cadenza/cadenza.gdextension\n")
     write_clicks(folder / "clicks.wav")
     (folder / "main.gd").write_text(MAIN % {"seconds": SECONDS})
     (folder / "main.tscn").write_text(SCENE % "true")

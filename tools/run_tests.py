@@ -106,13 +106,14 @@ def main():
         test_env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
 
     results = []
-    # The Windows programs (run under Wine by tests/python/test_windows_programs.py), then the addon
-    # package with every platform's libraries, its binaries checked (tools/package.py).
-    code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
-    results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
-    code, _ = run("package", [sys.executable, "tools/package.py"])
-    results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
-    results.append(host_checks())
+    if not args.asan:  # what ships is never sanitized: an --asan run tests the sanitized library only
+        # The Windows programs (run under Wine by tests/python/test_portable_programs.py), then the
+        # addon package with every platform's libraries, its binaries checked (tools/package.py).
+        code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
+        results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
+        code, _ = run("package", [sys.executable, "tools/package.py"])
+        results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
+        results.append(host_checks())
 
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))

@@ -49,7 +49,7 @@ def test_the_export_holds_the_game_the_extension_onnxruntime_and_the_model(expor
                                                                     text=True))
     assert needed and all(GLIBC.match(name) for name in needed), needed
     # Not embedded (see export_presets.cfg): the model file is packed into the .pck.
-    assert b"demo/models/default.onnx" in (exported / "cadenza-demo.pck").read_bytes()
+    assert b"addons/cadenza/models/default.onnx" in (exported / "cadenza-demo.pck").read_bytes()
 
 
 def test_the_self_test_passes_on_the_libraries_beside_the_game(exported):

@@ -9,6 +9,9 @@ namespace {
 
 constexpr int max_beats_per_interval = 4;
 constexpr int neighbours = 4; // each onset pairs with this many before it
+// How far an onset near a beat pulls the beat to itself: most of the way, so a player who slows
+// down is followed within a beat, with a little left to smooth out one note's timing.
+constexpr double phase_gain = 0.8;
 
 // How well `period` explains an interval: the beats it spans and the Gaussian weight of its
 // relative timing error, divided by the beats (0 when it spans none, or too many).
@@ -31,13 +34,19 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 	}
 	onset_times = onset_times.last(count);
 	const double longest = max_beats_per_interval * 60.0 / config.min_bpm;
-	std::array<double, IoiBeatTracker::max_onsets * neighbours> intervals;
+	// Recent intervals count more, so the estimate follows a player who speeds up or slows down.
+	struct Interval {
+		double length, weight;
+	};
+	std::array<Interval, IoiBeatTracker::max_onsets * neighbours> intervals;
 	size_t interval_count = 0;
+	const double newest = onset_times[count - 1];
 	for (size_t i = 1; i < count; ++i) {
+		const double recency = std::exp(-(newest - onset_times[i]) / config.recency_seconds);
 		for (size_t j = i; j-- > 0 && j + neighbours >= i;) {
 			const double interval = onset_times[i] - onset_times[j];
 			if (interval > 0.0 && interval <= longest) {
-				intervals[interval_count++] = interval;
+				intervals[interval_count++] = {interval, recency};
 			}
 		}
 	}
@@ -45,9 +54,9 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 	auto score = [&](double period) {
 		double total = 0.0;
 		for (size_t i = 0; i < interval_count; ++i) {
-			const Fit f = fit(intervals[i], period);
+			const Fit f = fit(intervals[i].length, period);
 			if (f.beats >= 1 && f.beats <= max_beats_per_interval && std::fabs(f.error) < 3.0 * sigma) {
-				total += std::exp(-0.5 * (f.error / sigma) * (f.error / sigma)) / f.beats;
+				total += intervals[i].weight * std::exp(-0.5 * (f.error / sigma) * (f.error / sigma)) / f.beats;
 			}
 		}
 		return total;
@@ -69,10 +78,10 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 	// Refine: the weighted mean beat length of the intervals the best period explains.
 	double period = 60.0 / best_bpm, sum_weights = 0.0, sum_periods = 0.0;
 	for (size_t i = 0; i < interval_count; ++i) {
-		const Fit f = fit(intervals[i], period);
+		const Fit f = fit(intervals[i].length, period);
 		if (f.beats >= 1 && f.beats <= max_beats_per_interval && std::fabs(f.error) < 2.0 * sigma) {
-			sum_weights += 1.0 / f.beats;
-			sum_periods += intervals[i] / (f.beats * f.beats);
+			sum_weights += intervals[i].weight / f.beats;
+			sum_periods += intervals[i].weight * intervals[i].length / (f.beats * f.beats);
 		}
 	}
 	if (sum_weights > 0.0) {
@@ -81,9 +90,9 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 
 	double possible = 0.0;
 	for (size_t i = 0; i < interval_count; ++i) {
-		const Fit f = fit(intervals[i], period);
+		const Fit f = fit(intervals[i].length, period);
 		if (f.beats <= max_beats_per_interval) {
-			possible += 1.0 / std::max(1, f.beats);
+			possible += intervals[i].weight / std::max(1, f.beats);
 		}
 	}
 	const double explained = possible > 0.0 ? std::min(1.0, score(period) / possible) : 0.0;
@@ -121,8 +130,16 @@ void IoiBeatTracker::add_onset(double time) {
 	const double period = 60.0 / estimate_.bpm;
 	if (!beating_) {
 		if (estimate_.confidence >= config_.anchor_confidence) {
-			beating_ = beat_due_now_ = true;
-			next_beat_ = time;
+			beating_ = true;
+			const double anchor = beat_anchor(period);
+			const double beats_since = std::round((time - anchor) / period);
+			if (std::fabs(time - (anchor + beats_since * period)) <= 0.25 * period) {
+				beat_due_now_ = true; // this onset is on the beat
+				next_beat_ = time;
+			} else {
+				latest_beat_ = anchor + std::floor((time - anchor) / period) * period;
+				next_beat_ = latest_beat_ + period;
+			}
 		}
 		return;
 	}
@@ -132,11 +149,31 @@ void IoiBeatTracker::add_onset(double time) {
 	const double tolerance = 0.25 * period;
 	next_beat_ = latest_beat_ + period;
 	if (std::fabs(time - next_beat_) <= tolerance) {
-		next_beat_ += 0.5 * (time - next_beat_);
+		next_beat_ += phase_gain * (time - next_beat_);
 	} else if (std::fabs(time - latest_beat_) <= tolerance) {
-		latest_beat_ += 0.5 * (time - latest_beat_);
+		latest_beat_ += phase_gain * (time - latest_beat_);
 		next_beat_ = latest_beat_ + period;
 	}
+}
+
+double IoiBeatTracker::beat_anchor(double period) const {
+	// Each grid through one of the last two periods' onsets scores the onsets near it by the interval
+	// that follows them: beat notes begin the longer intervals. Ties keep the newest onset.
+	const double newest = onsets_[onset_count_ - 1];
+	double anchor = newest, best_score = -1.0;
+	for (size_t c = onset_count_; c-- > 0 && onsets_[c] >= newest - 2.0 * period;) {
+		double score = 0.0;
+		for (size_t i = 0; i + 1 < onset_count_; ++i) {
+			const double beats = (onsets_[i] - onsets_[c]) / period;
+			const double off_grid = (beats - std::round(beats)) / 0.1;
+			score += std::min(onsets_[i + 1] - onsets_[i], period) * std::exp(-0.5 * off_grid * off_grid);
+		}
+		if (score > best_score * (1.0 + 1e-9) + 1e-12) {
+			best_score = score;
+			anchor = onsets_[c];
+		}
+	}
+	return anchor;
 }
 
 bool IoiBeatTracker::advance(double time, double half_frame) {

@@ -2,19 +2,23 @@
 // where the beats are.
 //
 // Tempo: every onset is paired with the up to 4 before it (of the last 32, within 8 s), giving intervals
-// that are whole numbers of beats on a steady pulse. Each candidate beat period from 40 to 240 BPM
+// that are whole numbers of beats on a steady pulse; an interval's weight falls by e every 2 s of
+// its age, so the estimate follows a player who speeds up or slows down. Each candidate beat period from 40 to 240 BPM
 // (1 BPM steps) scores the intervals it explains: an interval of m beats (m = 1..4, rounded) counts
 // 1/m times a Gaussian of its relative timing error (sigma 4%), so a period explaining the intervals
 // directly beats its own halves, which explain them too at twice the m. A broad prior (log-normal,
-// one octave wide, centred on 100 BPM) settles the remaining factor-of-two choice, e.g. eighths at
-// 100 BPM heard as 100 rather than 200. The best candidate is then refined to the weighted mean of
+// one octave wide, centred on 108 BPM) settles the remaining factor-of-two choice: a steady pulse
+// faster than about 190 BPM is heard as its half (eighths at 100 BPM as 100), a slower one as
+// itself (quarters at 180 BPM as 180). The best candidate is then refined to the weighted mean of
 // interval / m over the intervals it explains, so a steady pulse gives its tempo exactly.
 // Confidence is the share of the intervals' weight the period explains, times how much evidence
 // there is (full from 7 onsets on).
 //
-// Beats: once the tempo is confident enough, the next onset anchors a beat; beats are then
+// Beats: once the tempo is confident enough, the beats are placed on the grid (one period apart)
+// through a recent onset on which the onsets that begin the longer intervals fall (the beat notes
+// of swung or dotted rhythms, not their short off-beats); beats are then
 // predicted one period apart and flagged on the frame nearest each. An onset within a quarter
-// period of a beat pulls that beat half-way to itself (phase correction); onsets between beats
+// period of a beat pulls that beat 80 % of the way to itself (phase correction); onsets between beats
 // leave it. After 4 beat periods (at least 2 s) with no onset the beats stop, with the tempo kept
 // and its confidence 0, until playing resumes.
 //
@@ -30,9 +34,10 @@ namespace cadenza::midi {
 
 struct IoiTempoConfig {
 	double min_bpm = 40.0, max_bpm = 240.0;
-	double window_seconds = 8.0; // onsets older than this (before the newest) are forgotten
-	double timing_sigma = 0.04;	 // relative
-	double prior_centre_bpm = 100.0;
+	double window_seconds = 8.0;  // onsets older than this (before the newest) are forgotten
+	double timing_sigma = 0.04;	  // relative
+	double recency_seconds = 2.0; // an interval's weight falls by e for every this much it is older
+	double prior_centre_bpm = 108.0;
 	double prior_octaves = 1.0;
 	double anchor_confidence = 0.3; // beats start once the tempo is this confident
 };
@@ -65,6 +70,9 @@ public:
 	double phase(double time) const;
 
 private:
+	// The onset the beats start from: the one whose grid best fits the longer intervals' onsets.
+	double beat_anchor(double period) const;
+
 	IoiTempoConfig config_;
 	std::array<double, max_onsets> onsets_{};
 	size_t onset_count_ = 0;

@@ -51,6 +51,20 @@ void NoteState::apply(const Event &event) {
 	}
 }
 
+void NoteState::release_started_before(double time) {
+	for (ChannelState &state : channels_) {
+		for (size_t word = 0; word < 2; ++word) {
+			for (uint64_t bits = state.held[word] | state.sustained[word]; bits != 0; bits &= bits - 1) {
+				const int bit = std::countr_zero(bits);
+				if (state.onset_time[word * 64 + static_cast<size_t>(bit)] < time) {
+					state.held[word] &= ~(uint64_t(1) << bit);
+					state.sustained[word] &= ~(uint64_t(1) << bit);
+				}
+			}
+		}
+	}
+}
+
 bool NoteState::any_sounding(uint16_t channel_mask) const {
 	for (int channel = 0; channel < channel_count; ++channel) {
 		const ChannelState &state = channels_[static_cast<size_t>(channel)];

@@ -21,6 +21,8 @@ public:
 	// pedal) and all notes off (CC123, releases keys; the pedal keeps them sounding). Others are ignored.
 	void apply(const Event &event);
 	void clear() { *this = NoteState(); }
+	// Releases every note (held or sustained) struck before `time`: their note-offs were lost.
+	void release_started_before(double time);
 
 	bool key_down(int channel, int note) const { return test(channels_[index(channel)].held, note); }
 	// Held, or released while the pedal is down.

@@ -27,11 +27,13 @@ SymbolicConfig checked(SymbolicConfig config) {
 	config.chord_seconds = std::max(0.0, config.chord_seconds);
 	config.density_window_seconds = std::max(0.1, config.density_window_seconds);
 	config.accent_window_seconds = std::max(0.0, config.accent_window_seconds);
+	config.stuck_note_seconds = std::max(1.0, config.stuck_note_seconds);
 	IoiTempoConfig &tempo = config.tempo;
 	tempo.min_bpm = std::clamp(tempo.min_bpm, 10.0, 600.0);
 	tempo.max_bpm = std::clamp(tempo.max_bpm, tempo.min_bpm, 600.0);
 	tempo.window_seconds = std::max(1.0, tempo.window_seconds);
 	tempo.timing_sigma = std::clamp(tempo.timing_sigma, 0.005, 0.5);
+	tempo.recency_seconds = std::max(0.5, tempo.recency_seconds);
 	tempo.prior_centre_bpm = std::clamp(tempo.prior_centre_bpm, tempo.min_bpm, tempo.max_bpm);
 	tempo.prior_octaves = std::max(0.1, tempo.prior_octaves);
 	return config;
@@ -61,7 +63,7 @@ void SymbolicAnalyzer::use_tempo_map(const TempoMap &map) {
 bool SymbolicAnalyzer::push(const Event &event) {
 	Event sane = event;
 	if (!std::isfinite(sane.time)) {
-		sane.time = -HUGE_VAL; // "now": applied on the next frame, then clamped to the previous event
+		sane.time = clock_.time(std::max<int64_t>(next_frame_ - 1, 0));
 	}
 	return queue_.push(sane);
 }
@@ -120,6 +122,7 @@ Frame SymbolicAnalyzer::next_frame() {
 		apply(*event);
 		queue_.pop();
 	}
+	notes_.release_started_before(time - config_.stuck_note_seconds);
 
 	Frame frame;
 	frame.index = k;

@@ -30,6 +30,14 @@
 // and otherwise, or with beats_from_onsets, from the inter-onset-interval tracker in ioi_tempo.h
 // (live playing: Tempo 0 and confidence 0 until it is sure).
 //
+// Live playing, as a player expects it: an event pushed without a time is stamped with the time of
+// the latest frame computed, i.e. when it arrived on the frame clock the caller steps, to a frame.
+// Sustain pedal (CC64) up releases the notes it holds; All Sound Off (CC120) silences the channel,
+// All Notes Off (CC123) releases its keys (the pedal keeps them sounding, as on a piano), Reset All
+// Controllers (CC121) lifts the pedal. A note-on for a key already down re-strikes it (the note-off
+// before it was lost). A note sounding longer than `stuck_note_seconds` is released: its note-off
+// was lost (a cable pulled, a device switched off), so it stops counting for level and melody.
+//
 // The MFCC channels, SpectralCentroid and SpectralFlux have no symbolic meaning here: they stay 0
 // and provided_channels() leaves them out.
 //
@@ -61,6 +69,7 @@ struct SymbolicConfig {
 	double chord_seconds = 0.05;
 	double density_window_seconds = 2.0;
 	double accent_window_seconds = 0.05;
+	double stuck_note_seconds = 20.0; // longer than a player holds an organ chord
 	// Beats from onsets even when a tempo map is given: for a file recorded without a click, whose
 	// tempo map (often the default 120 BPM) says nothing about the music.
 	bool beats_from_onsets = false;
@@ -78,7 +87,8 @@ public:
 
 	// Live input: queued until the frame whose time passes the event's (an event stamped ahead
 	// waits, and holds back those queued behind it). False when the queue is full (the event is
-	// dropped and counted). A time that is not finite means "now".
+	// dropped and counted). A time that is not finite means it arrived now: it is stamped with the
+	// latest frame's time (0 before the first frame) and applied on the next frame.
 	bool push(const Event &event);
 	uint64_t dropped_events() const { return queue_.dropped(); }
 	// Offline input: applied now. Events come in time order, before next_frame_time(); a time

@@ -1,6 +1,7 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include "binding/errors.h"
+#include "nodes/feature_dictionary.h"
 #include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
 
@@ -205,7 +206,9 @@ void MusicGestureModifier3D::_input(const gd::Ref<gd::InputEvent> &event) {
 	if (!midi_ || !message) {
 		return;
 	}
-	// Stamped "now": the analyser applies it before its next frame.
+	// InputEventMIDI has no time stamp, and Godot hands over the input that came in since the last
+	// frame at the start of the next: pushed without a time, the event is stamped with the analyser's
+	// latest frame and applied on the next frame this modifier steps, in this very process frame.
 	const int status = static_cast<int>((message.get_message() << 4) | (message.get_channel() & 15));
 	const bool control = message.get_message() == gd::MIDI_MESSAGE_CONTROL_CHANGE;
 	const auto data1 = static_cast<int>(control ? message.get_controller_number() : message.get_pitch());
@@ -259,12 +262,7 @@ gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 }
 
 gd::Dictionary MusicGestureModifier3D::get_features() const {
-	gd::Dictionary features;
-	for (int c = 0; c < features::channel_count; ++c) {
-		const auto channel = static_cast<features::Channel>(c);
-		features.set(gd::Variant(gd::String(features::info(channel).name)), gd::Variant(double{last_frame_[channel]}));
-	}
-	return features;
+	return feature_dictionary(last_frame_);
 }
 
 gd::Dictionary MusicGestureModifier3D::get_gesture_weights() const {
@@ -467,14 +465,21 @@ void MusicGestureModifier3D::advance_to(double seconds, const FrameSource *analy
 	const int64_t available = analysis ? analysis->ready() : 0;
 	const bool complete = analysis && analysis->finished();
 	for (; next_frame_ <= target; ++next_frame_) {
+		if (!analysis && midi_) {
+			step(midi_->next_frame(), true); // live notes
+			continue;
+		}
 		if (next_frame_ < available) {
 			step(analysis->frame(next_frame_), next_frame_ >= quiet_until_);
-		} else if (!analysis && midi_) {
-			step(midi_->next_frame(), true); // live notes
 		} else if (complete || !analysis) {
 			step(features::Frame{next_frame_, static_cast<double>(next_frame_) / frame_rate, {}}, false);
 		} else {
 			return; // the analysis has not got this far yet: wait for it
+		}
+		if (midi_) {
+			// The live notes' clock runs on while other music drives the gestures, so a note
+			// played now is timed right when MIDI takes over (its frames are not used meanwhile).
+			midi_->next_frame();
 		}
 	}
 }

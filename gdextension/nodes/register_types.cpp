@@ -6,6 +6,7 @@
 #include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
 #include "nodes/midi_renderer.h"
+#include "nodes/midi_sequence.h"
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include <string>
@@ -19,6 +20,7 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 		gd::register_class<cadenza::GestureProfile>();
 		gd::register_class<cadenza::GestureBake>();
 		gd::register_class<cadenza::MidiRenderer>();
+		gd::register_class<cadenza::MidiSequence>();
 		gd::register_class<cadenza::MusicGestureModifier3D>();
 	} else if (level == GDEXTENSION_INITIALIZATION_EDITOR) {
 		for (const cadenza::ClassDoc &doc : cadenza::class_docs) {

@@ -181,9 +181,9 @@ TEST_CASE("a player who speeds up or slows down by 15 %: the tempo and the beats
 		};
 		const LiveRun run = play_live(notes_at(played), played.back() + 0.5);
 		const double during = worst_tempo_error(run, played[8], played[24], played_bpm);
-		const double after = worst_tempo_error(run, played[30], played.back(), played_bpm);
-		const BeatFit drifting = beats_against(run, played, played[8], played[24]);
-		const BeatFit settled = beats_against(run, played, played[24], played.back());
+		const double after = worst_tempo_error(run, played[28], played.back(), played_bpm);
+		const BeatFit drifting = beats_against(run, played, played[8], played[28]);
+		const BeatFit settled = beats_against(run, played, played[28], played.back()); // 4 beats on
 		std::printf("live MIDI drifting %+.0f %%: worst tempo error %.2f %% while it drifts, %.2f %% after; worst "
 					"beat %.1f ms from the played one while it drifts, %.1f ms after\n",
 				change * 100.0, during * 100.0, after * 100.0, drifting.worst_seconds * 1e3,
@@ -191,7 +191,7 @@ TEST_CASE("a player who speeds up or slows down by 15 %: the tempo and the beats
 		// While the tempo glides the estimate lags it by a few per cent, so the beats lag a little.
 		CHECK(during <= 0.06);
 		CHECK(after <= 0.03);
-		CHECK(drifting.beats + settled.beats >= 28);
+		CHECK(drifting.beats + settled.beats >= 29);
 		CHECK(drifting.worst_seconds <= 0.06);
 		CHECK(settled.worst_seconds <= 0.04);
 	}

@@ -360,3 +360,25 @@ func test_a_bad_file_gives_an_error_and_an_empty_sequence() -> void:
 	assert_eq(sequence.load("user://no_such.mid"), ERR_FILE_NOT_FOUND)
 	expect_engine_error("outside")
 	assert_null(sequence.get_event(0))
+
+
+func test_notes_played_while_a_recording_plays_are_timed_right_when_midi_takes_over() -> void:
+	var modifier := _rigged()
+	modifier.midi_input = true
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	modifier.get_parent().add_child(player)
+	modifier.source = modifier.get_path_to(player)
+	player.play()
+	var start := Time.get_ticks_msec()
+	var played := 0
+	while Time.get_ticks_msec() - start < 4000:
+		if Time.get_ticks_msec() - start >= 500 + played * 600:  # 100 BPM, over the clicks' 120
+			_send(MIDI_MESSAGE_NOTE_ON, 60 + played % 3, 90)
+			played += 1
+		await get_tree().process_frame
+	player.stop()  # MIDI drives the gestures from here: it has heard every note at its time
+	await get_tree().process_frame
+	await get_tree().process_frame
+	var tempo: float = modifier.get_features()["tempo"]
+	assert_true(absf(tempo - 100.0) < 3.0, "tempo %.1f from %d notes" % [tempo, played])

@@ -76,7 +76,7 @@ func setup(stage: Node3D) -> void:
 func _process(delta: float) -> void:
 	var music: AudioStreamPlayer = _stage.music
 	_status.text = _stage.music_status
-	play_button.text = "Pause" if music.playing else "Play"
+	play_button.text = "Pause" if _stage.is_playing() else "Play"
 	var length := music.stream.get_length() if music.stream else 0.0
 	position_slider.max_value = maxf(length, 0.001)
 	var heard := music.get_playback_position() if music.playing or music.stream_paused else 0.0

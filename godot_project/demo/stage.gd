@@ -3,7 +3,7 @@ extends Node3D
 ## MusicGestureModifier3D to the music playing, to a MIDI keyboard, or to the computer keyboard.
 ##
 ## Options, after `--` on Godot's command line (OS.get_cmdline_user_args()):
-##     --music PATH           play this audio (.wav, .ogg, .mp3) or MIDI (.mid) file
+##     --music PATH           play this audio (.wav, .ogg, .mp3) or MIDI (.mid, played live) file
 ##     --no-ui                no designer panel (for stills and videos)
 ##     --no-gestures          the modifier off: the seated pose alone, for comparison
 ##     --thesis-view          spheres on the joints and sticks between them, not the mannequin
@@ -23,6 +23,7 @@ const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
 const Framing := preload("framing.gd")
 const Bake := preload("res://addons/cadenza/bake.gd")
+const MidiFilePlayer := preload("res://addons/cadenza/midi_file_player.gd")
 const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
 const MIDI_EXTENSIONS := ["mid", "midi"]
@@ -59,6 +60,9 @@ var octave := 0
 var preset := ""
 ## The designer panel (res://demo/designer_panel.gd); null with --no-ui.
 var panel: PanelContainer
+## Plays an opened MIDI file live, note by note through Input as an instrument would: the modifier
+## follows it as it follows a player, and each note sounds the keyboard's tone.
+var midi_file := MidiFilePlayer.new()
 
 var _tone_cache := {}
 var _framing: Node
@@ -120,6 +124,7 @@ func _ready() -> void:
 	preset = modifier.profile.resource_path
 	modifier.profile = modifier.profile.duplicate()
 	modifier.active = options.gestures
+	add_child(midi_file)
 	skeleton.thesis_view = options.thesis_view
 	SeatedPose.apply(skeleton, _wrist_above(LEFT_HAND_KEY), _wrist_above(RIGHT_HAND_KEY))
 	if options.self_test > 0.0:
@@ -141,7 +146,10 @@ func _ready() -> void:
 		get_tree().create_timer(options.seconds).timeout.connect(quit)
 	if options.render:
 		# The piece's length, not its end: the generated fallback loops.
-		get_tree().create_timer(music.stream.get_length()).timeout.connect(quit)
+		var length := (
+			music.stream.get_length() if music.stream else midi_file.sequence.get_duration()
+		)
+		get_tree().create_timer(length).timeout.connect(quit)
 	if options.ui:
 		var layer := CanvasLayer.new()
 		add_child(layer)
@@ -170,6 +178,9 @@ func _notification(what: int) -> void:
 ## music_status, when the default recording is missing; other files that cannot be read are
 ## reported as errors and leave the current music as it is.
 func load_music(path: String) -> void:
+	if path.get_extension().to_lower() in MIDI_EXTENSIONS:
+		_play_midi_file(path)
+		return
 	var stream := _read_music(path)
 	if stream == null and path == DEFAULT_MUSIC:
 		stream = Tones.piece()
@@ -180,8 +191,24 @@ func load_music(path: String) -> void:
 		return
 	else:
 		music_status = "playing " + path.get_file()
+	midi_file.stop()
 	music.stream = stream
 	music.play()
+
+
+func _play_midi_file(path: String) -> void:
+	if not FileAccess.file_exists(path):
+		push_error("demo: cannot open %s: no such file" % path)
+		music_status = "could not open %s (the Output panel says why)" % path.get_file()
+		return
+	midi_file.path = path
+	if midi_file.sequence.get_event_count() == 0:
+		music_status = "could not open %s (the Output panel says why)" % path.get_file()
+		return
+	music.stop()
+	music.stream = null
+	midi_file.play()
+	music_status = "playing %s live, note by note" % path.get_file()
 
 
 func _read_music(path: String) -> AudioStream:
@@ -191,11 +218,6 @@ func _read_music(path: String) -> AudioStream:
 	if not FileAccess.file_exists(path):
 		push_error("demo: cannot open %s: no such file" % path)
 		return null
-	if extension in MIDI_EXTENSIONS:
-		if not ClassDB.class_exists("MidiRenderer"):
-			push_error("demo: this build cannot play MIDI files (no MidiRenderer): %s" % path)
-			return null
-		return ClassDB.class_call_static("MidiRenderer", "render_file", path)
 	var stream: AudioStream
 	match extension:
 		"wav":
@@ -209,8 +231,20 @@ func _read_music(path: String) -> AudioStream:
 	return stream
 
 
+## Whether a recording or a MIDI file is playing.
+func is_playing() -> bool:
+	return music.playing or midi_file.playing
+
+
 ## Pauses the music, or resumes or starts it.
 func play_pause() -> void:
+	if music.stream == null and midi_file.sequence.get_event_count() > 0:
+		if midi_file.playing:
+			midi_file.stop()
+		else:
+			var at_end := midi_file.position >= midi_file.sequence.get_duration()
+			midi_file.play(0.0 if at_end else midi_file.position)
+		return
 	if music.playing:
 		music.stream_paused = true
 	elif music.stream_paused:

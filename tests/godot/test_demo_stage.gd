@@ -88,6 +88,26 @@ func test_a_live_note_pauses_the_recording() -> void:
 	_press(KEY_H, false)
 
 
+func test_a_midi_file_opened_plays_live_note_by_note_and_sounds_the_tones() -> void:
+	var onsets := [0]
+	var count_onset := func(_strength): onsets[0] += 1
+	_stage.modifier.onset.connect(count_onset)
+	_stage.load_music("res://demo/music/traumerei.mid")
+	assert_eq(_stage.music_status, "playing traumerei.mid live, note by note")
+	assert_false(_stage.music.playing, "no recording plays")
+	assert_true(_stage.is_playing())
+	await get_tree().create_timer(2.0).timeout
+	assert_true(onsets[0] >= 2, "%d onsets in 2 s of the piece" % onsets[0])
+	assert_true(_stage._notes.playing, "its notes sound the keyboard's tone")
+	_stage.play_pause()
+	assert_false(_stage.is_playing(), "paused")
+	var paused_at: float = _stage.midi_file.position
+	_stage.play_pause()
+	assert_true(_stage.is_playing(), "resumed")
+	assert_eq(_stage.midi_file.position, paused_at, "where it was")
+	_stage.modifier.onset.disconnect(count_onset)
+
+
 func test_there_is_a_slider_for_every_profile_setting_with_its_range() -> void:
 	var sliders: Dictionary = _stage.panel.profile_sliders
 	var ranges := 0

@@ -158,14 +158,16 @@ void IoiBeatTracker::add_onset(double time) {
 
 double IoiBeatTracker::beat_anchor(double period) const {
 	// Each grid through one of the last two periods' onsets scores the onsets near it by the interval
-	// that follows them: beat notes begin the longer intervals. Ties keep the newest onset.
+	// that follows them (capped at a period): beat notes begin the longer intervals. Equal scores
+	// (a steady pulse) keep the newest onset.
+	constexpr double grid_sigma_beats = 0.1;
 	const double newest = onsets_[onset_count_ - 1];
 	double anchor = newest, best_score = -1.0;
 	for (size_t c = onset_count_; c-- > 0 && onsets_[c] >= newest - 2.0 * period;) {
 		double score = 0.0;
 		for (size_t i = 0; i + 1 < onset_count_; ++i) {
 			const double beats = (onsets_[i] - onsets_[c]) / period;
-			const double off_grid = (beats - std::round(beats)) / 0.1;
+			const double off_grid = (beats - std::round(beats)) / grid_sigma_beats;
 			score += std::min(onsets_[i + 1] - onsets_[i], period) * std::exp(-0.5 * off_grid * off_grid);
 		}
 		if (score > best_score * (1.0 + 1e-9) + 1e-12) {

@@ -1,26 +1,26 @@
 // Tempo and beats of live playing, from the intervals between onsets (IOIs), when no tempo map says
 // where the beats are.
 //
-// Tempo: every onset is paired with the up to 4 before it (of the last 32, within 8 s), giving intervals
-// that are whole numbers of beats on a steady pulse; an interval's weight falls by e every 2 s of
-// its age, so the estimate follows a player who speeds up or slows down. Each candidate beat period from 40 to 240 BPM
-// (1 BPM steps) scores the intervals it explains: an interval of m beats (m = 1..4, rounded) counts
-// 1/m times a Gaussian of its relative timing error (sigma 4%), so a period explaining the intervals
-// directly beats its own halves, which explain them too at twice the m. A broad prior (log-normal,
-// one octave wide, centred on 108 BPM) settles the remaining factor-of-two choice: a steady pulse
-// faster than about 190 BPM is heard as its half (eighths at 100 BPM as 100), a slower one as
-// itself (quarters at 180 BPM as 180). The best candidate is then refined to the weighted mean of
-// interval / m over the intervals it explains, so a steady pulse gives its tempo exactly.
-// Confidence is the share of the intervals' weight the period explains, times how much evidence
-// there is (full from 7 onsets on).
+// Tempo: every onset is paired with the up to 4 before it (of the last 32, within 8 s), giving
+// intervals that are whole numbers of beats on a steady pulse; an interval's weight falls by e for
+// every 2 s of its age, so the estimate follows a player who speeds up or slows down. Each
+// candidate beat period from 40 to 240 BPM (1 BPM steps) scores the intervals it explains: an
+// interval of m beats (m = 1..4, rounded) counts 1/m times a Gaussian of its relative timing error
+// (sigma 4%), so a period explaining the intervals directly beats its own halves, which explain
+// them too at twice the m. A broad prior (log-normal, one octave wide, centred on 108 BPM) settles
+// the remaining factor-of-two choice: a steady pulse faster than about 190 BPM is heard as its
+// half (eighths at 100 BPM as 100), a slower one as itself (quarters at 180 BPM as 180). The best
+// candidate is then refined to the weighted mean of interval / m over the intervals it explains,
+// so a steady pulse gives its tempo exactly. Confidence is the share of the intervals' weight the
+// period explains, times how much evidence there is (full from 7 onsets on).
 //
 // Beats: once the tempo is confident enough, the beats are placed on the grid (one period apart)
-// through a recent onset on which the onsets that begin the longer intervals fall (the beat notes
-// of swung or dotted rhythms, not their short off-beats); beats are then
-// predicted one period apart and flagged on the frame nearest each. An onset within a quarter
-// period of a beat pulls that beat 80 % of the way to itself (phase correction); onsets between beats
-// leave it. After 4 beat periods (at least 2 s) with no onset the beats stop, with the tempo kept
-// and its confidence 0, until playing resumes.
+// through the recent onset on whose grid the onsets that begin the longer intervals fall (the beat
+// notes of swung or dotted rhythms, not their short off-beats). Beats are then predicted one
+// period apart and flagged on the frame nearest each. An onset within a quarter period of a beat
+// pulls that beat 80 % of the way to itself (phase correction); onsets between beats leave it.
+// After 4 beat periods (at least 2 s) with no onset the beats stop, with the tempo kept and its
+// confidence 0, until playing resumes.
 //
 // Fixed size, no allocation: it runs on the live path. The estimate is redone on each onset, at
 // most 124 intervals against 201 candidates (about 0.15 ms at -O2 on the project's machine).

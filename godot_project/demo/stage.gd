@@ -23,7 +23,6 @@ const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
 const Framing := preload("framing.gd")
 const Bake := preload("res://addons/cadenza/bake.gd")
-const MidiFilePlayer := preload("res://addons/cadenza/midi_file_player.gd")
 const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
 const MIDI_EXTENSIONS := ["mid", "midi"]

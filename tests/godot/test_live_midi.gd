@@ -5,7 +5,6 @@ extends "modifier_test_case.gd"
 ## analysis gives the same notes. The modifier is advanced by hand (Skeleton3D.advance, applied at
 ## the end of the frame) by 1 / 60 s a frame, so game time is exact whatever the machine's load.
 
-const MidiFilePlayer := preload("res://addons/cadenza/midi_file_player.gd")
 const FPS := 60.0
 const FILE := "user://test_live_midi.mid"
 
@@ -272,7 +271,7 @@ func test_a_file_played_live_gives_the_features_of_its_offline_analysis() -> voi
 	_write_file()
 	var modifier := _rigged()
 	var skeleton := _manual(modifier)
-	var player: Node = add_child_autofree(MidiFilePlayer.new())
+	var player: MidiFilePlayer = add_child_autofree(MidiFilePlayer.new())
 	player.process_mode = Node.PROCESS_MODE_DISABLED  # advanced by hand, with the skeleton
 	player.path = FILE
 	assert_true(player.sequence.get_event_count() > 100, "events read")

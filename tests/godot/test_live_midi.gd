@@ -170,42 +170,55 @@ func test_a_note_moves_the_bones_in_the_frame_it_arrives() -> void:
 	assert_eq(first_moved, 30, "moved on the frame the note arrived in")
 
 
-## Records the process frame on which MIDI reaches _input.
+## Game time (the sum of the process deltas, as the modifier's clock) when MIDI reaches _input.
 class Arrivals:
 	extends Node
-	var frames: Array[int] = []
+	var clock := 0.0
+	var longest_step := 0.0
+	var arrived: Array[float] = []
+
+	func _process(delta: float) -> void:
+		clock += delta
+		longest_step = maxf(longest_step, delta)
 
 	func _input(event: InputEvent) -> void:
 		if event is InputEventMIDI:
-			frames.append(Engine.get_process_frames())
+			arrived.append(clock)
 
 
-func test_without_flushing_a_note_reaches_the_bones_no_later_than_the_next_frame() -> void:
+## Godot hands the MIDI that came in during a frame to _input at the start of the next; the note is
+## applied on the modifier's next feature frame (100 a second). Up to 100 frames a second that is
+## the next processed frame; above it (headless runs unthrottled), within 10 ms of game time.
+func test_without_flushing_a_note_moves_the_bones_within_the_next_feature_frame() -> void:
 	var modifier := _rigged()
 	modifier.midi_input = true
 	var arrivals: Arrivals = add_child_autofree(Arrivals.new())
-	var onset_frames: Array[int] = []
-	modifier.onset.connect(func(_strength): onset_frames.append(Engine.get_process_frames()))
+	var onsets: Array[float] = []
+	modifier.onset.connect(func(_strength): onsets.append(arrivals.clock))
 	await get_tree().process_frame
 	await get_tree().process_frame
-	var sent := Engine.get_process_frames()
 	var event := InputEventMIDI.new()
 	event.message = MIDI_MESSAGE_NOTE_ON
 	event.pitch = 60
 	event.velocity = 100
 	Input.parse_input_event(event)  # as a MIDI driver's thread does: buffered by Godot
-	for frame in 4:
+	for frame in 8:
 		await get_tree().process_frame
-	assert_eq(onset_frames.size(), 1, "one onset")
-	assert_eq(arrivals.frames.size(), 1, "one arrival")
+	assert_eq(onsets.size(), 1, "one onset")
+	assert_eq(arrivals.arrived.size(), 1, "one arrival")
+	var elapsed: float = onsets[0] - arrivals.arrived[0]
 	print(
 		(
-			"live MIDI without flushing: sent on process frame %d, reached _input on %d, onset on %d"
-			% [sent, arrivals.frames[0], onset_frames[0]]
+			(
+				"live MIDI without flushing: the bones moved %.1f ms of game time after the note reached"
+				+ " _input, at %.0f frames a second"
+			)
+			% [elapsed * 1000.0, 1.0 / arrivals.longest_step]
 		)
 	)
 	assert_true(
-		onset_frames[0] - arrivals.frames[0] <= 1, "on the next processed frame at the latest"
+		elapsed <= 0.01 + arrivals.longest_step + 1e-6,
+		"%.1f ms: in the step that reaches the next feature frame" % (elapsed * 1000.0)
 	)
 
 

@@ -30,34 +30,33 @@ std::vector<float> nod_to(const std::vector<features::Frame> &frames, gestures::
 
 } // namespace
 
-TEST_CASE("on a click track the nod is fastest within 40 ms before each detected beat") {
+// The nod's still point, its bottom, is what reads as the body's beat (issue 13's beat alignment
+// counts the motion's speed minima): it must land on the beat, not pass through it at full speed.
+TEST_CASE("on a click track the nod is deepest within 40 ms before each detected beat") {
 	for (const double bpm : {90.0, 140.0}) {
 		const auto frames = test::analyse(test::click_track(bpm, 30.0));
 		const auto pitch = nod_to(frames);
 		const double period = 60.0 / bpm;
-		int beats = 0, anticipated = 0;
+		int beats = 0, landed = 0;
 		for (const features::Frame &beat : frames) {
 			const double t = beat.time;
 			if (beat[Channel::Beat] == 0.0f || t < 6.0 || t > 29.0 - period) {
 				continue; // the first beats lock the clock
 			}
-			// The fastest downward motion within half a beat of this one; a velocity sample
-			// between frames k-1 and k stands at their midpoint.
-			double fastest = -1e9, when = 0.0;
-			for (size_t k = 1; k < frames.size(); ++k) {
-				const double mid = 0.5 * (frames[k - 1].time + frames[k].time);
-				const double velocity = (pitch[k] - pitch[k - 1]) / (frames[k].time - frames[k - 1].time);
-				if (std::abs(mid - t) <= period / 2 && velocity > fastest) {
-					fastest = velocity;
-					when = mid;
+			// The deepest point of the nod within half a beat of this one.
+			double deepest = -1e9, when = 0.0;
+			for (size_t k = 0; k < frames.size(); ++k) {
+				if (std::abs(frames[k].time - t) <= period / 2 && pitch[k] > deepest) {
+					deepest = pitch[k];
+					when = frames[k].time;
 				}
 			}
 			++beats;
-			anticipated += when >= t - 0.040 && when <= t;
+			landed += when >= t - 0.040 && when <= t;
 		}
-		INFO(bpm << " BPM: " << anticipated << " of " << beats << " beats");
+		INFO(bpm << " BPM: " << landed << " of " << beats << " beats");
 		CHECK(beats >= static_cast<int>(20.0 / period));
-		CHECK(anticipated >= 0.9 * beats);
+		CHECK(landed >= 0.9 * beats);
 	}
 }
 

@@ -29,8 +29,8 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	const double accent = 1.0 - parameters.accent_weight + parameters.accent_weight * accent_;
 	const double target = clock.rate() > 0.0 ? parameters.depth_degrees * accent * music.level() : 0.0;
 	const double depth = depth_.step(target, dt) * std::numbers::pi / 180.0;
-	// A quick nod down into the beat and back, then rest. The down-stroke is fastest at its middle,
-	// which sits lead_seconds before the beat: a sharp speed peak, so the nod reads as landing on it.
+	// A quick nod down into the beat and back, then rest. The down-stroke ends lead_seconds before
+	// the beat: the head is lowest, and still, on it, which is where a watcher sees the beat land.
 	// Lead and stroke length in beats follow the tempo slowly, so a tempo jump cannot whip the nod.
 	const double rate = tempo_.step(clock.rate(), dt);
 	double down = std::max(down_stroke_beats, shortest_down_stroke_seconds * rate);
@@ -38,7 +38,7 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	const double squeeze = std::min(1.0, longest_nod_beats / (down + up));
 	down *= squeeze;
 	up *= squeeze;
-	double u = clock.phase() + rate * parameters.lead_seconds + 0.5 * down;
+	double u = clock.phase() + rate * parameters.lead_seconds + down;
 	u -= std::floor(u);
 	const double shape = u < down ? ease(u / down) : u < down + up ? 1.0 - ease((u - down) / up) : 0.0;
 	const auto nod = static_cast<float>(depth * shape);

@@ -1,5 +1,6 @@
-// Head bob: a nod into every beat. The head's downward speed peaks `lead_seconds` before the beat,
-// as a player's does, rather than reacting after it; depth follows the beat's accent and the level.
+// Head bob: a nod into every beat. The head reaches the bottom of the nod, and stops there,
+// `lead_seconds` before the beat, as a player's does, rather than reacting after it; depth follows
+// the beat's accent and the level.
 #pragma once
 
 #include "core/gestures/body_offsets.h"

@@ -26,7 +26,10 @@ void TorsoSway::step(const MusicState &music, const SwayParameters &parameters, 
 	cycles_ += speed * dt;
 	const double amplitude =
 			amplitude_.step(parameters.amplitude_degrees * music.level(), dt) * std::numbers::pi / 180.0;
-	const auto lean = static_cast<float>(amplitude * std::sin(2.0 * std::numbers::pi * cycles_));
+	// Fully over to one side on a beat, where the sway stops to turn back: its still points, the
+	// moments that read as the body's beats, fall on the music's beats, and it passes the middle,
+	// fastest, between them.
+	const auto lean = static_cast<float>(amplitude * std::cos(2.0 * std::numbers::pi * cycles_));
 	const float tilt = (1.0f - parameters.twist) * lean, turn = parameters.twist * lean;
 	out[Joint::Spine] += tilt_right(spine_share * tilt) + turn_left(spine_share * turn);
 	out[Joint::Chest] += tilt_right(chest_share * tilt) + turn_left(chest_share * turn);

@@ -1,5 +1,6 @@
 // Torso sway: the upper body rocks side to side over a whole number of beats (or freely), with an
 // amplitude that follows the smoothed level; the head tilts back against it to keep the gaze level.
+// It turns back on the beats: at each end of the rock the body is still, and that is on a beat.
 #pragma once
 
 #include "core/gestures/body_offsets.h"

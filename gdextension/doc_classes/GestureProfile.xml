@@ -83,7 +83,7 @@
 			How far the head nods into a beat at full accent and loudness.
 		</member>
 		<member name="head_bob_lead_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.015">
-			How far ahead of the beat the nod moves fastest: players anticipate the beat rather than react to it.
+			How far ahead of the beat the nod reaches its lowest point, where it stops: players anticipate the beat rather than react to it.
 		</member>
 		<member name="head_bob_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			The head bob's share of the mix.
@@ -112,8 +112,8 @@
 		<member name="mix_head" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How much the gestures move the head and neck.
 		</member>
-		<member name="mix_learned" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The learned model's share of the mix (see [member MusicGestureModifier3D.model]): 0 leaves it out.
+		<member name="mix_learned" type="float" setter="set_parameter" getter="get_parameter" default="0.3">
+			The learned model's share of the mix (see [member MusicGestureModifier3D.model]): 0 leaves it out. The mix takes the model's motion around the character's own pose, smoothed, not its posture. The default is low because the shipped model's motion is not timed to the notes: at 1 it would drown the procedural gestures that are (training/README.md measures it).
 		</member>
 		<member name="mix_left_arm" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How much the gestures move the left shoulder and arm.
@@ -148,19 +148,25 @@
 		<member name="phrase_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			The phrase posture shifts' share of the mix.
 		</member>
-		<member name="pitch_follow_head_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="6.0">
+		<member name="pitch_follow_head_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
 			How far the head tilts up for a melody an octave above the recent notes (and down for one below).
 		</member>
 		<member name="pitch_follow_memory_seconds" type="float" setter="set_parameter" getter="get_parameter" default="2.0">
 			How far back the recent notes that pitch is compared with reach.
 		</member>
-		<member name="pitch_follow_shoulder_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
+		<member name="pitch_follow_shoulder_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="1.5">
 			How far the shoulders rise for a melody an octave above the recent notes.
 		</member>
 		<member name="pitch_follow_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			Pitch following's share of the mix.
 		</member>
-		<member name="shrug_lift_degrees" type="float" setter="set_parameter" getter="get_parameter" default="4.0">
+		<member name="pulse_depth_degrees" type="float" setter="set_parameter" getter="get_parameter" default="10.0">
+			How far the upper body rocks with the notes, from the forward end of the rock to the back, at full strength and loudness.
+		</member>
+		<member name="pulse_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			The note pulse's share of the mix: the upper body rocks forward and back, one stroke per note, and turns (is still for an instant) on each note, so the motion keeps time with what is played without needing a tempo.
+		</member>
+		<member name="shrug_lift_degrees" type="float" setter="set_parameter" getter="get_parameter" default="1.2">
 			How far the shoulders lift on a strong accent in loud music.
 		</member>
 		<member name="shrug_release_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.35">
@@ -172,7 +178,7 @@
 		<member name="shrug_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			The shoulder shrugs' share of the mix.
 		</member>
-		<member name="sway_amplitude_degrees" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
+		<member name="sway_amplitude_degrees" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How far the torso sways to each side in loud music; quieter music sways less.
 		</member>
 		<member name="sway_free_period_seconds" type="float" setter="set_parameter" getter="get_parameter" default="4.0">

@@ -6,9 +6,10 @@ extends PanelContainer
 ## always match the properties of the node the designer would set in the inspector.
 
 const PRESETS := "res://addons/cadenza/presets/"
-# Where the gestures come from: [mix_learned, mix_procedural].
+# Where the gestures come from: [mix_learned, mix_procedural]. Both is the shipped blend, whose
+# learned share is low because the model's motion is not timed to the notes (training/README.md).
 const SOURCES := {
-	"Learned + procedural": [1.0, 1.0],
+	"Learned + procedural": [0.3, 1.0],
 	"Learned only": [1.0, 0.0],
 	"Procedural only": [0.0, 1.0],
 }

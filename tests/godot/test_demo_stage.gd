@@ -135,9 +135,8 @@ func test_the_gesture_source_picker_sets_the_mix() -> void:
 		picker.item_selected.emit(i)
 		var mix := [_stage.modifier.profile.mix_learned, _stage.modifier.profile.mix_procedural]
 		var text := picker.get_item_text(i)
-		assert_eq(
-			mix, [1.0 if "Learned" in text else 0.0, 1.0 if "rocedural" in text else 0.0], text
-		)
+		var learned := (0.3 if "rocedural" in text else 1.0) if "Learned" in text else 0.0
+		assert_eq(mix, [learned, 1.0 if "rocedural" in text else 0.0], text)
 
 
 func test_the_thesis_view_puts_a_sphere_on_each_joint_and_a_stick_to_each_parent() -> void:

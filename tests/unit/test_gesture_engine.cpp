@@ -19,7 +19,8 @@ namespace {
 // Every primitive at weight 0 and no breathing: what a test then turns on is all that moves.
 GestureProfile only(void (*enable)(GestureProfile &)) {
 	GestureProfile p;
-	p.head_bob.weight = p.sway.weight = p.lift.weight = p.pitch_follow.weight = p.phrase.weight = p.shrug.weight = 0.0f;
+	p.head_bob.weight = p.pulse.weight = p.sway.weight = p.lift.weight = p.pitch_follow.weight = p.phrase.weight =
+			p.shrug.weight = 0.0f;
 	p.breathing.depth_degrees = 0.0f;
 	enable(p);
 	return p;
@@ -80,7 +81,8 @@ TEST_CASE("sway amplitude rises monotonically with loudness") {
 		CHECK(peak > 1.1 * previous);
 		previous = peak;
 	}
-	CHECK(previous > 0.01);
+	// The loudest reaches at least half the spine's share of the sway's tilt.
+	CHECK(previous > 0.5 * 0.4 * (1.0 - profile.sway.twist) * profile.sway.amplitude_degrees * M_PI / 180.0);
 }
 
 TEST_CASE("still moves less than normal, which moves less than exaggerated") {
@@ -261,26 +263,43 @@ TEST_CASE("beats and onsets are reported as events") {
 	CHECK(onsets >= 15);
 }
 
-TEST_CASE("learned offsets join the mix, scaled by mix.learned and the region masks") {
-	BodyOffsets learned;
-	learned[Joint::Head] = {0.1f, 0.0f, 0.0f};
-	learned[Joint::LeftHand] = {0.0f, 0.05f, 0.0f};
-	auto run = [&](float weight, float head_mask) {
+// A model's pose is taken as motion around the character's own: what it holds is posture and fades
+// out over learned_posture_seconds, what it changes joins the mix, smoothed and scaled by
+// mix.learned and the region masks. Mixing the raw offsets (the old way) fails the held-pose checks:
+// the shipped model held the shoulders about 15 degrees off in silence.
+TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region masks; a held pose fades out") {
+	BodyOffsets held, moved;
+	held[Joint::LeftShoulder] = {0.0f, 0.0f, 0.25f}; // the model's own posture, from its first frame
+	moved = held;
+	moved[Joint::Head] = {0.1f, 0.0f, 0.0f};
+	moved[Joint::LeftHand] = {0.0f, 0.05f, 0.0f};
+	// The engine after 0.5 s of the held pose and then 0.3 s of the moved one, and after 30 s of it.
+	auto run = [&](float weight, float head_mask, double moved_seconds) {
 		GestureProfile p = only([](GestureProfile &) {});
 		p.mix.learned = weight;
 		p.mix.head = head_mask;
 		GestureEngine engine(100.0, p);
-		engine.set_learned(learned);
-		for (int k = 0; k < 5; ++k) {
+		engine.set_learned(held);
+		for (int k = 0; k < 50; ++k) {
+			engine.step(features::Frame{});
+			CHECK(engine.offsets()[Joint::LeftShoulder].length() < 1e-6f);
+		}
+		engine.set_learned(moved);
+		for (int k = 0; k < static_cast<int>(moved_seconds * 100); ++k) {
 			engine.step(features::Frame{});
 		}
 		return engine.offsets();
 	};
-	CHECK(run(1.0f, 1.0f)[Joint::Head].x == doctest::Approx(0.1f));
-	CHECK(run(0.5f, 1.0f)[Joint::Head].x == doctest::Approx(0.05f));
-	CHECK(run(1.0f, 0.0f)[Joint::Head].x == 0.0f);
-	CHECK(run(1.0f, 0.0f)[Joint::LeftHand].y == doctest::Approx(0.05f));
-	CHECK(run(0.0f, 1.0f)[Joint::Head].length() == 0.0f);
+	const BodyOffsets full = run(1.0f, 1.0f, 0.3);
+	CHECK(full[Joint::Head].x > 0.07f); // most of the change, within the smoothing
+	CHECK(full[Joint::Head].x < 0.1f);
+	CHECK(full[Joint::LeftShoulder].length() < 1e-6f);
+	CHECK(run(0.5f, 1.0f, 0.3)[Joint::Head].x == doctest::Approx(0.5f * full[Joint::Head].x));
+	CHECK(run(1.0f, 0.0f, 0.3)[Joint::Head].x == 0.0f);
+	CHECK(run(1.0f, 0.0f, 0.3)[Joint::LeftHand].y == doctest::Approx(0.5f * full[Joint::Head].x));
+	CHECK(run(0.0f, 1.0f, 0.3)[Joint::Head].length() == 0.0f);
+	// Held for ten times learned_posture_seconds, the new pose is posture too: back to the character's.
+	CHECK(run(1.0f, 1.0f, 10 * gestures::learned_posture_seconds)[Joint::Head].length() < 1e-3f * 0.1f);
 }
 
 TEST_CASE("mix.procedural scales the procedural gestures") {

@@ -1,5 +1,6 @@
 // The primitives one at a time, each on music made for it and analysed by the real feature engine.
 #include "core/gestures/accent_shrug.h"
+#include "core/gestures/note_pulse.h"
 #include "core/gestures/performance_arc.h"
 #include "core/gestures/phrase_shift.h"
 #include "core/gestures/pitch_follow.h"
@@ -9,6 +10,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -151,6 +153,65 @@ TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat")
 	}
 	CHECK(crossings >= 2);
 	CHECK(crossings <= 4);
+}
+
+// The note pulse's turns are its still points, where the body reads as keeping time: each must sit
+// just after a note (the onset detector's delay and no more), and each note must get one, however
+// the tempo changes and with no beat to go by. A rock on a steady clock of its own (a sway), one
+// that turns between the notes (its fastest point on them), or one that ignores notes closer than
+// the stroke allows (a stroke per beat at the first tempo) fails.
+TEST_CASE("note pulse: the upper body turns on every note, slow or fast, and only there") {
+	const std::vector<std::pair<double, double>> segments = {{70.0, 4.0}, {140.0, 4.0}, {50.0, 4.8}, {95.0, 4.0}};
+	std::vector<float> audio;
+	std::vector<double> notes;
+	double start = 0.0;
+	for (const auto &[bpm, seconds] : segments) {
+		audio = join(audio, test::click_track(bpm, seconds));
+		for (double t = start; t < start + seconds - 1e-6; t += 60.0 / bpm) {
+			notes.push_back(t);
+		}
+		start += seconds;
+	}
+	const auto frames = test::analyse(audio);
+	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	std::vector<double> turns;
+	for (size_t k = 2; k < poses.size(); ++k) {
+		const float before = poses[k - 1][Joint::Spine].x - poses[k - 2][Joint::Spine].x;
+		const float after = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
+		if ((before > 0.0f) != (after > 0.0f) && std::abs(after - before) > 1e-7f) {
+			turns.push_back(frames[k - 1].time);
+		}
+	}
+	auto after_a_note = [&](double t) {
+		return std::any_of(notes.begin(), notes.end(), [&](double n) { return t >= n && t <= n + 0.12; });
+	};
+	int turned = 0, counted = 0;
+	for (const double note : notes) {
+		if (note < 1.0) {
+			continue; // the level is still rising
+		}
+		++counted;
+		turned += std::any_of(turns.begin(), turns.end(), [&](double t) { return t >= note && t <= note + 0.12; });
+	}
+	std::string delays;
+	for (const double t : turns) {
+		double nearest = 1e9;
+		for (const double n : notes) {
+			nearest = t >= n ? std::min(nearest, t - n) : nearest;
+		}
+		delays += std::to_string(static_cast<int>(nearest * 1000)) + " ";
+	}
+	INFO(turned << " of " << counted << " notes turned the body; " << turns.size()
+				<< " turns, ms after a note: " << delays);
+	CHECK(turned >= 0.95 * counted);
+	CHECK(std::count_if(turns.begin(), turns.end(), after_a_note) >= 0.95 * static_cast<double>(turns.size()));
+	// It moves between the notes: the rock spans a good share of its depth.
+	float lowest = 0.0f, highest = 0.0f;
+	for (size_t k = 200; k < poses.size(); ++k) {
+		lowest = std::min(lowest, poses[k][Joint::Spine].x);
+		highest = std::max(highest, poses[k][Joint::Spine].x);
+	}
+	CHECK((highest - lowest) / 0.4f > 0.3f * 10.0f * M_PI / 180.0f);
 }
 
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {

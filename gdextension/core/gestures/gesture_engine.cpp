@@ -58,6 +58,7 @@ void GestureEngine::set_profile(const GestureProfile &profile) {
 void GestureEngine::reset() {
 	music_.reset();
 	head_bob_.reset();
+	pulse_.reset();
 	sway_.reset();
 	lift_.reset();
 	pitch_follow_.reset();
@@ -71,7 +72,11 @@ void GestureEngine::reset() {
 		glides_[i].reset(fields[i].read(target_));
 	}
 	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
-	previous_ = current_ = learned_ = {};
+	previous_ = current_ = learned_ = learned_posture_ = learned_motion_ = {};
+	learned_heard_ = false;
+	for (DampedSpring &spring : learned_smoothing_) {
+		spring = DampedSpring(learned_smoothing_seconds);
+	}
 	previous_time_ = 0.0;
 	events_ = {};
 }
@@ -85,9 +90,27 @@ void GestureEngine::glide(double dt) {
 	clamp_profile(profile_); // a glide may overshoot a range's end by a hair
 }
 
+void GestureEngine::set_learned(const BodyOffsets &learned) {
+	learned_ = learned;
+	if (!learned_heard_) {
+		learned_posture_ = learned; // the model's first pose is its posture: no jump in
+		learned_heard_ = true;
+	}
+}
+
 void GestureEngine::step(const features::Frame &frame) {
 	using features::Channel;
 	const double dt = 1.0 / frame_rate_;
+	const auto follow = static_cast<float>(1.0 - std::exp(-dt / learned_posture_seconds));
+	BodyOffsets towards = learned_;
+	towards.add(learned_posture_, -1.0f);
+	learned_posture_.add(towards, follow);
+	for (size_t j = 0; j < learned_motion_.rotation.size(); ++j) {
+		const Vec3 motion = learned_.rotation[j] - learned_posture_.rotation[j];
+		DampedSpring *spring = &learned_smoothing_[3 * j];
+		learned_motion_.rotation[j] = {static_cast<float>(spring[0].step(motion.x, dt)),
+				static_cast<float>(spring[1].step(motion.y, dt)), static_cast<float>(spring[2].step(motion.z, dt))};
+	}
 	previous_ = current_;
 	previous_time_ = music_.time();
 	glide(dt);
@@ -97,6 +120,7 @@ void GestureEngine::step(const features::Frame &frame) {
 		part.clear();
 	}
 	head_bob_.step(music_, profile_.head_bob, dt, parts_[HeadBobPart]);
+	pulse_.step(music_, profile_.pulse, dt, parts_[PulsePart]);
 	sway_.step(music_, profile_.sway, dt, parts_[SwayPart]);
 	lift_.step(music_, profile_.lift, dt, parts_[LiftPart]);
 	pitch_follow_.step(music_, profile_.pitch_follow, dt, parts_[PitchPart]);
@@ -119,13 +143,13 @@ void GestureEngine::step(const features::Frame &frame) {
 
 void GestureEngine::mix(double arc) {
 	const GestureProfile &p = profile_;
-	const std::array<float, PartCount> weights = {
-			p.head_bob.weight, p.sway.weight, p.lift.weight, p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
+	const std::array<float, PartCount> weights = {p.head_bob.weight, p.pulse.weight, p.sway.weight, p.lift.weight,
+			p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
 	BodyOffsets gestures;
 	for (size_t i = 0; i < parts_.size(); ++i) {
 		gestures.add(parts_[i], weights[i] * p.mix.procedural);
 	}
-	gestures.add(learned_, p.mix.learned);
+	gestures.add(learned_motion_, p.mix.learned);
 	// Indexed by body::Region.
 	const std::array<float, 4> masks = {p.mix.torso, p.mix.head, p.mix.left_arm, p.mix.right_arm};
 	const auto overall = static_cast<float>(p.mix.expressiveness * arc);

@@ -28,6 +28,7 @@
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/head_bob.h"
 #include "core/gestures/music_state.h"
+#include "core/gestures/note_pulse.h"
 #include "core/gestures/performance_arc.h"
 #include "core/gestures/phrase_shift.h"
 #include "core/gestures/pitch_follow.h"
@@ -45,6 +46,9 @@ float joint_limit(Joint joint);
 inline constexpr float root_position_limit = 0.05f;
 inline constexpr double max_acceleration = 1500.0; // rad/s^2
 inline constexpr double max_jerk = 2.5e5;		   // rad/s^3
+// How long a learned posture must be held to count as posture rather than motion.
+inline constexpr double learned_posture_seconds = 3.0;
+inline constexpr double learned_smoothing_seconds = 0.3;
 
 // What happened in the music on the latest step, for gameplay hooks.
 struct GestureEvents {
@@ -70,8 +74,13 @@ public:
 	void reset();
 
 	// A learned model's offsets for the coming steps (a model's pose as offsets from its rest pose;
-	// see body/pose_rotations.h); zero until set.
-	void set_learned(const BodyOffsets &learned) { learned_ = learned; }
+	// see body/pose_rotations.h); zero until set. The mix takes their motion, not their posture: a
+	// running mean over `learned_posture_seconds` is taken out, so a model whose resting or average
+	// pose is not the character's (its silence is a held pose some degrees off) still leaves the
+	// character in its own pose, and moves it around that. And it takes their motion smoothed over
+	// `learned_smoothing_seconds`: a model's frame-to-frame jitter is no gesture, and its many
+	// small stops would blur the still points where the procedural gestures meet the notes.
+	void set_learned(const BodyOffsets &learned);
 	// Advances one feature frame, 1 / frame_rate seconds.
 	void step(const features::Frame &frame);
 
@@ -85,7 +94,7 @@ public:
 	const MusicState &music() const { return music_; }
 
 private:
-	enum Part { HeadBobPart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };
+	enum Part { HeadBobPart, PulsePart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };
 	void glide(double dt);
 	void mix(double arc);
 
@@ -97,6 +106,7 @@ private:
 
 	MusicState music_;
 	HeadBob head_bob_;
+	NotePulse pulse_;
 	TorsoSway sway_;
 	SustainLift lift_;
 	PitchFollow pitch_follow_;
@@ -108,6 +118,10 @@ private:
 
 	std::array<BodyOffsets, PartCount> parts_{}; // each primitive's own offsets, this step
 	BodyOffsets learned_;
+	BodyOffsets learned_posture_;										// the running mean of learned_
+	std::array<DampedSpring, 3 * body::joint_count> learned_smoothing_; // per rotation component
+	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
+	bool learned_heard_ = false;
 	BodyOffsets previous_, current_;
 	double previous_time_ = 0.0;
 	GestureEvents events_;

@@ -35,6 +35,8 @@ const std::array fields = {
 		CADENZA_FIELD(head_bob, depth_degrees, 0.0f, 20.0f, 0.0f, "°"),
 		CADENZA_FIELD(head_bob, lead_seconds, 0.0f, 0.1f, 0.0f, "s"),
 		CADENZA_FIELD(head_bob, accent_weight, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(pulse, weight, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD(pulse, depth_degrees, 0.0f, 15.0f, 0.0f, "°"),
 		CADENZA_FIELD(sway, weight, 0.0f, 2.0f, 0.0f, ""),
 		CADENZA_FIELD(sway, amplitude_degrees, 0.0f, 15.0f, 0.0f, "°"),
 		CADENZA_FIELD(sway, period_beats, 0.0f, 4.0f, 1.0f, "beats"),

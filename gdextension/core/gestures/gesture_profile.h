@@ -13,7 +13,7 @@ namespace cadenza::gestures {
 // How the gestures are mixed: the learned model's and the procedural gestures' shares, a global
 // factor, per-region masks, and how quickly changes of these (a slider dragged) are followed.
 struct MixParameters {
-	float learned = 1.0f;
+	float learned = 0.3f; // the shipped model is not timed to the notes: it must not drown the gestures that are
 	float procedural = 1.0f;
 	float expressiveness = 1.0f;
 	float head = 1.0f, torso = 1.0f, left_arm = 1.0f, right_arm = 1.0f;
@@ -36,11 +36,17 @@ struct HeadBobParameters {
 	float accent_weight = 0.5f; // 0: every beat alike; 1: depth proportional to the accent
 };
 
+// The upper body rocks forward and back with the notes, turning on each (gestures/note_pulse.h).
+struct PulseParameters {
+	float weight = 1.0f;
+	float depth_degrees = 10.0f; // from the forward end of the rock to the back
+};
+
 // Side-to-side torso sway over `period_beats` beats (0: free, every `free_period_seconds`),
 // amplitude scaled by the smoothed level.
 struct SwayParameters {
 	float weight = 1.0f;
-	float amplitude_degrees = 3.0f;
+	float amplitude_degrees = 1.0f;
 	float period_beats = 2.0f; // 0, 1, 2 or 4
 	float free_period_seconds = 4.0f;
 	float twist = 0.3f; // share of the sway that turns the torso rather than tilting it
@@ -59,8 +65,8 @@ struct LiftParameters {
 // Head and shoulders follow the melody up and down, relative to the notes just before.
 struct PitchFollowParameters {
 	float weight = 1.0f;
-	float head_degrees_per_octave = 6.0f;
-	float shoulder_degrees_per_octave = 3.0f;
+	float head_degrees_per_octave = 3.0f;
+	float shoulder_degrees_per_octave = 1.5f;
 	float memory_seconds = 2.0f; // how far back "the notes before" reach
 };
 
@@ -78,7 +84,7 @@ struct PhraseParameters {
 // Both shoulders lift on accented beats and strong onsets and sink back over `release_seconds`.
 struct ShrugParameters {
 	float weight = 1.0f;
-	float lift_degrees = 4.0f;
+	float lift_degrees = 1.2f;
 	float threshold = 0.6f; // accent or onset strength that starts a shrug
 	float release_seconds = 0.35f;
 };
@@ -103,6 +109,7 @@ struct GestureProfile {
 	MixParameters mix;
 	DynamicsParameters dynamics;
 	HeadBobParameters head_bob;
+	PulseParameters pulse;
 	SwayParameters sway;
 	LiftParameters lift;
 	PitchFollowParameters pitch_follow;

@@ -23,7 +23,9 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
 - r(speed, density), r(speed, velocity): Pearson correlation over whole 1 s windows of the mean
   joint speed with the number of merged onsets and with the mean velocity of those onsets (0 in a
   window without one: silence is no velocity).
-- frozen: the share of whole 2 s windows whose mean speed is under 0.1 x the median frame speed.
+- frozen: the share of whole 2 s windows of the performance (those that start before its last
+  onset: the silence after the last note rings out is rest, not a freeze) whose mean speed is
+  under 0.1 x the median frame speed.
 - jerk: the mean norm of the third finite difference, m/s^3 (training.motion.mean_derivative).
 """
 
@@ -125,6 +127,7 @@ def coupling(positions, fps, onset_times, onset_velocities):
     result["r_speed_velocity"] = pearson(window_speed, mean_velocity)
 
     frozen_windows = window_means(speed, int(round(FROZEN_WINDOW * fps)))
+    frozen_windows = frozen_windows[: max(1, int(np.ceil(times[-1] / FROZEN_WINDOW)))]
     median = np.median(speed)
     result["frozen_share"] = float((frozen_windows < FROZEN_SHARE_OF_MEDIAN * median).mean()) if median > 0 else 1.0
     result["mean_speed"] = float(speed.mean())

@@ -2,6 +2,8 @@
 on the notes, the same nod half a beat late, motion that ignores the notes, motion whose speed
 follows the note density, a pose that stops; and the notes of a MIDI file through the engine."""
 
+import subprocess
+
 import mido
 import numpy as np
 import pytest
@@ -9,6 +11,8 @@ from scipy.ndimage import gaussian_filter1d
 
 from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets, node_motion
 from training.engine_features import default_cli
+from training.performances import PIECES
+from training.performances import write_midi as write_performance
 from training.skeleton import JOINT_TABLE, rest_positions
 from training.validate_features import click_track, write_wav
 
@@ -92,6 +96,15 @@ def test_a_pose_that_stops_is_counted_frozen():
     assert result["frozen_share"] == pytest.approx(3 / 10)  # the windows 8-10, 10-12 and 12-14 s of ten
 
 
+def test_the_rest_after_the_last_note_is_no_freeze():
+    # Still from 12 s on, and the last note at 11.5 s: the windows from 12 s are after the music.
+    # Counting them (as the first version did) gives 4 frozen windows of 10.
+    t = np.arange(int(20 * FPS)) / FPS
+    positions = nodding(t)
+    positions[t >= 12] = positions[np.flatnonzero(t >= 12)[0]]
+    assert coupling(positions, FPS, beats_120(12), np.full(24, 0.5))["frozen_share"] == 0.0
+
+
 def test_a_pose_that_never_moves_is_frozen_throughout():
     still = np.repeat(rest_positions().reshape(1, 14, 3), int(10 * FPS), axis=0)
     assert coupling(still, FPS, beats_120(10), np.full(20, 0.5))["frozen_share"] == 1.0
@@ -114,7 +127,7 @@ def test_the_node_moves_a_rigid_body_from_its_rest_pose_and_its_model_adds_motio
     still = coupling(np.repeat(procedural[:1], len(procedural), axis=0), FPS, [0.5], [0.5])
     moving = coupling(procedural, FPS, np.arange(0.5, 12, 0.5), np.full(23, 0.5))
     assert still["mean_speed"] == 0 and moving["mean_speed"] > 0.005, moving
-    assert np.abs(with_model - procedural).max() > 0.005
+    assert np.abs(with_model - procedural).max() > 0.002  # at the shipped learned share, 0.3
 
 
 def test_bad_motion_is_refused_with_a_reason():
@@ -168,3 +181,47 @@ def test_the_command_prints_the_figures_and_refuses_a_wrong_shape(tmp_path, caps
     np.save(tmp_path / "flat.npy", np.zeros((600, 13)))
     assert main(["--joints", str(tmp_path / "flat.npy"), "--notes", str(midi)]) == 2
     assert "expected (frames, 14, 3)" in capsys.readouterr().err
+
+
+def short_performance(path, bars=24):
+    """The first `bars` bars of the evaluation set's waltz (a melody over oom-pah-pah, accented
+    downbeats, a crescendo and diminuendo, 168 BPM with a hand's timing), rendered: about 1.1 s a bar."""
+    piece = PIECES["waltz"]()
+    piece.notes = [note for note in piece.notes if note.beat < 3 * bars]
+    midi = path / "waltz.mid"
+    write_performance(piece, midi)
+    subprocess.run([str(default_cli()), "render", str(midi), "--out", str(path / "waltz.wav"), "--quiet"], check=True)
+    return midi, path / "waltz.wav"
+
+
+def test_the_node_follows_an_expressive_performance_and_the_same_motion_half_a_beat_late_does_not(tmp_path):
+    # Issue 13's targets on 26 s of an expressive performance through the real node (the shipped blend and the
+    # procedural gestures alone): beat alignment 3 sd above random, speed correlated with the notes'
+    # density and loudness, never frozen. The same motion half a beat (~0.18 s) off the notes must
+    # fail the alignment: a node whose motion ignored the notes' timing (still points between the
+    # notes, as the sway and nod had before) or followed only their strength fails the first part.
+    midi, audio = short_performance(tmp_path)
+    onsets = midi_onsets(midi)
+    for model in (None, "none"):
+        positions = node_motion(audio, model=model)
+        result = coupling(positions, FPS, *onsets)
+        assert result["z"] >= 3 and result["r_speed_density"] >= 0.3 and result["r_speed_velocity"] >= 0.3, result
+        assert result["frozen_share"] == 0.0, result
+        half_a_beat = int(round(0.5 * 60 / 168 * FPS))
+        late = coupling(positions[half_a_beat:], FPS, *onsets)
+        assert late["z"] < 3, (model, late)
+
+
+def test_the_shipped_model_leaves_a_silent_character_in_its_own_pose(tmp_path):
+    # In silence every bone of the node's character with the shipped model points within 2 degrees
+    # of where it points without it (the raw learned offsets held the shoulders ~15 degrees off).
+    music = tmp_path / "silence.wav"
+    write_wav(music, np.zeros(44100 * 6, dtype=np.float32), 44100)
+    with_model, without = node_motion(music), node_motion(music, model="none")
+    worst = 0.0
+    for child, (_, parent, _) in enumerate(JOINT_TABLE):
+        if parent >= 0:
+            a, b = with_model[:, child] - with_model[:, parent], without[:, child] - without[:, parent]
+            cosine = (a * b).sum(-1) / np.linalg.norm(a, axis=-1) / np.linalg.norm(b, axis=-1)
+            worst = max(worst, float(np.degrees(np.arccos(np.clip(cosine, -1, 1))).max()))
+    assert worst < 2.0, worst

@@ -74,6 +74,7 @@ void GestureEngine::reset() {
 	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
 	previous_ = current_ = learned_ = learned_posture_ = learned_motion_ = {};
 	learned_heard_ = false;
+	learned_seconds_ = 0.0;
 	for (DampedSpring &spring : learned_smoothing_) {
 		spring = DampedSpring(learned_smoothing_seconds);
 	}
@@ -101,7 +102,11 @@ void GestureEngine::set_learned(const BodyOffsets &learned) {
 void GestureEngine::step(const features::Frame &frame) {
 	using features::Channel;
 	const double dt = 1.0 / frame_rate_;
-	const auto follow = static_cast<float>(1.0 - std::exp(-dt / learned_posture_seconds));
+	// Over the model's first seconds the posture is the mean of all it has given, so a model that
+	// settles into its pose over a few frames is not taken as moving away from it.
+	learned_seconds_ += learned_heard_ ? dt : 0.0;
+	const double memory = std::clamp(learned_seconds_, dt, learned_posture_seconds);
+	const auto follow = static_cast<float>(1.0 - std::exp(-dt / memory));
 	BodyOffsets towards = learned_;
 	towards.add(learned_posture_, -1.0f);
 	learned_posture_.add(towards, follow);

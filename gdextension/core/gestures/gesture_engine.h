@@ -122,6 +122,7 @@ private:
 	std::array<DampedSpring, 3 * body::joint_count> learned_smoothing_; // per rotation component
 	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
 	bool learned_heard_ = false;
+	double learned_seconds_ = 0.0; // since the first learned offsets
 	BodyOffsets previous_, current_;
 	double previous_time_ = 0.0;
 	GestureEvents events_;

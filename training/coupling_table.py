@@ -9,11 +9,17 @@ FluidSynth with the FluidR3 soundfont), baked by the node (tools/node_motion.gd)
 model and without it, and measured against the notes of its MIDI file. Work files go to --work
 (default build/coupling). Prints the markdown table and writes it to --out when given. A row whose
 figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
+A second table gives the procedural gestures' size on each piece (`cadenza-cli gestures`, the same
+engine at 100 frames/s): the 5-95 % range in degrees of the head's nod (Head and Neck pitch), the
+torso's pitch and tilt (Spine, Chest and UpperChest summed) and the left shoulder's raise.
 """
 
 import argparse
+import csv
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from .coupling import coupling, midi_onsets, node_motion
 from .engine_features import REPO, _run, default_cli
@@ -36,6 +42,23 @@ def piece_midi(name: str, work: Path) -> Path:
     return path
 
 
+def amplitudes(audio: Path, profile: str, cli: Path):
+    """5-95 % ranges in degrees of the procedural gestures' head nod, torso pitch and tilt, shoulder raise."""
+    out = audio.with_suffix(".gestures.csv")
+    _run([cli, "gestures", audio, "--out", out, "--profile", profile, "--quiet"], f"the gestures of {audio.name}")
+    with open(out, newline="") as file:
+        rows = list(csv.reader(file))
+    column = {name: i for i, name in enumerate(rows[0])}
+    values = np.array(rows[1:], dtype=float)
+
+    def spread(*names):
+        total = sum(values[:, column[name]] for name in names)
+        return float(np.percentile(total, 95) - np.percentile(total, 5))
+
+    return {"head": spread("Head_x", "Neck_x"), "torso_pitch": spread("Spine_x", "Chest_x", "UpperChest_x"),
+            "torso_tilt": spread("Spine_z", "Chest_z", "UpperChest_z"), "shoulder": spread("LeftShoulder_z")}
+
+
 def rows(names, work: Path, profile: str):
     cli = default_cli()
     for name in names:
@@ -43,10 +66,12 @@ def rows(names, work: Path, profile: str):
         audio = work / f"{name}.wav"
         _run([cli, "render", midi, "--out", audio], f"rendering {name}")
         onsets = midi_onsets(midi, cli)
+        size = amplitudes(audio, profile, cli)
         for label, model in MOTIONS:
             positions = node_motion(audio, 30, profile, model)
             result = coupling(positions, 30, *onsets)
             result["seconds"] = len(positions) / 30
+            result.update(size)
             yield name, label, result
 
 
@@ -60,6 +85,11 @@ def table(results):
             f"| {r['random_mean']:.3f} ± {r['random_sd']:.3f} | {r['z']:+.1f} | {r['r_speed_density']:+.2f} "
             f"| {r['r_speed_velocity']:+.2f} | {r['frozen_share']:.0%} | {r['mean_speed'] * 1000:.1f} mm/s "
             f"| {r['jerk']:.1f} m/s³ | {'met' if meets(r) else '**missed**'} |")
+    lines += ["", "| piece | head nod | torso pitch | torso tilt | shoulder raise |", "|---|---|---|---|---|"]
+    for name, label, r in results:
+        if label == MOTIONS[0][0]:
+            lines.append(f"| {name} | {r['head']:.1f}° | {r['torso_pitch']:.1f}° | {r['torso_tilt']:.1f}° "
+                         f"| {r['shoulder']:.1f}° |")
     return "\n".join(lines) + "\n"
 
 

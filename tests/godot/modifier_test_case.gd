@@ -31,7 +31,7 @@ func _rigged(profile: Resource = null) -> MusicGestureModifier3D:
 ## A profile with every gesture and breathing off, then `weights` turned on.
 func _only(weights: Dictionary) -> Resource:
 	var profile: Resource = GestureProfile.new()
-	for name in ["head_bob", "sway", "lift", "pitch_follow", "phrase", "shrug"]:
+	for name in ["head_bob", "pulse", "sway", "lift", "pitch_follow", "phrase", "shrug"]:
 		profile.set(name + "_weight", 0.0)
 	profile.breathing_depth_degrees = 0.0
 	for name in weights:

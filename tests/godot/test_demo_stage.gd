@@ -136,7 +136,8 @@ func test_the_gesture_source_picker_sets_the_mix() -> void:
 		var mix := [_stage.modifier.profile.mix_learned, _stage.modifier.profile.mix_procedural]
 		var text := picker.get_item_text(i)
 		var learned := (0.3 if "rocedural" in text else 1.0) if "Learned" in text else 0.0
-		assert_eq(mix, [learned, 1.0 if "rocedural" in text else 0.0], text)
+		assert_almost_eq(mix[0], learned, 1e-6, text)
+		assert_almost_eq(mix[1], 1.0 if "rocedural" in text else 0.0, 1e-6, text)
 
 
 func test_the_thesis_view_puts_a_sphere_on_each_joint_and_a_stick_to_each_parent() -> void:

@@ -92,13 +92,13 @@ func test_the_head_nods_on_the_beats_and_rests_between_them() -> void:
 		peak = maxf(peak, angles[k])
 	for b in range(int(3.0 / period), int((SECONDS - 0.5) / period)):
 		var click := b * period
-		var fastest := 0.0
+		# The bottom of the nod, where it stops, is what reads as the beat (issue 13).
+		var deepest := 0.0
 		var when := 0.0
 		for k in range(int((click - period / 2) * 100), int((click + period / 2) * 100)):
-			var speed := absf(angles[k + 1] - angles[k])
-			if speed > fastest:
-				fastest = speed
-				when = (k + 0.5) / 100.0
+			if angles[k] > deepest:
+				deepest = angles[k]
+				when = k / 100.0
 		beats += 1
 		on_time += int(absf(when - click) <= 0.040)
 		resting += int(angles[int((click + 0.6 * period) * 100)] < 0.1 * peak)

@@ -273,14 +273,15 @@ TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region ma
 	moved = held;
 	moved[Joint::Head] = {0.1f, 0.0f, 0.0f};
 	moved[Joint::LeftHand] = {0.0f, 0.05f, 0.0f};
-	// The engine after 0.5 s of the held pose and then 0.3 s of the moved one, and after 30 s of it.
+	// The engine after learned_posture_seconds of the held pose and then 0.3 s of the moved one, or
+	// ten times learned_posture_seconds of it.
 	auto run = [&](float weight, float head_mask, double moved_seconds) {
 		GestureProfile p = only([](GestureProfile &) {});
 		p.mix.learned = weight;
 		p.mix.head = head_mask;
 		GestureEngine engine(100.0, p);
 		engine.set_learned(held);
-		for (int k = 0; k < 50; ++k) {
+		for (int k = 0; k < static_cast<int>(gestures::learned_posture_seconds * 100); ++k) {
 			engine.step(features::Frame{});
 			CHECK(engine.offsets()[Joint::LeftShoulder].length() < 1e-6f);
 		}

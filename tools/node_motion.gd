@@ -11,7 +11,7 @@ extends SceneTree
 ## `normal` preset, the demo's model (the shipped default). Exit code 0, or 2 with the reason.
 
 const PRESETS := "res://addons/cadenza/presets/%s.tres"
-const DEFAULT_MODEL := "res://demo/models/default.onnx"
+const DEFAULT_MODEL := "res://addons/cadenza/models/default.onnx"
 
 
 func _initialize() -> void:

@@ -4,7 +4,7 @@ procedural gestures alone, on the audio path, measured by training.coupling.
     python3 -m training.coupling_table [--out TABLE.md] [--work DIR] [--only NAME ...] [--profile NAME]
 
 The set is the demo's Träumerei (its committed MIDI file) and the generated performances of
-training.performances; each is rendered to audio by the project's renderer (`cadenza-cli render`,
+training.performances; each is rendered to audio by the build machine's renderer (`build/tools/cadenza-render`,
 FluidSynth with the FluidR3 soundfont), baked by the node (tools/node_motion.gd) with the shipped
 model and without it, and measured against the notes of its MIDI file. Work files go to --work
 (default build/coupling). Prints the markdown table and writes it to --out when given. A row whose
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .coupling import coupling, midi_onsets, node_motion
-from .engine_features import REPO, _run, default_cli
+from .engine_features import REPO, _run, default_cli, render_midi
 from .performances import PIECES, write_midi
 
 TRAUMEREI = REPO / "godot_project" / "demo" / "music" / "traumerei.mid"
@@ -64,7 +64,7 @@ def rows(names, work: Path, profile: str):
     for name in names:
         midi = piece_midi(name, work)
         audio = work / f"{name}.wav"
-        _run([cli, "render", midi, "--out", audio], f"rendering {name}")
+        render_midi(midi, audio)
         onsets = midi_onsets(midi, cli)
         size = amplitudes(audio, profile, cli)
         for label, model in MOTIONS:

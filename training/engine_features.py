@@ -28,6 +28,14 @@ def default_cli() -> Path:
     return max(built, key=lambda p: p.stat().st_mtime)
 
 
+RENDER_TOOL = REPO / "build" / "tools" / "cadenza-render"
+
+
+def render_midi(midi: Path, out: Path):
+    """A MIDI file played into a WAV by the build machine's renderer (FluidSynth, FluidR3; not shipped)."""
+    _run([RENDER_TOOL, midi, "--out", out, "--quiet"], f"rendering {Path(midi).name}")
+
+
 def _run(command, what):
     proc = subprocess.run([str(c) for c in command], capture_output=True, text=True)
     if proc.returncode != 0:

@@ -2,7 +2,6 @@
 on the notes, the same nod half a beat late, motion that ignores the notes, motion whose speed
 follows the note density, a pose that stops; and the notes of a MIDI file through the engine."""
 
-import subprocess
 
 import mido
 import numpy as np
@@ -10,7 +9,7 @@ import pytest
 from scipy.ndimage import gaussian_filter1d
 
 from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets, node_motion
-from training.engine_features import default_cli
+from training.engine_features import default_cli, render_midi
 from training.performances import PIECES
 from training.performances import write_midi as write_performance
 from training.skeleton import JOINT_TABLE, rest_positions
@@ -190,7 +189,7 @@ def short_performance(path, bars=24):
     piece.notes = [note for note in piece.notes if note.beat < 3 * bars]
     midi = path / "waltz.mid"
     write_performance(piece, midi)
-    subprocess.run([str(default_cli()), "render", str(midi), "--out", str(path / "waltz.wav"), "--quiet"], check=True)
+    render_midi(midi, path / "waltz.wav")
     return midi, path / "waltz.wav"
 
 

@@ -83,7 +83,7 @@ TEST_CASE("sway amplitude rises monotonically with loudness") {
 		previous = peak;
 	}
 	// The loudest reaches at least half the spine's share of the sway's tilt.
-	CHECK(previous > 0.5 * 0.4 * (1.0 - profile.sway.twist) * profile.sway.amplitude_degrees * M_PI / 180.0);
+	CHECK(previous > 0.5 * 0.4 * (1.0 - profile.sway.twist) * profile.sway.amplitude_degrees * std::numbers::pi / 180.0);
 }
 
 TEST_CASE("still moves less than normal, which moves less than exaggerated") {

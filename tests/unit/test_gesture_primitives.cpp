@@ -212,7 +212,7 @@ TEST_CASE("note pulse: the upper body turns on every note, slow or fast, and onl
 		lowest = std::min(lowest, poses[k][Joint::Spine].x);
 		highest = std::max(highest, poses[k][Joint::Spine].x);
 	}
-	CHECK((highest - lowest) / 0.4f > 0.3f * 10.0f * M_PI / 180.0f);
+	CHECK((highest - lowest) / 0.4f > 0.3f * 10.0f * std::numbers::pi_v<float> / 180.0f);
 }
 
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {

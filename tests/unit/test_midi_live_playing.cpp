@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 using namespace cadenza::midi;
@@ -350,9 +351,9 @@ TEST_CASE("the same notes give the same motion live as offline, within what arri
 	const double rms = std::sqrt(sum_squares / count), music_rms = std::sqrt(frozen_sum_squares / count);
 	std::printf("live vs offline motion: worst joint difference %.3f deg, rms %.4f deg; the music's own motion rms "
 				"%.3f deg\n",
-			worst * 180.0 / M_PI, rms * 180.0 / M_PI, music_rms * 180.0 / M_PI);
+			worst * 180.0 / std::numbers::pi, rms * 180.0 / std::numbers::pi, music_rms * 180.0 / std::numbers::pi);
 	// Live notes arrive up to a display frame and a feature frame early (see the stamp test above):
 	// that shift, not a different response, is the difference.
-	CHECK(worst * 180.0 / M_PI < 2.0);
+	CHECK(worst * 180.0 / std::numbers::pi < 2.0);
 	CHECK(rms < 0.15 * music_rms);
 }

@@ -284,6 +284,8 @@ library = env.InstallAs(f"{bin_dir}/{library_name}", built["library"])
 onnxruntime_copies = [env.InstallAs(f"{folder}/{platform['onnxruntime']}", built_onnxruntime)
                       for folder in (bin_dir, build_dir)]
 cli, benchmark_model, unit_tests = built["cadenza-cli"], built["benchmark-model"], built["unit_tests"]
+# A program built on its own (tools/cadenza test builds two for the host checks) brings its onnxruntime.
+env.Requires([cli, benchmark_model, unit_tests], onnxruntime_copies[1])
 
 def list_extension(target, source, env):
     """Lists the extension in the project's extension_list.cfg, as an import would. Godot then loads

@@ -181,6 +181,8 @@ else:
     env.Append(CCFLAGS=["-O2", "-g"])
 if env["platform"] != "windows":
     env.Append(CCFLAGS=["-fPIC"])
+if env["platform"] == "macos":
+    env.Append(CXXFLAGS=["-fvisibility-global-new-delete=force-hidden"])  # binding/macos_operator_new.cpp
 env.Append(LIBS=platform["libs"])
 # Everything is compiled position-independent, so the core links into the extension and the tests.
 env["STATIC_AND_SHARED_OBJECTS_ARE_THE_SAME"] = True
@@ -219,8 +221,9 @@ library_link_flags = {
     # nodelete: Zig links no crtbegin, so nothing runs __cxa_finalize when Godot unloads the library;
     # its static destructors, registered with __cxa_atexit, run at exit, and the code must still be there.
     "linux": ["-Wl,--no-undefined", "-Wl,-z,defs", "-Wl,-z,nodelete", f"-Wl,--version-script={exports}"],
-    # A DLL exports what is marked dllexport; Zig's Mach-O linker has no export list, and with hidden
-    # visibility (Zig builds its libc++ hidden too) only the entry point is left: the entry point only.
+    # A DLL exports what is marked dllexport. Zig's Mach-O linker has no export list: hidden visibility
+    # leaves the entry point and libc++'s operator new and delete, which binding/macos_operator_new.cpp
+    # replaces with hidden ones: the entry point only.
     "windows": [],
     "macos": [],
 }[env["platform"]]

@@ -2,12 +2,14 @@
 """Times one step of the learned gesture models: the C++ runtime beside PyTorch eager, in one run.
 
     tools/cadenza build target=template_release
-    tools/cadenza exec python3 training/benchmark_model.py [--steps 20000]
+    tools/cadenza exec python3 training/benchmark_model.py [--steps 20000] [--baseline PATH] [--repeats N]
 
 Prints figures; asserts nothing. For each shipped model (models/*.onnx): the C++ runtime
 (build/<variant>/benchmark-model: one character, and 100 characters in one batched run), then
 the same architecture in PyTorch eager, one step per call under torch.no_grad() at batch 1 and
-batch 100, and onnxruntime from Python at batch 1. One thread everywhere. Each figure is wall
+batch 100, and onnxruntime from Python at batch 1. One thread everywhere. With --baseline, another
+build's benchmark-model (say, an older commit's) is timed the same way, the two taking turns
+--repeats times. Each figure is wall
 time and, in brackets, the timing thread's CPU time: on a shared machine the gap is time spent
 waiting for a core.
 """
@@ -88,18 +90,25 @@ def onnxruntime_python(model: Path, steps: int) -> np.ndarray:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--baseline", type=Path, help="another build's benchmark-model, timed in turn with this one's")
+    parser.add_argument("--repeats", type=int, default=1, help="runs of each C++ runtime, taking turns")
     args = parser.parse_args()
     binary = next((p for p in (REPO / "build" / v / "benchmark-model" for v in ("template_release", "template_debug"))
                    if p.exists()), None)
     if binary is None:
         sys.exit("build/*/benchmark-model is missing: run tools/cadenza build target=template_release")
-    print(f"C++ runtime: {binary.relative_to(REPO)}; {os.cpu_count()} cores, one thread each")
+    runtimes = [("this build", binary)] + ([("baseline", args.baseline.resolve())] if args.baseline else [])
+    for label, path in runtimes:
+        print(f"C++ runtime, {label}: {path}")
+    print(f"{os.cpu_count()} cores, one thread each")
     import onnx
 
     for model, kind in ((REPO / "models" / "default.onnx", "gru"), (REPO / "models" / "thesis-lstm64-pbr.onnx", "lstm")):
         features = onnx.load(model).graph.input[0].type.tensor_type.shape.dim[1].dim_value  # the file's F
         print(f"\n{model.name} ({features} input channels)")
-        print(f"  C++ onnxruntime:                {cpp(binary, model, args.steps)}")
+        for _ in range(args.repeats):
+            for label, path in runtimes:
+                print(f"  C++ onnxruntime, {label + ':':12s}  {cpp(path, model, args.steps)}")
         for batch in (1, 100):
             print(f"  PyTorch eager, batch {batch:3d}:      "
                   f"{text(torch_eager(kind, features, batch, max(200, args.steps // (10 * batch))))} per character-step")

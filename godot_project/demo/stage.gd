@@ -25,6 +25,7 @@ const Framing := preload("framing.gd")
 const Bake := preload("res://addons/cadenza/bake.gd")
 const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
+const MIDI_EXTENSIONS := ["mid", "midi"]
 # The hands rest on these keys (F3 and C5: an open position around middle C).
 const LEFT_HAND_KEY := 53
 const RIGHT_HAND_KEY := 72

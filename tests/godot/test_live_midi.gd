@@ -155,7 +155,9 @@ func test_a_note_moves_the_bones_in_the_frame_it_arrives() -> void:
 	var first_moved := -1
 	for frame in mini(runs[0].size(), runs[1].size()):
 		for bone in runs[0][frame].size():
-			if first_moved < 0 and runs[0][frame][bone].angle_to(runs[1][frame][bone]) > 1e-6:
+			# Compared by components: angle_to's float acos reads turns under about 5e-4 rad as 0.
+			var difference: Quaternion = runs[0][frame][bone] - runs[1][frame][bone]
+			if first_moved < 0 and difference.length() > 1e-6:
 				first_moved = frame
 	print(
 		(

@@ -78,7 +78,7 @@ def test_presets_order_the_motion(cli, clicks, tmp_path):
 def test_profile_file(cli, clicks, tmp_path):
     profile = tmp_path / "nobob.txt"
     profile.write_text("version = 1\nhead_bob.weight = 0\npitch_follow.weight = 0\nlift.weight = 0\n"
-                       "phrase.weight = 0\nsway.weight = 0\nshrug.weight = 0\nbreathing.depth_degrees = 0\n")
+                       "phrase.weight = 0\nsway.weight = 0\nshrug.weight = 0\npulse.weight = 0\nbreathing.depth_degrees = 0\n")
     out = tmp_path / "still.csv"
     result = gestures(cli, clicks, out, "--profile", profile)
     assert result.returncode == 0, result.stderr

@@ -105,7 +105,9 @@ def write_clicks(path, bpm=120, seconds=SECONDS + 2, rate=44100):
 def godot(project, *args):
     proc = subprocess.run([GODOT, "--headless", "--audio-driver", "Dummy", "--path", str(project), *args],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
-    complaints = [line for line in proc.stdout.splitlines() if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line)]
+    # Nor onnxruntime's "Schema error" lines, which Debian's build printed on every model load.
+    complaints = [line for line in proc.stdout.splitlines()
+                  if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line) or "Schema error" in line]
     assert proc.returncode == 0 and not complaints, proc.stdout
     return proc.stdout
 

@@ -1,6 +1,7 @@
 """Every binary opens the onnxruntime in its own folder (gdextension/core/model/onnxruntime_library.h),
 never one the system has: the CLI copied elsewhere without it says so, naming the file it looked
-for; with it beside, the model runs from any working folder, started by path or through the PATH."""
+for; with it beside, the model runs from any working folder, started by path or through the PATH, and
+loads without onnxruntime's "Schema error" noise."""
 
 import json
 import shutil
@@ -46,6 +47,9 @@ def test_the_cli_uses_the_onnxruntime_beside_it_and_only_that(cli, tmp_path):
     shutil.copy2(Path(cli).parent / LIBRARY, alone / LIBRARY)
     by_path = model(alone / "cadenza-cli", frames, tmp_path / "a.npy", cwd="/")
     assert by_path.returncode == 0, by_path.stderr
+    # The official library registers its operator schemas once: none of the ~630 "Schema error"
+    # lines (and as many blank ones) Debian's onnxruntime printed on every model load.
+    assert "Schema error" not in by_path.stderr and "\n\n" not in by_path.stderr, by_path.stderr
     on_path = model("cadenza-cli", frames, tmp_path / "b.npy", cwd="/", env={"PATH": str(alone)})
     assert on_path.returncode == 0, on_path.stderr
     joints = np.load(tmp_path / "a.npy")

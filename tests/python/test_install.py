@@ -32,6 +32,7 @@ var _skeleton: Skeleton3D
 var _last: Array[Quaternion] = []
 var _travel := 0.0
 var _elapsed := 0.0
+var _quitting := false
 
 
 func _ready() -> void:
@@ -63,8 +64,13 @@ func _measure() -> void:
 
 func _process(delta: float) -> void:
 	_elapsed += delta
-	if _elapsed >= %(seconds)s:
+	if _elapsed >= %(seconds)s and not _quitting:
+		_quitting = true
 		print("bones: %%d, travel: %%.3f degrees" %% [_skeleton.get_bone_count(), _travel])
+		# Stopped, and given a moment, first: a playback still with the audio server when the engine
+		# shuts down leaks (Godot 4.6), as the demo's quit() says too.
+		$Music.stop()
+		await get_tree().create_timer(0.2).timeout
 		get_tree().quit()
 """
 

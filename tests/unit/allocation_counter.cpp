@@ -78,10 +78,11 @@ int posix_memalign(void **memory, size_t alignment, size_t size) {
 #endif
 
 TEST_CASE("the allocation counter sees allocations (so the tests that use it can fail)") {
-	// Through a volatile pointer, so the compiler cannot elide the allocation.
-	static void *(*volatile allocate)(size_t) = std::malloc;
+	// Through operator new, which every platform's counter sees (glibc's malloc beneath it, or the
+	// replaced operator new), and a volatile pointer, so the compiler cannot elide the allocation.
+	static void *(*volatile allocate)(size_t) = [](size_t size) { return ::operator new(size); };
 	const long before = cadenza::test::allocations();
 	void *memory = allocate(16);
 	CHECK(cadenza::test::allocations() == before + 1);
-	std::free(memory);
+	::operator delete(memory);
 }

@@ -139,6 +139,43 @@ def test_a_macos_universal_library_for_11_0_and_10_15_passes(tmp_path, work):
     assert "x86_64 macOS >= 10.15" in out
 
 
+CXX_ENTRY = """
+#include <string>
+extern "C" __attribute__((visibility("default"))) int cadenza_library_init(void *a, void *b, void *c) {
+    // std::to_string is compiled into libc++ itself, whose objects call operator new.
+    return static_cast<int>(std::to_string(reinterpret_cast<long long>(a)).size()) + (b != c);
+}
+"""
+
+
+def macos_cxx_universal(work, name, *options):
+    """A universal C++ library linked as the build links Cadenza's: libc++ statically, hidden visibility."""
+    (work / "entry.cpp").write_text(CXX_ENTRY)
+    slices = []
+    for arch, target in (("arm64", "aarch64-macos.11.0"), ("x86_64", "x86_64-macos.10.15")):
+        out = work / f"{arch}-cxx.dylib"
+        subprocess.run([zig(), "c++", "-target", target, "-std=c++20", "-shared", "-O1", "-fvisibility=hidden",
+                        str(work / "entry.cpp"), *map(str, options), "-o", str(out)],
+                       check=True, capture_output=True, text=True)
+        slices.append(out)
+    return lipo(work, name, *slices)
+
+
+@pytest.mark.parametrize("options, exported", [
+    ((), True),
+    (("-fvisibility-global-new-delete=force-hidden",), True),
+    (("-fvisibility-global-new-delete=force-hidden", REPO / "gdextension/binding/macos_operator_new.cpp"), False),
+], ids=["as-linked", "flag-alone", "own-operator-new"])
+def test_a_macos_cxx_library_exports_operator_new_unless_it_has_its_own_hidden_one(tmp_path, work, options, exported):
+    # libc++ gives its operator new and delete default visibility, and Zig's Mach-O linker has no
+    # export list, so they are exported beside the entry point, the compiler flag alone does not
+    # hide libc++'s own; gdextension/binding/macos_operator_new.cpp (built with it) replaces them.
+    ok, out = check(tmp_path, macos_cxx_universal(work, "libcadenza.macos.template_debug.universal.dylib", *options))
+    assert ok != exported, out
+    if exported:
+        assert "besides _cadenza_library_init" in out and "__Z" in out, out
+
+
 def test_a_macos_library_without_the_stated_minimum_fails(tmp_path, work):
     # zig's default minimum is the newest macOS it knows, far past 11.0.
     ok, out = check(tmp_path, macos_universal(work, "libcadenza.macos.template_debug.universal.dylib", arm64="aarch64-macos"))

@@ -4,7 +4,7 @@
 		A bake of a modifier's gestures to an [Animation], made a slice at a time.
 	</brief_description>
 	<description>
-		Made by [method MusicGestureModifier3D.start_bake]. The stream is analysed on a worker thread; each [method process] call turns the music analysed so far into keys, for at most the time it is given, so an editor dialog or a loading screen can show [method get_progress] and stay responsive. The keys are the same as [method MusicGestureModifier3D.bake_animation] gives, however the work is sliced. Dropping the last reference stops the bake.
+		Made by [method MusicGestureModifier3D.start_bake]. A stream is analysed on a worker thread (a [MidiSequence] is analysed at once); each [method process] call turns the music analysed so far into keys, for at most the time it is given, so an editor dialog or a loading screen can show [method get_progress] and stay responsive. The keys are the same as [method MusicGestureModifier3D.bake_animation] gives, however the work is sliced. Dropping the last reference stops the bake.
 		[codeblock]
 		var bake: GestureBake = modifier.start_bake(player.stream, 30)
 		while not bake.process(8.0):

@@ -5,7 +5,7 @@
 	</brief_description>
 	<description>
 		Reads Standard MIDI Files (formats 0 and 1, metrical or SMPTE time) with Cadenza's own reader: every channel event of every track, in time order, with its time in seconds through the file's tempo changes. A note-on with velocity 0 reads as a note-off.
-		[code]addons/cadenza/midi_file_player.gd[/code] plays a sequence live, each event through [method Input.parse_input_event] at its own time, so a [MusicGestureModifier3D] with [member MusicGestureModifier3D.midi_input] on follows a file exactly as it follows a player. [method analyze] gives the features the core's offline analysis makes of the same notes.
+		[code]addons/cadenza/midi_file_player.gd[/code] plays a sequence live, each event through [method Input.parse_input_event] at its own time, so a [MusicGestureModifier3D] with [member MusicGestureModifier3D.midi_input] on follows a file exactly as it follows a player. [method analyze] gives the features the core's offline analysis makes of the same notes, and [method MusicGestureModifier3D.bake_animation] bakes the motion they give.
 		[codeblock]
 		var song := MidiSequence.new()
 		if song.load("res://song.mid") == OK:

@@ -12,10 +12,10 @@
 	<methods>
 		<method name="bake_animation">
 			<return type="Animation" />
-			<param index="0" name="stream" type="AudioStream" />
+			<param index="0" name="music" type="RefCounted" />
 			<param index="1" name="fps" type="int" default="30" />
 			<description>
-				The gestures this modifier makes to [param stream], as an [Animation] you can edit and play without Cadenza: a rotation track for every mapped bone and a position track for the hips, keyed [param fps] times a second from the bones' rests, as long as the stream. Uses [member profile], [member expressiveness] and [member bone_map] as they are now. The same stream and settings bake the same keys. Track paths start from the skeleton's scene root.
+				The gestures this modifier makes to [param music], an [AudioStream] with a length or a [MidiSequence], as an [Animation] you can edit and play without Cadenza: a rotation track for every mapped bone and a position track for the hips, keyed [param fps] times a second from the bones' rests, as long as the music. A [MidiSequence]'s notes are read as a player's, beats from their timing ([method MidiSequence.analyze]'s frames): the motion is the motion the same file gives played live through [member midi_input]. Uses [member profile], [member expressiveness] and [member bone_map] as they are now. The same stream and settings bake the same keys. Track paths start from the skeleton's scene root.
 			</description>
 		</method>
 		<method name="get_missing_bones" qualifiers="const">
@@ -32,10 +32,10 @@
 		</method>
 		<method name="start_bake">
 			<return type="RefCounted" />
-			<param index="0" name="stream" type="AudioStream" />
+			<param index="0" name="music" type="RefCounted" />
 			<param index="1" name="fps" type="int" default="30" />
 			<description>
-				Starts the bake [method bake_animation] makes, as a [GestureBake] that makes its keys a slice at a time, for a progress bar. [code]null[/code], with the reason in the Output panel, when the modifier has no [Skeleton3D] parent, the stream has no length or [param fps] is not 1 to 1000.
+				Starts the bake [method bake_animation] makes, as a [GestureBake] that makes its keys a slice at a time, for a progress bar. [code]null[/code], with the reason in the Output panel, when the modifier has no [Skeleton3D] parent, [param music] is neither a stream with a length nor a [MidiSequence] with events, or [param fps] is not 1 to 1000.
 			</description>
 		</method>
 	</methods>

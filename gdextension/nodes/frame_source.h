@@ -1,11 +1,13 @@
 // What a modifier steps its gestures on: feature frames that another thread makes, read by index.
 // StreamAnalysis makes a stream's frames ahead of its playback; LiveAnalysis makes a bus's frames
-// as its audio is mixed.
+// as its audio is mixed; a FrameList holds frames made beforehand (a MIDI file's analysis).
 #pragma once
 
 #include "core/features/feature_schema.h"
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace cadenza {
 
@@ -18,6 +20,19 @@ public:
 	virtual const features::Frame &frame(int64_t i) const = 0;
 	// No frame will follow the ready ones (a stream analysed to its end).
 	virtual bool finished() const = 0;
+};
+
+// Frames made beforehand, all ready.
+class FrameList final : public FrameSource {
+public:
+	explicit FrameList(std::vector<features::Frame> frames) : frames_(std::move(frames)) {}
+	int64_t ready() const override { return static_cast<int64_t>(frames_.size()); }
+	int64_t oldest() const override { return 0; }
+	const features::Frame &frame(int64_t i) const override { return frames_[static_cast<size_t>(i)]; }
+	bool finished() const override { return true; }
+
+private:
+	std::vector<features::Frame> frames_;
 };
 
 } // namespace cadenza

@@ -22,13 +22,21 @@ void GestureBake::start(Setup setup) {
 	fps_ = setup.fps;
 	frame_rate_ = static_cast<double>(setup.frame_rate);
 	model_ = std::move(setup.model);
-	analysis_ = std::make_unique<StreamAnalysis>(
-			setup.stream, setup.frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+	double length = setup.length_seconds;
+	if (setup.stream.is_valid()) {
+		auto analysis = std::make_unique<StreamAnalysis>(
+				setup.stream, setup.frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+		analysis_ = analysis.get();
+		length = analysis->length_seconds();
+		source_ = std::move(analysis);
+	} else {
+		source_ = std::make_unique<FrameList>(std::move(setup.frames));
+	}
 	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate_, setup.profile);
-	engine_->set_performance_length(analysis_->length_seconds());
+	engine_->set_performance_length(length);
 
 	animation_ = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
-	animation_->set_length(static_cast<float>(analysis_->length_seconds()));
+	animation_->set_length(static_cast<float>(length));
 	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
 	const gd::Skeleton3D &skeleton = setup.skeleton;
 	const gd::Node owner = skeleton.get_owner();
@@ -45,7 +53,7 @@ void GestureBake::start(Setup setup) {
 	}
 	const int32_t hips = retarget_.bone(body::Joint::Hips);
 	hips_position_track_ = hips >= 0 ? add_track(gd::Animation::TYPE_POSITION_3D, hips) : -1;
-	keys_ = static_cast<int64_t>(std::floor(analysis_->length_seconds() * static_cast<double>(fps_))) + 1;
+	keys_ = static_cast<int64_t>(std::floor(length * static_cast<double>(fps_))) + 1;
 	finished_ = false;
 }
 
@@ -56,10 +64,10 @@ bool GestureBake::process(double max_msec) {
 	const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(max_msec);
 	while (next_key_ < keys_) {
 		const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
-		const bool complete = analysis_->finished(); // read before ready(): then every frame is there
-		const int64_t ready = analysis_->ready();
-		for (; next_frame_ < ready && analysis_->frame(next_frame_).time <= t + 1e-9; ++next_frame_) {
-			const features::Frame &frame = analysis_->frame(next_frame_);
+		const bool complete = source_->finished(); // read before ready(): then every frame is there
+		const int64_t ready = source_->ready();
+		for (; next_frame_ < ready && source_->frame(next_frame_).time <= t + 1e-9; ++next_frame_) {
+			const features::Frame &frame = source_->frame(next_frame_);
 			if (model_) {
 				// The model runs in step with the frames here, so a bake does not depend on thread timing.
 				engine_->set_learned(model::learned_offsets(model_->info(), model_->step(frame)));
@@ -74,10 +82,12 @@ bool GestureBake::process(double max_msec) {
 			return false;
 		}
 	}
-	analysis_->wait();
-	if (!analysis_->error().empty()) {
-		GD_ERROR("MusicGestureModifier3D bake: " + analysis_->error());
-		animation_ = {};
+	if (analysis_) {
+		analysis_->wait();
+		if (!analysis_->error().empty()) {
+			GD_ERROR("MusicGestureModifier3D bake: " + analysis_->error());
+			animation_ = {};
+		}
 	}
 	finished_ = true;
 	return true;

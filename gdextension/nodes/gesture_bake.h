@@ -1,6 +1,7 @@
-// GestureBake: a MusicGestureModifier3D's gestures to a stream, baked into an Animation a slice at a
-// time, so an editor dialog can show progress and stay responsive. The stream is analysed on a
-// worker thread (StreamAnalysis); process() turns the frames analysed so far into keys on the
+// GestureBake: a MusicGestureModifier3D's gestures to a stream or a MIDI file, baked into an
+// Animation a slice at a time, so an editor dialog can show progress and stay responsive. A stream
+// is analysed on a worker thread (StreamAnalysis); a MIDI file's frames are its symbolic analysis,
+// made before (MidiSequence::frames). process() turns the frames analysed so far into keys on the
 // calling thread. Made by MusicGestureModifier3D.start_bake(); bake_animation() runs one to the end.
 #pragma once
 
@@ -12,6 +13,7 @@
 
 #include <array>
 #include <memory>
+#include <vector>
 
 namespace cadenza {
 
@@ -26,7 +28,9 @@ public:
 		gd::Ref<gd::BoneMap> bone_map;
 		gestures::GestureProfile profile;
 		std::unique_ptr<model::GestureModel> model; // null: procedural only
-		gd::Ref<gd::AudioStream> stream;			// with a length
+		gd::Ref<gd::AudioStream> stream;			// with a length; or null, and:
+		std::vector<features::Frame> frames;		// the music's frames, made before (a MIDI file's)
+		double length_seconds = 0.0;				// how long they last
 		int64_t fps = 30;
 		int64_t frame_rate = 100; // feature frames per second, as the modifier steps them
 	};
@@ -47,7 +51,8 @@ public:
 private:
 	void add_key();
 
-	std::unique_ptr<StreamAnalysis> analysis_;
+	std::unique_ptr<FrameSource> source_;
+	StreamAnalysis *analysis_ = nullptr; // source_, when it is a stream's
 	std::unique_ptr<gestures::GestureEngine> engine_;
 	std::unique_ptr<model::GestureModel> model_;
 	SkeletonRetarget retarget_;

@@ -117,13 +117,17 @@ gd::Array MidiSequence::analyze(int64_t frame_rate, bool use_tempo_map) const {
 		GD_ERROR("MidiSequence.analyze: frame_rate must be 1 to 1000, not " + std::to_string(frame_rate));
 		return frames;
 	}
-	midi::SymbolicConfig config;
-	config.frame_rate = static_cast<int>(frame_rate);
-	config.beats_from_onsets = !use_tempo_map;
-	for (const features::Frame &frame : midi::analyze_file(file_, config)) {
+	for (const features::Frame &frame : this->frames(frame_rate, use_tempo_map)) {
 		frames.append(gd::Variant(feature_dictionary(frame)));
 	}
 	return frames;
+}
+
+std::vector<features::Frame> MidiSequence::frames(int64_t frame_rate, bool use_tempo_map) const {
+	midi::SymbolicConfig config;
+	config.frame_rate = static_cast<int>(frame_rate);
+	config.beats_from_onsets = !use_tempo_map;
+	return midi::analyze_file(file_, config);
 }
 
 } // namespace cadenza

@@ -4,6 +4,7 @@
 #include "nodes/feature_dictionary.h"
 #include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
+#include "nodes/midi_sequence.h"
 
 #include <algorithm>
 #include <cmath>
@@ -77,8 +78,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_features", &Self::get_features);
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
-	b.method("bake_animation", &Self::bake_animation, {"stream", "fps"}, {gd::Variant(int64_t{30})});
-	b.method("start_bake", &Self::start_bake, {"stream", "fps"}, {gd::Variant(int64_t{30})});
+	b.method("bake_animation", &Self::bake_animation, {"music", "fps"}, {gd::Variant(int64_t{30})});
+	b.method("start_bake", &Self::start_bake, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
 	b.method("_get_configuration_warnings", &Self::_get_configuration_warnings);
 
@@ -527,12 +528,12 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 			skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
 }
 
-gd::Ref<gd::RefCounted> MusicGestureModifier3D::start_bake(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
-	return make_bake(stream, fps, "start_bake");
+gd::Ref<gd::RefCounted> MusicGestureModifier3D::start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps) {
+	return make_bake(music, fps, "start_bake");
 }
 
-gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps) {
-	const gd::Ref<gd::RefCounted> bake = make_bake(stream, fps, "bake_animation");
+gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::RefCounted> &music, int64_t fps) {
+	const gd::Ref<gd::RefCounted> bake = make_bake(music, fps, "bake_animation");
 	if (bake.is_null()) {
 		return {};
 	}
@@ -542,15 +543,18 @@ gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::
 }
 
 gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
-		const gd::Ref<gd::AudioStream> &stream, int64_t fps, const char *method) const {
+		const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const {
 	const std::string context = std::string("MusicGestureModifier3D.") + method + ": ";
 	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
 	if (!skeleton) {
 		GD_ERROR(context + "the modifier must be a child of a Skeleton3D");
 		return {};
 	}
-	if (stream.is_null() || !(stream->get_length() > 0.0)) {
-		GD_ERROR(context + "the stream is missing or has no length");
+	const auto *sequence = music.is_valid() ? gd::instance_of<MidiSequence>(music.ptr()) : nullptr;
+	const gd::Ref<gd::AudioStream> stream(music.is_valid() ? object_cast<gd::AudioStream>(*music) : gd::AudioStream());
+	if (sequence ? sequence->get_event_count() == 0 : stream.is_null() || !(stream->get_length() > 0.0)) {
+		GD_ERROR(context + (sequence ? "the MIDI sequence is empty"
+									 : "the stream is missing or has no length (and is no MidiSequence)"));
 		return {};
 	}
 	if (fps < 1 || fps > 1000) {
@@ -559,8 +563,12 @@ gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
 	}
 	std::string model_error;
 	GestureBake::Setup setup{skeleton, bone_map_, effective_profile(),
-			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, fps,
-			frame_rate};
+			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, {}, 0.0,
+			fps, frame_rate};
+	if (sequence) {
+		setup.frames = sequence->frames(frame_rate, false); // beats from the notes, as when played live
+		setup.length_seconds = sequence->get_duration();
+	}
 	auto bake = gd::create_ref<gd::RefCounted>(GestureBake::get_class_static());
 	gd::instance_of<GestureBake>(bake.ptr())->start(std::move(setup));
 	return bake;

@@ -56,11 +56,13 @@ public:
 	gd::Dictionary get_gesture_weights() const;
 	// Back to the start of a performance: gestures at rest, bones looked up again.
 	void reset();
-	// The gestures this modifier would make to `stream`, as an Animation with a rotation track per
-	// mapped bone (and the Hips position) keyed `fps` times a second, from the bones' rests.
-	gd::Ref<gd::Animation> bake_animation(const gd::Ref<gd::AudioStream> &stream, int64_t fps);
+	// The gestures this modifier would make to `music` (an AudioStream with a length, or a
+	// MidiSequence: its notes as a player's, beats from their timing), as an Animation with a
+	// rotation track per mapped bone (and the Hips position) keyed `fps` times a second, from the
+	// bones' rests.
+	gd::Ref<gd::Animation> bake_animation(const gd::Ref<gd::RefCounted> &music, int64_t fps);
 	// The same bake, made a slice at a time by the returned GestureBake's process(), for progress.
-	gd::Ref<gd::RefCounted> start_bake(const gd::Ref<gd::AudioStream> &stream, int64_t fps);
+	gd::Ref<gd::RefCounted> start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps);
 
 	void _notification(int what);
 	void _input(const gd::Ref<gd::InputEvent> &event);
@@ -86,7 +88,7 @@ private:
 	void load_model();
 	std::unique_ptr<model::GestureModel> read_model(std::string *error) const;
 	// A started GestureBake, or null after saying what is wrong (`method` names the caller).
-	gd::Ref<gd::RefCounted> make_bake(const gd::Ref<gd::AudioStream> &stream, int64_t fps, const char *method) const;
+	gd::Ref<gd::RefCounted> make_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const;
 
 	gd::String model_path_;
 	std::unique_ptr<model::ModelWorker> model_;

@@ -2,16 +2,23 @@
 correlation of motion speed with onset density and loudness, frozen windows and jerk.
 
     python3 -m training.coupling --music AUDIO --notes MUSIC.mid [--profile NAME] [--no-model] [--json OUT]
+    python3 -m training.coupling --music MUSIC.mid [--path file|live] [--profile NAME] [--no-model] [--json OUT]
     python3 -m training.coupling --joints MOTION.npy --notes MUSIC.mid [--fps 30] [--json OUT]
 
 With --music, the motion is the node's own: tools/node_motion.gd runs the real Godot (headless) with a
-MusicGestureModifier3D on Cadenza's canonical humanoid, bakes AUDIO (procedural gestures and the
-learned model blended as the node blends them; --no-model for the procedural gestures alone) and
-reads the 14 joint positions of every frame back. With --joints, MOTION.npy holds joint positions,
-(frames, 14, 3) or (frames, 42) in metres, in the order of training.skeleton.JOINTS, at --fps.
-The music's note onsets come from MUSIC.mid through the project's feature engine (`cadenza-cli
-features --fps 100`: the `onset` flag and `onset_strength`, velocity / 127, of the symbolic
-analysis), so they are the notes the music was played or rendered from.
+MusicGestureModifier3D on Cadenza's canonical humanoid (procedural gestures and the learned model
+blended as the node blends them; --no-model for the procedural gestures alone) and reads the 14
+joint positions of every frame back. --path says how the music reaches the node:
+- audio (for AUDIO, .wav, .ogg or .mp3): the node's bake of the stream, analysed by the feature engine;
+- file (the default for a .mid): the node's bake of the MIDI file, its notes through the symbolic
+  analysis (beats from the notes' timing);
+- live: the MIDI file played to the node with midi_input on, each event through
+  Input.parse_input_event at its own time, game time stepped by hand at --fps.
+With --joints, MOTION.npy holds joint positions, (frames, 14, 3) or (frames, 42) in metres, in the
+order of training.skeleton.JOINTS, at --fps.
+The music's note onsets come from MUSIC.mid (--notes; for MIDI --music, the file itself) through the
+project's feature engine (`cadenza-cli features --fps 100`: the `onset` flag and `onset_strength`,
+velocity / 127, of the symbolic analysis), so they are the notes the music was played or rendered from.
 
 The figures (issue 13's definitions; frames at --fps, 30 unless said):
 - BA, beat alignment: kinematic beats are the strict local minima of the mean joint speed (central
@@ -147,14 +154,24 @@ def midi_onsets(midi: Path, cli: Path | None = None):
     return frames / EVENT_FRAME_RATE, values[frames, channels.index("onset_strength")]
 
 
-def node_motion(music: Path, fps: int = 30, profile: str = "normal", model: str | None = None):
-    """(frames, 14, 3) joint positions the node bakes for `music` (tools/node_motion.gd in the real
-    Godot: $GODOT, else godot on PATH); model None is the demo's default, "none" no model."""
+PATHS = ("audio", "file", "live")
+
+
+def is_midi(music: Path) -> bool:
+    return Path(music).suffix.lower() in (".mid", ".midi")
+
+
+def node_motion(music: Path, fps: int = 30, profile: str = "normal", model: str | None = None,
+                path: str | None = None):
+    """(frames, 14, 3) joint positions the node makes for `music` on `path` (audio for a stream,
+    file or live for a MIDI file; None: audio or file) with tools/node_motion.gd in the real Godot
+    ($GODOT, else godot on PATH); model None is the demo's default, "none" no model."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "motion.f32"
         command = [os.environ.get("GODOT", "godot"), "--headless", "--audio-driver", "Dummy", "--path",
                    str(REPO / "godot_project"), "-s", str(REPO / "tools" / "node_motion.gd"), "--",
                    str(Path(music).resolve()), str(out), "--fps", str(fps), "--profile", profile]
+        command += ["--path", path] if path else []
         proc = subprocess.run(command + (["--model", model] if model else []), capture_output=True, text=True)
         errors = [line for line in (proc.stdout + proc.stderr).splitlines()
                   if line.startswith(("ERROR", "SCRIPT ERROR", "node_motion:"))]
@@ -175,18 +192,26 @@ def load_positions(path: Path):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     motion = parser.add_mutually_exclusive_group(required=True)
-    motion.add_argument("--music", type=Path, help="audio the node bakes (.wav, .ogg, .mp3)")
+    motion.add_argument("--music", type=Path, help="music the node moves to (.wav, .ogg, .mp3, .mid)")
     motion.add_argument("--joints", type=Path, help="joint positions (frames, 14, 3) .npy")
-    parser.add_argument("--notes", type=Path, required=True, help="the MIDI file the music plays")
+    parser.add_argument("--path", choices=PATHS,
+                        help="how the music reaches the node, with --music (default: audio, or file for MIDI)")
+    parser.add_argument("--notes", type=Path, help="the MIDI file the music plays (default: a MIDI --music)")
     parser.add_argument("--fps", type=int, default=30, help="frame rate (default 30)")
     parser.add_argument("--profile", default="normal", help="the node's preset, with --music (default normal)")
     parser.add_argument("--no-model", action="store_true", help="procedural gestures alone, with --music")
     parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args(argv)
+    midi = args.music is not None and is_midi(args.music)
+    if args.path and (not args.music or (args.path == "audio") == midi):
+        parser.error(f"--path {args.path} is for " + ("audio --music" if args.path == "audio" else "a MIDI --music"))
+    notes = args.notes or (args.music if midi else None)
+    if notes is None:
+        parser.error("--notes MUSIC.mid is needed (the notes the audio or the motion plays)")
     try:
-        positions = (node_motion(args.music, args.fps, args.profile, "none" if args.no_model else None)
+        positions = (node_motion(args.music, args.fps, args.profile, "none" if args.no_model else None, args.path)
                      if args.music else load_positions(args.joints))
-        result = coupling(positions, args.fps, *midi_onsets(args.notes))
+        result = coupling(positions, args.fps, *midi_onsets(notes))
     except (OSError, ValueError, RuntimeError) as error:
         print(f"coupling: {error}", file=sys.stderr)
         return 2

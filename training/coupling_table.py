@@ -1,17 +1,21 @@
-"""The coupling table: every piece of the evaluation set, the node's motion as shipped and the
-procedural gestures alone, on the audio path, measured by training.coupling.
+"""The coupling table: every piece of the evaluation set on every path the music reaches the node
+by, the node's motion as shipped and the procedural gestures alone, measured by training.coupling.
 
-    python3 -m training.coupling_table [--out TABLE.md] [--work DIR] [--only NAME ...] [--profile NAME]
+    python3 -m training.coupling_table [--out TABLE.md] [--work DIR] [--only NAME ...]
+                                       [--paths audio file live] [--profile NAME]
 
 The set is the demo's Träumerei (its committed MIDI file) and the generated performances of
-training.performances; each is rendered to audio by the build machine's renderer (`build/tools/cadenza-render`,
-FluidSynth with the FluidR3 soundfont), baked by the node (tools/node_motion.gd) with the shipped
-model and without it, and measured against the notes of its MIDI file. Work files go to --work
-(default build/coupling). Prints the markdown table and writes it to --out when given. A row whose
-figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
-A second table gives the procedural gestures' size on each piece (`cadenza-cli gestures`, the same
-engine at 100 frames/s): the 5-95 % range in degrees of the head's nod (Head and Neck pitch), the
-torso's pitch and tilt (Spine, Chest and UpperChest summed) and the left shoulder's raise.
+training.performances. On the audio path each is rendered by the build machine's renderer
+(`build/tools/cadenza-render`, FluidSynth with the FluidR3 soundfont) and the node bakes the audio;
+on the file path the node bakes the MIDI file; on the live path the file is played to the node
+through InputEventMIDI at its own times (tools/node_motion.gd, training.coupling's --path). Each with
+the shipped model and without it, measured against the notes of the MIDI file. Work files go to
+--work (default build/coupling). Prints the markdown table and writes it to --out when given. A row
+whose figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
+A second table gives the procedural gestures' size on each piece from audio and from MIDI
+(`cadenza-cli gestures`, the same engine at 100 frames/s; MIDI with --beats-from-onsets, as the node
+takes it): the 5-95 % range in degrees of the head's nod (Head and Neck pitch), the torso's pitch
+and tilt (Spine, Chest and UpperChest summed) and the left shoulder's raise.
 """
 
 import argparse
@@ -21,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .coupling import coupling, midi_onsets, node_motion
+from .coupling import PATHS, coupling, midi_onsets, node_motion
 from .engine_features import REPO, _run, default_cli, render_midi
 from .performances import PIECES, write_midi
 
@@ -42,10 +46,11 @@ def piece_midi(name: str, work: Path) -> Path:
     return path
 
 
-def amplitudes(audio: Path, profile: str, cli: Path):
-    """5-95 % ranges in degrees of the procedural gestures' head nod, torso pitch and tilt, shoulder raise."""
-    out = audio.with_suffix(".gestures.csv")
-    _run([cli, "gestures", audio, "--out", out, "--profile", profile, "--quiet"], f"the gestures of {audio.name}")
+def amplitudes(music: Path, profile: str, cli: Path, out: Path):
+    """5-95 % ranges in degrees of the procedural gestures' head nod, torso pitch and tilt, shoulder
+    raise, for audio or (beats from the notes) a MIDI file."""
+    midi = ["--beats-from-onsets"] if music.suffix == ".mid" else []
+    _run([cli, "gestures", music, "--out", out, "--profile", profile, "--quiet", *midi], f"the gestures of {music.name}")
     with open(out, newline="") as file:
         rows = list(csv.reader(file))
     column = {name: i for i, name in enumerate(rows[0])}
@@ -59,37 +64,45 @@ def amplitudes(audio: Path, profile: str, cli: Path):
             "torso_tilt": spread("Spine_z", "Chest_z", "UpperChest_z"), "shoulder": spread("LeftShoulder_z")}
 
 
-def rows(names, work: Path, profile: str):
+def rows(names, work: Path, profile: str, paths=PATHS):
+    """(piece, path, motion, figures) for every piece, path and motion; the figures of the first row
+    of a piece and source (audio, MIDI) also hold the gestures' amplitudes."""
     cli = default_cli()
     for name in names:
         midi = piece_midi(name, work)
-        audio = work / f"{name}.wav"
-        render_midi(midi, audio)
         onsets = midi_onsets(midi, cli)
-        size = amplitudes(audio, profile, cli)
-        for label, model in MOTIONS:
-            positions = node_motion(audio, 30, profile, model)
-            result = coupling(positions, 30, *onsets)
-            result["seconds"] = len(positions) / 30
-            result.update(size)
-            yield name, label, result
+        sizes = {}
+        for path in paths:
+            music = midi
+            if path == "audio":
+                music = work / f"{name}.wav"
+                render_midi(midi, music)
+            source = "audio" if path == "audio" else "MIDI"
+            for label, model in MOTIONS:
+                positions = node_motion(music, 30, profile, model, path)
+                result = coupling(positions, 30, *onsets)
+                result["seconds"] = len(positions) / 30
+                if source not in sizes:
+                    sizes[source] = result["size"] = amplitudes(music, profile, cli, work / f"{name}.{path}.gestures.csv")
+                yield name, path, label, result
 
 
 def table(results):
-    lines = ["| piece | motion | length | events | BA | random | z | r(speed, density) | r(speed, velocity) "
+    lines = ["| piece | path | motion | length | events | BA | random | z | r(speed, density) | r(speed, velocity) "
              "| frozen | mean speed | jerk | targets |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, label, r in results:
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, path, label, r in results:
         lines.append(
-            f"| {name} | {label} | {r['seconds']:.0f} s | {r['events']} | {r['ba']:.3f} "
+            f"| {name} | {path} | {label} | {r['seconds']:.0f} s | {r['events']} | {r['ba']:.3f} "
             f"| {r['random_mean']:.3f} ± {r['random_sd']:.3f} | {r['z']:+.1f} | {r['r_speed_density']:+.2f} "
             f"| {r['r_speed_velocity']:+.2f} | {r['frozen_share']:.0%} | {r['mean_speed'] * 1000:.1f} mm/s "
             f"| {r['jerk']:.1f} m/s³ | {'met' if meets(r) else '**missed**'} |")
-    lines += ["", "| piece | head nod | torso pitch | torso tilt | shoulder raise |", "|---|---|---|---|---|"]
-    for name, label, r in results:
-        if label == MOTIONS[0][0]:
-            lines.append(f"| {name} | {r['head']:.1f}° | {r['torso_pitch']:.1f}° | {r['torso_tilt']:.1f}° "
-                         f"| {r['shoulder']:.1f}° |")
+    lines += ["", "| piece | from | head nod | torso pitch | torso tilt | shoulder raise |", "|---|---|---|---|---|---|"]
+    for name, path, _, r in results:
+        if "size" in r:
+            size = r["size"]
+            lines.append(f"| {name} | {'audio' if path == 'audio' else 'MIDI'} | {size['head']:.1f}° "
+                         f"| {size['torso_pitch']:.1f}° | {size['torso_tilt']:.1f}° | {size['shoulder']:.1f}° |")
     return "\n".join(lines) + "\n"
 
 
@@ -99,15 +112,17 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, help="also write the table here")
     parser.add_argument("--work", type=Path, default=REPO / "build" / "coupling", help="work files")
     parser.add_argument("--only", nargs="*", choices=names, help="these pieces (default: all)")
+    parser.add_argument("--paths", nargs="*", choices=PATHS, help="these paths (default: all)")
     parser.add_argument("--profile", default="normal", help="the node's preset (default normal)")
     args = parser.parse_args(argv)
     args.work.mkdir(parents=True, exist_ok=True)
     results = []
     try:
-        for row in rows(args.only or names, args.work, args.profile):
+        for row in rows(args.only or names, args.work, args.profile, args.paths or PATHS):
             results.append(row)
-            print(f"{row[0]:10} {row[1]:17} z {row[2]['z']:+5.1f} r {row[2]['r_speed_density']:+.2f} "
-                  f"{row[2]['r_speed_velocity']:+.2f} frozen {row[2]['frozen_share']:.0%}", file=sys.stderr)
+            name, path, label, r = row
+            print(f"{name:10} {path:5} {label:17} z {r['z']:+5.1f} r {r['r_speed_density']:+.2f} "
+                  f"{r['r_speed_velocity']:+.2f} frozen {r['frozen_share']:.0%} jerk {r['jerk']:.1f}", file=sys.stderr)
     except (OSError, ValueError, RuntimeError) as error:
         print(f"coupling_table: {error}", file=sys.stderr)
         return 2
@@ -115,7 +130,7 @@ def main(argv=None):
     print(text, end="")
     if args.out:
         args.out.write_text(text)
-    return 0 if all(meets(r) for _, _, r in results) else 1
+    return 0 if all(meets(r) for *_, r in results) else 1
 
 
 if __name__ == "__main__":

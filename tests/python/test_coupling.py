@@ -182,33 +182,56 @@ def test_the_command_prints_the_figures_and_refuses_a_wrong_shape(tmp_path, caps
     assert "expected (frames, 14, 3)" in capsys.readouterr().err
 
 
-def short_performance(path, bars=24):
+def short_performance(path, bars=24, render=True):
     """The first `bars` bars of the evaluation set's waltz (a melody over oom-pah-pah, accented
     downbeats, a crescendo and diminuendo, 168 BPM with a hand's timing), rendered: about 1.1 s a bar."""
     piece = PIECES["waltz"]()
     piece.notes = [note for note in piece.notes if note.beat < 3 * bars]
     midi = path / "waltz.mid"
     write_performance(piece, midi)
-    render_midi(midi, path / "waltz.wav")
+    if render:
+        render_midi(midi, path / "waltz.wav")
     return midi, path / "waltz.wav"
+
+
+WALTZ_BEAT = 60 / 168  # seconds
+
+
+def assert_follows(positions, onsets, what):
+    """Issue 13's targets, and the same motion half a beat (~0.18 s) off the notes fails the alignment."""
+    result = coupling(positions, FPS, *onsets)
+    assert result["z"] >= 3 and result["r_speed_density"] >= 0.3 and result["r_speed_velocity"] >= 0.3, (what, result)
+    assert result["frozen_share"] == 0.0, (what, result)
+    late = coupling(positions[int(round(0.5 * WALTZ_BEAT * FPS)):], FPS, *onsets)
+    assert late["z"] < 3, (what, late)
 
 
 def test_the_node_follows_an_expressive_performance_and_the_same_motion_half_a_beat_late_does_not(tmp_path):
     # Issue 13's targets on 26 s of an expressive performance through the real node (the shipped blend and the
     # procedural gestures alone): beat alignment 3 sd above random, speed correlated with the notes'
-    # density and loudness, never frozen. The same motion half a beat (~0.18 s) off the notes must
+    # density and loudness, never frozen. The same motion half a beat off the notes must
     # fail the alignment: a node whose motion ignored the notes' timing (still points between the
     # notes, as the sway and nod had before) or followed only their strength fails the first part.
     midi, audio = short_performance(tmp_path)
     onsets = midi_onsets(midi)
     for model in (None, "none"):
-        positions = node_motion(audio, model=model)
-        result = coupling(positions, FPS, *onsets)
-        assert result["z"] >= 3 and result["r_speed_density"] >= 0.3 and result["r_speed_velocity"] >= 0.3, result
-        assert result["frozen_share"] == 0.0, result
-        half_a_beat = int(round(0.5 * 60 / 168 * FPS))
-        late = coupling(positions[half_a_beat:], FPS, *onsets)
-        assert late["z"] < 3, (model, late)
+        assert_follows(node_motion(audio, model=model), onsets, ("audio", model))
+
+
+def test_the_node_follows_the_performance_from_its_midi_file_and_played_live(tmp_path):
+    # The same targets on the MIDI paths: the node's bake of the file, and the file played to the
+    # node through InputEventMIDI at its own times (midi_input on, 30 fps of game time). Both come
+    # from the same notes, so their motion agrees: live notes arrive up to a display frame early.
+    midi, _ = short_performance(tmp_path, render=False)
+    onsets = midi_onsets(midi)
+    motions = {}
+    for path in ("file", "live"):
+        for model in (None, "none"):
+            motions[path, model] = node_motion(midi, model=model, path=path)
+            assert_follows(motions[path, model], onsets, (path, model))
+    file, live = motions["file", "none"], motions["live", "none"]
+    assert file.shape == live.shape
+    assert np.abs(file - live).max() < LIVE_TOLERANCE_METRES, np.abs(file - live).max()
 
 
 def test_the_shipped_model_leaves_a_silent_character_in_its_own_pose(tmp_path):

@@ -1,7 +1,8 @@
 extends SceneTree
 ## The joint positions the node makes for a piece of music: a MusicGestureModifier3D on Cadenza's
-## canonical humanoid moves to the music (the procedural gestures and the learned model, blended as
-## the node blends them), and every frame's 14 joint positions are read back from the posed skeleton.
+## canonical humanoid moves to the music (the procedural gestures and the learned model, blended
+## as the node blends them), and every frame's 14 joint positions are read back from the posed
+## skeleton.
 ##
 ##   godot --headless --path godot_project -s ../tools/node_motion.gd -- MUSIC OUT [--fps N]
 ##         [--profile NAME] [--model PATH|none] [--path audio|file|live]

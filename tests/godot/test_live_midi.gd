@@ -7,6 +7,7 @@ extends "modifier_test_case.gd"
 
 const FPS := 60.0
 const FILE := "user://test_live_midi.mid"
+const LIVE_BAKE_DEGREES := 1.0
 
 
 func after_each() -> void:
@@ -357,6 +358,58 @@ func test_a_file_played_live_gives_the_features_of_its_offline_analysis() -> voi
 	assert_true(absi(live_beats.size() - offline_beats.size()) <= 1, "as many beats")
 	# A beat is signalled on the display frame that steps its feature frame: up to 2 frames later.
 	assert_true(worst_beat <= 5, "each beat within 50 ms of the offline one")
+
+
+## The node's bake of a MIDI file is the motion the file gives played live: the head's rotation on
+## every frame, the bake's key at the frame's time, within LIVE_BAKE_DEGREES (live notes arrive up
+## to a display frame early), while the head moves several times that.
+func test_a_midi_file_bakes_the_motion_it_gives_played_live() -> void:
+	_write_file()
+	var sequence := MidiSequence.new()
+	assert_eq(sequence.load(FILE), OK)
+	var animation: Animation = _rigged().bake_animation(sequence, int(FPS))
+	assert_not_null(animation)
+	assert_almost_eq(animation.length, sequence.get_duration(), 1e-3)
+	var keys := int(floor(sequence.get_duration() * FPS)) + 1
+	var head_track := -1
+	for t in animation.get_track_count():
+		assert_eq(animation.track_get_key_count(t), keys)
+		if str(animation.track_get_path(t)).ends_with(":Head"):
+			head_track = t
+	assert_true(head_track >= 0, "a Head track")
+
+	var modifier := _rigged()
+	var skeleton := _manual(modifier)
+	var head := skeleton.find_bone("Head")
+	var live: Array[Quaternion] = []
+	skeleton.skeleton_updated.connect(func(): live.append(skeleton.get_bone_pose_rotation(head)))
+	var player: MidiFilePlayer = add_child_autofree(MidiFilePlayer.new())
+	player.process_mode = Node.PROCESS_MODE_DISABLED
+	player.path = FILE
+	player.play()
+	for frame in keys - 1:
+		player.advance(1.0 / FPS)
+		await _frame(skeleton)
+	assert_eq(live.size(), keys - 1, "a pose a frame")
+	var worst := 0.0
+	var lowest := INF
+	var highest := -INF
+	for n in live.size():  # live frame n is at (n + 1) / FPS s: key n + 1
+		var baked: Quaternion = animation.track_get_key_value(head_track, n + 1)
+		worst = maxf(worst, rad_to_deg(baked.angle_to(live[n])))
+		lowest = minf(lowest, baked.get_euler().x)
+		highest = maxf(highest, baked.get_euler().x)
+	var nod := rad_to_deg(highest - lowest)
+	print(
+		(
+			"MIDI file baked vs played live: head %.2f deg apart at worst, nodding %.1f deg"
+			% [worst, nod]
+		)
+	)
+	assert_true(worst < LIVE_BAKE_DEGREES, "%.2f deg apart" % worst)
+	assert_true(nod > 4.0 * LIVE_BAKE_DEGREES, "the head nods %.1f deg" % nod)
+	expect_engine_error("the MIDI sequence is empty")
+	assert_null(modifier.bake_animation(MidiSequence.new(), 30))
 
 
 func test_a_bad_file_gives_an_error_and_an_empty_sequence() -> void:

@@ -91,7 +91,8 @@ TEST_CASE("the analyser's onset delay is aubio's 4.3 hops at every rate: 50 ms a
 		std::string error;
 		auto analyzer = AudioAnalyzer::create({rate, 100, DeltaMode::Causal}, &error);
 		REQUIRE(analyzer);
-		CHECK(analyzer->onset_delay_seconds() == doctest::Approx(4.3 / 2.0 * analyzer->window_seconds()).epsilon(0.002));
+		CHECK(analyzer->onset_delay_seconds() ==
+				doctest::Approx(4.3 / 2.0 * analyzer->window_seconds()).epsilon(0.002));
 		if (rate == 44100) {
 			CHECK(analyzer->onset_delay_seconds() == doctest::Approx(0.0499).epsilon(0.01));
 		}

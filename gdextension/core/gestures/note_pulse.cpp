@@ -19,12 +19,10 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		// The stroke's size is set by the note, not followed between notes: a level that dips
 		// between them would turn the body where there is no note.
 		target_ = side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * music.level();
-		// A stroke's spring is a little slower than the notes are apart, so the body is still
-		// moving when the next one comes and turns just after it: its speed, as a watcher sees it
-		// (smoothed), is least on the note. As quick as the notes, it all but stops before them,
-		// and the least speed comes 50 ms early.
+		// A stroke takes about as long as the notes are apart, so the body is still moving when
+		// the next one comes and turns on it rather than stopping between.
 		stroke_seconds_ += 0.3 * (std::min(since_turn_, longest_stroke_seconds) - stroke_seconds_);
-		lean_.set_response(stroke_response_share * stroke_seconds_);
+		lean_.set_response(stroke_seconds_);
 		since_turn_ = 0.0;
 	}
 	if (!music.playing()) {

@@ -20,8 +20,6 @@ public:
 	void reset() { *this = NotePulse{}; }
 
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
-	// The stroke's spring response, in note spacings.
-	static constexpr double stroke_response_share = 1.5;
 
 private:
 	DampedSpring lean_{0.3};

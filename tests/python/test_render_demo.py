@@ -4,6 +4,7 @@ the camera, and a baked animation that loads in Godot."""
 
 import json
 import os
+import signal
 import subprocess
 import sys
 
@@ -21,13 +22,21 @@ SAMPLES_PER_SECOND = 5
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
     out = tmp_path_factory.mktemp("render")
-    run = subprocess.run(
+    # In its own process group, killed whole on a timeout: a demo that never quits (a script error
+    # keeps the movie writer going) must not leave Godot rendering after the test.
+    render = subprocess.Popen(
         [sys.executable, str(REPO / "tools" / "render_demo.py"), "--out", str(out), "--seconds", str(SECONDS),
          "--size", f"{WIDTH}x{HEIGHT}"],
-        capture_output=True, text=True, timeout=900,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )
-    assert run.returncode == 0, run.stdout + run.stderr
-    return out, run.stdout
+    try:
+        stdout, stderr = render.communicate(timeout=900)
+    except subprocess.TimeoutExpired:
+        os.killpg(render.pid, signal.SIGKILL)
+        stdout, stderr = render.communicate()
+        pytest.fail(f"the render did not finish in 900 s:\n{stdout}{stderr}")
+    assert render.returncode == 0, stdout + stderr
+    return out, stdout
 
 
 def probe(path):

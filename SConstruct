@@ -237,6 +237,10 @@ def build_slice(slice_env, out):
     aubio_env = slice_env.Clone(CCFLAGS=[f for f in slice_env["CCFLAGS"] if f not in ("-Werror", "-Wpedantic")] + ["-w"],
                                 CFLAGS=["-std=gnu99"], CPPDEFINES=["HAVE_CONFIG_H"],
                                 CPPPATH=[f"{out}/aubio_config", str(aubio_src)])
+    if env["fuzz"]:
+        # aubio calls its DCT through a function pointer of another type (spectral/dct.c), which
+        # clang's UBSan function check stops at: aubio's code, not ours, and harmless on every ABI.
+        aubio_env.Append(CCFLAGS=["-fno-sanitize=function"])
     config = aubio_env.Textfile(f"{out}/aubio_config/config.h", [aubio_env.Value(aubio_config_text)], LINESEPARATOR="")
     aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", str(p))
                      for p in aubio_sources]

@@ -215,6 +215,32 @@ TEST_CASE("note pulse: the upper body turns on every note, slow or fast, and onl
 	CHECK((highest - lowest) / 0.4f > 0.3f * 10.0f * std::numbers::pi_v<float> / 180.0f);
 }
 
+TEST_CASE("note pulse: the first note after a rest moves the body on its own frame, a full stroke") {
+	// Before the smoothed level has risen, the note's own level sizes the stroke: a live player's
+	// first note after a rest must show at once.
+	const auto frames =
+			test::analyse(join(std::vector<float>(test::test_sample_rate, 0.0f), test::click_track(70.0, 6.0)));
+	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	size_t first = 0;
+	while (first < frames.size() && frames[first][Channel::Onset] <= 0.0f) {
+		++first;
+	}
+	REQUIRE(first < frames.size());
+	CHECK(first >= 100);
+	CHECK(poses[first - 1][Joint::Spine].x == 0.0f);
+	CHECK(std::abs(poses[first][Joint::Spine].x) > 1e-5f);
+	float first_stroke = 0.0f, widest = 0.0f;
+	for (size_t k = first; k < poses.size(); ++k) {
+		const float lean = std::abs(poses[k][Joint::Spine].x);
+		widest = std::max(widest, lean);
+		if (k < first + 40) {
+			first_stroke = std::max(first_stroke, lean);
+		}
+	}
+	INFO("first stroke " << first_stroke << " rad in 0.4 s, widest " << widest);
+	CHECK(first_stroke > 0.3f * widest);
+}
+
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {
 	const auto frames = test::analyse(test::click_track(100.0, 30.0));
 	gestures::ArcParameters arc;

@@ -17,8 +17,11 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 	if (frame[Channel::Onset] > 0.0f && since_turn_ >= shortest_stroke_seconds) {
 		side_ = -side_;
 		// The stroke's size is set by the note, not followed between notes: a level that dips
-		// between them would turn the body where there is no note.
-		target_ = side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * music.level();
+		// between them would turn the body where there is no note. The note's own level counts as
+		// well, so the first note after a rest, before the smoothed level has risen, moves the body
+		// at once.
+		const double level = std::max(music.level(), music.instant_level());
+		target_ = side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level;
 		// A stroke takes about as long as the notes are apart, so the body is still moving when
 		// the next one comes and turns on it rather than stopping between.
 		stroke_seconds_ += 0.3 * (std::min(since_turn_, longest_stroke_seconds) - stroke_seconds_);

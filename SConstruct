@@ -177,6 +177,10 @@ for include in [api_dir, str(third_party_include)] + onnxruntime_includes:
     env.Append(CCFLAGS=["-isystem", include])
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
+    if env["platform"] == "linux" and not (env["asan"] or env["fuzz"]):
+        # Zig's libc++ brings its debug information along (15 of the library's 17 MB): a release
+        # ships without it; the symbol table stays, for backtraces.
+        env.Append(LINKFLAGS=["-Wl,--strip-debug"])
 else:
     env.Append(CCFLAGS=["-O2", "-g"])
 if env["platform"] != "windows":

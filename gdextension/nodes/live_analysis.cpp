@@ -1,5 +1,6 @@
 #include "nodes/live_analysis.h"
 
+#include "core/features/capture_drain.h"
 #include "nodes/shared_registry.h"
 
 #include <algorithm>
@@ -9,7 +10,6 @@
 namespace cadenza {
 
 namespace {
-constexpr int64_t chunk_frames = 4096;				  // the most read from the capture at once
 constexpr std::chrono::milliseconds poll_interval{4}; // well inside a mix (10-93 ms)
 
 // Where `capture` sits among the buses' effects, or {-1, -1}: buses can be renamed and reordered
@@ -83,33 +83,30 @@ const features::Frame &LiveAnalysis::frame(int64_t i) const {
 }
 
 void LiveAnalysis::run() {
-	std::vector<float> interleaved(static_cast<size_t>(2 * chunk_frames));
-	const std::vector<float> silence(static_cast<size_t>(2 * chunk_frames), 0.0f);
-	int64_t made = 0, discarded_seen = 0;
+	// The capture as CaptureDrain reads it. get_buffer allocates its packed array: on this worker only.
+	struct Capture {
+		gd::Ref<gd::AudioEffectCapture> &capture;
+		int64_t available() { return capture->get_frames_available(); }
+		int64_t read(float *interleaved, int64_t count) {
+			const gd::PackedVector2Array chunk = capture->get_buffer(count);
+			const gd::Vector2 *samples = chunk.data();
+			for (int64_t i = 0; i < chunk.size(); ++i) {
+				interleaved[2 * i] = samples[i].x;
+				interleaved[2 * i + 1] = samples[i].y;
+			}
+			return chunk.size();
+		}
+		int64_t discarded() { return capture->get_discarded_frames(); }
+	} capture{capture_};
+	features::CaptureDrain drain;
+	int64_t made = 0;
 	auto keep = [&](const features::Frame &f) {
 		ring_[static_cast<size_t>(made) % ring_.size()] = f;
 		ready_.store(++made, std::memory_order_release);
 	};
+	// Bounded work between the checks: the destructor's join waits one pass at most.
 	while (!stopping_.load(std::memory_order_acquire)) {
-		const int64_t available = std::min(capture_->get_frames_available(), chunk_frames);
-		if (available > 0) {
-			const gd::PackedVector2Array chunk = capture_->get_buffer(available);
-			const gd::Vector2 *samples = chunk.data();
-			for (int64_t i = 0; i < chunk.size(); ++i) {
-				interleaved[static_cast<size_t>(2 * i)] = samples[i].x;
-				interleaved[static_cast<size_t>(2 * i + 1)] = samples[i].y;
-			}
-			analyzer_->push(interleaved.data(), chunk.size(), 2, keep);
-		}
-		// Audio the capture had to drop (this thread stalled) is analysed as silence, so the frames'
-		// clock stays the mix's clock.
-		for (int64_t dropped = capture_->get_discarded_frames() - discarded_seen; dropped > 0;) {
-			const int64_t count = std::min(dropped, chunk_frames);
-			analyzer_->push(silence.data(), count, 2, keep);
-			dropped -= count;
-			discarded_seen += count;
-		}
-		if (available < chunk_frames) {
+		if (!drain.pass(capture, *analyzer_, keep)) {
 			std::this_thread::sleep_for(poll_interval);
 		}
 	}

@@ -95,10 +95,14 @@ func test_a_player_of_a_stream_without_length_is_captured_from_its_bus() -> void
 		modifier.source = modifier.get_path_to(player)
 		assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
 	player.play()
+	# The data read once: AudioStreamWAV.data copies the whole stream (882 KB) on every read, which
+	# per sample took 10 s plain and far over 600 s under the sanitizers (the suite's old "hang").
+	var data := _clicks.data
 	var samples := PackedVector2Array()
-	for k in _clicks.data.size() / 2:
-		var value := _clicks.data.decode_s16(k * 2) / 32768.0
-		samples.append(Vector2(value, value))
+	samples.resize(data.size() / 2)
+	for k in samples.size():
+		var value := data.decode_s16(k * 2) / 32768.0
+		samples[k] = Vector2(value, value)
 	var playback: AudioStreamGeneratorPlayback = player.get_stream_playback()
 	var fed := [0]
 	var feed := func():

@@ -1,5 +1,7 @@
 #include "cli/feature_writer.h"
 
+#include "cli/atomic_file.h"
+
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -8,32 +10,6 @@
 namespace cadenza::cli {
 
 namespace {
-
-// Writes through a temporary file beside `path`, renamed over it only when complete.
-template <typename WriteBody>
-bool write_atomically(const std::string &path, std::string *error, WriteBody &&write_body) {
-	const std::string temporary = path + ".partial";
-	{
-		std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-		if (!out) {
-			*error = "cannot write '" + temporary + "'";
-			return false;
-		}
-		write_body(out);
-		out.flush();
-		if (!out) {
-			*error = "writing '" + temporary + "' failed (disk full?)";
-			std::remove(temporary.c_str());
-			return false;
-		}
-	}
-	if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-		*error = "cannot move '" + temporary + "' to '" + path + "'";
-		std::remove(temporary.c_str());
-		return false;
-	}
-	return true;
-}
 
 std::string json_string(const std::string &text) {
 	std::string out = "\"";

@@ -1,6 +1,5 @@
 // Writes what the command line computes: feature frames for the training pipeline (a float32 .npy
-// matrix, frames x channels, with the schema as JSON beside it, or CSV), gesture offsets (CSV) and
-// rendered audio (WAV).
+// matrix, frames x channels, with the schema as JSON beside it, or CSV) and gesture offsets (CSV).
 // Files appear whole or not at all (written aside, renamed).
 #pragma once
 

@@ -3,14 +3,13 @@
 // not part of what ships.
 //
 //   cadenza-render IN.mid --out OUT.wav [--rate N] [--quiet]
+#include "cli/atomic_file.h"
 #include "core/midi/smf_reader.h"
 #include "render/midi_render.h"
 
-#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -61,27 +60,8 @@ bool write_wav(const std::string &path, const std::vector<int16_t> &samples, int
 	for (const int16_t sample : samples) {
 		u16(static_cast<uint16_t>(sample)); // little-endian, as WAV is
 	}
-	const std::string partial = path + ".partial";
-	{
-		std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-		if (!out) {
-			*error = "cannot write '" + path + "': " + std::strerror(errno);
-			return false;
-		}
-		out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-		out.close();
-		if (!out) {
-			*error = "cannot write '" + path + "': " + std::strerror(errno);
-			std::remove(partial.c_str());
-			return false;
-		}
-	}
-	if (std::rename(partial.c_str(), path.c_str()) != 0) {
-		*error = "cannot write '" + path + "': " + std::strerror(errno);
-		std::remove(partial.c_str());
-		return false;
-	}
-	return true;
+	return cli::write_atomically(path, error,
+			[&](std::ofstream &out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 bool ends_with(const std::string &s, const std::string &suffix) {

@@ -32,6 +32,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 sys.path.insert(0, str(REPO))  # run as a script, the repository is not on the path
 from training import validate_features as V  # noqa: E402  the validation's material and engine call
+from training.engine_features import render_midi  # noqa: E402
 
 
 def write_audio(path: Path, y: np.ndarray, sr: int, subtype: str) -> None:
@@ -76,9 +77,7 @@ def make_audio(work: Path) -> list[Path]:
             nn = V.random_melody(rng, 20.0, low, high)
             add(f"melody_fluidr3_{name}_44100.wav", V.sampled_melody(44100, nn, 20.0, program, rng), 44100)
         traumerei = work / "traumerei_48000.wav"
-        subprocess.run([str(REPO / "build" / "tools" / "cadenza-render"),
-                        str(REPO / "godot_project" / "demo" / "music" / "traumerei.mid"),
-                        "--out", str(traumerei), "--rate", "48000", "--quiet"], check=True)
+        render_midi(REPO / "godot_project" / "demo" / "music" / "traumerei.mid", traumerei, rate=48000)
         files.append(traumerei)
     done.write_text("\n".join(p.name for p in files) + "\n")
     return files

@@ -31,9 +31,11 @@ def default_cli() -> Path:
 RENDER_TOOL = REPO / "build" / "tools" / "cadenza-render"
 
 
-def render_midi(midi: Path, out: Path):
-    """A MIDI file played into a WAV by the build machine's renderer (FluidSynth, FluidR3; not shipped)."""
-    _run([RENDER_TOOL, midi, "--out", out, "--quiet"], f"rendering {Path(midi).name}")
+def render_midi(midi: Path, out: Path, rate: int | None = None):
+    """A MIDI file played into a WAV by the build machine's renderer (FluidSynth, FluidR3; not shipped),
+    at 44.1 kHz or `rate`."""
+    _run([RENDER_TOOL, midi, "--out", out, "--quiet", *(["--rate", rate] if rate else [])],
+         f"rendering {Path(midi).name}")
 
 
 def _run(command, what):

@@ -93,9 +93,12 @@ def test_a_linux_library_needing_a_library_glibc_lacks_fails(tmp_path, work):
     assert "needs libhelper.so.1, which is neither a system library it may use nor shipped" in out, out
 
 
-def test_a_library_exporting_more_than_the_entry_point_fails(tmp_path, work):
-    library = build(work, "libcadenza.linux.template_debug.x86_64.so", "x86_64-linux-gnu.2.28",
-                    ENTRY + "EXPORT int leaked_helper(int x) { return x + 1; }\n")
+@pytest.mark.parametrize("name, target", [
+    ("libcadenza.linux.template_debug.x86_64.so", "x86_64-linux-gnu.2.28"),
+    ("libcadenza.windows.template_debug.x86_64.dll", "x86_64-windows-gnu"),
+], ids=["linux", "windows"])
+def test_a_library_exporting_more_than_the_entry_point_fails(tmp_path, work, name, target):
+    library = build(work, name, target, ENTRY + "EXPORT int leaked_helper(int x) { return x + 1; }\n")
     ok, out = check(tmp_path, library)
     assert not ok
     assert "exports leaked_helper besides cadenza_library_init" in out, out
@@ -117,14 +120,6 @@ def test_a_windows_dll_importing_a_dll_that_is_not_shipped_fails(tmp_path, work)
     ok, out = check(tmp_path, library)
     assert not ok
     assert "imports helper.dll, which is neither a system DLL it may use nor shipped" in out, out
-
-
-def test_a_windows_dll_exporting_more_fails(tmp_path, work):
-    library = build(work, "libcadenza.windows.template_debug.x86_64.dll", "x86_64-windows-gnu",
-                    ENTRY + "EXPORT int second_entry(void) { return 2; }\n")
-    ok, out = check(tmp_path, library)
-    assert not ok
-    assert "exports second_entry besides cadenza_library_init" in out, out
 
 
 def macos_universal(work, name, arm64="aarch64-macos.11.0", x86_64="x86_64-macos.10.15", source=ENTRY, flags=()):

@@ -30,13 +30,15 @@ func _frame(skeleton: Skeleton3D) -> void:
 	await get_tree().process_frame
 
 
-func _send(message: int, pitch: int, velocity: int) -> void:
+## Without `flush`, the event waits in Godot's buffer as a MIDI driver's thread leaves it.
+func _send(message: int, pitch: int, velocity: int, flush := true) -> void:
 	var event := InputEventMIDI.new()
 	event.message = message
 	event.pitch = pitch
 	event.velocity = velocity
 	Input.parse_input_event(event)
-	Input.flush_buffered_events()
+	if flush:
+		Input.flush_buffered_events()
 
 
 ## Every joint's pose rotation, read while the modification shows.
@@ -202,11 +204,7 @@ func test_without_flushing_a_note_moves_the_bones_within_the_next_feature_frame(
 	modifier.onset.connect(func(_strength): onsets.append(arrivals.clock))
 	await get_tree().process_frame
 	await get_tree().process_frame
-	var event := InputEventMIDI.new()
-	event.message = MIDI_MESSAGE_NOTE_ON
-	event.pitch = 60
-	event.velocity = 100
-	Input.parse_input_event(event)  # as a MIDI driver's thread does: buffered by Godot
+	_send(MIDI_MESSAGE_NOTE_ON, 60, 100, false)  # as a MIDI driver's thread does: buffered by Godot
 	for frame in 8:
 		await get_tree().process_frame
 	assert_eq(onsets.size(), 1, "one onset")

@@ -2,16 +2,19 @@
 """Writes a Standard MIDI File (type 1) from one of Cadenza's note encodings (tools/scores/*.txt;
 the format is described at the top of tools/scores/traumerei.txt).
 
-    python3 tools/score_to_midi.py                      # tools/scores/traumerei.txt -> godot_project/demo/music/traumerei.mid
-    python3 tools/score_to_midi.py SCORE.txt --out OUT.mid
+    tools/cadenza exec python3 tools/score_to_midi.py   # tools/scores/traumerei.txt -> godot_project/demo/music/traumerei.mid
+    tools/cadenza exec python3 tools/score_to_midi.py SCORE.txt --out OUT.mid
 
 Track 0 holds the tempo map (with the ritardandi and fermatas as tempo changes), the metre and the
 key; every voice has a track and a MIDI channel of its own (Acoustic Grand Piano), with its notes,
-velocities shaped by the swells, and the sustain pedal. The output depends on the encoding alone,
-byte for byte, so the committed .mid can be checked against it.
+velocities shaped by the swells, and the sustain pedal; mido (python3-mido, in the toolchain root)
+writes the file. The output depends on the encoding alone, byte for byte, so the committed .mid can
+be checked against it.
 """
 
 import argparse
+import functools
+import io
 import os
 import re
 import sys
@@ -19,6 +22,8 @@ import tempfile
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
+
+import mido
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_SCORE = REPO / "tools/scores/traumerei.txt"
@@ -29,7 +34,7 @@ PEDAL_DELAY = Fraction(1, 16)  # the pedal goes down this many beats after it is
 DOWNBEAT_ACCENT = 4  # velocity added to notes on a bar's first beat
 DURATIONS = {"w": Fraction(4), "h": Fraction(2), "q": Fraction(1), "e": Fraction(1, 2), "s": Fraction(1, 4)}
 PITCH_CLASSES = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
-KEYS = {"C major": 0, "F major": -1, "Bb major": -2, "G major": 1, "D major": 2}
+KEYS = {"C major": "C", "F major": "F", "Bb major": "Bb", "G major": "G", "D major": "D"}  # mido's names
 
 
 class ScoreError(ValueError):
@@ -50,7 +55,7 @@ class Note:
 class Score:
     title: str = ""
     meter: tuple = (4, 4)
-    key: int = 0  # sharps (+) or flats (-)
+    key: str = "C"  # as mido names it
     repeat: tuple = None  # (first bar, last bar) played twice
     voices: dict = field(default_factory=dict)  # name -> base velocity, in track order
     tempos: list = field(default_factory=list)  # (score beat, bpm) in file order
@@ -342,27 +347,19 @@ def ticks(beats):
     return int(value)
 
 
-def variable_length(value):
-    out = [value & 0x7F]
-    value >>= 7
-    while value:
-        out.append(0x80 | (value & 0x7F))
-        value >>= 7
-    return bytes(reversed(out))
-
-
-def track_chunk(events):
-    """events: (tick, order, bytes); sorted by tick, then order (note-offs before note-ons)."""
-    body, previous = bytearray(), 0
-    for tick, _, data in sorted(events, key=lambda e: (e[0], e[1])):
-        body += variable_length(tick - previous) + data
+def track(events):
+    """A mido track from (tick, order, message): sorted by tick, then order (note-offs before
+    note-ons), each message timed from the one before."""
+    out, previous = mido.MidiTrack(), 0
+    for tick, _, message in sorted(events, key=lambda e: (e[0], e[1])):
+        out.append(message.copy(time=tick - previous))
         previous = tick
-    body += b"\x00\xff\x2f\x00"
-    return b"MTrk" + len(body).to_bytes(4, "big") + bytes(body)
+    return out
 
 
-def meta(kind, data):
-    return bytes([0xFF, kind]) + variable_length(len(data)) + data
+def text(value):
+    """mido writes text events as Latin-1; this keeps them UTF-8, as the file always had them."""
+    return value.encode("utf-8").decode("latin-1")
 
 
 def write_smf(score):
@@ -370,29 +367,37 @@ def write_smf(score):
     notes, occurrences = performance(score)
     changes = tempo_changes(score, occurrences)
     end = max(n.start + n.beats for n in notes)
-    conductor = [(0, 0, meta(0x03, score.title.encode()))]
-    conductor.append((0, 1, meta(0x58, bytes([score.meter[0], score.meter[1].bit_length() - 1, 24, 8]))))
-    conductor.append((0, 2, meta(0x59, bytes([score.key & 0xFF, 0]))))
+    conductor = [(0, 0, mido.MetaMessage("track_name", name=text(score.title)))]
+    conductor.append((0, 1, mido.MetaMessage("time_signature", numerator=score.meter[0],
+                                             denominator=score.meter[1], clocks_per_click=24,
+                                             notated_32nd_notes_per_beat=8)))
+    conductor.append((0, 2, mido.MetaMessage("key_signature", key=score.key)))
     for at, bpm in changes:
-        conductor.append((ticks(at), 3, meta(0x51, microseconds_per_quarter(bpm).to_bytes(3, "big"))))
-    tracks = [track_chunk(conductor)]
+        conductor.append((ticks(at), 3, mido.MetaMessage("set_tempo", tempo=microseconds_per_quarter(bpm))))
+    midi = mido.MidiFile(type=1, ticks_per_beat=TICKS_PER_QUARTER)
+    midi.tracks.append(track(conductor))
     pedals = pedal_changes(score, occurrences)
     for channel, voice in enumerate(score.voices):
-        events = [(0, 0, meta(0x03, voice.encode())), (0, 1, bytes([0xC0 | channel, 0]))]
+        pedal = functools.partial(mido.Message, "control_change", channel=channel, control=64)
+        events = [(0, 0, mido.MetaMessage("track_name", name=text(voice))),
+                  (0, 1, mido.Message("program_change", channel=channel, program=0))]
         down = False
         for at in pedals:
             if down:
-                events.append((ticks(at), 2, bytes([0xB0 | channel, 64, 0])))
-            events.append((ticks(at + PEDAL_DELAY), 2, bytes([0xB0 | channel, 64, 127])))
+                events.append((ticks(at), 2, pedal(value=0)))
+            events.append((ticks(at + PEDAL_DELAY), 2, pedal(value=127)))
             down = True
         if down:
-            events.append((ticks(end), 4, bytes([0xB0 | channel, 64, 0])))
+            events.append((ticks(end), 4, pedal(value=0)))
         for note in (n for n in notes if n.voice == voice):
-            events.append((ticks(note.start), 3, bytes([0x90 | channel, note.pitch, note.velocity])))
-            events.append((ticks(note.start + note.beats), 1, bytes([0x80 | channel, note.pitch, 0])))
-        tracks.append(track_chunk(events))
-    header = b"MThd" + (6).to_bytes(4, "big") + (1).to_bytes(2, "big") + len(tracks).to_bytes(2, "big")
-    return header + TICKS_PER_QUARTER.to_bytes(2, "big") + b"".join(tracks)
+            events.append((ticks(note.start), 3, mido.Message("note_on", channel=channel, note=note.pitch,
+                                                              velocity=note.velocity)))
+            events.append((ticks(note.start + note.beats), 1, mido.Message("note_off", channel=channel,
+                                                                           note=note.pitch, velocity=0)))
+        midi.tracks.append(track(events))
+    out = io.BytesIO()
+    midi.save(file=out)
+    return out.getvalue()
 
 
 def write_atomically(path, data):

@@ -9,6 +9,7 @@ import sys
 import wave
 from pathlib import Path
 
+import mido
 import numpy as np
 import pytest
 
@@ -54,11 +55,11 @@ def small_midi(path, notes, ticks_per_quarter=96):
     """A format-0 file at 120 BPM: notes are (start beat, beats, pitch)."""
     events = []
     for start, beats, pitch in notes:
-        events.append((round(start * ticks_per_quarter), 1, bytes([0x90, pitch, 90])))
-        events.append((round((start + beats) * ticks_per_quarter), 0, bytes([0x80, pitch, 0])))
-    body = score_to_midi.track_chunk(events)
-    path.write_bytes(b"MThd" + (6).to_bytes(4, "big") + bytes([0, 0, 0, 1]) +
-                     ticks_per_quarter.to_bytes(2, "big") + body)
+        events.append((round(start * ticks_per_quarter), 1, mido.Message("note_on", note=pitch, velocity=90)))
+        events.append((round((start + beats) * ticks_per_quarter), 0, mido.Message("note_off", note=pitch, velocity=0)))
+    midi = mido.MidiFile(type=0, ticks_per_beat=ticks_per_quarter)
+    midi.tracks.append(score_to_midi.track(events))
+    midi.save(path)
     return path
 
 
@@ -124,7 +125,7 @@ def test_ties_hold_notes_and_shared_note_heads_sound_once(score):
 def test_the_committed_midi_is_what_the_script_writes(score, tmp_path):
     out = tmp_path / "traumerei.mid"
     assert score_to_midi.main([str(SCORE), "--out", str(out)]) == 0
-    assert out.read_bytes() == MIDI.read_bytes(), "run python3 tools/score_to_midi.py and commit the .mid"
+    assert out.read_bytes() == MIDI.read_bytes(), "run tools/cadenza exec python3 tools/score_to_midi.py and commit the .mid"
     assert out.read_bytes() == score_to_midi.write_smf(score)
 
 

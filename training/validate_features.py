@@ -39,12 +39,14 @@ import os
 import subprocess
 import sys
 import time
-import wave
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script, the repository is not on the path
+from training.wav import write_wav  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -120,20 +122,6 @@ def engine_features(cli: Path, wav: Path, fps: int = 100, delta: str = "causal")
 
 # ----------------------------------------------------------------------------------------------
 # Audio files and the engine's framing
-
-
-def write_wav(path: Path, y: np.ndarray, sr: int) -> np.ndarray:
-    """Writes 16-bit PCM (mono for 1-D `y`, else frames x channels) and returns the samples as the file
-    holds them, as float64 in -1..1 (what a decoder gives back)."""
-    data = np.atleast_2d(np.asarray(y, dtype=np.float64).T).T
-    pcm = np.round(np.clip(data, -1.0, 32767 / 32768) * 32768).astype("<i2")
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(pcm.shape[1])
-        w.setsampwidth(2)
-        w.setframerate(sr)
-        w.writeframes(pcm.tobytes())
-    decoded = pcm.astype(np.float64) / 32768.0
-    return decoded[:, 0] if decoded.shape[1] == 1 else decoded
 
 
 def hop_for(sr: int) -> int:

@@ -1,7 +1,7 @@
 """The features CLI end to end: `cadenza-cli features IN --out OUT` on audio made here.
 
 The CLI is the one `tools/cadenza test` builds (build/template_debug/cadenza-cli; CADENZA_CLI overrides
-it). Audio is written with the standard library's `wave` module; nothing is fetched.
+it). Audio is written with training/wav.py; nothing is fetched.
 """
 
 import csv
@@ -10,11 +10,12 @@ import math
 import os
 import struct
 import subprocess
-import wave
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
 CHANNELS = 49
@@ -25,16 +26,9 @@ def run(cli, *args, cwd=None):
     return subprocess.run([str(cli), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120)
 
 
-def write_wav(path, samples, sr, sampwidth=2):
-    """samples: 1-D (mono) or frames x channels, floats in -1..1."""
-    data = np.asarray(samples, dtype=np.float64)
-    data = data[:, None] if data.ndim == 1 else data
-    pcm = np.round(np.clip(data, -1.0, 32767 / 32768) * 32768).astype("<i2")
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(data.shape[1])
-        w.setsampwidth(sampwidth)
-        w.setframerate(sr)
-        w.writeframes(pcm.tobytes())
+def wav_file(path, samples, sr):
+    """The 16-bit WAV of `samples` at `path`, for the CLI to read."""
+    write_wav(path, samples, sr)
     return path
 
 
@@ -73,7 +67,7 @@ def expected_frames(n_samples, sr, fps):
 
 def test_a_tone_gives_every_channel_a_frame_per_hundredth_and_a_consistent_schema(cli, tmp_path):
     sr, n = 44100, 103414  # 2.345 s
-    wav = write_wav(tmp_path / "tone.wav", tone(sr, n=n), sr)
+    wav = wav_file(tmp_path / "tone.wav", tone(sr, n=n), sr)
     values, schema, col = features(cli, wav, tmp_path / "tone.npy")
 
     frames = expected_frames(n, sr, 100)
@@ -117,7 +111,7 @@ def test_a_tone_gives_every_channel_a_frame_per_hundredth_and_a_consistent_schem
 
 
 def test_quiet_prints_nothing_and_the_default_run_reports_on_stderr(cli, tmp_path):
-    wav = write_wav(tmp_path / "tone.wav", tone(44100, 0.5), 44100)
+    wav = wav_file(tmp_path / "tone.wav", tone(44100, 0.5), 44100)
     quiet = run(cli, "features", wav, "--out", tmp_path / "q.npy", "--quiet")
     assert quiet.returncode == 0 and quiet.stdout == "" and quiet.stderr == ""
     loud = run(cli, "features", wav, "--out", tmp_path / "l.npy")
@@ -136,7 +130,7 @@ def test_quiet_prints_nothing_and_the_default_run_reports_on_stderr(cli, tmp_pat
     (22050, 100, 27562),
 ])
 def test_frame_count_follows_the_frame_rate(cli, tmp_path, sr, fps, n):
-    wav = write_wav(tmp_path / "tone.wav", tone(sr, n=n), sr)
+    wav = wav_file(tmp_path / "tone.wav", tone(sr, n=n), sr)
     values, schema, col = features(cli, wav, tmp_path / "f.npy", "--fps", fps)
     assert values.shape == (expected_frames(n, sr, fps), CHANNELS)
     assert schema["frame_rate"] == fps and schema["frames"] == len(values)
@@ -149,7 +143,7 @@ def test_frames_at_the_same_instant_agree_across_frame_rates(cli, tmp_path):
     sr = 44100
     rng = np.random.default_rng(3)
     y = tone(sr, 2.0) * (0.5 + 0.5 * np.sin(2 * np.pi * 1.3 * np.arange(2 * sr) / sr)) + 0.05 * rng.standard_normal(2 * sr)
-    wav = write_wav(tmp_path / "mix.wav", y, sr)
+    wav = wav_file(tmp_path / "mix.wav", y, sr)
     f30, _, col = features(cli, wav, tmp_path / "a.npy", "--fps", 30)
     f60, _, _ = features(cli, wav, tmp_path / "b.npy", "--fps", 60)
     # frame k at 30 frames/s and frame 2k at 60 frames/s stand for the same instant, k * 1470 samples
@@ -161,7 +155,7 @@ def test_centred_deltas_are_the_causal_ones_two_frames_earlier(cli, tmp_path):
     sr = 44100
     rng = np.random.default_rng(4)
     y = 0.3 * rng.standard_normal(sr) * np.repeat(rng.uniform(0.1, 1, 20), sr // 20 + 1)[:sr]
-    wav = write_wav(tmp_path / "noise.wav", y, sr)
+    wav = wav_file(tmp_path / "noise.wav", y, sr)
     causal, _, col = features(cli, wav, tmp_path / "c.npy")
     centred, schema, _ = features(cli, wav, tmp_path / "d.npy", "--delta", "centred")
     assert schema["delta"] == "centred" and schema["lookahead_frames"] == 2
@@ -187,7 +181,7 @@ def test_csv_holds_the_same_numbers_as_npy(cli, tmp_path):
     sr = 48000
     rng = np.random.default_rng(5)
     y = tone(sr, 1.5, freq=330) + 0.1 * rng.standard_normal(int(1.5 * sr))
-    wav = write_wav(tmp_path / "in.wav", y, sr)
+    wav = wav_file(tmp_path / "in.wav", y, sr)
     values, schema, _ = features(cli, wav, tmp_path / "f.npy", "--fps", 60)
     proc = run(cli, "features", wav, "--out", tmp_path / "f.csv", "--fps", 60, "--quiet")
     assert proc.returncode == 0, proc.stderr
@@ -200,7 +194,7 @@ def test_csv_holds_the_same_numbers_as_npy(cli, tmp_path):
 
 
 def test_format_option_overrides_the_extension(cli, tmp_path):
-    wav = write_wav(tmp_path / "in.wav", tone(44100, 0.3), 44100)
+    wav = wav_file(tmp_path / "in.wav", tone(44100, 0.3), 44100)
     assert run(cli, "features", wav, "--out", tmp_path / "f.txt", "--format", "csv", "--quiet").returncode == 0
     assert (tmp_path / "f.txt").read_text().startswith("time,mfcc_0,")
     assert run(cli, "features", wav, "--out", tmp_path / "g.dat", "--quiet").returncode == 0
@@ -229,7 +223,7 @@ def click_track(sr, bpm, seconds, noise_db=-60.0, first=0.5, seed=6):
 def test_a_click_track_at_120_bpm_gives_its_tempo_and_beats(cli, tmp_path):
     sr = 44100
     y, clicks = click_track(sr, 120.0, 20.0)
-    values, _, col = features(cli, write_wav(tmp_path / "clicks.wav", y, sr), tmp_path / "c.npy")
+    values, _, col = features(cli, wav_file(tmp_path / "clicks.wav", y, sr), tmp_path / "c.npy")
     t = np.arange(len(values)) / 100
     later = t >= 6.0
     tempo = values[later, col["tempo"]]
@@ -260,20 +254,20 @@ def test_a_click_track_at_120_bpm_gives_its_tempo_and_beats(cli, tmp_path):
 def test_stereo_is_downmixed_to_the_mean_of_its_channels(cli, tmp_path):
     sr = 44100
     y = tone(sr, 1.0, freq=523.25, amplitude=0.4)
-    mono, _, col = features(cli, write_wav(tmp_path / "mono.wav", y, sr), tmp_path / "m.npy")
-    same, _, _ = features(cli, write_wav(tmp_path / "same.wav", np.stack([y, y], 1), sr), tmp_path / "s.npy")
+    mono, _, col = features(cli, wav_file(tmp_path / "mono.wav", y, sr), tmp_path / "m.npy")
+    same, _, _ = features(cli, wav_file(tmp_path / "same.wav", np.stack([y, y], 1), sr), tmp_path / "s.npy")
     np.testing.assert_allclose(same, mono, rtol=1e-5, atol=1e-5)
-    left, _, _ = features(cli, write_wav(tmp_path / "left.wav", np.stack([y, 0 * y], 1), sr), tmp_path / "l.npy")
+    left, _, _ = features(cli, wav_file(tmp_path / "left.wav", np.stack([y, 0 * y], 1), sr), tmp_path / "l.npy")
     assert np.median(left[5:, col["rms"]]) == pytest.approx(0.5 * np.median(mono[5:, col["rms"]]), rel=0.01)
     assert np.median(left[5:, col["pitch"]]) == pytest.approx(72.0, abs=0.1)
-    opposed, _, _ = features(cli, write_wav(tmp_path / "opp.wav", np.stack([y, -y], 1), sr), tmp_path / "o.npy")
+    opposed, _, _ = features(cli, wav_file(tmp_path / "opp.wav", np.stack([y, -y], 1), sr), tmp_path / "o.npy")
     assert opposed[:, col["rms"]].max() < 1e-4 and opposed[:, col["voiced"]].max() == 0.0
 
 
 @pytest.mark.parametrize("sr", [22050, 44100, 48000])
 def test_every_common_sample_rate_gives_the_same_pitch_and_level(cli, tmp_path, sr):
     n = sr + sr // 4 + 7
-    values, schema, col = features(cli, write_wav(tmp_path / "t.wav", tone(sr, n=n), sr), tmp_path / "t.npy")
+    values, schema, col = features(cli, wav_file(tmp_path / "t.wav", tone(sr, n=n), sr), tmp_path / "t.npy")
     assert schema["sample_rate"] == sr
     assert schema["window_seconds"] == pytest.approx(2 * HOP[sr] / sr, rel=1e-3)
     assert values.shape == (expected_frames(n, sr, 100), CHANNELS)
@@ -312,7 +306,7 @@ def bad_input(kind, folder):
     elif kind == "zero-length-wav":
         write_wav(path, np.zeros(0), sr)
     elif kind in ("truncated-header", "truncated-data"):
-        whole = write_wav(folder / "whole.tmp", tone(sr, 1.0), sr).read_bytes()
+        whole = wav_file(folder / "whole.tmp", tone(sr, 1.0), sr).read_bytes()
         (folder / "whole.tmp").unlink()
         path.write_bytes(whole[:30] if kind == "truncated-header" else whole[: 44 + (len(whole) - 44) // 2])
     elif kind == "missing":
@@ -369,7 +363,7 @@ def test_other_formats_are_decoded_by_ffmpeg_into_the_same_features(cli, tmp_pat
     """FLAC is lossless: through ffmpeg it must give the WAV's features exactly."""
     sr = 44100
     y = np.concatenate([tone(sr, 1.0, freq=220.0), tone(sr, 1.0, freq=330.0) * 0.5])
-    wav = write_wav(tmp_path / "in.wav", y, sr)
+    wav = wav_file(tmp_path / "in.wav", y, sr)
     flac = tmp_path / "-in.flac"  # a name like an option stays a file name
     subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-i", str(wav), str(flac)], check=True)
     direct, _, _ = features(cli, wav, tmp_path / "w.npy")
@@ -384,7 +378,7 @@ def test_other_formats_are_decoded_by_ffmpeg_into_the_same_features(cli, tmp_pat
 
 
 def test_without_ffmpeg_other_formats_fail_naming_it(cli, tmp_path):
-    wav = write_wav(tmp_path / "in.wav", tone(44100, 0.3), 44100)
+    wav = wav_file(tmp_path / "in.wav", tone(44100, 0.3), 44100)
     flac = tmp_path / "in.flac"
     subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-i", str(wav), str(flac)], check=True)
     before = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
@@ -399,7 +393,7 @@ def test_without_ffmpeg_other_formats_fail_naming_it(cli, tmp_path):
 def test_unwritable_output_fails_with_one_line_and_leaves_nothing(cli, tmp_path, kind):
     if kind == "read-only-folder" and os.geteuid() == 0:
         pytest.skip("root writes into read-only folders")
-    wav = write_wav(tmp_path / "in.wav", tone(44100, 0.5), 44100)
+    wav = wav_file(tmp_path / "in.wav", tone(44100, 0.5), 44100)
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     out = unwritable(kind, out_dir)

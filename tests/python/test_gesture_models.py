@@ -5,7 +5,6 @@ the evaluation metrics on signals whose answers are known."""
 import json
 import re
 import subprocess
-import wave
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +19,7 @@ from training.onnx_export import export, state_size
 from training.skeleton import COORDINATE_NAMES, JOINT_INDEX, JOINTS, rest_positions
 from training.train import (IMPROVED_CHANNELS, geometric_median, joint_distance, load_model, model_channels, train,
                             training_frames, validation_split)
+from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -162,11 +162,7 @@ def test_the_cpp_runtime_runs_an_exported_model_as_pytorch_does(checkpoints, cli
     """The whole chain: trained here, exported, run by the C++ runtime (cadenza-cli model) over a
     features file, against PyTorch on the same frames."""
     # The engine's own schema file (from half a second of silence) names the columns.
-    with wave.open(str(tmp_path / "quiet.wav"), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(44100)
-        w.writeframes(bytes(44100))
+    write_wav(tmp_path / "quiet.wav", np.zeros(22050), 44100)
     made = subprocess.run([str(cli), "features", str(tmp_path / "quiet.wav"), "--out", str(tmp_path / "f.npy"),
                            "--quiet"], capture_output=True, text=True, timeout=120)
     assert made.returncode == 0, made.stderr

@@ -3,12 +3,12 @@ the real feature engine and the procedural gesture engine."""
 
 import csv
 import subprocess
-import wave
 
 import numpy as np
 import pytest
 
 from training.skeleton import JOINTS  # the canonical joints, checked against the C++ table
+from training.wav import write_wav
 
 
 @pytest.fixture(scope="module")
@@ -20,11 +20,7 @@ def clicks(tmp_path_factory):
     since = np.mod(t, 0.5)
     audio = (np.where(since < 0.02, 0.6 * np.exp(-since / 0.004), 0.0) + 0.001) * rng.standard_normal(t.size)
     path = tmp_path_factory.mktemp("audio") / "clicks.wav"
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(sr)
-        w.writeframes(np.round(np.clip(audio, -1, 1) * 32767).astype("<i2").tobytes())
+    write_wav(path, audio, sr)
     return path
 
 

@@ -9,16 +9,16 @@ ships: a file left out of the zip, a library that needs something the package la
 path that only works in this repository fails here."""
 
 import configparser
-import math
 import os
 import re
-import struct
 import subprocess
-import wave
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
 GODOT = os.environ.get("GODOT", "godot")
@@ -95,17 +95,8 @@ def package():
 
 def write_clicks(path, bpm=120, seconds=SECONDS + 2, rate=44100):
     """20 ms decaying bursts on every beat, 16-bit mono."""
-    frames = bytearray()
-    period = int(60 / bpm * rate)
-    for i in range(int(seconds * rate)):
-        since = i % period
-        value = 0.6 * math.exp(-since / 176.4) * math.sin(since * 1.7) if since < 882 else 0.0
-        frames += struct.pack("<h", int(value * 32767))
-    with wave.open(str(path), "wb") as out:
-        out.setnchannels(1)
-        out.setsampwidth(2)
-        out.setframerate(rate)
-        out.writeframes(bytes(frames))
+    since = np.arange(int(seconds * rate)) % int(60 / bpm * rate)
+    write_wav(path, np.where(since < 882, 0.6 * np.exp(-since / 176.4) * np.sin(since * 1.7), 0.0), rate)
 
 
 def godot(project, *args):

@@ -6,10 +6,11 @@ loads without onnxruntime's "Schema error" noise."""
 import json
 import shutil
 import subprocess
-import wave
 from pathlib import Path
 
 import numpy as np
+
+from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
 MODEL = REPO / "models" / "default.onnx"
@@ -19,11 +20,7 @@ LIBRARY = "libonnxruntime.so.1.23.2"
 def features(cli, folder):
     sr = 44100
     y = 0.3 * np.sin(2 * np.pi * 220.0 * np.arange(sr) / sr)
-    with wave.open(str(folder / "tone.wav"), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(sr)
-        w.writeframes(np.round(y * 32767).astype("<i2").tobytes())
+    write_wav(folder / "tone.wav", y, sr)
     proc = subprocess.run([str(cli), "features", str(folder / "tone.wav"), "--out", str(folder / "f.npy"), "--quiet"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr

@@ -1,7 +1,6 @@
 """training.adapters: BVH (parsing, forward kinematics), CSV/TSV positions, C3D and the Sarasua
 layout, each on a tiny file written here, mapped to the 14 canonical joints and made into a take."""
 
-import wave
 
 import numpy as np
 import pytest
@@ -12,6 +11,7 @@ from training.adapters.sarasua import recording_files
 from training.skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS, rest_positions
 from training.take import load_take
 from training.takes import main as takes_main, motion_take
+from training.wav import write_wav
 
 MIXAMO = dict(zip(JOINTS, ("Hips", "Spine", "Spine1", "Spine2", "Neck", "Head", "LeftShoulder", "LeftArm",
                            "LeftForeArm", "LeftHand", "RightShoulder", "RightArm", "RightForeArm", "RightHand")))
@@ -21,11 +21,7 @@ MVN = dict(zip(JOINTS, ("Pelvis", "L3", "T12", "T8", "Neck", "Head", "LeftShould
 
 def write_tone(path, seconds, sr=22050):
     t = np.arange(int(seconds * sr)) / sr
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(sr)
-        w.writeframes((0.3 * np.sin(2 * np.pi * 330 * t) * 32767).astype("<i2").tobytes())
+    write_wav(path, 0.3 * np.sin(2 * np.pi * 330 * t), sr)
     return path
 
 

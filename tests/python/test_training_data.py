@@ -17,6 +17,7 @@ from training.mediapipe_joints import LABEL_SWAP, map_pose
 from training.preprocess import MinMaxScaler, build_dataset, hip_centred, split_by_time, stretched_take
 from training.skeleton import JOINT_INDEX, JOINT_TABLE, JOINTS, MIRROR, mirror_left_right, rest_positions
 from training.take import build_take, load_take, resample_frames
+from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
 PIANIST_POSE = REPO / "build" / "dataset" / "pose" / "pianist"
@@ -216,14 +217,8 @@ def test_hip_centring_puts_hips_at_the_origin():
 # --- a synthetic take through the real CLI, split, augmented -------------------------------------
 
 def write_tone(path, seconds, sr=22050):
-    import wave
     t = np.arange(int(seconds * sr)) / sr
-    tone = 0.3 * np.sin(2 * np.pi * 440 * t) * (0.5 + 0.5 * np.sin(2 * np.pi * 2 * t))
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(sr)
-        w.writeframes((tone * 32767).astype("<i2").tobytes())
+    write_wav(path, 0.3 * np.sin(2 * np.pi * 440 * t) * (0.5 + 0.5 * np.sin(2 * np.pi * 2 * t)), sr)
     return path
 
 

@@ -11,6 +11,7 @@ const VERDICT := "cadenza self-test: "
 const MOVED_DEGREES := 0.5
 # How many of the 14 canonical joints must have moved: most of the body, not breathing alone.
 const MOVED_JOINTS := 10
+const ErrorLog := preload("error_log.gd")
 
 var _log := ErrorLog.new()
 var _watching := false
@@ -19,37 +20,6 @@ var _seated := {}  # canonical joint -> its seated pose rotation
 var _largest := {}  # canonical joint -> largest turn from it, radians
 var _beats := 0
 var _onsets := 0
-
-
-## Collects every error (engine, script, shader) from any thread; warnings are not failures.
-class ErrorLog:
-	extends Logger
-
-	var _mutex := Mutex.new()
-	var _errors: PackedStringArray = []
-
-	func _log_error(
-		function: String,
-		file: String,
-		line: int,
-		code: String,
-		rationale: String,
-		_editor_notify: bool,
-		error_type: int,
-		_script_backtraces: Array[ScriptBacktrace]
-	) -> void:
-		if error_type == ERROR_TYPE_WARNING:
-			return
-		var text := rationale if not rationale.is_empty() else code
-		_mutex.lock()
-		_errors.append("%s (%s, %s:%d)" % [text, function, file, line])
-		_mutex.unlock()
-
-	func errors() -> PackedStringArray:
-		_mutex.lock()
-		var copy := _errors.duplicate()
-		_mutex.unlock()
-		return copy
 
 
 func _init() -> void:
@@ -108,8 +78,9 @@ func _finish(seconds: float) -> void:
 		problems.append("the music did not play (heard %.1f s of %.1f)" % [heard, seconds])
 	for warning in _stage.modifier._get_configuration_warnings():
 		problems.append("modifier warning: " + warning)
-	for error in _log.errors():
-		problems.append("error: " + error)
+	var errors := _log.take()
+	for error in errors:
+		problems.append(error.report)
 	var music_name: String = music.stream.resource_path.get_file() if music.stream else "nothing"
 	var summary := (
 		"%.1f s of %s: %d of %d joints moved, head %.1f°, %d beats, %d onsets, %d errors"
@@ -121,7 +92,7 @@ func _finish(seconds: float) -> void:
 			rad_to_deg(_largest["Head"]),
 			_beats,
 			_onsets,
-			_log.errors().size(),
+			errors.size(),
 		]
 	)
 	if problems.is_empty():

@@ -13,67 +13,17 @@ extends SceneTree
 ##     @@cadenza-test FAIL PATH::TEST MESSAGE
 ##     @@cadenza-test ERROR PATH MESSAGE    a failure outside tests: load error, hook, stray error
 ##     @@cadenza-test DONE                  every suite ran; engine shutdown follows
-## Between BEGIN and DONE every engine error reaches ErrorLog and is reported here, so the
+## Between BEGIN and DONE every engine error reaches the ErrorLog and is reported here, so the
 ## supervisor only has to read Godot's own ERROR lines outside that span.
 
 const TestCase := preload("test_case.gd")
+# Shared with the demo's self-test, which is exported alone and so keeps it in the project.
+# Loaded by its path: the runner also runs in projects without it (test_godot_runner.py).
+const ErrorLog := preload("../../godot_project/demo/error_log.gd")
 const MARK := "@@cadenza-test"
 
 var _log := ErrorLog.new()
 var _failed := false
-
-
-## Collects engine errors (push_error, C++ ERR_PRINT, script errors); warnings do not fail tests.
-## Godot still prints them to stderr as usual. Called from whichever thread raised the error.
-class ErrorLog:
-	extends Logger
-
-	const KINDS := {
-		ERROR_TYPE_ERROR: "ERROR",
-		ERROR_TYPE_SCRIPT: "SCRIPT ERROR",
-		ERROR_TYPE_SHADER: "SHADER ERROR",
-	}
-
-	var _mutex := Mutex.new()
-	var _errors: Array[Dictionary] = []
-
-	func _log_error(
-		function: String,
-		file: String,
-		line: int,
-		code: String,
-		rationale: String,
-		_editor_notify: bool,
-		error_type: int,
-		script_backtraces: Array[ScriptBacktrace]
-	) -> void:
-		if error_type == ERROR_TYPE_WARNING:
-			return
-		var where := "%s:%d" % [file, line]
-		# Script errors (parse errors included) carry their own file and line. A C++ error is
-		# more useful located at the GDScript line that led to it (frame 0 is the innermost).
-		if error_type != ERROR_TYPE_SCRIPT:
-			for backtrace in script_backtraces:
-				if backtrace.get_frame_count() > 0:
-					where = "%s:%d" % [backtrace.get_frame_file(0), backtrace.get_frame_line(0)]
-					break
-			where = "in %s, %s" % [function, where]
-		var text := rationale if not rationale.is_empty() else code
-		var kind: String = KINDS.get(error_type, "ERROR")
-		var error := {
-			"match": code + "\n" + rationale, "report": "%s: %s (%s)" % [kind, text, where]
-		}
-		_mutex.lock()
-		_errors.append(error)
-		_mutex.unlock()
-
-	## The errors since the last call.
-	func take() -> Array[Dictionary]:
-		_mutex.lock()
-		var errors := _errors
-		_errors = []
-		_mutex.unlock()
-		return errors
 
 
 func _initialize() -> void:

@@ -75,4 +75,4 @@ def test_the_self_test_fails_when_an_error_is_printed(exported):
     code, verdicts, _ = self_test(GAME, "--self-test=2", "--music", "/no/such/piece.wav")
     assert code == 1
     assert len(verdicts) == 1 and verdicts[0].startswith(VERDICT + "FAIL ("), verdicts
-    assert "error: demo: cannot open /no/such/piece.wav: no such file" in verdicts[0]
+    assert "ERROR: demo: cannot open /no/such/piece.wav: no such file" in verdicts[0]

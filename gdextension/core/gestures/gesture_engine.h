@@ -91,7 +91,6 @@ public:
 	// Offsets at `seconds`, linearly between the last two steps (held outside them).
 	BodyOffsets offsets_at(double seconds) const;
 	const GestureEvents &events() const { return events_; }
-	const MusicState &music() const { return music_; }
 
 private:
 	enum Part { HeadBobPart, PulsePart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };

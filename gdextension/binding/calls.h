@@ -45,44 +45,82 @@ struct VirtualId {
 
 } // namespace detail
 
-// A counted reference to an engine RefCounted (Resource, Animation, FileAccess, ...).
+// The C++ instance of a Cadenza class behind an engine object, or null if the object is not a T
+// (defined in class_db.h).
+template <typename T> T *instance_of(GDExtensionObjectPtr object);
+
+// Cadenza's own classes (gd::Extension) name their engine parent.
+template <typename T>
+concept OwnClass = requires { typename T::EngineParent; };
+
+// A counted reference to a RefCounted (Resource, Animation, FileAccess, ...): an engine class,
+// held as its handle, or a Cadenza class (GestureProfile, ...), held as its C++ instance, which is
+// a handle on its engine object too.
 template <typename T> class Ref {
+	using Held = std::conditional_t<OwnClass<T>, T *, T>;
+
 public:
 	Ref() = default;
-	// Takes a new reference on the object behind `handle`, which the engine already holds (a
-	// freshly constructed RefCounted needs init_ref() instead: see create_ref).
-	explicit Ref(const T &handle) : handle_(handle) {
-		if (handle_) {
-			detail::reference(handle_.ptr());
-		}
-	}
-	Ref(const Ref &other) : Ref(other.handle_) {}
-	Ref(Ref &&other) noexcept : handle_(std::exchange(other.handle_, T())) {}
+	// Takes a new reference on `object`, which the engine already holds (a freshly constructed
+	// RefCounted needs init_ref() instead: see create_ref).
+	explicit Ref(const T &object) : held_(hold(object)) { take_reference(); }
+	Ref(const Ref &other) : held_(other.held_) { take_reference(); }
+	Ref(Ref &&other) noexcept : held_(std::exchange(other.held_, Held())) {}
 	Ref &operator=(Ref other) noexcept {
-		std::swap(handle_, other.handle_);
+		std::swap(held_, other.held_);
 		return *this;
 	}
 	~Ref() {
-		if (handle_ && detail::unreference(handle_.ptr())) {
-			api::object_destroy(handle_.ptr());
+		if (ptr() && detail::unreference(ptr())) {
+			api::object_destroy(ptr());
 		}
 	}
 	// Wraps a reference the caller already owns (what the engine hands back from a ptrcall).
 	static Ref adopt(GDExtensionObjectPtr owned) {
 		Ref ref;
-		ref.handle_ = T(owned);
+		if constexpr (OwnClass<T>) {
+			ref.held_ = instance_of<T>(owned);
+		} else {
+			ref.held_ = T(owned);
+		}
+		return ref;
+	}
+	// A new reference on an object someone else holds.
+	static Ref share(GDExtensionObjectPtr object) {
+		Ref ref = adopt(object);
+		ref.take_reference();
 		return ref;
 	}
 
-	T *operator->() { return &handle_; }
-	const T *operator->() const { return &handle_; }
-	const T &operator*() const { return handle_; }
-	GDExtensionObjectPtr ptr() const { return handle_.ptr(); }
-	bool is_valid() const { return static_cast<bool>(handle_); }
-	bool is_null() const { return !handle_; }
+	T *operator->() { return get(); }
+	const T *operator->() const { return get(); }
+	const T &operator*() const { return *get(); }
+	GDExtensionObjectPtr ptr() const { return get() ? get()->ptr() : nullptr; }
+	bool is_valid() const { return ptr() != nullptr; }
+	bool is_null() const { return ptr() == nullptr; }
 
 private:
-	T handle_;
+	static Held hold(const T &object) {
+		if constexpr (OwnClass<T>) {
+			return const_cast<T *>(&object);
+		} else {
+			return object;
+		}
+	}
+	T *get() const {
+		if constexpr (OwnClass<T>) {
+			return held_;
+		} else {
+			return const_cast<T *>(&held_);
+		}
+	}
+	void take_reference() {
+		if (ptr()) {
+			detail::reference(ptr());
+		}
+	}
+
+	Held held_{};
 };
 
 // The handle as a `To` if the object is one, else a null handle.
@@ -156,11 +194,15 @@ template <typename T> struct Traits<Ref<T>> {
 	using Storage = GDExtensionObjectPtr;
 	static Storage store(const Ref<T> &v) { return v.ptr(); }
 	// Takes a new reference: the Storage's owner keeps its own.
-	static Ref<T> load(Storage s) { return s ? Ref<T>(T(s)) : Ref<T>(); }
+	static Ref<T> load(Storage s) { return Ref<T>::share(s); }
 	static const StringName &class_name() { return T::get_class_static(); }
 };
 
 template <typename T> using Decayed = std::remove_cvref_t<T>;
+
+// The name Godot gives an enum, for the global enums generate.py wraps (Error, ...); null for the
+// others, which scripts see as plain ints.
+template <typename T> inline constexpr const char *enum_name = nullptr;
 
 template <typename T> Variant::Variant(const T &value) {
 	using Tr = Traits<T>;

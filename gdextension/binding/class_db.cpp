@@ -131,18 +131,36 @@ void keep(std::unique_ptr<MethodBinding> binding) {
 }
 
 void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExtensionClassCreateInstance2 create,
-		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification) {
+		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification,
+		GDExtensionClassValidateProperty validate) {
 	GDExtensionClassCreationInfo5 info{};
 	info.is_abstract = kind == ClassKind::Abstract;
 	info.is_exposed = true;
 	info.is_runtime = !runs_in_editor;
 	info.notification_func = notification;
+	info.validate_property_func = validate;
 	info.create_instance_func = create;
 	info.free_instance_func = free;
 	info.get_virtual_call_data_func = &get_virtual_call_data;
 	info.call_virtual_with_data_func = &call_virtual_with_data;
 	info.class_userdata = &cls;
 	api::classdb_register_extension_class5(api::library, cls.name.ptr(), cls.parent.ptr(), &info);
+}
+
+GDExtensionBool validate_property(GDExtensionPropertyInfo *property, const void *instance,
+		void (*validate)(const void *instance, PropertyInfo &property)) {
+	auto &hint_string = *static_cast<String *>(property->hint_string);
+	PropertyInfo info(static_cast<const StringName *>(property->name)->utf8().c_str(),
+			static_cast<PropertyHint>(property->hint), hint_string.utf8(), property->usage);
+	info.type = property->type;
+	info.class_name = static_cast<const StringName *>(property->class_name)->utf8();
+	validate(instance, info);
+	property->usage = info.usage;
+	property->hint = static_cast<uint32_t>(info.hint);
+	if (info.hint_string != hint_string.utf8()) {
+		hint_string = String(std::string_view(info.hint_string));
+	}
+	return true;
 }
 
 void register_method(ClassData &cls, const char *name, MethodBinding *binding, GDExtensionClassMethodCall call,

@@ -15,6 +15,7 @@
 //           b.signal("moved", {gd::arg<double>("distance")});
 //           b.override_virtual<&Foo::_process>(gd::Node::Virtuals::_process);
 //       }
+//       void _validate_property(gd::PropertyInfo &property) const; // optional: hide, make read-only
 //   };
 //   gd::register_class<Foo>();
 #pragma once
@@ -58,6 +59,10 @@ template <typename T> PropertyInfo arg(const char *name) {
 	if constexpr (std::is_same_v<Decayed<T>, Variant>) {
 		info.usage |= PROPERTY_USAGE_NIL_IS_VARIANT;
 	}
+	if constexpr (enum_name<Decayed<T>> != nullptr) {
+		info.class_name = enum_name<Decayed<T>>;
+		info.usage |= PROPERTY_USAGE_CLASS_IS_ENUM;
+	}
 	return info;
 }
 
@@ -96,7 +101,12 @@ void register_property(ClassData &cls, PropertyInfo info, const char *setter, co
 void register_group(ClassData &cls, const char *name, const char *prefix, bool subgroup);
 void register_signal(ClassData &cls, const char *name, const std::vector<PropertyInfo> &args);
 void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExtensionClassCreateInstance2 create,
-		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification);
+		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification,
+		GDExtensionClassValidateProperty validate);
+// Runs `validate` (a class's _validate_property) on a property the engine is about to list, and
+// hands back the usage, hint and hint string it leaves.
+GDExtensionBool validate_property(GDExtensionPropertyInfo *property, const void *instance,
+		void (*validate)(const void *instance, PropertyInfo &property));
 void notify_postinitialize(GDExtensionObjectPtr object);
 bool check_argument(const Variant &value, GDExtensionVariantType expected, int32_t index, GDExtensionCallError *error);
 
@@ -278,9 +288,14 @@ private:
 			static_cast<T *>(instance)->_notification(what);
 		}
 	}
+	// For a class with `void _validate_property(gd::PropertyInfo &property) const`, which changes
+	// how its properties are shown (hidden, read-only, ...) from its state, as Godot's own do.
+	static GDExtensionBool validate(GDExtensionClassInstancePtr instance, GDExtensionPropertyInfo *property) {
+		return detail::validate_property(property, instance,
+				[](const void *self, PropertyInfo &info) { static_cast<const T *>(self)->_validate_property(info); });
+	}
 };
 
-// The C++ instance of a Cadenza class behind an engine object, or null if the object is not a T.
 template <typename T> T *instance_of(GDExtensionObjectPtr object) {
 	if (!detail::cast_to(object, T::get_class_static())) {
 		return nullptr;
@@ -288,12 +303,11 @@ template <typename T> T *instance_of(GDExtensionObjectPtr object) {
 	return static_cast<T *>(api::object_get_instance_binding(object, api::library, &detail::own_instance_callbacks));
 }
 
-// A new RefCounted object of class `class_name` (an engine class or a Cadenza one), held through the
-// engine class handle `Handle` (for a Cadenza class, its engine parent; instance_of finds the C++).
-template <typename Handle> Ref<Handle> create_ref(const StringName &class_name) {
-	GDExtensionObjectPtr object = api::classdb_construct_object2(class_name.ptr());
+// A new RefCounted object of class T: an engine class or a Cadenza one.
+template <typename T> Ref<T> create_ref() {
+	GDExtensionObjectPtr object = api::classdb_construct_object2(T::get_class_static().ptr());
 	RefCounted(object).init_ref();
-	return Ref<Handle>::adopt(object);
+	return Ref<T>::adopt(object);
 }
 
 template <typename T> class ClassBinder {
@@ -362,8 +376,12 @@ private:
 // (live preview); others are placeholders in the editor.
 template <typename T> void register_class(ClassKind kind, bool runs_in_editor) {
 	detail::ClassData &cls = detail::add_class(T::class_name, T::EngineParent::get_class_static());
+	GDExtensionClassValidateProperty validate = nullptr;
+	if constexpr (requires(const T &t, PropertyInfo &p) { t._validate_property(p); }) {
+		validate = &T::validate;
+	}
 	detail::register_class(cls, kind, runs_in_editor, kind == ClassKind::Abstract ? &T::create_none : &T::create,
-			&T::destroy, &T::notify);
+			&T::destroy, &T::notify, validate);
 	ClassBinder<T> binder(cls);
 	T::bind_members(binder);
 }

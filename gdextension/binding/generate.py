@@ -231,7 +231,8 @@ class Generator:
         for name in self.config["global_enums"]:
             enum = self.global_enums[name]
             values = ",\n".join(f"\t{v['name']} = {v['value']}" for v in enum["values"])
-            out.append(f"enum {name} : int64_t {{\n{values}\n}};")
+            out.append(f"enum {name} : int64_t {{\n{values}\n}};\n"
+                       f"template <> inline constexpr const char *enum_name<{name}> = \"{name}\";")
         return out
 
     def write(self, out_dir):

@@ -23,14 +23,14 @@
 			</description>
 		</method>
 		<method name="load_text">
-			<return type="int" />
+			<return type="int" enum="Error" />
 			<param index="0" name="text" type="String" />
 			<description>
 				Replaces every parameter from a profile text (see [method to_text]). A text that is not a valid profile changes nothing, prints why in the Output panel (with the line) and returns [constant ERR_PARSE_ERROR].
 			</description>
 		</method>
 		<method name="preset" qualifiers="static">
-			<return type="Resource" />
+			<return type="GestureProfile" />
 			<param index="0" name="name" type="String" />
 			<description>
 				A new profile holding the preset [param name] (see [method get_preset_names]). For an unknown name prints an error and returns [code]null[/code].

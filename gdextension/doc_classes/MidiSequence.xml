@@ -51,7 +51,7 @@
 			</description>
 		</method>
 		<method name="load">
-			<return type="int" />
+			<return type="int" enum="Error" />
 			<param index="0" name="path" type="String" />
 			<description>
 				Reads the file at [param path] ([code]res://[/code], [code]user://[/code] or a file system path). Returns [constant OK], or [constant ERR_FILE_NOT_FOUND] for a missing file and [constant ERR_PARSE_ERROR] for one that is not a valid MIDI file, after printing why (with the byte where it goes wrong); the sequence is then empty.

@@ -31,7 +31,7 @@
 			</description>
 		</method>
 		<method name="start_bake">
-			<return type="RefCounted" />
+			<return type="GestureBake" />
 			<param index="0" name="music" type="RefCounted" />
 			<param index="1" name="fps" type="int" default="30" />
 			<description>
@@ -44,9 +44,9 @@
 			Maps the canonical joints (SkeletonProfileHumanoid names) to the skeleton's own bone names, for rigs named otherwise (Mixamo, Blender, ...). A joint the map leaves empty is looked up by its humanoid name.
 		</member>
 		<member name="bus" type="StringName" setter="set_bus" getter="get_bus" default="&amp;&quot;&quot;">
-			An audio bus to listen to live when no [member source] is set: whatever plays on it, a microphone, a game's music bus. The modifier adds an [AudioEffectCapture] at the end of the bus's effects while it listens (one for every modifier on that bus, since they share one analysis) and removes it when the last one stops; you never edit the bus yourself. Live audio cannot be analysed ahead, so the gestures follow it with the feature engine's latency (about 25 ms) less the output latency. The capture is added only in the running game, never in the editor, where it could be saved into the project's bus layout.
+			An audio bus to listen to live when no [member source] is set (the inspector shows it only then): whatever plays on it, a microphone, a game's music bus. The modifier adds an [AudioEffectCapture] at the end of the bus's effects while it listens (one for every modifier on that bus, since they share one analysis) and removes it when the last one stops; you never edit the bus yourself. Live audio cannot be analysed ahead, so the gestures follow it with the feature engine's latency (about 25 ms) less the output latency. The capture is added only in the running game, never in the editor, where it could be saved into the project's bus layout.
 		</member>
-		<member name="editor_preview" type="bool" setter="set_editor_preview" getter="get_editor_preview" default="true">
+		<member name="editor_preview" type="bool" setter="set_editor_preview" getter="is_editor_preview_enabled" default="true">
 			Move the skeleton in the editor while the [member source] player plays (press its Playing box), to tune the profile without running the game. Off: the editor shows the base pose.
 		</member>
 		<member name="expressiveness" type="float" setter="set_expressiveness" getter="get_expressiveness" default="1.0">
@@ -58,13 +58,13 @@
 		<member name="gesture_weights" type="Dictionary" setter="" getter="get_gesture_weights" default="{ &quot;arc_weight&quot;: 0.0, &quot;head_bob_weight&quot;: 1.0, &quot;lift_weight&quot;: 1.0, &quot;mix_expressiveness&quot;: 1.0, &quot;mix_head&quot;: 1.0, &quot;mix_learned&quot;: 0.3, &quot;mix_left_arm&quot;: 1.0, &quot;mix_procedural&quot;: 1.0, &quot;mix_right_arm&quot;: 1.0, &quot;mix_torso&quot;: 1.0, &quot;phrase_weight&quot;: 1.0, &quot;pitch_follow_weight&quot;: 1.0, &quot;pulse_weight&quot;: 1.0, &quot;shrug_weight&quot;: 1.0, &quot;sway_weight&quot;: 1.0 }">
 			The mix shares ([code]mix_learned[/code], [code]mix_procedural[/code], [code]mix_expressiveness[/code] with [member expressiveness] applied), region masks ([code]mix_head[/code], ...) and gesture weights ([code]head_bob_weight[/code], ...) the gestures use now, by [GestureProfile] property name. They glide to a changed profile over [member GestureProfile.mix_response_seconds], so this shows where they are on the way. Shown live in the inspector; never saved.
 		</member>
-		<member name="midi_input" type="bool" setter="set_midi_input" getter="get_midi_input" default="false">
+		<member name="midi_input" type="bool" setter="set_midi_input" getter="is_midi_input_enabled" default="false">
 			Listen to notes played live on a MIDI instrument ([InputEventMIDI], from every input [method OS.open_midi_inputs] opens): whenever the [member source] player is not playing, the notes' melody, dynamics, onsets and the beat found in their timing drive the gestures. For performers who play special MIDI instruments. Each event is timed when it reaches the modifier (an [InputEventMIDI] has no time stamp), to within a frame, and moves the bones in that frame; tempo and beats follow the playing as it speeds up, slows down, pauses and resumes. The sustain pedal (controller 64), All Notes Off (123) and All Sound Off (120) work as on an instrument, and a note held 20 s without its note-off is taken as lost. To play a MIDI file this way, use [MidiSequence] with [code]addons/cadenza/midi_file_player.gd[/code].
 		</member>
 		<member name="model" type="String" setter="set_model" getter="get_model" default="&quot;&quot;">
 			A learned gesture model ([code].onnx[/code], in Cadenza's model format: models/FORMAT.md in the repository) to mix with the procedural gestures, by [member GestureProfile.mix_learned]. It runs off the main thread: every modifier that uses the same model file shares one worker thread and one onnxruntime session, and their frames step together in one batched run. A file that cannot be used is reported once in the Output panel and as a configuration warning, and the procedural gestures carry on.
 		</member>
-		<member name="profile" type="Resource" setter="set_profile" getter="get_profile">
+		<member name="profile" type="GestureProfile" setter="set_profile" getter="get_profile">
 			The [GestureProfile] with every gesture's settings; the shipped presets are in [code]res://addons/cadenza/presets/[/code]. Without one, the [code]normal[/code] preset's values are used. Several characters can share one profile.
 		</member>
 		<member name="source" type="NodePath" setter="set_source" getter="get_source" default="NodePath(&quot;&quot;)">

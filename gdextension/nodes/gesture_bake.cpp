@@ -35,7 +35,7 @@ void GestureBake::start(Setup setup) {
 	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate_, setup.profile);
 	engine_->set_performance_length(length);
 
-	animation_ = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
+	animation_ = gd::create_ref<gd::Animation>();
 	animation_->set_length(static_cast<float>(length));
 	// Paths from the skeleton's scene root, as an AnimationPlayer there resolves them.
 	const gd::Skeleton3D &skeleton = setup.skeleton;

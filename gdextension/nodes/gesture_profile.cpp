@@ -90,14 +90,14 @@ double GestureProfile::get_parameter(int64_t index) const {
 	return fields[static_cast<size_t>(index)].read(values_);
 }
 
-gd::Ref<gd::Resource> GestureProfile::preset(const gd::String &name) {
+gd::Ref<GestureProfile> GestureProfile::preset(const gd::String &name) {
 	const auto values = gestures::preset(name.utf8());
 	if (!values) {
 		GD_ERROR("GestureProfile: no preset '" + name.utf8() + "' (" + gestures::preset_list() + ")");
 		return {};
 	}
-	auto profile = gd::create_ref<gd::Resource>(get_class_static());
-	gd::instance_of<GestureProfile>(profile.ptr())->set_values(*values);
+	auto profile = gd::create_ref<GestureProfile>();
+	profile->set_values(*values);
 	return profile;
 }
 

@@ -16,7 +16,7 @@ public:
 	void set_parameter(int64_t index, double value);
 	double get_parameter(int64_t index) const;
 	// A new profile holding a shipped preset; null (with an error) for an unknown name.
-	static gd::Ref<gd::Resource> preset(const gd::String &name);
+	static gd::Ref<GestureProfile> preset(const gd::String &name);
 	static gd::PackedStringArray get_preset_names();
 	// The property a profile field is exposed as: "section_name" (head_bob_weight).
 	static std::string property_name(const gestures::ProfileField &field);

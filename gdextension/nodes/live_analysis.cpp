@@ -42,7 +42,7 @@ std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, in
 		if (!analyzer) {
 			return nullptr;
 		}
-		auto capture = gd::create_ref<gd::AudioEffectCapture>(gd::AudioEffectCapture::get_class_static());
+		auto capture = gd::create_ref<gd::AudioEffectCapture>();
 		capture->set_buffer_length(static_cast<float>(capture_seconds));
 		audio.add_bus_effect(index, gd::Ref<gd::AudioEffect>(*capture));
 		return std::make_shared<LiveAnalysis>(std::move(analyzer), std::move(capture), bus);

@@ -71,7 +71,7 @@ gd::Ref<gd::InputEventMIDI> MidiSequence::get_event(int64_t index) const {
 		return {};
 	}
 	const midi::Event &event = file_.events[static_cast<size_t>(index)];
-	auto message = gd::create_ref<gd::InputEventMIDI>(gd::InputEventMIDI::get_class_static());
+	auto message = gd::create_ref<gd::InputEventMIDI>();
 	message->set_channel(event.channel);
 	// Fields as Godot's own MIDI driver fills them for each message.
 	switch (event.type) {

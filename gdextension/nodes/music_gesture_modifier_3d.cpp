@@ -2,8 +2,6 @@
 
 #include "binding/errors.h"
 #include "nodes/feature_dictionary.h"
-#include "nodes/gesture_bake.h"
-#include "nodes/gesture_profile.h"
 #include "nodes/midi_sequence.h"
 
 #include <algorithm>
@@ -65,7 +63,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("set_bus", &Self::set_bus, {"bus"});
 	b.method("get_bus", &Self::get_bus);
 	b.method("set_midi_input", &Self::set_midi_input, {"enabled"});
-	b.method("get_midi_input", &Self::get_midi_input);
+	b.method("is_midi_input_enabled", &Self::is_midi_input_enabled);
 	b.method("set_profile", &Self::set_profile, {"profile"});
 	b.method("get_profile", &Self::get_profile);
 	b.method("set_expressiveness", &Self::set_expressiveness, {"expressiveness"});
@@ -74,7 +72,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_bone_map", &Self::get_bone_map);
 	b.method("get_missing_bones", &Self::get_missing_bones);
 	b.method("set_editor_preview", &Self::set_editor_preview, {"enabled"});
-	b.method("get_editor_preview", &Self::get_editor_preview);
+	b.method("is_editor_preview_enabled", &Self::is_editor_preview_enabled);
 	b.method("get_features", &Self::get_features);
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
@@ -87,18 +85,18 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.property({"source", gd::PROPERTY_HINT_NODE_PATH_VALID_TYPES, "AudioStreamPlayer,AudioStreamPlayer3D"},
 			"set_source", "get_source");
 	b.property({"bus"}, "set_bus", "get_bus");
-	b.property({"midi_input"}, "set_midi_input", "get_midi_input");
+	b.property({"midi_input"}, "set_midi_input", "is_midi_input_enabled");
 	b.group("Model");
 	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
 	b.group("Mix");
 	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
 	// Every gesture's slider lives in the profile, so characters can share and swap them as resources.
 	b.group("Gestures");
-	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE, "GestureProfile"}, "set_profile", "get_profile");
+	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_profile", "get_profile");
 	b.group("Body");
 	b.property({"bone_map", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_bone_map", "get_bone_map");
 	b.group("Debug");
-	b.property({"editor_preview"}, "set_editor_preview", "get_editor_preview");
+	b.property({"editor_preview"}, "set_editor_preview", "is_editor_preview_enabled");
 	// Shown live in the inspector (which refreshes its values while the scene runs), never stored.
 	constexpr uint32_t shown = gd::PROPERTY_USAGE_EDITOR | gd::PROPERTY_USAGE_READ_ONLY;
 	b.property({"features", gd::PROPERTY_HINT_NONE, "", shown}, "", "get_features");
@@ -165,7 +163,11 @@ void MusicGestureModifier3D::load_model() {
 }
 
 void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
+	const bool had_source = !source_.is_empty();
 	source_ = source;
+	if (had_source != !source_.is_empty()) {
+		notify_property_list_changed(); // bus shows or hides
+	}
 	update_configuration_warnings();
 }
 
@@ -198,7 +200,7 @@ void MusicGestureModifier3D::set_midi_input(bool enabled) {
 	update_configuration_warnings();
 }
 
-bool MusicGestureModifier3D::get_midi_input() const {
+bool MusicGestureModifier3D::is_midi_input_enabled() const {
 	return static_cast<bool>(midi_);
 }
 
@@ -220,15 +222,11 @@ void MusicGestureModifier3D::_input(const gd::Ref<gd::InputEvent> &event) {
 	}
 }
 
-void MusicGestureModifier3D::set_profile(const gd::Ref<gd::Resource> &profile) {
-	if (profile.is_valid() && !gd::instance_of<GestureProfile>(profile.ptr())) {
-		GD_ERROR("MusicGestureModifier3D: profile must be a GestureProfile");
-		return;
-	}
+void MusicGestureModifier3D::set_profile(const gd::Ref<GestureProfile> &profile) {
 	profile_ = profile;
 }
 
-gd::Ref<gd::Resource> MusicGestureModifier3D::get_profile() const {
+gd::Ref<GestureProfile> MusicGestureModifier3D::get_profile() const {
 	return profile_;
 }
 
@@ -282,7 +280,7 @@ void MusicGestureModifier3D::set_editor_preview(bool enabled) {
 	editor_preview_ = enabled;
 }
 
-bool MusicGestureModifier3D::get_editor_preview() const {
+bool MusicGestureModifier3D::is_editor_preview_enabled() const {
 	return editor_preview_;
 }
 
@@ -299,8 +297,7 @@ void MusicGestureModifier3D::reset() {
 }
 
 gestures::GestureProfile MusicGestureModifier3D::effective_profile() const {
-	const auto *profile = gd::instance_of<GestureProfile>(profile_.ptr());
-	gestures::GestureProfile values = profile ? profile->values() : gestures::GestureProfile{};
+	gestures::GestureProfile values = profile_.is_valid() ? profile_->values() : gestures::GestureProfile{};
 	values.mix.expressiveness *= static_cast<float>(expressiveness_);
 	return values;
 }
@@ -378,6 +375,12 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 void MusicGestureModifier3D::_skeleton_changed(gd::Skeleton3D, gd::Skeleton3D) {
 	retarget_.unbind();
 	update_configuration_warnings();
+}
+
+void MusicGestureModifier3D::_validate_property(gd::PropertyInfo &property) const {
+	if (property.name == "bus" && !source_.is_empty()) {
+		property.usage &= ~gd::PROPERTY_USAGE_EDITOR;
+	}
 }
 
 void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
@@ -528,21 +531,20 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 			skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
 }
 
-gd::Ref<gd::RefCounted> MusicGestureModifier3D::start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps) {
+gd::Ref<GestureBake> MusicGestureModifier3D::start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps) {
 	return make_bake(music, fps, "start_bake");
 }
 
 gd::Ref<gd::Animation> MusicGestureModifier3D::bake_animation(const gd::Ref<gd::RefCounted> &music, int64_t fps) {
-	const gd::Ref<gd::RefCounted> bake = make_bake(music, fps, "bake_animation");
+	gd::Ref<GestureBake> bake = make_bake(music, fps, "bake_animation");
 	if (bake.is_null()) {
 		return {};
 	}
-	auto *baking = gd::instance_of<GestureBake>(bake.ptr());
-	baking->finish();
-	return baking->get_animation();
+	bake->finish();
+	return bake->get_animation();
 }
 
-gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
+gd::Ref<GestureBake> MusicGestureModifier3D::make_bake(
 		const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const {
 	const std::string context = std::string("MusicGestureModifier3D.") + method + ": ";
 	const auto skeleton = object_cast<gd::Skeleton3D>(get_parent());
@@ -569,8 +571,8 @@ gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
 		setup.frames = sequence->frames(frame_rate, false); // beats from the notes, as when played live
 		setup.length_seconds = sequence->get_duration();
 	}
-	auto bake = gd::create_ref<gd::RefCounted>(GestureBake::get_class_static());
-	gd::instance_of<GestureBake>(bake.ptr())->start(std::move(setup));
+	auto bake = gd::create_ref<GestureBake>();
+	bake->start(std::move(setup));
 	return bake;
 }
 

@@ -16,6 +16,8 @@
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/symbolic_analyzer.h"
 #include "core/model/model_worker.h"
+#include "nodes/gesture_bake.h"
+#include "nodes/gesture_profile.h"
 #include "nodes/live_analysis.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
@@ -36,9 +38,9 @@ public:
 	void set_bus(const gd::StringName &bus);
 	gd::StringName get_bus() const;
 	void set_midi_input(bool enabled);
-	bool get_midi_input() const;
-	void set_profile(const gd::Ref<gd::Resource> &profile);
-	gd::Ref<gd::Resource> get_profile() const;
+	bool is_midi_input_enabled() const;
+	void set_profile(const gd::Ref<GestureProfile> &profile);
+	gd::Ref<GestureProfile> get_profile() const;
 	void set_expressiveness(double value);
 	double get_expressiveness() const;
 	void set_bone_map(const gd::Ref<gd::BoneMap> &bone_map);
@@ -47,7 +49,7 @@ public:
 	// Canonical joints the skeleton lacks (empty when all 14 are mapped).
 	gd::PackedStringArray get_missing_bones() const;
 	void set_editor_preview(bool enabled);
-	bool get_editor_preview() const;
+	bool is_editor_preview_enabled() const;
 
 	// The latest feature frame the gestures stepped on, by channel name.
 	gd::Dictionary get_features() const;
@@ -62,13 +64,15 @@ public:
 	// bones' rests.
 	gd::Ref<gd::Animation> bake_animation(const gd::Ref<gd::RefCounted> &music, int64_t fps);
 	// The same bake, made a slice at a time by the returned GestureBake's process(), for progress.
-	gd::Ref<gd::RefCounted> start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps);
+	gd::Ref<GestureBake> start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps);
 
 	void _notification(int what);
 	void _input(const gd::Ref<gd::InputEvent> &event);
 	gd::PackedStringArray _get_configuration_warnings() const;
 	void _skeleton_changed(gd::Skeleton3D old_skeleton, gd::Skeleton3D new_skeleton);
 	void _process_modification_with_delta(double delta);
+	// Hides `bus` while a source is set: only the source's own bus is listened to then.
+	void _validate_property(gd::PropertyInfo &property) const;
 
 	static constexpr int64_t frame_rate = 100; // feature frames per second
 
@@ -88,7 +92,7 @@ private:
 	void load_model();
 	std::unique_ptr<model::GestureModel> read_model(std::string *error) const;
 	// A started GestureBake, or null after saying what is wrong (`method` names the caller).
-	gd::Ref<gd::RefCounted> make_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const;
+	gd::Ref<GestureBake> make_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const;
 
 	gd::String model_path_;
 	std::unique_ptr<model::ModelWorker> model_;
@@ -97,7 +101,7 @@ private:
 	gd::StringName bus_; // listened to when source_ is empty
 	bool has_bus_ = false;
 	std::unique_ptr<midi::SymbolicAnalyzer> midi_; // while midi_input is on
-	gd::Ref<gd::Resource> profile_;
+	gd::Ref<GestureProfile> profile_;
 	double expressiveness_ = 1.0;
 	bool editor_preview_ = true;
 	gd::Ref<gd::BoneMap> bone_map_;

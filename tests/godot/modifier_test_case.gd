@@ -19,7 +19,7 @@ func _humanoid() -> Skeleton3D:
 	return skeleton
 
 
-func _rigged(profile: Resource = null) -> MusicGestureModifier3D:
+func _rigged(profile: GestureProfile = null) -> MusicGestureModifier3D:
 	var skeleton := _humanoid()
 	var modifier := MusicGestureModifier3D.new()
 	modifier.profile = profile
@@ -29,8 +29,8 @@ func _rigged(profile: Resource = null) -> MusicGestureModifier3D:
 
 
 ## A profile with every gesture and breathing off, then `weights` turned on.
-func _only(weights: Dictionary) -> Resource:
-	var profile: Resource = GestureProfile.new()
+func _only(weights: Dictionary) -> GestureProfile:
+	var profile := GestureProfile.new()
 	for name in ["head_bob", "pulse", "sway", "lift", "pitch_follow", "phrase", "shrug"]:
 		profile.set(name + "_weight", 0.0)
 	profile.breathing_depth_degrees = 0.0

@@ -1,6 +1,14 @@
 extends "../godot_runner/test_case.gd"
 ## The binding, seen from a script: Cadenza's classes as the engine registered them. Nothing here
-## registers anything; every value comes from the extension's C++ side.
+## registers anything; every value comes from the extension's C++ side. That includes the script
+## API as GDScript's type checker and the inspector see it: Cadenza's own classes named in property
+## and method types, booleans read through is_ getters, and properties shown only while they mean
+## something (Godot's _validate_property).
+
+const ClickTrack := preload("click_track.gd")
+const CLASSES := [
+	"MusicGestureModifier3D", "GestureProfile", "GestureBake", "MidiSequence", "CadenzaHumanoid"
+]
 
 const JOINTS := [
 	"Hips",
@@ -25,6 +33,24 @@ func _property(object: Object, name: String) -> Dictionary:
 		if property.name == name:
 			return property
 	return {}
+
+
+func _method(cadenza_class: String, name: String) -> Dictionary:
+	for method in ClassDB.class_get_method_list(cadenza_class, true):
+		if method.name == name:
+			return method
+	return {}
+
+
+## Compiles `body` as the body of a function taking a modifier and music, as the editor would
+## check a script: OK, or the error the type checker gave (which it also reports).
+func _compile(body: String) -> Error:
+	var script := GDScript.new()
+	script.source_code = (
+		"extends RefCounted\n\n\nfunc run(modifier: MusicGestureModifier3D, music: AudioStream):\n"
+		+ body
+	)
+	return script.reload()
 
 
 ## The group and subgroup a property is listed under, as the inspector reads them.
@@ -297,3 +323,117 @@ func test_an_object_of_the_wrong_class_is_refused_not_reinterpreted():
 	expect_engine_error("set_bone_map")
 	modifier.call("set_bone_map", not_a_bone_map)
 	assert_null(modifier.bone_map, "the resource was not taken as a BoneMap")
+
+
+func test_the_profile_property_is_a_gesture_profile() -> void:
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	var profile := _property(modifier, "profile")
+	assert_eq(profile.type, TYPE_OBJECT)
+	assert_eq(profile.hint, PROPERTY_HINT_RESOURCE_TYPE)
+	assert_eq(profile.hint_string, "GestureProfile", "the inspector offers only GestureProfiles")
+	assert_eq(profile.class_name, &"GestureProfile")
+	assert_eq(_method("MusicGestureModifier3D", "get_profile").return.class_name, &"GestureProfile")
+	var setter_arg: Dictionary = _method("MusicGestureModifier3D", "set_profile").args[0]
+	assert_eq(setter_arg.class_name, &"GestureProfile")
+
+
+func test_methods_name_the_cadenza_classes_they_return() -> void:
+	assert_eq(_method("MusicGestureModifier3D", "start_bake").return.class_name, &"GestureBake")
+	assert_eq(_method("MusicGestureModifier3D", "bake_animation").return.class_name, &"Animation")
+	assert_eq(_method("GestureProfile", "preset").return.class_name, &"GestureProfile")
+	var preset: GestureProfile = GestureProfile.preset("rhythmic")
+	assert_true(preset is GestureProfile)
+
+
+func test_typed_scripts_use_the_bake_and_the_profile() -> void:
+	var skeleton := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(skeleton)
+	var modifier := MusicGestureModifier3D.new()
+	skeleton.add_child(modifier)
+	add_child_autofree(skeleton)
+	modifier.profile = GestureProfile.preset("normal")
+	var profile: GestureProfile = modifier.profile
+	assert_almost_eq(profile.head_bob_weight, GestureProfile.preset("normal").head_bob_weight, 1e-6)
+	var bake: GestureBake = modifier.start_bake(ClickTrack.make(120.0, 1.0), 30)
+	bake.finish()
+	assert_true(bake.is_finished())
+	assert_not_null(bake.get_animation())
+
+
+func test_the_type_checker_accepts_the_right_classes() -> void:
+	var body := (
+		"\tvar bake: GestureBake = modifier.start_bake(music, 30)\n"
+		+ "\tvar profile: GestureProfile = modifier.profile\n"
+		+ '\tmodifier.profile = GestureProfile.preset("normal")\n'
+		+ "\treturn [bake.get_progress(), profile.to_text()]\n"
+	)
+	assert_eq(_compile(body), OK)
+
+
+func test_the_type_checker_refuses_the_wrong_classes() -> void:
+	# Each would compile against the untyped API (RefCounted, Resource): a downcast is allowed.
+	expect_engine_error(
+		'value of type GestureBake to variable "wrong" with specified type Animation'
+	)
+	assert_eq(
+		_compile("\tvar wrong: Animation = modifier.start_bake(music)\n\treturn wrong\n"),
+		ERR_PARSE_ERROR
+	)
+	expect_engine_error(
+		'value of type GestureProfile to variable "wrong" with specified type AudioStream'
+	)
+	assert_eq(
+		_compile("\tvar wrong: AudioStream = modifier.profile\n\treturn wrong\n"), ERR_PARSE_ERROR
+	)
+	expect_engine_error(
+		'Value of type "Animation" cannot be assigned to a variable of type "GestureProfile"'
+	)
+	assert_eq(_compile("\tmodifier.profile = Animation.new()\n"), ERR_PARSE_ERROR)
+
+
+func test_a_resource_that_is_no_profile_is_refused() -> void:
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	var profile := GestureProfile.new()
+	modifier.profile = profile
+	expect_engine_error("set_profile")
+	modifier.call("set_profile", Animation.new())
+	assert_eq(modifier.profile, profile, "kept")
+
+
+func test_boolean_properties_are_read_through_is_getters() -> void:
+	var found := 0
+	for cadenza_class in CLASSES:
+		for property in ClassDB.class_get_property_list(cadenza_class, true):
+			if property.type == TYPE_BOOL:
+				found += 1
+				var getter := ClassDB.class_get_property_getter(cadenza_class, property.name)
+				assert_true(
+					getter.begins_with("is_"), "%s.%s: %s" % [cadenza_class, property.name, getter]
+				)
+	assert_eq(found, 2, "midi_input and editor_preview")
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	modifier.midi_input = true
+	assert_true(modifier.is_midi_input_enabled())
+	modifier.editor_preview = false
+	assert_false(modifier.is_editor_preview_enabled())
+
+
+func test_bus_is_hidden_while_a_source_is_set() -> void:
+	var modifier := autofree(MusicGestureModifier3D.new()) as MusicGestureModifier3D
+	var changes := [0]
+	modifier.property_list_changed.connect(func(): changes[0] += 1)
+	modifier.bus = &"Music"
+	assert_ne(_property(modifier, "bus").usage & PROPERTY_USAGE_EDITOR, 0, "shown without a source")
+	modifier.source = NodePath("../Player")
+	var hidden := _property(modifier, "bus")
+	assert_eq(hidden.usage & PROPERTY_USAGE_EDITOR, 0, "hidden while a source is set")
+	assert_ne(hidden.usage & PROPERTY_USAGE_STORAGE, 0, "still saved")
+	assert_eq(modifier.bus, &"Music", "and kept")
+	assert_eq(changes[0], 1, "the inspector is told")
+	modifier.source = NodePath("../OtherPlayer")
+	assert_eq(changes[0], 1, "another source: nothing to show or hide")
+	modifier.source = NodePath()
+	assert_ne(_property(modifier, "bus").usage & PROPERTY_USAGE_EDITOR, 0, "shown again")
+	assert_eq(changes[0], 2)
+	for other in ["source", "midi_input", "model", "profile"]:
+		assert_ne(_property(modifier, other).usage & PROPERTY_USAGE_EDITOR, 0, other)

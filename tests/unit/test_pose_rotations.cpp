@@ -44,6 +44,19 @@ TEST_CASE("the reference pose itself needs no rotation") {
 	}
 }
 
+TEST_CASE("a pose with joints on top of each other gives finite rotations") {
+	// What a model predicting all zeros gives (found by tests/fuzz/fuzz_model.cpp): no bone has a
+	// direction, the shoulder line included.
+	body::Positions collapsed{};
+	for (const body::Positions &pose : {collapsed, rest()}) {
+		for (const body::Positions &reference : {rest(), collapsed}) {
+			for (const Quat &q : body::pose_rotations(reference, pose)) {
+				CHECK((std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w)));
+			}
+		}
+	}
+}
+
 TEST_CASE("rotations recovered from a posed body reproduce every bone's direction") {
 	std::mt19937 rng(11);
 	std::uniform_real_distribution<float> angle(-0.6f, 0.6f);

@@ -21,6 +21,9 @@ Vec3 at(const Positions &p, Joint j) {
 // exactly, then b0 as near b as that allows.
 Quat frame_rotation(Vec3 a0, Vec3 b0, Vec3 a, Vec3 b) {
 	const Quat swing = Quat::between(a0, a);
+	if (a.length() < 1e-6f) { // no aim to turn about (a pose with joints on top of each other)
+		return swing;
+	}
 	const Vec3 b_swung = swing.rotate(b0);
 	const Vec3 axis = a * (1.0f / a.length());
 	// Both side vectors with their components along the aim axis removed.

@@ -7,7 +7,9 @@ namespace cadenza::features {
 
 namespace {
 
-constexpr int64_t block_frames = 4096; // read from the file at a time
+// Read from the file at a time: as many frames as fit, one at least. In bytes, so a header claiming
+// 65535 channels cannot make the buffers take a gigabyte.
+constexpr int64_t block_bytes = 1 << 16;
 
 uint32_t little_endian(const unsigned char *p, int bytes) {
 	uint32_t value = 0;
@@ -66,8 +68,9 @@ std::unique_ptr<WavSource> WavSource::open(const std::string &path) {
 				return nullptr;
 			}
 			source->declared_frames_ = source->left_ = size / block_align;
-			source->raw_.resize(static_cast<size_t>(block_frames * block_align));
-			source->interleaved_.resize(static_cast<size_t>(block_frames * source->channels_));
+			source->block_frames_ = std::max<int64_t>(1, block_bytes / block_align);
+			source->raw_.resize(static_cast<size_t>(source->block_frames_ * block_align));
+			source->interleaved_.resize(static_cast<size_t>(source->block_frames_ * source->channels_));
 			return source;
 		} else if (std::fseek(f, size + (size & 1), SEEK_CUR) != 0) {
 			return nullptr;
@@ -85,7 +88,7 @@ WavSource::~WavSource() {
 int64_t WavSource::read(float *mono, int64_t count) {
 	int64_t done = 0;
 	while (done < count && left_ > 0) {
-		const int64_t want = std::min({count - done, left_, block_frames});
+		const int64_t want = std::min({count - done, left_, block_frames_});
 		const size_t frame_bytes = static_cast<size_t>(channels_ * bytes_);
 		const auto got = static_cast<int64_t>(std::fread(raw_.data(), frame_bytes, static_cast<size_t>(want), file_));
 		if (got == 0) {

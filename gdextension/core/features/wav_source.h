@@ -32,6 +32,7 @@ private:
 
 	std::FILE *file_ = nullptr;
 	int64_t sample_rate_ = 0, declared_frames_ = 0, left_ = 0; // left_: frames not yet read
+	int64_t block_frames_ = 0;								   // read from the file at a time
 	int channels_ = 0, bytes_ = 0;							   // per sample
 	Encoding encoding_ = Encoding::SignedInt;
 	std::vector<unsigned char> raw_;

@@ -261,6 +261,12 @@ std::shared_ptr<Loaded> open_session(const void *data, size_t size, std::string 
 				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
 							"') is not a finite number");
 			}
+			// The bound its predictions are held to: beyond it, it is no body (and its bones overflow).
+			if (std::abs(*value) > GestureModel::joint_bound) {
+				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
+							"') is more than " + std::to_string(static_cast<int>(GestureModel::joint_bound)) +
+							" m from the hips");
+			}
 			float *joint = &info.rest_pose[i / 3].x;
 			joint[i % 3] = static_cast<float>(*value);
 		}

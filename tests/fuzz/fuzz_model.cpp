@@ -139,7 +139,7 @@ Message float_tensor(Input &in, const char *name, std::vector<int64_t> dims) {
 	tensor.integer(2, float_type).text(8, name);
 	std::string raw;
 	for (int64_t i = 0; i < count; ++i) {
-		const float value = in.byte() < 32 ? in.number() : 0.01f * static_cast<float>(i % 7);
+		const float value = in.byte() >= 224 ? in.number() : 0.01f * static_cast<float>(i % 7);
 		raw.append(reinterpret_cast<const char *>(&value), 4);
 	}
 	return tensor.text(9, raw);
@@ -238,7 +238,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 	for (int step = 0; step < 4; ++step) {
 		for (auto &frame : frames) {
 			for (float &value : frame.values) {
-				value = in.byte() < 16 ? in.number() : 0.1f * static_cast<float>(step);
+				value = in.byte() >= 240 ? in.number() : 0.1f * static_cast<float>(step);
 			}
 		}
 		std::vector<bool> sound_before;

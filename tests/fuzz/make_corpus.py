@@ -16,9 +16,10 @@ CORPUS = Path(__file__).resolve().parent / "corpus"
 
 
 def model_seeds():
-    """fuzz_model reads its input as choices, zeros meaning "as the format says" (and weights of 0);
-    after the three sizes come 42 bytes per channel and 43 more for the weights, then the four
-    tensors' types. These pick a few shapes of a valid model and a few of the faults the checks are for."""
+    """fuzz_model reads its input as choices, zeros meaning "as the format says": after the three
+    sizes come 42 bytes per channel and 43 more for the weights (224 or more: the next four bytes
+    are the weight, as a float), then the four tensors' types. These pick a few shapes of a valid
+    model and a few of the faults the checks are for."""
     nan = struct.pack(">f", math.nan)
     return {
         # 1 channel, state 1, one character: a model that follows the format.
@@ -26,7 +27,7 @@ def model_seeds():
         # 3 channels, state 5, three characters.
         "three_characters": bytes([2, 4, 2]) + bytes(64),
         # The first weight NaN (a byte under 32 takes the next four as a float).
-        "nan_weight": bytes([1, 2, 1, 0]) + nan + bytes(64),
+        "nan_weight": bytes([1, 2, 1, 224]) + nan + bytes(64),
         # Every joint of the rest pose at the hips.
         "rest_pose_collapsed": bytes([0, 0, 0]) + bytes(85 + 12) + bytes([210]) + bytes(16),
         # The features input with a dimension of 2^40.

@@ -29,7 +29,8 @@ std::pair<int64_t, int64_t> find_effect(gd::AudioServer audio, GDExtensionObject
 std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, int64_t frame_rate, std::string *error) {
 	static SharedRegistry<std::pair<std::string, int64_t>, LiveAnalysis> analyses;
 	const std::string name = bus.utf8();
-	return analyses.get({name, frame_rate}, [&]() -> std::shared_ptr<LiveAnalysis> {
+	const auto on_its_bus = [](const LiveAnalysis &analysis) { return analysis.on_its_bus(); };
+	return analyses.get({name, frame_rate}, on_its_bus, [&]() -> std::shared_ptr<LiveAnalysis> {
 		gd::AudioServer audio = gd::AudioServer::singleton();
 		const int64_t index = audio.get_bus_index(bus);
 		if (index < 0) {
@@ -47,6 +48,17 @@ std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, in
 		audio.add_bus_effect(index, gd::Ref<gd::AudioEffect>(*capture));
 		return std::make_shared<LiveAnalysis>(std::move(analyzer), std::move(capture), bus);
 	});
+}
+
+bool LiveAnalysis::on_its_bus() const {
+	gd::AudioServer audio = gd::AudioServer::singleton();
+	const int64_t bus = audio.get_bus_index(bus_);
+	for (int64_t effect = 0; bus >= 0 && effect < audio.get_bus_effect_count(bus); ++effect) {
+		if (audio.get_bus_effect(bus, effect).ptr() == capture_.ptr()) {
+			return true;
+		}
+	}
+	return false;
 }
 
 LiveAnalysis::LiveAnalysis(std::unique_ptr<features::AudioAnalyzer> analyzer, gd::Ref<gd::AudioEffectCapture> capture,

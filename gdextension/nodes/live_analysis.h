@@ -24,7 +24,7 @@ class LiveAnalysis final : public FrameSource {
 public:
 	// The analysis of `bus` that every modifier listening to it shares (one feature engine per bus,
 	// however many characters): made on first use, freed, capture removed, with its last user.
-	// Null, with a message, when there is no such bus.
+	// Null, with a message, when there is no such bus. An analysis no longer on_its_bus() is not shared.
 	static std::shared_ptr<LiveAnalysis> shared(const gd::StringName &bus, int64_t frame_rate, std::string *error);
 
 	LiveAnalysis(std::unique_ptr<features::AudioAnalyzer> analyzer, gd::Ref<gd::AudioEffectCapture> capture,
@@ -34,6 +34,9 @@ public:
 	LiveAnalysis &operator=(const LiveAnalysis &) = delete;
 
 	const gd::StringName &bus() const { return bus_; }
+	// False once the capture no longer sits on a bus of that name (the bus was renamed or removed):
+	// then the analysis hears another bus, or none. Main thread; cheap enough for every frame.
+	bool on_its_bus() const;
 	// Where on the frames' clock the listener is now: the audio mixed into the bus so far, plus the
 	// time since the last mix, minus the output latency. Main thread.
 	double heard_seconds() const;

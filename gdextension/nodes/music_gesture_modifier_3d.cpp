@@ -1,6 +1,7 @@
 #include "nodes/music_gesture_modifier_3d.h"
 
 #include "binding/errors.h"
+#include "core/model/onnxruntime_library.h"
 #include "nodes/feature_dictionary.h"
 #include "nodes/gesture_bake.h"
 #include "nodes/gesture_profile.h"
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace cadenza {
 
@@ -158,7 +160,12 @@ void MusicGestureModifier3D::load_model() {
 	auto model = read_model(&error);
 	if (!model) {
 		model_problem_ = error;
-		GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + error);
+		// Without onnxruntime no model loads: said once, not for every character (each one's
+		// configuration warning still says it).
+		static bool said_without_runtime = false; // main thread only
+		if (model::onnxruntime(nullptr) || !std::exchange(said_without_runtime, true)) {
+			GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + error);
+		}
 		return;
 	}
 	model_ = std::make_unique<model::ModelWorker>(std::move(model));
@@ -427,7 +434,9 @@ const LiveAnalysis *MusicGestureModifier3D::listen_live(const gd::StringName *bu
 		live_.reset();
 		return nullptr;
 	}
-	if (live_ && live_->bus() == *bus) {
+	// A bus renamed (or removed) while listened to: the analysis hears another bus or none; the
+	// bus of this name is looked for anew, and its absence said.
+	if (live_ && live_->bus() == *bus && live_->on_its_bus()) {
 		return live_.get();
 	}
 	live_.reset();
@@ -561,10 +570,15 @@ gd::Ref<gd::RefCounted> MusicGestureModifier3D::make_bake(
 		GD_ERROR(context + "fps must be 1 to 1000, not " + std::to_string(fps));
 		return {};
 	}
-	std::string model_error;
-	GestureBake::Setup setup{skeleton, bone_map_, effective_profile(),
-			model_problem_.empty() && model_path_.length() > 0 ? read_model(&model_error) : nullptr, stream, {}, 0.0,
-			fps, frame_rate};
+	// The model as it was loaded, not the file as it is now: a file rewritten, cut short or deleted
+	// since changes nothing until `model` is set again.
+	std::unique_ptr<model::GestureModel> bake_model;
+	if (model_ && model_problem_.empty()) {
+		std::string model_error;
+		bake_model = model::GestureModel::load_memory(model_->bytes().data(), model_->bytes().size(), &model_error);
+	}
+	GestureBake::Setup setup{
+			skeleton, bone_map_, effective_profile(), std::move(bake_model), stream, {}, 0.0, fps, frame_rate};
 	if (sequence) {
 		setup.frames = sequence->frames(frame_rate, false); // beats from the notes, as when played live
 		setup.length_seconds = sequence->get_duration();

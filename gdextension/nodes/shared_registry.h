@@ -11,12 +11,13 @@ namespace cadenza {
 
 template <typename Key, typename T> class SharedRegistry {
 public:
-	// The object for `key` while anything holds it, else what make() returns (kept unless null).
-	template <typename Make> std::shared_ptr<T> get(const Key &key, Make &&make) {
+	// The object for `key` while anything holds it and `usable` accepts it, else what make() returns
+	// (kept unless null; one found unusable stays with those holding it, and is no longer shared).
+	template <typename Usable, typename Make> std::shared_ptr<T> get(const Key &key, Usable &&usable, Make &&make) {
 		const std::lock_guard lock(mutex_);
 		std::erase_if(objects_, [](const auto &entry) { return entry.second.expired(); });
 		if (const auto found = objects_.find(key); found != objects_.end()) {
-			if (auto existing = found->second.lock()) {
+			if (auto existing = found->second.lock(); existing && usable(*existing)) {
 				return existing;
 			}
 		}
@@ -25,6 +26,9 @@ public:
 			objects_[key] = made;
 		}
 		return made;
+	}
+	template <typename Make> std::shared_ptr<T> get(const Key &key, Make &&make) {
+		return get(key, [](const T &) { return true; }, make);
 	}
 
 private:

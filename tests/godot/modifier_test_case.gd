@@ -37,3 +37,47 @@ func _only(weights: Dictionary) -> Resource:
 	for name in weights:
 		profile.set(name, weights[name])
 	return profile
+
+
+func _track(animation: Animation, bone: String) -> int:
+	for t in animation.get_track_count():
+		if str(animation.track_get_path(t)).ends_with(":" + bone):
+			if animation.track_get_type(t) == Animation.TYPE_ROTATION_3D:
+				return t
+	return -1
+
+
+## Angle of each key of a rotation track away from the bone's rest rotation.
+func _angles(animation: Animation, skeleton: Skeleton3D, bone: String) -> PackedFloat64Array:
+	var track := _track(animation, bone)
+	var rest := skeleton.get_bone_rest(skeleton.find_bone(bone)).basis.get_rotation_quaternion()
+	var angles := PackedFloat64Array()
+	for k in animation.track_get_key_count(track):
+		var key: Quaternion = animation.track_get_key_value(track, k)
+		angles.append((rest.inverse() * key).get_angle())
+	return angles
+
+
+func _motion(animation: Animation, skeleton: Skeleton3D) -> float:
+	var total := 0.0
+	for bone in ["Spine", "Chest", "Neck", "Head", "LeftShoulder", "RightShoulder"]:
+		var angles := _angles(animation, skeleton, bone)
+		for k in range(1, angles.size()):
+			total += absf(angles[k] - angles[k - 1])
+	return total
+
+
+func _same_keys(first: Animation, second: Animation) -> bool:
+	if first.get_track_count() != second.get_track_count():
+		return false
+	for t in first.get_track_count():
+		if first.track_get_key_count(t) != second.track_get_key_count(t):
+			return false
+		for k in first.track_get_key_count(t):
+			if first.track_get_key_value(t, k) != second.track_get_key_value(t, k):
+				return false
+	return true
+
+
+func _test_model(name: String) -> String:
+	return ProjectSettings.globalize_path("res://").path_join("../tests/unit/data/models/" + name)

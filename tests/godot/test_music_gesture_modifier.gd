@@ -5,34 +5,6 @@ extends "modifier_test_case.gd"
 const Bake := preload("res://addons/cadenza/bake.gd")
 
 
-func _track(animation: Animation, bone: String) -> int:
-	for t in animation.get_track_count():
-		if str(animation.track_get_path(t)).ends_with(":" + bone):
-			if animation.track_get_type(t) == Animation.TYPE_ROTATION_3D:
-				return t
-	return -1
-
-
-## Angle of each key of a rotation track away from the bone's rest rotation.
-func _angles(animation: Animation, skeleton: Skeleton3D, bone: String) -> PackedFloat64Array:
-	var track := _track(animation, bone)
-	var rest := skeleton.get_bone_rest(skeleton.find_bone(bone)).basis.get_rotation_quaternion()
-	var angles := PackedFloat64Array()
-	for k in animation.track_get_key_count(track):
-		var key: Quaternion = animation.track_get_key_value(track, k)
-		angles.append((rest.inverse() * key).get_angle())
-	return angles
-
-
-func _motion(animation: Animation, skeleton: Skeleton3D) -> float:
-	var total := 0.0
-	for bone in ["Spine", "Chest", "Neck", "Head", "LeftShoulder", "RightShoulder"]:
-		var angles := _angles(animation, skeleton, bone)
-		for k in range(1, angles.size()):
-			total += absf(angles[k] - angles[k - 1])
-	return total
-
-
 func test_bake_gives_a_track_per_mapped_bone_and_the_same_keys_every_time() -> void:
 	var modifier := _rigged()
 	var first: Animation = modifier.bake_animation(_clicks, 30)
@@ -42,18 +14,6 @@ func test_bake_gives_a_track_per_mapped_bone_and_the_same_keys_every_time() -> v
 	for t in first.get_track_count():
 		assert_eq(first.track_get_key_count(t), int(SECONDS * 30) + 1)
 	assert_true(_same_keys(modifier.bake_animation(_clicks, 30), first), "the same keys")
-
-
-func _same_keys(first: Animation, second: Animation) -> bool:
-	if first.get_track_count() != second.get_track_count():
-		return false
-	for t in first.get_track_count():
-		if first.track_get_key_count(t) != second.track_get_key_count(t):
-			return false
-		for k in first.track_get_key_count(t):
-			if first.track_get_key_value(t, k) != second.track_get_key_value(t, k):
-				return false
-	return true
 
 
 func test_a_bake_in_slices_shows_progress_and_bakes_the_same_keys() -> void:
@@ -306,10 +266,6 @@ func test_bake_refuses_what_it_cannot_bake() -> void:
 	expect_engine_error("must be a child of a Skeleton3D")
 	assert_null(loose.bake_animation(_clicks, 30))
 	loose.free()
-
-
-func _test_model(name: String) -> String:
-	return ProjectSettings.globalize_path("res://").path_join("../tests/unit/data/models/" + name)
 
 
 func test_a_learned_model_joins_the_mix() -> void:

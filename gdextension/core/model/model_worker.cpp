@@ -149,6 +149,10 @@ const ModelInfo &ModelWorker::info() const {
 	return batch_->model().info();
 }
 
+const std::string &ModelWorker::bytes() const {
+	return batch_->model().bytes();
+}
+
 int ModelWorker::batch_size() const {
 	return batch_->size();
 }

@@ -35,6 +35,8 @@ public:
 	ModelWorker &operator=(const ModelWorker &) = delete;
 
 	const ModelInfo &info() const;
+	// The model file's bytes as they were loaded (another GestureModel of them shares the session).
+	const std::string &bytes() const;
 	// Queues a frame; false if this character is `capacity` frames behind (the frame is dropped).
 	bool push(const features::Frame &frame);
 	// The newest prediction since the last call, if there is one.

@@ -112,9 +112,12 @@ const OrtApi *onnxruntime(std::string *error) {
 		if (!get_api_base) {
 			return;
 		}
-		const OrtApi *found = get_api_base()->GetApi(ORT_API_VERSION);
+		const OrtApiBase *base = get_api_base();
+		const OrtApi *found = base->GetApi(ORT_API_VERSION);
 		if (!found) {
-			problem = "the onnxruntime beside this module is older than the API this build needs (version " +
+			// An older onnxruntime knows no newer API version than its own.
+			problem = std::string("onnxruntime ") + base->GetVersionString() +
+					  " beside this module is older than the API this build needs (version " +
 					  std::to_string(ORT_API_VERSION) + ")";
 			return;
 		}

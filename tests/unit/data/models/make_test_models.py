@@ -6,7 +6,9 @@
 They are made with onnx's helper, not trained: `linear.onnx` follows models/FORMAT.md with known
 arithmetic, row by row of the batch (joints = rest pose + features x W + sum(state) / 10, state_out
 = state / 2 + [features, 1]) so a test can check every number, and each other file breaks one rule
-of the format. The files are committed;
+of the format, or (`loud_nan.onnx`, `loud_huge.onnx`) computes as `linear.onnx` except that a row
+whose rms is above 0.05 predicts NaN or 1e30 for every joint: a model that fails for some
+characters of a batch only. The files are committed;
 tests/python/test_test_models.py checks that this script still makes exactly them.
 """
 
@@ -26,12 +28,16 @@ SCHEMA = int(re.search(r"schema_version = (\d+);", (Path(__file__).resolve().par
                        "features" / "feature_schema.h").read_text()).group(1))
 REST_POSE = np.round(np.linspace(-0.5, 0.5, 42), 4)
 # W[i][k] = sin(42 i + k) / 10, to 3 decimals: joints move in different directions, so bones turn.
+# The rms above which loud_nan.onnx and loud_huge.onnx break down (a click track at full scale
+# reaches 0.2; the same at a twentieth stays under 0.02).
+LOUD = 0.05
 WEIGHTS = np.round(np.sin(np.arange(84, dtype=np.float64)).reshape(2, 42) / 10.0, 3).astype(np.float32)
 
 
 def model(name="linear", features=("features", ["N", 2]), state=("state", ["N", 3]), joints=("joints", ["N", 42]),
-          state_out=("state_out", ["N", 3]), metadata=None, poison=False, feedback=True):
-    """feedback=False: state_out = state / 2 alone, which fits any state width."""
+          state_out=("state_out", ["N", 3]), metadata=None, poison=False, feedback=True, outburst=None):
+    """feedback=False: state_out = state / 2 alone, which fits any state width. outburst: what every
+    joint of a row whose rms (the first channel) is above LOUD becomes."""
     meta = {
         "cadenza.format": "2",
         "cadenza.schema_version": str(SCHEMA),
@@ -52,13 +58,20 @@ def model(name="linear", features=("features", ["N", 2]), state=("state", ["N", 
         helper.make_node("ReduceSum", [state[0], "rows"], ["total"], keepdims=1),
         helper.make_node("Mul", ["total", "tenth"], ["drift"]),
         helper.make_node("Add", ["placed", "drift"], ["posed"]),
-        helper.make_node("Div" if poison else "Identity", ["posed", "zero"] if poison else ["posed"], [joints[0]]),
+        helper.make_node("Div" if poison else "Identity", ["posed", "zero"] if poison else ["posed"],
+                         ["sound" if outburst is not None else joints[0]]),
         helper.make_node("Mul", [state[0], "half"], ["halved"]),
         helper.make_node("MatMul", [features[0], "widen"], ["widened"]),
         helper.make_node("Add", ["widened", "one"], ["fed"]),  # [features, 1] in every row
         helper.make_node("Add", ["halved", "fed"], [state_out[0]]) if feedback else
         helper.make_node("Identity", ["halved"], [state_out[0]]),
     ]
+    if outburst is not None:
+        nodes += [
+            helper.make_node("Slice", [features[0], "first", "second", "columns"], ["rms"]),
+            helper.make_node("Greater", ["rms", "loud"], ["too_loud"]),
+            helper.make_node("Where", ["too_loud", "outburst", "sound"], [joints[0]]),
+        ]
     initializers = [
         numpy_helper.from_array(np.ascontiguousarray(WEIGHTS[:, :width]), "weights"),
         numpy_helper.from_array(REST_POSE[:width].astype(np.float32).reshape(1, width), "rest"),
@@ -69,6 +82,14 @@ def model(name="linear", features=("features", ["N", 2]), state=("state", ["N", 
         numpy_helper.from_array(np.array([[0, 0, 1]], np.float32), "one"),
         numpy_helper.from_array(np.array([1], np.int64), "rows"),
     ]
+    if outburst is not None:
+        initializers += [
+            numpy_helper.from_array(np.array([0], np.int64), "first"),
+            numpy_helper.from_array(np.array([1], np.int64), "second"),
+            numpy_helper.from_array(np.array([1], np.int64), "columns"),
+            numpy_helper.from_array(np.array([LOUD], np.float32), "loud"),
+            numpy_helper.from_array(np.array([outburst], np.float32), "outburst"),
+        ]
     graph = helper.make_graph(
         nodes, name,
         [helper.make_tensor_value_info(n, TensorProto.FLOAT, s) for n, s in (features, state)],
@@ -85,6 +106,8 @@ def models():
     return {
         "linear.onnx": model(),
         "poisoned.onnx": model("poisoned", poison=True),
+        "loud_nan.onnx": model("loud_nan", outburst=np.nan),
+        "loud_huge.onnx": model("loud_huge", outburst=1e30),
         "misnamed.onnx": model("misnamed", features=("x", [1, 2])),
         "unbatched.onnx": model("unbatched", features=("features", [1, 2])),
         "format1.onnx": model("format1", metadata={"cadenza.format": "1"}),

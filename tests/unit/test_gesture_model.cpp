@@ -326,6 +326,8 @@ TEST_CASE("models that break the format are refused with the rule they break") {
 					.find("trained on feature schema " + std::to_string(features::schema_version + 1)) !=
 			std::string::npos);
 	CHECK(refusal("shuffled_joints.onnx").find("14 canonical joints in order") != std::string::npos);
+	CHECK(refusal("far_rest_pose.onnx").find("cadenza.rest_pose number 1 ('1e30') is more than 4 m from the hips") !=
+			std::string::npos);
 	CHECK(refusal("missing.onnx").find("cannot open") != std::string::npos);
 }
 

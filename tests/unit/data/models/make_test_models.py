@@ -118,6 +118,7 @@ def models():
         "unknown_channel.onnx": model("unknown_channel", metadata={"cadenza.channels": "rms,loudnesss"}),
         "future_schema.onnx": model("future_schema", metadata={"cadenza.schema_version": str(SCHEMA + 1)}),
         "shuffled_joints.onnx": model("shuffled", metadata={"cadenza.joints": JOINTS.replace("Neck,Head", "Head,Neck")}),
+        "far_rest_pose.onnx": model("far_rest_pose", metadata={"cadenza.rest_pose": ",".join(["1e30"] + ["0"] * 41)}),
     }
 
 

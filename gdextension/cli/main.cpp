@@ -6,13 +6,15 @@
 //
 // `features` writes the feature frames of the audio or MIDI file IN to OUT (.npy with
 // OUT.schema.json beside it, or CSV), computed by the same feature engine the Godot node runs.
-// `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame.
+// `gestures` runs the procedural gestures on those frames and writes every joint's offset per frame
+// (audio onsets put back where they were heard, as the node does for a stream it analyses ahead).
 //   cadenza-cli model MODEL.onnx FEATURES.npy --out JOINTS.npy
 // runs a learned model (models/FORMAT.md) through the C++ runtime over a features file.
 // MIDI is analysed from its notes; to analyse how a MIDI file sounds, render it to WAV first
 // (build/tools/cadenza-render on the build machine).
 #include "cli/feature_writer.h"
 #include "core/features/audio_file.h"
+#include "core/features/onset_realign.h"
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/smf_reader.h"
 #include "core/midi/symbolic_analyzer.h"
@@ -21,6 +23,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -183,7 +186,10 @@ int parse_options(int argc, char **argv, bool gestures, Options *options) {
 }
 
 // The feature frames of the input, audio or MIDI; on failure says why and returns false.
-bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata) {
+// With `onsets_when_heard` (the gestures of a file, known whole as a stream the node plays is),
+// audio onsets are put back on the frame where they were heard (OnsetRealigner).
+bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::FeatureMetadata *metadata,
+		bool onsets_when_heard = false) {
 	metadata->source = o.in;
 	metadata->frame_rate = o.fps;
 	metadata->delta = o.delta == features::DeltaMode::Centred ? "centred" : "causal";
@@ -204,6 +210,18 @@ bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::
 	if (!read) {
 		std::fprintf(stderr, "cadenza-cli: %s\n", error.c_str());
 		return false;
+	}
+	if (onsets_when_heard) {
+		features::OnsetRealigner realigner(
+				static_cast<int>(std::lround(summary.onset_delay_seconds * static_cast<double>(o.fps))));
+		std::vector<features::Frame> heard;
+		heard.reserve(frames->size());
+		auto keep = [&](const features::Frame &f) { heard.push_back(f); };
+		for (const features::Frame &f : *frames) {
+			realigner.push(f, keep);
+		}
+		realigner.flush(keep);
+		*frames = std::move(heard);
 	}
 	if (summary.sanitized_samples > 0) {
 		std::fprintf(stderr, "cadenza-cli: warning: %lld NaN or infinite samples in '%s' were read as silence\n",
@@ -285,7 +303,7 @@ int gestures_command(int argc, char **argv) {
 	}
 	std::vector<features::Frame> frames;
 	cli::FeatureMetadata metadata;
-	if (!analyse_input(o, &frames, &metadata)) {
+	if (!analyse_input(o, &frames, &metadata, true)) {
 		return 1;
 	}
 	gestures::GestureEngine engine(static_cast<double>(o.fps), *profile);

@@ -1,6 +1,7 @@
 #include "nodes/stream_analysis.h"
 
 #include "core/features/audio_analyzer.h"
+#include "core/features/onset_realign.h"
 #include "nodes/shared_registry.h"
 
 #include <algorithm>
@@ -68,6 +69,11 @@ void StreamAnalysis::run() {
 			ready_.store(++made, std::memory_order_release);
 		}
 	};
+	// The stream is analysed ahead of its playback: each onset is put back on the frame where it
+	// was heard (a frame is ready once the frames its onsets are flagged on are made).
+	auto realigner = std::make_unique<features::OnsetRealigner>(
+			static_cast<int>(std::lround(analyzer->onset_delay_seconds() * static_cast<double>(frame_rate_))));
+	auto realign = [&](const features::Frame &f) { realigner->push(f, keep); };
 	for (int64_t mixed = 0; mixed < total && !stopping_.load(std::memory_order_acquire);) {
 		const int64_t want = std::min(chunk_frames, total - mixed);
 		const gd::PackedVector2Array chunk = playback->mix_audio(1.0f, want);
@@ -80,11 +86,12 @@ void StreamAnalysis::run() {
 			interleaved[static_cast<size_t>(2 * i)] = samples[i].x;
 			interleaved[static_cast<size_t>(2 * i + 1)] = samples[i].y;
 		}
-		analyzer->push(interleaved.data(), got, 2, keep);
+		analyzer->push(interleaved.data(), got, 2, realign);
 		mixed += got;
 	}
 	playback->stop();
-	analyzer->flush(keep);
+	analyzer->flush(realign);
+	realigner->flush(keep);
 	finish("");
 }
 

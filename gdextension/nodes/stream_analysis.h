@@ -3,8 +3,10 @@
 // A private playback of the stream is mixed in chunks (what the audio server does for players)
 // and fed to the one feature engine; frames become readable as they are made, so a modifier reads
 // the frame for whatever position the listener hears, seeks included, with nothing computed on
-// the per-frame path. Streams without a length (generators, microphones) are captured live instead
-// (LiveAnalysis).
+// the per-frame path. Being ahead, it puts each onset back on the frame where it was heard
+// (OnsetRealigner: the onset detector flags it about 50 ms late), so the gestures that turn on a
+// note turn as it sounds. Streams without a length (generators, microphones) are captured live
+// instead (LiveAnalysis), and their onsets keep the detector's delay.
 #pragma once
 
 #include "binding/class_db.h"

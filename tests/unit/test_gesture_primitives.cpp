@@ -6,6 +6,7 @@
 #include "core/gestures/pitch_follow.h"
 #include "core/gestures/sustain_lift.h"
 #include "core/gestures/torso_sway.h"
+#include "core/midi/symbolic_analyzer.h"
 #include "gesture_test_music.h"
 
 #include <doctest/doctest.h>
@@ -13,6 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <string>
 #include <vector>
 
 using namespace cadenza;
@@ -175,12 +178,18 @@ TEST_CASE("note pulse: the upper body turns on every note, slow or fast, and onl
 	}
 	const auto frames = test::analyse(audio);
 	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	// A turn is where the body sets off the other way, whether from a moving stroke or from rest at
+	// a stroke's end.
 	std::vector<double> turns;
-	for (size_t k = 2; k < poses.size(); ++k) {
-		const float before = poses[k - 1][Joint::Spine].x - poses[k - 2][Joint::Spine].x;
-		const float after = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
-		if ((before > 0.0f) != (after > 0.0f) && std::abs(after - before) > 1e-7f) {
-			turns.push_back(frames[k - 1].time);
+	int heading = 0;
+	for (size_t k = 1; k < poses.size(); ++k) {
+		const float step = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
+		const int now = std::abs(step) < 1e-9f ? 0 : step > 0.0f ? 1 : -1;
+		if (now != 0 && now != heading) {
+			if (heading != 0) {
+				turns.push_back(frames[k - 1].time);
+			}
+			heading = now;
 		}
 	}
 	auto after_a_note = [&](double t) {
@@ -239,6 +248,66 @@ TEST_CASE("note pulse: the first note after a rest moves the body on its own fra
 	}
 	INFO("first stroke " << first_stroke << " rad in 0.4 s, widest " << widest);
 	CHECK(first_stroke > 0.3f * widest);
+}
+
+// Where a watcher sees the rock stop: issue 13's kinematic beats, the minima of the speed smoothed
+// over 2 frames at 30 fps (6.7 at 100), must sit on the notes when the notes come on time (MIDI, or
+// audio onsets put back where they were heard): a median within 30 ms, most within 50 ms. Notes 0.3
+// to 0.8 s apart with rubato, exact onsets from the symbolic analysis. A stroke that has all but
+// stopped before the next note (a spring as quick as the notes are apart: median -55 ms, 42 %
+// within 50 ms) has its smoothed minimum before the note; one twice as slow, after it (+75 ms, 30 %).
+TEST_CASE("note pulse: the rock's smoothed speed is least on the notes") {
+	std::mt19937 rng(5);
+	std::uniform_real_distribution<double> gap(0.3, 0.8);
+	std::vector<midi::Event> events;
+	std::vector<double> notes;
+	for (double t = 0.5; t < 40.0; t += gap(rng)) {
+		notes.push_back(t);
+		events.push_back(midi::Event::note_on(t, 0, 60, 90));
+		events.push_back(midi::Event::note_off(t + 0.1, 0, 60));
+	}
+	const auto frames = midi::analyze_events(events, 4100);
+	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	std::vector<double> speed(poses.size(), 0.0);
+	for (size_t k = 1; k + 1 < poses.size(); ++k) {
+		speed[k] = std::abs(poses[k + 1][Joint::Spine].x - poses[k - 1][Joint::Spine].x) / 0.02;
+	}
+	const double sigma = 100.0 * 2.0 / 30.0;
+	std::vector<double> smooth(speed.size(), 0.0);
+	for (size_t k = 0; k < speed.size(); ++k) {
+		double sum = 0.0, weights = 0.0;
+		for (int d = -25; d <= 25; ++d) {
+			const auto j = static_cast<int64_t>(k) + d;
+			if (j >= 0 && j < static_cast<int64_t>(speed.size())) {
+				const double w = std::exp(-d * d / (2.0 * sigma * sigma));
+				sum += w * speed[static_cast<size_t>(j)];
+				weights += w;
+			}
+		}
+		smooth[k] = sum / weights;
+	}
+	std::vector<double> offsets; // of each minimum from the nearest note, s
+	for (size_t k = 150; k + 1 < smooth.size() && frames[k].time < 40.0; ++k) {
+		if (smooth[k] < smooth[k - 1] && smooth[k] < smooth[k + 1]) {
+			double nearest = 1e9;
+			for (const double n : notes) {
+				nearest = std::abs(frames[k].time - n) < std::abs(nearest) ? frames[k].time - n : nearest;
+			}
+			offsets.push_back(nearest);
+		}
+	}
+	REQUIRE(offsets.size() > 20);
+	std::vector<double> sorted = offsets;
+	std::sort(sorted.begin(), sorted.end());
+	const double median = sorted[sorted.size() / 2];
+	const auto close = std::count_if(offsets.begin(), offsets.end(), [](double d) { return std::abs(d) <= 0.05; });
+	std::string shown;
+	for (const double d : offsets) {
+		shown += std::to_string(static_cast<int>(std::lround(d * 1000))) + " ";
+	}
+	INFO("minima ms from the nearest note: " << shown);
+	CHECK(std::abs(median) <= 0.03);
+	CHECK(static_cast<double>(close) >= 0.6 * static_cast<double>(offsets.size()));
 }
 
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {

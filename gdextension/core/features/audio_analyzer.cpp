@@ -545,6 +545,10 @@ double AudioAnalyzer::decimation_delay_seconds() const {
 	return aubio_->decimator.delay_samples() / static_cast<double>(settings_.sample_rate);
 }
 
+double AudioAnalyzer::onset_delay_seconds() const {
+	return static_cast<double>(aubio_->onset_delay) / aubio_->rate;
+}
+
 int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int channels) {
 	// A frame whose audio is all in comes first: it must not see the samples after its instant.
 	if (frame_due()) {

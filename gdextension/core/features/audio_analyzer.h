@@ -107,6 +107,9 @@ public:
 	double analysis_rate() const;
 	// How much later than the input the analysed audio is, from the halving filters.
 	double decimation_delay_seconds() const;
+	// How long after an onset sounds its Onset flag comes: aubio's peak-picking delay (4.3 hops,
+	// 50 ms; the flag shows on the frame after, up to a frame more). OnsetRealigner puts flags back.
+	double onset_delay_seconds() const;
 	// Samples that were NaN or infinite and were replaced by silence.
 	int64_t sanitized_samples() const { return sanitized_samples_; }
 

@@ -271,6 +271,7 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	result.window_seconds = analyzer->window_seconds();
 	result.analysis_rate = analyzer->analysis_rate();
 	result.filter_delay_seconds = analyzer->decimation_delay_seconds();
+	result.onset_delay_seconds = analyzer->onset_delay_seconds();
 	if (summary) {
 		*summary = result;
 	}

@@ -19,6 +19,7 @@ struct AudioFileSummary {
 	double window_seconds = 0.0;	   // the analyser's short-time window
 	double analysis_rate = 0.0;		   // the rate it analysed at (AudioAnalyzer::analysis_rate())
 	double filter_delay_seconds = 0.0; // its rate-halving filters' delay
+	double onset_delay_seconds = 0.0;  // how late its onset flags come (AudioAnalyzer::onset_delay_seconds())
 };
 
 // Calls on_frame for every frame of `path`, and progress(fraction) now and then. Returns false with

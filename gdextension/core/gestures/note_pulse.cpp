@@ -10,29 +10,52 @@ namespace {
 constexpr float spine_share = 0.4f, chest_share = 0.35f, upper_chest_share = 0.25f;
 } // namespace
 
+NotePulse::State NotePulse::at(double elapsed) const {
+	if (elapsed >= duration_) {
+		return {to_, 0.0};
+	}
+	// Cubic Hermite from (position, velocity) at the turn to (to_, 0): velocity is continuous
+	// through every turn, and a stroke that starts at rest is symmetric about its middle.
+	const double s = elapsed / duration_, s2 = s * s, s3 = s2 * s;
+	const double start_slope = from_.velocity * duration_;
+	const double position = (2.0 * s3 - 3.0 * s2 + 1.0) * from_.position + (s3 - 2.0 * s2 + s) * start_slope +
+							(3.0 * s2 - 2.0 * s3) * to_;
+	const double slope = (6.0 * s2 - 6.0 * s) * from_.position + (3.0 * s2 - 4.0 * s + 1.0) * start_slope +
+						 (6.0 * s - 6.0 * s2) * to_;
+	return {position, slope / duration_};
+}
+
+void NotePulse::start_stroke(double to, double seconds) {
+	from_ = at(elapsed_);
+	to_ = to;
+	duration_ = seconds;
+	elapsed_ = 0.0;
+}
+
 void NotePulse::step(const MusicState &music, const PulseParameters &parameters, double dt, BodyOffsets &out) {
 	using features::Channel;
 	since_turn_ += dt;
 	const features::Frame &frame = music.frame();
 	if (frame[Channel::Onset] > 0.0f && since_turn_ >= shortest_stroke_seconds) {
 		side_ = -side_;
+		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes;
+		// a note sooner than that says the playing got faster, and the next stroke is as short at once.
+		const double spacing = std::min(since_turn_, longest_stroke_seconds);
+		stroke_seconds_ += 0.3 * (spacing - stroke_seconds_);
+		since_turn_ = 0.0;
 		// The stroke's size is set by the note, not followed between notes: a level that dips
 		// between them would turn the body where there is no note. The note's own level counts as
 		// well, so the first note after a rest, before the smoothed level has risen, moves the body
 		// at once.
 		const double level = std::max(music.level(), music.instant_level());
-		target_ = side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level;
-		// A stroke takes about as long as the notes are apart, so the body is still moving when
-		// the next one comes and turns on it rather than stopping between.
-		stroke_seconds_ += 0.3 * (std::min(since_turn_, longest_stroke_seconds) - stroke_seconds_);
-		lean_.set_response(stroke_seconds_);
-		since_turn_ = 0.0;
+		start_stroke(side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level, std::min(spacing, stroke_seconds_));
 	}
-	if (!music.playing()) {
-		target_ = 0.0; // the music has stopped: back to the character's own pose
+	if (!music.playing() && to_ != 0.0) {
+		start_stroke(0.0, stroke_seconds_); // the music has stopped: back to the character's own pose
 	}
+	elapsed_ += dt;
 	// Half a stroke each way: the rock spans the depth, centred on the character's own pose.
-	const double lean = lean_.step(0.5 * target_ * parameters.depth_degrees, dt);
+	const double lean = 0.5 * at(elapsed_).position * parameters.depth_degrees;
 	const auto radians = static_cast<float>(lean * std::numbers::pi / 180.0);
 	out[Joint::Spine] += pitch_forward(spine_share * radians);
 	out[Joint::Chest] += pitch_forward(chest_share * radians);

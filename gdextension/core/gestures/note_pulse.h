@@ -4,10 +4,14 @@
 // watcher sees the note land, and it needs no tempo. Notes closer than `shortest_stroke_seconds`
 // to the last turn ride on its stroke, so fast runs give a steady rock rather than a tremor; the
 // stroke's size follows the note's strength and the level.
+//
+// A stroke eases out of the turn and into the next as fast as it left (a cubic from the body's
+// state at the note to rest at the far end, over the notes' recent spacing), so the body slows
+// into each note as much as it speeds out of it: a spring would leave at once and creep in, and a
+// watcher would see the stillness before the note rather than on it.
 #pragma once
 
 #include "core/gestures/body_offsets.h"
-#include "core/gestures/damped_spring.h"
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/music_state.h"
 
@@ -22,11 +26,19 @@ public:
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
 
 private:
-	DampedSpring lean_{0.3};
+	// Where the body is and how fast it moves, -1..1 of half the depth (per second).
+	struct State {
+		double position = 0.0, velocity = 0.0;
+	};
+	State at(double elapsed) const;
+	void start_stroke(double to, double seconds);
+
 	double side_ = 1.0;							  // which way the next note sends the body
-	double target_ = 0.0;						  // where the latest note sent the body, -1..1 of half the depth
 	double since_turn_ = shortest_stroke_seconds; // seconds since the latest turn
 	double stroke_seconds_ = 0.5;				  // the notes' recent spacing, smoothed
+	// The stroke under way: from `from_` at the latest turn to rest at `to_`, `duration_` long.
+	State from_;
+	double to_ = 0.0, duration_ = 0.5, elapsed_ = 0.0;
 };
 
 } // namespace cadenza::gestures

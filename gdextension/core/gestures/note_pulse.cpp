@@ -38,8 +38,7 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 	const features::Frame &frame = music.frame();
 	if (frame[Channel::Onset] > 0.0f && since_turn_ >= shortest_stroke_seconds) {
 		side_ = -side_;
-		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes;
-		// a note sooner than that says the playing got faster, and the next stroke is as short at once.
+		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes.
 		const double spacing = std::min(since_turn_, longest_stroke_seconds);
 		stroke_seconds_ += 0.3 * (spacing - stroke_seconds_);
 		since_turn_ = 0.0;
@@ -48,7 +47,10 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		// well, so the first note after a rest, before the smoothed level has risen, moves the body
 		// at once.
 		const double level = std::max(music.level(), music.instant_level());
-		start_stroke(side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level, std::min(spacing, stroke_seconds_));
+		// A note sooner than the smoothed spacing by more than a display frame's jitter says the playing
+		// got faster: the next stroke is as short at once.
+		const double stroke = spacing < stroke_seconds_ - frame_jitter_seconds ? spacing : stroke_seconds_;
+		start_stroke(side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level, stroke);
 	}
 	if (!music.playing() && to_ != 0.0) {
 		start_stroke(0.0, stroke_seconds_); // the music has stopped: back to the character's own pose

@@ -24,6 +24,8 @@ public:
 	void reset() { *this = NotePulse{}; }
 
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
+	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
+	static constexpr double frame_jitter_seconds = 0.04;
 
 private:
 	// Where the body is and how fast it moves, -1..1 of half the depth (per second).

@@ -138,7 +138,8 @@ def write_wav(path: Path, y: np.ndarray, sr: int) -> np.ndarray:
 
 def hop_for(sr: int) -> int:
     """The engine's analysis hop in samples of the input rate: the power of two nearest 11.6 ms
-    (audio_analyzer.cpp; at the analysis rate it is this over 2**halvings_for(sr))."""
+    (core/features/analysis_window.cpp; at the analysis rate it is this over 2**halvings_for(sr),
+    input_stage.cpp)."""
     return int(2 ** round(math.log2(sr / 86.1328)))
 
 

@@ -11,8 +11,8 @@
 // runs a learned model (models/FORMAT.md) through the C++ runtime over a features file.
 // MIDI is analysed from its notes; to analyse how a MIDI file sounds, render it to WAV first
 // (build/tools/cadenza-render on the build machine).
+#include "cli/audio_file.h"
 #include "cli/feature_writer.h"
-#include "core/features/audio_file.h"
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/smf_reader.h"
 #include "core/midi/symbolic_analyzer.h"
@@ -196,8 +196,8 @@ bool analyse_input(const Options &o, std::vector<features::Frame> *frames, cli::
 		return true;
 	}
 	ProgressBar bar(!o.quiet && isatty(STDERR_FILENO));
-	features::AudioFileSummary summary;
-	const bool read = features::analyse_audio_file(
+	cli::AudioFileSummary summary;
+	const bool read = cli::analyse_audio_file(
 			o.in, o.fps, o.delta, [&](const features::Frame &f) { frames->push_back(f); },
 			[&](double fraction) { bar.show(fraction); }, &summary, &error);
 	bar.done();

@@ -1,5 +1,6 @@
 #include "core/features/audio_analyzer.h"
 #include "core/features/halfband.h"
+#include "core/features/wav_source.h"
 
 #include "allocation_counter.h"
 
@@ -8,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -425,41 +427,6 @@ TEST_CASE("out-of-range settings are refused with a message") {
 	CHECK(AudioAnalyzer::create({192000, 60, DeltaMode::Causal}, &error));
 }
 
-TEST_CASE("a sample-rate change mid-stream continues the frames where they were") {
-	for (const DeltaMode delta : {DeltaMode::Causal, DeltaMode::Centred}) {
-		std::string error;
-		auto analyzer = AudioAnalyzer::create({44100, 100, delta}, &error);
-		std::vector<Frame> frames;
-		auto keep = [&](const Frame &f) { frames.push_back(f); };
-		auto tone = [](int64_t rate) {
-			std::vector<float> out(static_cast<size_t>(rate));
-			for (size_t i = 0; i < out.size(); ++i) {
-				out[i] = 0.5f * static_cast<float>(std::sin(2 * std::numbers::pi * 440.0 * i / rate));
-			}
-			return out;
-		};
-		const auto first = tone(44100), second = tone(48000);
-		analyzer->push(first.data(), 44100 - 200, 1, keep); // stop inside a frame
-		CHECK_FALSE(analyzer->change_sample_rate(1000, keep, &error));
-		CHECK(error.find("1000") != std::string::npos);
-		REQUIRE(analyzer->change_sample_rate(48000, keep, &error));
-		CHECK(analyzer->settings().sample_rate == 48000);
-		analyzer->push(second.data(), 48000, 1, keep);
-		analyzer->flush(keep);
-		// 0.995 s (frames 0..99), the partial frame dropped, then 1 s more: frames 100..199.
-		REQUIRE(frames.size() == 200);
-		for (size_t k = 0; k < frames.size(); ++k) {
-			CHECK(frames[k].index == static_cast<int64_t>(k));
-			CHECK(frames[k].time == static_cast<double>(k) / 100.0);
-			for (float v : frames[k].values) {
-				REQUIRE(std::isfinite(v));
-			}
-		}
-		CHECK(frames[90][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
-		CHECK(frames[190][Channel::Pitch] == doctest::Approx(69.0f).epsilon(0.002));
-	}
-}
-
 TEST_CASE("DC offset and hard clipping leave the features finite and the pitch found") {
 	std::vector<float> offset(44100 * 2), clipped(44100 * 2);
 	for (size_t i = 0; i < offset.size(); ++i) {
@@ -496,4 +463,51 @@ TEST_CASE("analysers made and destroyed on several threads at once plan their FF
 		thread.join();
 	}
 	CHECK(made == 160);
+}
+
+namespace {
+
+// FNV-1a, 64 bits, over `n` bytes, going on from `hash`.
+uint64_t fnv1a(const void *data, size_t n, uint64_t hash = 0xcbf29ce484222325u) {
+	const auto *p = static_cast<const unsigned char *>(data);
+	for (size_t i = 0; i < n; ++i) {
+		hash = (hash ^ p[i]) * 0x100000001b3u;
+	}
+	return hash;
+}
+
+} // namespace
+
+TEST_CASE("the features of real music are the recorded ones, to the bit") {
+	// The demo's Träumerei (rendered by tools/cadenza build) through analyse_offline(), as
+	// `cadenza-cli features` reads it. The digests are FNV-1a of the samples and of the frames'
+	// values in order, the bytes of the .npy's data that the CLI writes. Recorded with the CLI of
+	// 9a606cc, before the engine was split into its units (training/README.md says how to redo it).
+	constexpr const char *path = "godot_project/demo/music/traumerei.wav";
+	auto wav = WavSource::open(path);
+	REQUIRE_MESSAGE(wav, path << " is missing: tools/cadenza build renders it");
+	std::vector<float> music(static_cast<size_t>(wav->declared_frames()));
+	REQUIRE(wav->read(music.data(), static_cast<int64_t>(music.size())) == static_cast<int64_t>(music.size()));
+	const uint64_t music_digest = fnv1a(music.data(), music.size() * sizeof(float));
+	if (music_digest != 0x18eccdb674d21ac1u) {
+		WARN_MESSAGE(false, "the rendered music is not the recorded one (FluidSynth or its soundfont changed?): digest "
+									<< std::hex << music_digest << "; the features are not checked");
+		return;
+	}
+	struct Recorded {
+		AudioAnalyzerSettings settings;
+		size_t frames;
+		uint64_t digest;
+	};
+	for (const Recorded &recorded : {Recorded{{wav->sample_rate(), 100, DeltaMode::Causal}, 11826, 0xdcd45ba40c0455a9u},
+				 Recorded{{wav->sample_rate(), 60, DeltaMode::Centred}, 7096, 0x35eb129ad7018820u}}) {
+		CAPTURE(recorded.settings.frame_rate);
+		const std::vector<Frame> frames = analyse_offline(recorded.settings, music, {4096});
+		uint64_t digest = 0xcbf29ce484222325u;
+		for (const Frame &f : frames) {
+			digest = fnv1a(f.values.data(), sizeof(f.values), digest);
+		}
+		CHECK(frames.size() == recorded.frames);
+		CHECK_MESSAGE(digest == recorded.digest, "features digest " << std::hex << digest);
+	}
 }

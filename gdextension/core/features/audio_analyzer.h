@@ -1,7 +1,15 @@
-// Streaming music analysis with aubio: PCM in, feature frames (feature_schema.h) out, on the frame
-// clock of frame_clock.h. It is the one feature engine: the training data tools (cadenza-cli) use
-// it, and so will the Godot node's live audio path, so a model never sees features computed
-// another way.
+// The feature engine: PCM in, feature frames (feature_schema.h) out, on the frame clock of
+// frame_clock.h. The live path (the Godot node's streams, buses and captures), the offline one
+// (cadenza-cli, the training data) and the bake all use it, so a model never sees features
+// computed another way. It assembles one unit per algorithm, each owning its state:
+//   input_stage.h      downmix, sanitising, the rate halvings to the analysis rate
+//   analysis_window.h  the hop in progress and the window's magnitude spectrum
+//   pitch_yinfast.h    pitch (aubio's yinfast), from each hop's samples
+//   onset_tracker.h    onsets (aubio_onset), from each hop's spectrum (spectral_shape.h's novelty)
+//   tempo_tracker.h    beats and tempo (aubio_tempo), from each hop's spectral flux
+//   mfcc.h, spectral_shape.h  each frame's MFCC, centroid and flux
+// and turns their results into frames (compute_frame()); analyse_offline() runs the same units on
+// two threads (offline_pipeline.cpp).
 //
 // Real time: every buffer and aubio object is made by create(); push() and flush() never allocate,
 // lock or do I/O. Chunking does not matter: the same audio pushed whole or in any pieces gives the
@@ -21,13 +29,21 @@
 // after the onset (aubio's peak picking).
 #pragma once
 
+#include "core/features/analysis_window.h"
 #include "core/features/beat_clock.h"
 #include "core/features/feature_schema.h"
 #include "core/features/frame_clock.h"
+#include "core/features/input_stage.h"
+#include "core/features/mfcc.h"
+#include "core/features/onset_tracker.h"
+#include "core/features/pitch_yinfast.h"
+#include "core/features/spectral_shape.h"
+#include "core/features/tempo_tracker.h"
 
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace cadenza::features {
 
@@ -46,7 +62,6 @@ class AudioAnalyzer {
 public:
 	// Null, with a message in `error`, for settings out of range.
 	static std::unique_ptr<AudioAnalyzer> create(const AudioAnalyzerSettings &settings, std::string *error);
-	~AudioAnalyzer();
 	AudioAnalyzer(const AudioAnalyzer &) = delete;
 	AudioAnalyzer &operator=(const AudioAnalyzer &) = delete;
 
@@ -75,102 +90,68 @@ public:
 		flushing_ = false;
 	}
 
-	// Continues the stream at another sample rate (an output device changed, say): the frames held
-	// for look-ahead are emitted as by flush(), the partial frame in progress is dropped, and frame
-	// indices and times go on from where they were. Allocates: not for the audio thread. False,
-	// with a message, for a rate out of range; the analyser then goes on at the old rate.
-	template <typename OnFrame> bool change_sample_rate(int64_t sample_rate, OnFrame &&on_frame, std::string *error) {
-		if (!prepare_sample_rate(sample_rate, error)) {
-			return false;
-		}
-		flush(on_frame);
-		switch_sample_rate();
-		return true;
-	}
-
 	// Supplies up to `capacity` (offline_block) sample frames of interleaved PCM into
 	// `interleaved`; returns how many, 0 at the end of the stream.
 	using Reader = std::function<int64_t(float *interleaved, int64_t capacity)>;
 	static constexpr int offline_block = 4096;
 
 	// Offline: the frames of the rest of the stream that `read` supplies, then flush()'s, split
-	// over two threads. A second thread calls `read`, downmixes, halves the rate and tracks the
-	// pitch; the calling thread does the rest and calls on_frame. The frames are those of push()
-	// and flush(), bit for bit. Starts a thread and allocates: not for the audio thread.
+	// over two threads. A second thread calls `read`, runs the input stage and tracks the pitch;
+	// the calling thread does the rest and calls on_frame. The frames are those of push() and
+	// flush(), bit for bit. Starts a thread and allocates: not for the audio thread.
 	void analyse_offline(int channels, const Reader &read, const std::function<void(const Frame &)> &on_frame);
 
 	const AudioAnalyzerSettings &settings() const { return settings_; }
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
-	double window_seconds() const;
+	double window_seconds() const { return window_.window() / input_.rate(); }
 	// The rate the audio is analysed at: the input's, halved (by halfband.h) until below 40 kHz.
-	double analysis_rate() const;
+	double analysis_rate() const { return input_.rate(); }
 	// How much later than the input the analysed audio is, from the halving filters.
-	double decimation_delay_seconds() const;
+	double decimation_delay_seconds() const {
+		return input_.delay_samples() / static_cast<double>(settings_.sample_rate);
+	}
 	// Samples that were NaN or infinite and were replaced by silence.
-	int64_t sanitized_samples() const { return sanitized_samples_; }
+	int64_t sanitized_samples() const { return input_.sanitized_samples(); }
 
 private:
-	struct Aubio;
-
-	AudioAnalyzer(const AudioAnalyzerSettings &settings, std::unique_ptr<Aubio> aubio);
-	static std::unique_ptr<Aubio> make_aubio(int64_t sample_rate, std::string *error);
-	bool prepare_sample_rate(int64_t sample_rate, std::string *error);
-	void switch_sample_rate();
-	// Where frame k's audio ends, counted in samples of the current sample rate.
-	int64_t frame_end(int64_t frame) const { return clock_.end_sample(frame - origin_frame_); }
+	explicit AudioAnalyzer(const AudioAnalyzerSettings &settings);
+	bool valid() const;
+	// Where frame k's audio ends, counted in input samples.
+	int64_t frame_end(int64_t frame) const { return clock_.end_sample(frame); }
 	bool frame_due() const { return frame_end(next_frame_) <= samples_; }
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
-	// Downmixes `count` (<= the input block) sample frames and halves their rate into `out`;
-	// returns how many samples at the analysis rate it wrote.
-	int to_analysis_rate(const float *interleaved, int64_t count, int channels, float *out);
 	const Frame *pop_frame();
 	// The hop just completed, with its pitch as the pitch tracker found it.
-	void analyse_hop(float midi, float confidence);
-	// The onset and tempo trackers' steps, on the hop's detection functions.
-	void onset_hop(Aubio &a, float hfc);
-	void tempo_hop(Aubio &a, float flux);
+	void analyse_hop(PitchYinFast::Pitch pitch);
 	void compute_frame();
 	void finish_frame(Frame &frame);
 
 	AudioAnalyzerSettings settings_;
 	FrameClock clock_;
-	std::unique_ptr<Aubio> aubio_;
-	std::unique_ptr<Aubio> prepared_; // for change_sample_rate(), between its two steps
-	int64_t prepared_rate_ = 0;
 
-	int64_t samples_ = 0;	   // mono samples consumed at the current (input) sample rate
-	int64_t origin_frame_ = 0; // the frame the current sample rate's clock counts from
-	int64_t next_frame_ = 0;   // index of the next frame to compute
-	int64_t sanitized_samples_ = 0;
-	int hop_fill_ = 0; // analysis-rate samples in the current hop buffer
+	// The units, in the order the audio goes through them.
+	InputStage input_;
+	AnalysisWindow window_;
+	PitchYinFast pitch_tracker_;
+	HopNovelty hop_novelty_;
+	OnsetTracker onsets_;
+	TempoTracker tempo_;
+	Mfcc mfcc_;
+	SpectralShape shape_;
+	std::vector<float> block_;						   // the input in progress at the analysis rate
+	std::vector<float> hop_spectrum_, frame_spectrum_; // magnitudes
 
-	// Results of the hop-rate analysers since the previous frame.
-	int64_t last_beat_sample_ = -1;
+	int64_t samples_ = 0;	 // mono samples consumed at the input sample rate
+	int64_t next_frame_ = 0; // index of the next frame to compute
+
+	// What the frames make of the hops since the previous frame.
 	BeatClock beat_clock_; // the grid the frames' beats are reported on
-	bool beat_since_frame_ = false;
-	bool onset_since_frame_ = false;
-	float onset_strength_since_frame_ = 0.0f;
-	float onset_strength_peak_ = 1e-6f; // running maximum, to scale beat accents to 0..1
 	float beat_accent_ = 0.0f;
-	// The novelty of the last hops: the peak picker flags an onset a few hops after its peak, so
-	// its strength is looked up here rather than read off the hop that flags it.
-	static constexpr int novelty_history = 16;
-	float novelty_[novelty_history] = {};
-	int novelty_next_ = 0;
-	float last_onset_strength_ = 0.0f; // of the latest onset, 0..1
-	int64_t last_onset_sample_ = -1;
 	float pitch_ = 0.0f, pitch_confidence_ = 0.0f;
 	float held_pitch_ = 0.0f; // last voiced pitch, what Pitch shows while unvoiced
 	float envelope_ = 0.0f;
-
-	// Onset times of the last seconds, for note density (fixed capacity, oldest overwritten; -1
-	// is empty). aubio counts samples in 32 bits: a stream longer than 2^32 samples (27 h at
-	// 44.1 kHz) wraps beat phase and note density.
-	static constexpr int onset_history = 128;
-	int64_t onset_samples_[onset_history];
-	int onset_next_ = 0;
 
 	// Frames computed but not emitted: the look-ahead of centred deltas, newest last.
 	static constexpr int pending_capacity = 5;

@@ -18,7 +18,6 @@ public:
 	// Advances by `dt` seconds (the first call starts the clock at time 0). `tempo_bpm` is the
 	// source's tempo estimate, 0 when unknown; `beat_seconds_ago` says a beat was heard, and when.
 	void update(double dt, double tempo_bpm, std::optional<double> beat_seconds_ago);
-	void reset() { *this = BeatClock{}; }
 
 	// Beats counted since the first one heard, continuous; its fraction is the phase (0 on a beat).
 	double beats() const { return beats_; }

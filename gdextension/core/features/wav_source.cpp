@@ -19,61 +19,93 @@ uint32_t little_endian(const unsigned char *p, int bytes) {
 
 constexpr uint16_t format_pcm = 1, format_float = 3, format_extensible = 0xfffe;
 
+// What a WAV file's header says, up to its data chunk.
+struct WavHeader {
+	uint32_t format = 0; // the format tag (the sub-format's for WAVE_FORMAT_EXTENSIBLE; 0 for one
+						 // whose valid bits do not fill the container)
+	int channels = 0;
+	int64_t sample_rate = 0, block_align = 0;
+	int bits = 0;
+	uint32_t data_size = 0;
+};
+
+// Reads a RIFF WAVE header, leaving `f` at the start of the data; false when `f` is no WAV with a
+// format chunk before its data.
+bool read_header(std::FILE *f, WavHeader *h) {
+	unsigned char head[12];
+	if (std::fread(head, 1, 12, f) != 12 || std::memcmp(head, "RIFF", 4) != 0 ||
+			std::memcmp(head + 8, "WAVE", 4) != 0) {
+		return false;
+	}
+	unsigned char chunk[8];
+	while (std::fread(chunk, 1, 8, f) == 8) {
+		const uint32_t size = little_endian(chunk + 4, 4);
+		if (std::memcmp(chunk, "fmt ", 4) == 0 && size >= 16 && h->block_align == 0) {
+			unsigned char fmt[40] = {};
+			const uint32_t kept = std::min<uint32_t>(size, sizeof fmt);
+			if (std::fread(fmt, 1, kept, f) != kept || std::fseek(f, size - kept + (size & 1), SEEK_CUR) != 0) {
+				return false;
+			}
+			h->format = little_endian(fmt, 2);
+			h->channels = static_cast<int>(little_endian(fmt + 2, 2));
+			h->sample_rate = little_endian(fmt + 4, 4);
+			h->block_align = little_endian(fmt + 12, 2);
+			h->bits = static_cast<int>(little_endian(fmt + 14, 2));
+			if (h->format == format_extensible) {
+				// The sub-format's first two bytes are the format tag; valid bits must fill the container.
+				const bool filled = size >= 40 && static_cast<int>(little_endian(fmt + 18, 2)) == h->bits;
+				h->format = filled ? little_endian(fmt + 24, 2) : 0;
+			}
+		} else if (std::memcmp(chunk, "data", 4) == 0) {
+			h->data_size = size;
+			return h->block_align > 0;
+		} else if (std::fseek(f, size + (size & 1), SEEK_CUR) != 0) {
+			return false;
+		}
+	}
+	return false;
+}
+
+// A data size of 0 or ~0 marks a stream written without knowing its length.
+bool known_length(const WavHeader &h) {
+	return h.data_size != 0 && h.data_size != 0xffffffffu;
+}
+
 } // namespace
+
+int64_t wav_declared_frames(const std::string &path) {
+	std::FILE *f = std::fopen(path.c_str(), "rb");
+	if (!f) {
+		return -1;
+	}
+	WavHeader h;
+	const bool read = read_header(f, &h);
+	std::fclose(f);
+	return read && h.data_size != 0xffffffffu ? h.data_size / h.block_align : -1;
+}
 
 std::unique_ptr<WavSource> WavSource::open(const std::string &path) {
 	std::unique_ptr<WavSource> source(new WavSource());
 	source->file_ = std::fopen(path.c_str(), "rb");
-	std::FILE *f = source->file_;
-	unsigned char head[12];
-	if (!f || std::fread(head, 1, 12, f) != 12 || std::memcmp(head, "RIFF", 4) != 0 ||
-			std::memcmp(head + 8, "WAVE", 4) != 0) {
+	WavHeader h;
+	// Anything this does not read is left to ffmpeg, streams of unknown length included.
+	if (!source->file_ || !read_header(source->file_, &h) || !known_length(h)) {
 		return nullptr;
 	}
-	int64_t block_align = 0;
-	unsigned char chunk[8];
-	while (std::fread(chunk, 1, 8, f) == 8) {
-		const uint32_t size = little_endian(chunk + 4, 4);
-		if (std::memcmp(chunk, "fmt ", 4) == 0 && size >= 16 && block_align == 0) {
-			unsigned char fmt[40] = {};
-			const uint32_t kept = std::min<uint32_t>(size, sizeof fmt);
-			if (std::fread(fmt, 1, kept, f) != kept || std::fseek(f, size - kept + (size & 1), SEEK_CUR) != 0) {
-				return nullptr;
-			}
-			uint32_t format = little_endian(fmt, 2);
-			source->channels_ = static_cast<int>(little_endian(fmt + 2, 2));
-			source->sample_rate_ = little_endian(fmt + 4, 4);
-			block_align = little_endian(fmt + 12, 2);
-			const int bits = static_cast<int>(little_endian(fmt + 14, 2));
-			if (format == format_extensible) {
-				// The sub-format's first two bytes are the format tag; valid bits must fill the container.
-				if (size < 40 || static_cast<int>(little_endian(fmt + 18, 2)) != bits) {
-					return nullptr;
-				}
-				format = little_endian(fmt + 24, 2);
-			}
-			source->bytes_ = bits / 8;
-			const bool integer = format == format_pcm && bits % 8 == 0 && bits >= 8 && bits <= 32;
-			const bool floating = format == format_float && (bits == 32 || bits == 64);
-			if (!(integer || floating) || source->channels_ < 1 || source->sample_rate_ < 1 ||
-					block_align != int64_t{source->channels_} * source->bytes_) {
-				return nullptr;
-			}
-			source->encoding_ = floating ? Encoding::Float : (bits == 8 ? Encoding::UnsignedInt : Encoding::SignedInt);
-		} else if (std::memcmp(chunk, "data", 4) == 0) {
-			// A size of 0 or ~0 marks a stream written without knowing its length: ffmpeg then.
-			if (block_align == 0 || size == 0 || size == 0xffffffffu) {
-				return nullptr;
-			}
-			source->declared_frames_ = source->left_ = size / block_align;
-			source->raw_.resize(static_cast<size_t>(block_frames * block_align));
-			source->interleaved_.resize(static_cast<size_t>(block_frames * source->channels_));
-			return source;
-		} else if (std::fseek(f, size + (size & 1), SEEK_CUR) != 0) {
-			return nullptr;
-		}
+	const bool integer = h.format == format_pcm && h.bits % 8 == 0 && h.bits >= 8 && h.bits <= 32;
+	const bool floating = h.format == format_float && (h.bits == 32 || h.bits == 64);
+	source->channels_ = h.channels;
+	source->sample_rate_ = h.sample_rate;
+	source->bytes_ = h.bits / 8;
+	if (!(integer || floating) || source->channels_ < 1 || source->sample_rate_ < 1 ||
+			h.block_align != int64_t{source->channels_} * source->bytes_) {
+		return nullptr;
 	}
-	return nullptr;
+	source->encoding_ = floating ? Encoding::Float : (h.bits == 8 ? Encoding::UnsignedInt : Encoding::SignedInt);
+	source->declared_frames_ = source->left_ = h.data_size / h.block_align;
+	source->raw_.resize(static_cast<size_t>(block_frames * h.block_align));
+	source->interleaved_.resize(static_cast<size_t>(block_frames * source->channels_));
+	return source;
 }
 
 WavSource::~WavSource() {

@@ -1,7 +1,7 @@
 // Plain PCM WAV files read straight from disk, downmixed to mono: the samples aubio's source (through
 // libav) gave for them, bit for bit, at a fraction of its cost. Integer PCM of 8, 16, 24 and 32 bits
 // and IEEE float of 32 and 64 bits, WAVE_FORMAT_EXTENSIBLE included; anything else is left to
-// ffmpeg (audio_file.h).
+// ffmpeg (cadenza-cli's cli/audio_file.h).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +11,11 @@
 #include <vector>
 
 namespace cadenza::features {
+
+// The sample frames a WAV file's header promises, whatever its encoding; -1 when it is no WAV or
+// its length is unknown. Decoders read a cut-off WAV without complaint, so this is how a truncated
+// one is told from a short one.
+int64_t wav_declared_frames(const std::string &path);
 
 class WavSource {
 public:

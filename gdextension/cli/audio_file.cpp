@@ -1,9 +1,7 @@
-#include "core/features/audio_file.h"
+#include "cli/audio_file.h"
 
 #include "core/features/aubio_log.h"
 #include "core/features/wav_source.h"
-
-#include <aubio/aubio.h>
 
 #ifdef _WIN32
 #include <fcntl.h>
@@ -28,44 +26,13 @@ extern char **environ;
 #include <system_error>
 #include <vector>
 
-namespace cadenza::features {
+namespace cadenza::cli {
+
+using features::route_aubio_log;
+using features::take_aubio_errors;
+using features::WavSource;
 
 namespace {
-
-uint32_t little_endian(const unsigned char *p, int bytes) {
-	uint32_t value = 0;
-	for (int i = bytes - 1; i >= 0; --i) {
-		value = value << 8 | p[i];
-	}
-	return value;
-}
-
-// The sample frames a WAV file's header promises, or -1 when it is no WAV. Decoders read a cut-off
-// WAV without complaint, so this is how a truncated one is told from a short one.
-int64_t wav_declared_frames(const std::string &path) {
-	std::ifstream in(path, std::ios::binary);
-	unsigned char head[12];
-	if (!in.read(reinterpret_cast<char *>(head), 12) || std::memcmp(head, "RIFF", 4) != 0 ||
-			std::memcmp(head + 8, "WAVE", 4) != 0) {
-		return -1;
-	}
-	uint32_t block_align = 0;
-	unsigned char chunk[8];
-	while (in.read(reinterpret_cast<char *>(chunk), 8)) {
-		const uint32_t size = little_endian(chunk + 4, 4);
-		if (std::memcmp(chunk, "fmt ", 4) == 0 && size >= 16) {
-			unsigned char fmt[16];
-			in.read(reinterpret_cast<char *>(fmt), 16);
-			block_align = little_endian(fmt + 12, 2);
-			in.seekg(size - 16 + (size & 1), std::ios::cur);
-		} else if (std::memcmp(chunk, "data", 4) == 0) {
-			return block_align > 0 && size != 0xffffffffu ? size / block_align : -1;
-		} else {
-			in.seekg(size + (size & 1), std::ios::cur);
-		}
-	}
-	return -1;
-}
 
 // A file in the temporary folder, removed when this goes.
 class TemporaryFile {
@@ -217,12 +184,12 @@ std::unique_ptr<WavSource> decode_with_ffmpeg(
 
 } // namespace
 
-bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode delta,
-		const std::function<void(const Frame &)> &on_frame, const std::function<void(double)> &progress,
+bool analyse_audio_file(const std::string &path, int64_t frame_rate, features::DeltaMode delta,
+		const std::function<void(const features::Frame &)> &on_frame, const std::function<void(double)> &progress,
 		AudioFileSummary *summary, std::string *error) {
 	route_aubio_log();
 	take_aubio_errors();
-	constexpr uint_t block = 4096;
+	constexpr int64_t block = features::AudioAnalyzer::offline_block;
 	// Plain PCM WAV is read directly; anything else decoded by ffmpeg first.
 	const TemporaryFile decoded(".wav");
 	std::unique_ptr<WavSource> wav = WavSource::open(path);
@@ -240,25 +207,24 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	const int64_t sample_rate = wav->sample_rate();
 	const int64_t duration = wav->declared_frames();
 	std::string why;
-	auto analyzer = AudioAnalyzer::create({sample_rate, frame_rate, delta}, &why);
+	auto analyzer = features::AudioAnalyzer::create({sample_rate, frame_rate, delta}, &why);
 	if (!analyzer) {
 		*error = "'" + path + "': " + why;
 		return false;
 	}
 	AudioFileSummary result;
 	result.sample_rate = sample_rate;
-	auto count = [&](const Frame &frame) {
+	auto count = [&](const features::Frame &frame) {
 		++result.frames;
 		on_frame(frame);
 	};
 	// The source downmixes to mono on the analyser's reading thread, straight into its block.
-	static_assert(block == AudioAnalyzer::offline_block);
 	bool ended = false;
 	auto read = [&](float *mono, int64_t) -> int64_t {
 		if (ended) {
 			return 0;
 		}
-		const auto read = static_cast<uint_t>(wav->read(mono, block));
+		const int64_t read = wav->read(mono, block);
 		ended = read < block;
 		result.samples += read;
 		if (duration > 0) {
@@ -275,7 +241,7 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 		*summary = result;
 	}
 	// A file shorter than its header says was cut off: its features would be silently short.
-	const int64_t declared = direct ? wav->declared_frames() : wav_declared_frames(path);
+	const int64_t declared = direct ? wav->declared_frames() : features::wav_declared_frames(path);
 	if (declared > result.samples) {
 		*error = "'" + path + "' is cut off: its header promises " + std::to_string(declared) + " samples, only " +
 				 std::to_string(result.samples) + " are there";
@@ -289,4 +255,4 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode d
 	return true;
 }
 
-} // namespace cadenza::features
+} // namespace cadenza::cli

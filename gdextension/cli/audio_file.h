@@ -1,7 +1,8 @@
 // Offline analysis of an audio file at its own sample rate, through the same AudioAnalyzer the live
 // path uses, on two threads (AudioAnalyzer::analyse_offline()). Plain PCM WAV is read directly
-// (wav_source.h); any other format (FLAC, OGG, MP3, ...) is decoded by running ffmpeg, when it is
-// on the PATH, into a temporary float WAV, so the shipped binaries link no decoder.
+// (core/features/wav_source.h); any other format (FLAC, OGG, MP3, ...) is decoded by running ffmpeg, when it is
+// on the PATH, into a temporary float WAV, so the shipped binaries link no decoder. Spawning a
+// program and writing temporary files is the command line's business, not the core's.
 #pragma once
 
 #include "core/features/audio_analyzer.h"
@@ -9,7 +10,7 @@
 #include <functional>
 #include <string>
 
-namespace cadenza::features {
+namespace cadenza::cli {
 
 struct AudioFileSummary {
 	int64_t sample_rate = 0;
@@ -23,8 +24,8 @@ struct AudioFileSummary {
 
 // Calls on_frame for every frame of `path`, and progress(fraction) now and then. Returns false with
 // a message in `error` when the file cannot be read or holds no audio.
-bool analyse_audio_file(const std::string &path, int64_t frame_rate, DeltaMode delta,
-		const std::function<void(const Frame &)> &on_frame, const std::function<void(double)> &progress,
+bool analyse_audio_file(const std::string &path, int64_t frame_rate, features::DeltaMode delta,
+		const std::function<void(const features::Frame &)> &on_frame, const std::function<void(double)> &progress,
 		AudioFileSummary *summary, std::string *error);
 
-} // namespace cadenza::features
+} // namespace cadenza::cli

@@ -1,0 +1,56 @@
+// The analysis-rate audio the hop and frame analysers read: the hop in progress, and the last
+// window (two hops) of samples with its Hann-windowed magnitude spectrum: aubio's phase vocoder's
+// (aubio_pvoc, "hanningz") for the same samples, to the bit (its half-window shift before the FFT
+// changes no magnitude; tests/unit/test_aubio_reference.cpp). One spectrum a hop serves onsets and
+// tempo, one a frame the MFCC and spectral shape, where aubio_onset, aubio_tempo and a frame's
+// aubio_pvoc would each compute their own.
+//
+// The hop is the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every sample rate
+// gets the time resolution aubio's trackers are tuned for.
+//
+// Real time: everything is made by the constructor; nothing else allocates or locks.
+#pragma once
+
+#include "core/features/real_fft.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace cadenza::features {
+
+class AnalysisWindow {
+public:
+	explicit AnalysisWindow(double analysis_rate);
+	// False when aubio could not make its FFT or window.
+	bool valid() const { return fft_.valid() && !hann_.empty(); }
+
+	int hop() const { return hop_; }
+	int window() const { return 2 * hop_; }
+	int bins() const { return hop_ + 1; }
+
+	// Appends `n` samples (at most the rest of the hop) to the hop and the window.
+	void add(const float *x, int n);
+	int hop_fill() const { return hop_fill_; } // samples in the hop so far
+	bool hop_complete() const { return hop_fill_ == hop_; }
+	const float *hop_samples() const { return hop_samples_.data(); }
+	void next_hop() { hop_fill_ = 0; }
+	int64_t analysed() const { return analysed_; } // samples added so far
+
+	// The magnitude spectrum of the Hann-windowed last window() samples, bins() values into `out`.
+	void magnitudes(float *out);
+	// The energy of the last window() samples.
+	double energy() const;
+
+private:
+	int hop_;
+	int hop_fill_ = 0;
+	int64_t analysed_ = 0;
+	std::vector<float> hop_samples_;
+	std::vector<float> hann_;
+	// The last window() samples, written twice so that they lie in order at ring_[ring_pos_..].
+	std::vector<float> ring_;
+	int ring_pos_ = 0;
+	RealFft fft_;
+};
+
+} // namespace cadenza::features

@@ -1,0 +1,82 @@
+#include "core/features/mfcc.h"
+
+#include <aubio/aubio.h>
+
+#include <algorithm>
+
+namespace cadenza::features {
+
+Mfcc::Mfcc(int window, int sample_rate) : energies_(bands, 0.0f) {
+	aubio_filterbank_t *mel = new_aubio_filterbank(bands, static_cast<uint_t>(window));
+	aubio_dct_t *dct = new_aubio_dct(bands);
+	fvec_t *unit = new_fvec(bands), *cepstrum = new_fvec(bands);
+	if (mel && dct && unit && cepstrum) {
+		aubio_filterbank_set_mel_coeffs(mel, static_cast<smpl_t>(sample_rate), 0.0f,
+				std::min(max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
+		const fmat_t *coeffs = aubio_filterbank_get_coeffs(mel);
+		sparse_bands(coeffs->data, static_cast<int>(coeffs->length));
+		dct_matrix_.assign(static_cast<size_t>(mfcc_count) * bands, 0.0f);
+		for (uint_t b = 0; b < bands; ++b) {
+			fvec_zeros(unit);
+			unit->data[b] = 1.0f;
+			aubio_dct_do(dct, unit, cepstrum);
+			for (int k = 0; k < mfcc_count; ++k) {
+				dct_matrix_[static_cast<size_t>(k) * bands + b] = cepstrum->data[k];
+			}
+		}
+	}
+	if (cepstrum) {
+		del_fvec(cepstrum);
+	}
+	if (unit) {
+		del_fvec(unit);
+	}
+	if (dct) {
+		del_aubio_dct(dct);
+	}
+	if (mel) {
+		del_aubio_filterbank(mel);
+	}
+}
+
+// Keeps each band's nonzero weights. Summed from the lowest bin up, as aubio's dense product does,
+// the bands come out the same to the bit.
+void Mfcc::sparse_bands(const float *const *rows, int bins) {
+	band_offset_.push_back(0);
+	for (int b = 0; b < bands; ++b) {
+		const float *row = rows[b];
+		unsigned first = 0, end = 0;
+		for (int k = 0; k < bins; ++k) {
+			if (row[k] != 0.0f) {
+				first = end == 0 ? static_cast<unsigned>(k) : first;
+				end = static_cast<unsigned>(k) + 1;
+			}
+		}
+		band_first_.push_back(first);
+		weights_.insert(weights_.end(), row + first, row + std::max(first, end));
+		band_offset_.push_back(static_cast<unsigned>(weights_.size()));
+	}
+}
+
+void Mfcc::compute(const float *spectrum, float *out) {
+	for (int b = 0; b < bands; ++b) {
+		const float *norm = spectrum + band_first_[static_cast<size_t>(b)];
+		float sum = 0.0f;
+		for (unsigned i = band_offset_[static_cast<size_t>(b)]; i < band_offset_[static_cast<size_t>(b) + 1]; ++i) {
+			sum += *norm++ * weights_[i];
+		}
+		energies_[static_cast<size_t>(b)] = sum;
+	}
+	fvec_t energies{bands, energies_.data()};
+	fvec_log10(&energies);
+	for (int k = 0; k < mfcc_count; ++k) {
+		const float *row = dct_matrix_.data() + static_cast<size_t>(k) * bands;
+		float sum = 0.0f;
+		for (int b = 0; b < bands; ++b) {
+			sum += row[b] * energies_[static_cast<size_t>(b)];
+		}
+		out[k] = sum;
+	}
+}
+
+} // namespace cadenza::features

@@ -1,0 +1,122 @@
+// AudioAnalyzer::analyse_offline(): the feature engine on two threads for offline analysis.
+//
+// The reading thread runs what consume() does before a hop's analysis (the input stage) and the
+// pitch tracker, which needs nothing but the hop's samples; the calling thread takes the samples
+// through the same hop and frame boundaries as push() and gets each hop's pitch from the block
+// that completed it. Both count analysis-rate samples from the same origin, so hops fall at the
+// same samples on both sides and the frames are push()'s, bit for bit. Each unit is used by one
+// thread only: the input stage and the pitch tracker by the reader, the rest by the caller.
+#include "core/features/audio_analyzer.h"
+
+#include "core/realtime/block_ring.h"
+
+#include <algorithm>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace cadenza::features {
+
+namespace {
+
+// An input block at the analysis rate, with the pitch of every hop completed in it, on its way
+// from the reading thread to the analysing one.
+struct AnalysedBlock {
+	std::vector<float> samples; // `count` of them used
+	int count = 0;
+	int64_t input_end = 0;					  // input sample frames read up to the block's end
+	std::vector<PitchYinFast::Pitch> pitches; // of each hop completed in the block, oldest first
+	bool last = false;						  // the stream ends with it
+};
+
+std::vector<AnalysedBlock> ring_blocks(int blocks, int samples, int hops) {
+	std::vector<AnalysedBlock> made(static_cast<size_t>(blocks));
+	for (AnalysedBlock &block : made) {
+		block.samples.resize(static_cast<size_t>(samples));
+		block.pitches.reserve(static_cast<size_t>(hops));
+	}
+	return made;
+}
+
+} // namespace
+
+void AudioAnalyzer::analyse_offline(
+		int channels, const Reader &read, const std::function<void(const Frame &)> &on_frame) {
+	const int stages = input_.halvings();
+	const int hop = window_.hop();
+	realtime::BlockRing<AnalysedBlock> ring(ring_blocks(16, offline_block, offline_block / hop + 1));
+	std::thread reader([&, hop_fill = window_.hop_fill(), input_end = samples_]() mutable {
+		std::vector<float> input(static_cast<size_t>(offline_block) * static_cast<size_t>(channels));
+		// The pitch tracker's own copy of the hop in progress, started where push() left it.
+		std::vector<float> pitch_hop(static_cast<size_t>(hop));
+		std::copy_n(window_.hop_samples(), hop_fill, pitch_hop.data());
+		for (bool last = false; !last;) {
+			AnalysedBlock *block = ring.to_fill();
+			if (!block) {
+				return;
+			}
+			const int64_t got = std::max<int64_t>(0, read(input.data(), offline_block));
+			last = got == 0;
+			block->count = input_.process(input.data(), got, channels, block->samples.data());
+			input_end += got;
+			block->input_end = input_end;
+			block->last = last;
+			block->pitches.clear();
+			for (int i = 0; i < block->count;) {
+				const int n = std::min(block->count - i, hop - hop_fill);
+				std::copy_n(block->samples.data() + i, n, pitch_hop.data() + hop_fill);
+				hop_fill += n;
+				i += n;
+				if (hop_fill == hop) {
+					block->pitches.push_back(pitch_tracker_.push(pitch_hop.data()));
+					hop_fill = 0;
+				}
+			}
+			ring.filled();
+		}
+	});
+	// Frame k is due once the input holds its audio; its analysis-rate samples then end at
+	// frame_end(k) >> stages, with every hop completed up to there analysed, as in push().
+	auto frame_at = [&](int64_t input_end) {
+		const int64_t end = frame_end(next_frame_);
+		return end <= input_end && end >> stages == window_.analysed();
+	};
+	try {
+		for (bool last = false; !last;) {
+			const AnalysedBlock &block = ring.to_take();
+			last = block.last;
+			const float *x = block.samples.data();
+			size_t pitch = 0;
+			for (int left = block.count;;) {
+				while (frame_at(block.input_end)) {
+					compute_frame();
+					while (const Frame *frame = pop_frame()) {
+						on_frame(*frame);
+					}
+				}
+				if (left == 0) {
+					break;
+				}
+				const int n = static_cast<int>(std::min<int64_t>(
+						{left, hop - window_.hop_fill(), (frame_end(next_frame_) >> stages) - window_.analysed()}));
+				window_.add(x, n);
+				x += n;
+				left -= n;
+				if (window_.hop_complete()) {
+					analyse_hop(block.pitches[pitch++]);
+					window_.next_hop();
+				}
+			}
+			samples_ = block.input_end;
+			ring.taken();
+		}
+	} catch (...) {
+		ring.abandon();
+		reader.join();
+		throw;
+	}
+	reader.join();
+	flush(on_frame);
+}
+
+} // namespace cadenza::features

@@ -1,0 +1,123 @@
+#include "core/features/pitch_yinfast.h"
+
+#include "core/features/lanes.h"
+
+#define AUBIO_UNSTABLE 1 // for fvec_min_elem and fvec_quadratic_peak_pos
+#include <aubio/aubio.h>
+
+#include <algorithm>
+
+namespace cadenza::features {
+
+namespace {
+
+constexpr smpl_t tolerance = 0.15f;
+constexpr smpl_t pitch_silence_db = -50.0f;
+
+// An aubio vector over `n` floats that stay where they are.
+fvec_t view(const float *data, int n) {
+	return {static_cast<uint_t>(n), const_cast<smpl_t *>(data)};
+}
+
+} // namespace
+
+PitchYinFast::PitchYinFast(int hop, int sample_rate) :
+		hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(4 * hop) {
+	window_.assign(static_cast<size_t>(size_), 0.0f);
+	for (auto &h : halves_) {
+		h.assign(static_cast<size_t>(fft_.bins()), {});
+	}
+	running_.assign(static_cast<size_t>(half_), 0.0f);
+	yin_.assign(static_cast<size_t>(half_), 0.0f);
+}
+
+PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
+	smpl_t *x = window_.data();
+	std::copy(x + hop_, x + size_, x);
+	std::copy_n(hop_samples, hop_, x + size_ - hop_);
+
+	// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
+	float *padded = fft_.samples();
+	std::copy_n(x + half_, half_, padded);
+	std::fill(padded + half_, padded + size_, 0.0f);
+	fft_.forward();
+	newest_ = (newest_ + 1) % 3;
+	std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
+	correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
+
+	// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
+	// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two
+	// sums' chains of additions then overlap.
+	smpl_t head = 0.0f;
+	for (int j = 0; j < half_; ++j) {
+		head += x[j] * x[j];
+	}
+	smpl_t *yin = yin_.data(), *running = running_.data();
+	const smpl_t *correlation = fft_.samples(); // r(tau)
+	constexpr smpl_t scale = 2.0f;
+	smpl_t moving = head, sum = 0.0f;
+	yin[0] = (head + moving) - scale * correlation[0];
+	for (int tau = 1; tau < half_; ++tau) {
+		moving = moving - x[tau - 1] * x[tau - 1] + x[tau + half_ - 1] * x[tau + half_ - 1];
+		yin[tau] = (head + moving) - scale * correlation[tau];
+		sum += yin[tau];
+		running[tau] = sum;
+	}
+
+	const smpl_t period = dip(yin);
+	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
+	const fvec_t hop_vector = view(hop_samples, hop_);
+	Pitch pitch;
+	pitch.midi = aubio_silence_detection(&hop_vector, pitch_silence_db) ? 0.0f : aubio_freqtomidi(hz);
+	pitch.confidence = 1.0f - yin[peak_];
+	return pitch;
+}
+
+// r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
+void PitchYinFast::correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
+	std::complex<float> *p = fft_.spectrum();
+	auto term = [&](int k, float sign) {
+		const float ar = f1[k].real(), ai = f1[k].imag();
+		const float xr = ar + sign * f2[k].real(), xi = ai + sign * f2[k].imag();
+		p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
+	};
+	const int bins = fft_.bins(); // odd: the last bin, the Nyquist, is even
+	for (int k = 0; k + 1 < bins; k += 2) {
+		term(k, 1.0f);
+		term(k + 1, -1.0f);
+	}
+	term(bins - 1, 1.0f);
+	fft_.inverse();
+}
+
+// The cumulative mean normalised difference, in place, from the running sums of the difference;
+// the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
+// for none). aubio normalises as it searches; normalising first gives the same values and the
+// same dip.
+float PitchYinFast::dip(float *yin) {
+	const smpl_t *running = running_.data();
+	yin[0] = 1.0f;
+	// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
+	using namespace lanes;
+	const Floats one = Floats{} + 1.0f;
+	int tau = 1;
+	for (; tau + width <= half_; tau += width) {
+		const Floats r = load(running + tau), lags = Floats{0.0f, 1.0f, 2.0f, 3.0f} + static_cast<float>(tau);
+		const Mask nonzero = r != 0.0f;
+		store(yin + tau, select(nonzero, load(yin + tau) * (lags / select(nonzero, r, one)), one));
+	}
+	for (; tau < half_; ++tau) {
+		yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
+	}
+	fvec_t yin_vector = view(yin, half_);
+	for (int period = 2; period + 3 < half_; ++period) {
+		if (yin[period] < tolerance && yin[period] < yin[period + 1]) {
+			peak_ = period;
+			return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+		}
+	}
+	peak_ = static_cast<int>(fvec_min_elem(&yin_vector));
+	return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+}
+
+} // namespace cadenza::features

@@ -1,0 +1,55 @@
+// The pitch tracker: aubio's "yinfast" (aubio_pitch "yinfast", MIDI output, tolerance 0.15, -50 dB
+// silence) over the last four hops, with two FFTs a hop where aubio's takes three. YIN's
+// difference function needs r(tau), the correlation of the window's first half with the whole
+// window: the spectrum of the window is that of its first half plus (-1)^k times that of its
+// second half, each zero-padded, and the second half's is the first half's two hops later, so one
+// FFT of the newest half a hop is enough. The rest (cumulative mean normalisation, first dip under
+// the tolerance or global minimum, parabolic interpolation, silence, confidence) is aubio's.
+//
+// The FFTs round differently from aubio's, so the pitch and confidence are aubio's to float
+// rounding, not to the bit: on the demo's Träumerei 43 % of the hops are identical and the rest
+// within 1.6e-5 semitones and 3e-7 of confidence (tests/unit/test_aubio_reference.cpp).
+//
+// Four hops (46 ms at 44.1 kHz) hold two periods of anything above 43 Hz: cello and left hand.
+// yinfast rather than yinfft, which in aubio 0.4.9 reports no confidence.
+//
+// Real time: everything is made by the constructor; push() neither allocates nor locks.
+#pragma once
+
+#include "core/features/real_fft.h"
+
+#include <complex>
+#include <vector>
+
+namespace cadenza::features {
+
+class PitchYinFast {
+public:
+	struct Pitch {
+		float midi = 0.0f; // MIDI note number, 0 for none (silence, or no period found)
+		float confidence = 0.0f;
+	};
+
+	PitchYinFast(int hop, int sample_rate);
+	// False when aubio could not make its FFT.
+	bool valid() const { return fft_.valid(); }
+	int hop() const { return hop_; }
+
+	// Takes the newest hop (hop() samples).
+	Pitch push(const float *hop_samples);
+
+private:
+	void correlate(const std::complex<float> *f1, const std::complex<float> *f2);
+	float dip(float *yin);
+
+	int hop_, size_, half_, rate_;
+	RealFft fft_;
+	std::vector<float> window_;
+	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
+	int newest_ = 0;
+	std::vector<float> running_; // running sums of the difference function
+	std::vector<float> yin_;	 // the difference function, then its normalisation
+	int peak_ = 0;
+};
+
+} // namespace cadenza::features

@@ -1,0 +1,259 @@
+// The feature engine's units beside aubio's own objects on the same real audio: the first 40 s of
+// the demo's Träumerei (godot_project/demo/music/traumerei.wav, which tools/cadenza build renders),
+// through the engine's input stage to its analysis rate (22.05 kHz), hop by hop. Where a unit's
+// comments say it gives aubio's values to the bit, the test asserts exactly that; where it
+// computes differently (the pitch tracker's FFTs), the measured difference is the bound.
+#include "core/features/analysis_window.h"
+#include "core/features/input_stage.h"
+#include "core/features/mfcc.h"
+#include "core/features/onset_tracker.h"
+#include "core/features/pitch_yinfast.h"
+#include "core/features/spectral_shape.h"
+#include "core/features/tempo_tracker.h"
+#include "core/features/wav_source.h"
+
+#define AUBIO_UNSTABLE 1
+#include <aubio/aubio.h>
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace cadenza::features;
+
+namespace {
+
+constexpr const char *music_path = "godot_project/demo/music/traumerei.wav";
+constexpr double excerpt_seconds = 40.0;
+
+struct Music {
+	double rate = 0.0; // the analysis rate
+	std::vector<float> samples;
+};
+
+// The excerpt at the analysis rate, as the engine's input stage makes it.
+const Music &music() {
+	static const Music made = [] {
+		Music m;
+		auto wav = WavSource::open(music_path);
+		REQUIRE_MESSAGE(wav, music_path << " is missing: tools/cadenza build renders it");
+		InputStage input(wav->sample_rate(), 4096);
+		m.rate = input.rate();
+		std::vector<float> block(4096);
+		for (auto left = static_cast<int64_t>(excerpt_seconds * static_cast<double>(wav->sample_rate())); left > 0;) {
+			const int64_t got = wav->read(block.data(), std::min<int64_t>(left, 4096));
+			if (got == 0) {
+				break;
+			}
+			left -= got;
+			const int made_samples = input.process(block.data(), got, 1, block.data());
+			m.samples.insert(m.samples.end(), block.begin(), block.begin() + made_samples);
+		}
+		return m;
+	}();
+	return made;
+}
+
+template <typename T, void (*Delete)(T *)> struct Deleter {
+	void operator()(T *p) const { Delete(p); }
+};
+template <typename T, void (*Delete)(T *)> using Owned = std::unique_ptr<T, Deleter<T, Delete>>;
+
+bool same_bits(float a, float b) {
+	return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+bool same_bits(const float *a, const float *b, int n) {
+	return std::memcmp(a, b, sizeof(float) * static_cast<size_t>(n)) == 0;
+}
+
+// The hops of the excerpt, each as a view aubio takes, and aubio's phase vocoder's spectrum of it.
+struct Hops {
+	explicit Hops(int hop) : hop_(hop), window_(2 * hop) {
+		pvoc_.reset(new_aubio_pvoc(static_cast<uint_t>(window_), static_cast<uint_t>(hop)));
+		grain_.reset(new_cvec(static_cast<uint_t>(window_)));
+		REQUIRE((pvoc_ && grain_));
+	}
+	int count() const { return static_cast<int>(music().samples.size()) / hop_; }
+	fvec_t hop(int i) const {
+		return {static_cast<uint_t>(hop_), const_cast<float *>(music().samples.data()) + static_cast<size_t>(i) * hop_};
+	}
+	// aubio_pvoc_do of hop i: call once per hop, in order.
+	const cvec_t *aubio_spectrum(int i) {
+		const fvec_t h = hop(i);
+		aubio_pvoc_do(pvoc_.get(), &h, grain_.get());
+		return grain_.get();
+	}
+
+private:
+	int hop_, window_;
+	Owned<aubio_pvoc_t, del_aubio_pvoc> pvoc_;
+	Owned<cvec_t, del_cvec> grain_;
+};
+
+} // namespace
+
+TEST_CASE("the analysis window's spectrum is aubio's phase vocoder's, to the bit, hop by hop") {
+	AnalysisWindow window(music().rate);
+	Hops hops(window.hop());
+	std::vector<float> ours(static_cast<size_t>(window.bins()));
+	int same = 0;
+	const int n = hops.count();
+	for (int i = 0; i < n; ++i) {
+		const fvec_t h = hops.hop(i);
+		window.add(h.data, window.hop());
+		window.next_hop();
+		window.magnitudes(ours.data());
+		const cvec_t *theirs = hops.aubio_spectrum(i);
+		same += same_bits(ours.data(), theirs->norm, window.bins());
+	}
+	CHECK(n > 3000);
+	CHECK(same == n);
+}
+
+TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, to the bit") {
+	const int sr = static_cast<int>(std::lround(music().rate));
+	AnalysisWindow window(music().rate);
+	Hops hops(window.hop());
+	const auto w = static_cast<uint_t>(window.window());
+	Owned<aubio_mfcc_t, del_aubio_mfcc> their_mfcc(new_aubio_mfcc(w, Mfcc::bands, mfcc_count, static_cast<uint_t>(sr)));
+	REQUIRE(their_mfcc);
+	aubio_mfcc_set_mel_coeffs(their_mfcc.get(), 0.0f, std::min(Mfcc::max_hz, 0.5f * static_cast<float>(sr) - 1.0f));
+	Owned<aubio_specdesc_t, del_aubio_specdesc> their_centroid(new_aubio_specdesc("centroid", w)),
+			their_flux(new_aubio_specdesc("specflux", w)), their_hfc(new_aubio_specdesc("hfc", w));
+	Owned<fvec_t, del_fvec> coefficients(new_fvec(mfcc_count)), value(new_fvec(1));
+	Owned<cvec_t, del_cvec> logmag(new_cvec(w));
+	Mfcc mfcc(window.window(), sr);
+	SpectralShape shape(window.bins());
+	HopNovelty novelty(window.bins());
+	REQUIRE(mfcc.valid());
+	int mfcc_same = 0, centroid_same = 0, flux_same = 0, hfc_same = 0, novelty_flux_same = 0;
+	const int n = hops.count();
+	for (int i = 0; i < n; ++i) {
+		const cvec_t *spectrum = hops.aubio_spectrum(i);
+		float ours[mfcc_count];
+		mfcc.compute(spectrum->norm, ours);
+		aubio_mfcc_do(their_mfcc.get(), spectrum, coefficients.get());
+		mfcc_same += same_bits(ours, coefficients->data, mfcc_count);
+
+		float centroid = 0.0f, flux = 0.0f;
+		shape.compute(spectrum->norm, centroid, flux);
+		aubio_specdesc_do(their_centroid.get(), spectrum, value.get());
+		centroid_same += same_bits(centroid, value->data[0]);
+		aubio_specdesc_do(their_flux.get(), spectrum, value.get());
+		flux_same += same_bits(flux, value->data[0]);
+
+		float hfc = 0.0f, novelty_flux = 0.0f;
+		novelty.compute(spectrum->norm, hfc, novelty_flux);
+		novelty_flux_same += same_bits(novelty_flux, flux);
+		cvec_copy(spectrum, logmag.get());
+		cvec_logmag(logmag.get(), 1.0f); // aubio_onset "default" compresses before its hfc
+		aubio_specdesc_do(their_hfc.get(), logmag.get(), value.get());
+		hfc_same += same_bits(hfc, value->data[0]);
+	}
+	CHECK(mfcc_same == n);
+	CHECK(centroid_same == n);
+	CHECK(flux_same == n);
+	CHECK(novelty_flux_same == n);
+	CHECK(hfc_same == n);
+}
+
+TEST_CASE("pitch: the two-FFT yinfast beside aubio_pitch \"yinfast\"") {
+	const int sr = static_cast<int>(std::lround(music().rate));
+	AnalysisWindow window(music().rate);
+	const int hop = window.hop();
+	Hops hops(hop);
+	Owned<aubio_pitch_t, del_aubio_pitch> theirs(new_aubio_pitch(
+			"yinfast", static_cast<uint_t>(4 * hop), static_cast<uint_t>(hop), static_cast<uint_t>(sr)));
+	REQUIRE(theirs);
+	aubio_pitch_set_unit(theirs.get(), "midi");
+	Owned<fvec_t, del_fvec> out(new_fvec(1));
+	PitchYinFast ours(hop, sr);
+	REQUIRE(ours.valid());
+	// Where both call a hop voiced (confidence 0.8, as the frames do), the largest difference in
+	// pitch, and over every hop the largest in confidence and whether one finds a pitch the other
+	// does not. Measured on the 3445 hops: 1473 identical to the bit, the rest within 1.53e-5
+	// semitones (0.0015 cents) and 2.98e-7 of confidence, never a pitch where the other has none.
+	int same = 0, voiced = 0, one_sided = 0, n = hops.count();
+	float largest_midi = 0.0f, largest_confidence = 0.0f;
+	for (int i = 0; i < n; ++i) {
+		const fvec_t h = hops.hop(i);
+		const PitchYinFast::Pitch p = ours.push(h.data);
+		aubio_pitch_do(theirs.get(), &h, out.get());
+		const float midi = out->data[0], confidence = aubio_pitch_get_confidence(theirs.get());
+		same += same_bits(p.midi, midi) && same_bits(p.confidence, confidence);
+		one_sided += (p.midi == 0.0f) != (midi == 0.0f);
+		largest_confidence = std::max(largest_confidence, std::fabs(p.confidence - confidence));
+		if (confidence >= 0.8f && p.confidence >= 0.8f) {
+			++voiced;
+			largest_midi = std::max(largest_midi, std::fabs(p.midi - midi));
+		}
+	}
+	MESSAGE("yinfast beside aubio's: " << same << " of " << n << " hops identical, " << voiced
+									   << " voiced, largest difference " << largest_midi << " semitones, "
+									   << largest_confidence << " confidence");
+	CHECK(voiced > n / 2);
+	CHECK(one_sided == 0);
+	CHECK(largest_midi <= 5e-5f);
+	CHECK(largest_confidence <= 1e-6f);
+}
+
+TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_onset and aubio_tempo") {
+	const int sr = static_cast<int>(std::lround(music().rate));
+	AnalysisWindow window(music().rate);
+	const int hop = window.hop();
+	const auto w = static_cast<uint_t>(window.window());
+	Hops hops(hop);
+	Owned<aubio_onset_t, del_aubio_onset> their_onsets(
+			new_aubio_onset("default", w, static_cast<uint_t>(hop), static_cast<uint_t>(sr)));
+	Owned<aubio_tempo_t, del_aubio_tempo> their_tempo(
+			new_aubio_tempo("default", w, static_cast<uint_t>(hop), static_cast<uint_t>(sr)));
+	REQUIRE((their_onsets && their_tempo));
+	aubio_tempo_set_silence(their_tempo.get(), TempoTracker::silence_db);
+	Owned<fvec_t, del_fvec> out(new_fvec(1));
+	OnsetTracker onsets(hop, sr);
+	TempoTracker tempo(hop, sr);
+	HopNovelty novelty(window.bins());
+	std::vector<float> spectrum(static_cast<size_t>(window.bins()));
+	int onset_flags = 0, onset_same = 0, descriptor_same = 0, beat_flags = 0, beat_same = 0, bpm_same = 0,
+		confidence_same = 0, n = hops.count();
+	for (int i = 0; i < n; ++i) {
+		const fvec_t h = hops.hop(i);
+		window.add(h.data, hop);
+		window.next_hop();
+		window.magnitudes(spectrum.data());
+		float hfc = 0.0f, flux = 0.0f;
+		novelty.compute(spectrum.data(), hfc, flux);
+		const bool onset = onsets.step(hfc, h.data);
+		const bool beat = tempo.step(flux, h.data);
+
+		aubio_onset_do(their_onsets.get(), &h, out.get());
+		const bool their_onset = out->data[0] > 0.0f;
+		aubio_tempo_do(their_tempo.get(), &h, out.get());
+		const bool their_beat = out->data[0] > 0.0f;
+		onset_flags += their_onset;
+		onset_same += onset == their_onset &&
+					  (!onset || onsets.last_onset_sample() == aubio_onset_get_last(their_onsets.get()));
+		descriptor_same += same_bits(onsets.descriptor(), aubio_onset_get_descriptor(their_onsets.get()));
+		beat_flags += their_beat;
+		beat_same +=
+				beat == their_beat && (!beat || tempo.last_beat_sample() == aubio_tempo_get_last(their_tempo.get()));
+		bpm_same += same_bits(tempo.bpm(), aubio_tempo_get_bpm(their_tempo.get()));
+		// aubio's confidence exceeds 1 now and then (1.14 here); the tracker's is bounded to 0..1.
+		confidence_same +=
+				same_bits(tempo.confidence(), std::clamp(aubio_tempo_get_confidence(their_tempo.get()), 0.0f, 1.0f));
+	}
+	// Measured: 77 onsets and 90 beats in the 3445 hops, every one on the same hop and sample.
+	CHECK(onset_flags > 50);
+	CHECK(beat_flags > 50);
+	CHECK(onset_same == n);
+	CHECK(descriptor_same == n);
+	CHECK(beat_same == n);
+	CHECK(bpm_same == n);
+	CHECK(confidence_same == n);
+}

@@ -130,7 +130,7 @@ TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, t
 	Owned<cvec_t, del_cvec> logmag(new_cvec(w));
 	Mfcc mfcc(window.window(), sr);
 	SpectralShape shape(window.bins());
-	HopNovelty novelty(window.bins());
+	SpectralShape novelty(window.bins());
 	REQUIRE(mfcc.valid());
 	int mfcc_same = 0, centroid_same = 0, flux_same = 0, hfc_same = 0, novelty_flux_same = 0;
 	const int n = hops.count();
@@ -142,14 +142,14 @@ TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, t
 		mfcc_same += same_bits(ours, coefficients->data, mfcc_count);
 
 		float centroid = 0.0f, flux = 0.0f;
-		shape.compute(spectrum->norm, centroid, flux);
+		shape.centroid_and_flux(spectrum->norm, centroid, flux);
 		aubio_specdesc_do(their_centroid.get(), spectrum, value.get());
 		centroid_same += same_bits(centroid, value->data[0]);
 		aubio_specdesc_do(their_flux.get(), spectrum, value.get());
 		flux_same += same_bits(flux, value->data[0]);
 
 		float hfc = 0.0f, novelty_flux = 0.0f;
-		novelty.compute(spectrum->norm, hfc, novelty_flux);
+		novelty.hfc_and_flux(spectrum->norm, hfc, novelty_flux);
 		novelty_flux_same += same_bits(novelty_flux, flux);
 		cvec_copy(spectrum, logmag.get());
 		cvec_logmag(logmag.get(), 1.0f); // aubio_onset "default" compresses before its hfc
@@ -218,7 +218,7 @@ TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_on
 	Owned<fvec_t, del_fvec> out(new_fvec(1));
 	OnsetTracker onsets(hop, sr);
 	TempoTracker tempo(hop, sr);
-	HopNovelty novelty(window.bins());
+	SpectralShape novelty(window.bins());
 	std::vector<float> spectrum(static_cast<size_t>(window.bins()));
 	int onset_flags = 0, onset_same = 0, descriptor_same = 0, beat_flags = 0, beat_same = 0, bpm_same = 0,
 		confidence_same = 0, n = hops.count();
@@ -228,7 +228,7 @@ TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_on
 		window.next_hop();
 		window.magnitudes(spectrum.data());
 		float hfc = 0.0f, flux = 0.0f;
-		novelty.compute(spectrum.data(), hfc, flux);
+		novelty.hfc_and_flux(spectrum.data(), hfc, flux);
 		const bool onset = onsets.step(hfc, h.data);
 		const bool beat = tempo.step(flux, h.data);
 

@@ -49,11 +49,11 @@ AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings) :
 		input_(settings.sample_rate, input_block),
 		window_(input_.rate()),
 		pitch_tracker_(window_.hop(), whole_hz(input_.rate())),
-		hop_novelty_(window_.bins()),
+		hop_shape_(window_.bins()),
 		onsets_(window_.hop(), whole_hz(input_.rate())),
 		tempo_(window_.hop(), whole_hz(input_.rate())),
 		mfcc_(window_.window(), whole_hz(input_.rate())),
-		shape_(window_.bins()),
+		frame_shape_(window_.bins()),
 		block_(input_block, 0.0f),
 		hop_spectrum_(static_cast<size_t>(window_.bins()), 0.0f),
 		frame_spectrum_(static_cast<size_t>(window_.bins()), 0.0f) {}
@@ -91,7 +91,7 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 void AudioAnalyzer::analyse_hop(PitchYinFast::Pitch pitch) {
 	window_.magnitudes(hop_spectrum_.data());
 	float hfc = 0.0f, flux = 0.0f;
-	hop_novelty_.compute(hop_spectrum_.data(), hfc, flux);
+	hop_shape_.hfc_and_flux(hop_spectrum_.data(), hfc, flux);
 	onsets_.step(hfc, window_.hop_samples());
 	if (tempo_.step(flux, window_.hop_samples())) {
 		beat_accent_ = onsets_.accent_at(tempo_.last_beat_sample(), input_.rate());
@@ -117,7 +117,7 @@ void AudioAnalyzer::compute_frame() {
 		f[mfcc(i)] = finite_or(cepstrum[i], 0.0f);
 	}
 	float centroid = 0.0f, flux = 0.0f;
-	shape_.compute(frame_spectrum_.data(), centroid, flux);
+	frame_shape_.centroid_and_flux(frame_spectrum_.data(), centroid, flux);
 	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(centroid * sr / window_.window()), 0.0f);
 	f[Channel::SpectralFlux] = finite_or(flux, 0.0f);
 

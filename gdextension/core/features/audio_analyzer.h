@@ -5,7 +5,7 @@
 //   input_stage.h      downmix, sanitising, the rate halvings to the analysis rate
 //   analysis_window.h  the hop in progress and the window's magnitude spectrum
 //   pitch_yinfast.h    pitch (aubio's yinfast), from each hop's samples
-//   onset_tracker.h    onsets (aubio_onset), from each hop's spectrum (spectral_shape.h's novelty)
+//   onset_tracker.h    onsets (aubio_onset), from each hop's spectrum (spectral_shape.h's hfc)
 //   tempo_tracker.h    beats and tempo (aubio_tempo), from each hop's spectral flux
 //   mfcc.h, spectral_shape.h  each frame's MFCC, centroid and flux
 // and turns their results into frames (compute_frame()); analyse_offline() runs the same units on
@@ -135,11 +135,11 @@ private:
 	InputStage input_;
 	AnalysisWindow window_;
 	PitchYinFast pitch_tracker_;
-	HopNovelty hop_novelty_;
+	SpectralShape hop_shape_; // the hops', for onsets and tempo
 	OnsetTracker onsets_;
 	TempoTracker tempo_;
 	Mfcc mfcc_;
-	SpectralShape shape_;
+	SpectralShape frame_shape_;
 	std::vector<float> block_;						   // the input in progress at the analysis rate
 	std::vector<float> hop_spectrum_, frame_spectrum_; // magnitudes
 

@@ -4,7 +4,7 @@
 
 namespace cadenza::features {
 
-void SpectralShape::compute(const float *spectrum, float &centroid_bin, float &flux) {
+void SpectralShape::centroid_and_flux(const float *spectrum, float &centroid_bin, float &flux) {
 	float sum = 0.0f, weighted = 0.0f, rises = 0.0f;
 	float *previous = previous_.data();
 	const size_t bins = previous_.size();
@@ -20,7 +20,7 @@ void SpectralShape::compute(const float *spectrum, float &centroid_bin, float &f
 	flux = rises;
 }
 
-void HopNovelty::compute(const float *spectrum, float &hfc, float &flux) {
+void SpectralShape::hfc_and_flux(const float *spectrum, float &hfc, float &flux) {
 	float weighted = 0.0f, rises = 0.0f;
 	float *previous = previous_.data();
 	const size_t bins = previous_.size();

@@ -1,6 +1,6 @@
 // The feature engine: PCM in, feature frames (feature_schema.h) out, on the frame clock of
-// frame_clock.h. The live path (the Godot node's streams, buses and captures), the offline one
-// (cadenza-cli, the training data) and the bake all use it, so a model never sees features
+// frame_clock.h. The Godot node (a stream analysed ahead of its playback, a bus or capture live),
+// its bake and cadenza-cli (the training data) all use it, so a model never sees features
 // computed another way. It assembles one unit per algorithm, each owning its state:
 //   input_stage.h      downmix, sanitising, the rate halvings to the analysis rate
 //   analysis_window.h  the hop in progress and the window's magnitude spectrum

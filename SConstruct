@@ -6,6 +6,7 @@
 #   scons target=template_release  release variant
 #   scons platform=windows         Windows x86_64 (platform=macos: a universal arm64 + x86_64 binary)
 #   scons asan=yes                 native Linux debug variant with AddressSanitizer and UBSan
+#   scons tsan=yes                 native Linux debug variant with ThreadSanitizer
 #   scons fuzz=yes                 the libFuzzer targets (native clang)
 #
 # The engine's C interface header and API description are dumped from the Godot being built
@@ -23,6 +24,7 @@ variables = Variables(None, ARGUMENTS)
 variables.Add(EnumVariable("platform", "Platform the binaries are for", "linux", ("linux", "windows", "macos")))
 variables.Add(EnumVariable("target", "Build variant", "template_debug", ("template_debug", "template_release")))
 variables.Add(BoolVariable("asan", "Build with AddressSanitizer and UndefinedBehaviorSanitizer", False))
+variables.Add(BoolVariable("tsan", "Build with ThreadSanitizer", False))
 variables.Add(BoolVariable("fuzz", "Build the libFuzzer targets in tests/fuzz/ (clang) instead", False))
 variables.Add("godot", "Godot executable the API is taken from", os.environ.get("GODOT", "godot"))
 env = Environment(variables=variables, ENV={"PATH": os.environ["PATH"], "HOME": os.environ.get("HOME", "/root")})
@@ -84,8 +86,8 @@ class_docs = env.Command(f"{gen_dir}/class_docs.gen.h", sorted(Glob("gdextension
 # The shipped binaries are built with Zig (clang, lld and libc++, linked statically) for each
 # platform from this one machine: Linux against glibc 2.28 (the official Godot builds' floor),
 # Windows through MinGW-w64 against the UCRT, macOS as an arm64 and an x86_64 slice merged into a
-# universal binary. asan=yes and fuzz=yes are native Linux builds (g++, clang: Zig has no ASan
-# runtime) on the same aubio sources and the same onnxruntime. tools/fetch_deps.py fetches the
+# universal binary. asan=yes, tsan=yes and fuzz=yes are native Linux builds (g++, clang: Zig has no
+# sanitizer runtime) on the same aubio sources and the same onnxruntime. tools/fetch_deps.py fetches the
 # pinned packages; see README.md, "How the portable build works".
 
 sys.path.insert(0, str(Path("tools").resolve()))
@@ -111,14 +113,16 @@ PLATFORMS = {
                   library=".dylib", program="", onnxruntime=f"libonnxruntime.{ONNXRUNTIME_VERSION}.dylib", libs=[]),
 }
 platform = PLATFORMS[env["platform"]]
-native = env["asan"] or env["fuzz"]
+native = env["asan"] or env["tsan"] or env["fuzz"]
 if native and env["platform"] != "linux":
-    Exit("scons: asan=yes and fuzz=yes are native Linux builds; leave platform out")
+    Exit("scons: asan=yes, tsan=yes and fuzz=yes are native Linux builds; leave platform out")
+if env["asan"] and env["tsan"]:
+    Exit("scons: asan=yes and tsan=yes cannot share one build (the two runtimes exclude each other)")
 
 if env["fuzz"]:
     variant = "fuzz"
-elif env["asan"]:
-    variant = env["target"] + "_asan"
+elif env["asan"] or env["tsan"]:
+    variant = env["target"] + ("_asan" if env["asan"] else "_tsan")
 elif env["platform"] == "linux":
     variant = env["target"]
 else:
@@ -177,7 +181,7 @@ for include in [api_dir, str(third_party_include)] + onnxruntime_includes:
     env.Append(CCFLAGS=["-isystem", include])
 if env["target"] == "template_release":
     env.Append(CCFLAGS=["-O3"], CPPDEFINES=["NDEBUG"])
-    if env["platform"] == "linux" and not (env["asan"] or env["fuzz"]):
+    if env["platform"] == "linux" and not native:
         # Zig's libc++ brings its debug information along (15 of the library's 17 MB): a release
         # ships without it; the symbol table stays, for backtraces.
         env.Append(LINKFLAGS=["-Wl,--strip-debug"])
@@ -197,12 +201,14 @@ if env["fuzz"]:
     env.Replace(CC="clang", CXX="clang++")
     env.Append(CCFLAGS=["-fsanitize=fuzzer-no-link,address,undefined", "-fno-sanitize-recover=undefined",
                         "-fno-omit-frame-pointer", "-O1", "-g"])
-if env["asan"]:
-    sanitizers = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=undefined"]
+if env["asan"] or env["tsan"]:
+    sanitizers = (["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined"] if env["asan"]
+                  else ["-fsanitize=thread"]) + ["-fno-omit-frame-pointer"]
     env.Append(CCFLAGS=sanitizers, LINKFLAGS=sanitizers)
-    # Preloaded into the (uninstrumented) Godot by tools/run_tests.py --asan.
+    # Preloaded into the (uninstrumented) Godot by tools/run_tests.py --asan/--tsan.
     no_deepbind = env.Clone(CCFLAGS=["-fPIC", "-O2", "-Wall", "-Werror"], LINKFLAGS=[], LIBS=["dl"])
-    Default(no_deepbind.SharedLibrary(f"build/{env['target']}_asan/no_deepbind", "tools/asan/no_deepbind.c"))
+    Default(no_deepbind.SharedLibrary(f"{build_dir}/no_deepbind", no_deepbind.SharedObject(
+        f"{build_dir}/obj/tools/sanitizers/no_deepbind.o", "tools/sanitizers/no_deepbind.c")))
 
 
 def slice_env(zig_target):

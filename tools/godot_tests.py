@@ -6,7 +6,9 @@
 PATHS are suite files, or folders searched recursively for test_*.gd. Prints one line per test,
 "PASS suite::test" or "FAIL suite::test — message (file:line)" (further detail indented below),
 then "N passed, N failed". Exits 1 if anything failed: a test, a suite that does not load, an
-engine error outside tests, a crash, a timeout, or finding no tests at all.
+engine error outside tests, a sanitizer's report (shown whole), a crash, a timeout (with which test
+ran, whether Godot was still working or waiting, and where each of its threads was), or finding no
+tests at all.
 
 Each suite runs in its own Godot, so a crash takes out one suite only. Godot's stdout and stderr
 share one pipe, which keeps the runner's protocol lines (see tests/godot_runner/runner.gd) in order
@@ -26,6 +28,8 @@ import threading
 import time
 from pathlib import Path
 
+import stuck_process
+
 REPO = Path(__file__).resolve().parent.parent
 RUNNER = REPO / "tests" / "godot_runner" / "runner.gd"
 MARK = "@@cadenza-test "
@@ -35,6 +39,10 @@ AT_LINE = re.compile(r"^\s+at: (.*)")
 # Lines of the crash handler that say nothing about the test: C++ frames (addresses) and banners.
 CRASH_NOISE = re.compile(r"^\[\d+\] |^=+$|^-- END OF|^Engine version: |^Dumping the backtrace")
 TAIL_LINES = 20
+# The first line of an AddressSanitizer, ThreadSanitizer or LeakSanitizer report, and its last.
+SANITIZER_REPORT = re.compile(r"^(==\d+==)?(WARNING|ERROR): (Address|Thread|Leak)Sanitizer: ")
+SANITIZER_SUMMARY = re.compile(r"^SUMMARY: \w+Sanitizer: ")
+REPORT_LINES = 80
 
 
 class Report:
@@ -89,12 +97,19 @@ class SuiteRun:
         self.outside = []  # engine errors outside the runner's span: [phase, text]
         self.last_error = None
         self.tail = collections.deque(maxlen=TAIL_LINES)  # Godot's output since the last START
+        self.reports = []  # sanitizer reports: [where, lines]
 
     def feed(self, line):
         if line.startswith(MARK):
             self.last_error = None
             event, _, rest = line[len(MARK) :].partition(" ")
             self.event(event, rest)
+            return
+        if SANITIZER_REPORT.match(line):
+            self.reports.append([self.running or self.name, [line]])
+            return
+        if self.reports and not SANITIZER_SUMMARY.match(self.reports[-1][1][-1]):
+            self.reports[-1][1].append(line)
             return
         # Between BEGIN and DONE the runner reports every engine error itself.
         if self.phase != "running" and ENGINE_ERROR.match(line):
@@ -129,8 +144,13 @@ class SuiteRun:
         elif event == "DONE":
             self.phase = "shutdown"
 
-    def finish(self, code, timeout=None):
-        """Reports what went wrong around the tests, once Godot has exited (or was killed)."""
+    def finish(self, code, timeout=None, stuck=()):
+        """Reports what went wrong around the tests, once Godot has exited (or was killed); `stuck`
+        says what a Godot that timed out was doing."""
+        for where, lines in self.reports:
+            first, *rest = lines
+            shown = rest[:REPORT_LINES] + (["..."] if len(rest) > REPORT_LINES else [])
+            self.report.failed_test(where, first.split(": ", 1)[-1], shown)
         for phase, text in self.outside:
             when = "before the runner started" if phase == "startup" else "after the tests, at shutdown"
             self.report.failed_test(self.name, f"engine error {when}: {text}")
@@ -138,14 +158,15 @@ class SuiteRun:
         not_run = f"; {unfinished} more test(s) did not run" if unfinished > 0 else ""
         where = self.running or self.name
         if timeout is not None:
-            self.report.failed_test(where, f"timed out after {timeout:g} s; Godot was killed{not_run}", self.tail)
+            self.report.failed_test(
+                where, f"timed out after {timeout:g} s; Godot was killed{not_run}", [*self.tail, *stuck])
         elif self.phase != "shutdown":
             if self.running:
                 when = "during this test"
             else:
                 when = "before the runner started" if self.phase == "startup" else "between tests"
             self.report.failed_test(where, f"{describe_exit(code)} {when}{not_run}", self.tail)
-        elif code != (1 if self.failures else 0):
+        elif code != (1 if self.failures else 0) and not self.reports:
             self.report.failed_test(self.name, f"{describe_exit(code)} after the tests finished", self.tail)
 
 
@@ -180,9 +201,10 @@ def run_suite(suite, args, report):
         try:
             line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
         except queue.Empty:
+            stuck = stuck_process.describe(process.pid)
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
-            run.finish(None, timeout=args.timeout)
+            run.finish(None, timeout=args.timeout, stuck=stuck)
             return
         if line is None:
             break

@@ -2,27 +2,45 @@
 """Builds Cadenza and runs every test level: C++ unit tests, GDScript tests inside headless Godot,
 and pytest. Prints each level's own report, then one total line `N passed, N failed`.
 
-Run it through the entry point, which provisions the toolchain: `tools/cadenza test [--asan]`.
+Run it through the entry point, which provisions the toolchain: `tools/cadenza test [--asan | --tsan]`.
 """
 
 import argparse
 import hashlib
 import os
 import re
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
+import stuck_process
+
 REPO = Path(__file__).resolve().parent.parent
 GODOT = os.environ.get("GODOT", "godot")
+# How much longer everything takes under each sanitizer, measured on this project's 2-core machine
+# (ASan about 2-3 times, TSan 5-15 times the plain build): the time limits are scaled by it.
+SLOWDOWN = {None: 1, "asan": 3, "tsan": 8}
+SUITE_SECONDS = 120  # a GDScript suite's limit in the plain build
+UNIT_SECONDS = 300  # the C++ unit tests' limit in the plain build
 
 
-def run(title, command, env=None):
+def run(title, command, env=None, timeout=None):
+    """Runs `command`, prints its output; past `timeout` s it says what the process was doing and
+    where each thread was, then kills it (exit code -9)."""
     print(f"\n=== {title}: {' '.join(command)}", flush=True)
-    proc = subprocess.run(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    sys.stdout.write(proc.stdout)
+    proc = subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            errors="replace", start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        stuck = stuck_process.describe(proc.pid)
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, _ = proc.communicate()
+        out += f"\nFAIL {title}: timed out after {timeout} s and was killed; " + "\n    ".join(stuck) + "\n"
+    sys.stdout.write(out)
     sys.stdout.flush()
-    return proc.returncode, proc.stdout
+    return proc.returncode, out
 
 
 def counts(pattern, output):
@@ -80,33 +98,52 @@ def host_checks():
     return ("host", 0 if failed == 0 else 1, (passed, failed))
 
 
+def sanitizer_environment(sanitizer, variant):
+    """The environment the tests run in: under a sanitizer, its runtime preloaded into the
+    (uninstrumented) Godot and every other program, with its options."""
+    env = dict(os.environ)
+    if not sanitizer:
+        return env
+    runtimes = {"asan": ("libasan.so", "libubsan.so"), "tsan": ("libtsan.so",)}[sanitizer]
+    runtimes = [subprocess.check_output(["g++", f"-print-file-name={lib}"], text=True).strip() for lib in runtimes]
+    # no_deepbind comes first so Godot's dlopen reaches it before the sanitizer's.
+    env["LD_PRELOAD"] = " ".join([str(REPO / f"build/{variant}/libno_deepbind.so")] + runtimes)
+    if sanitizer == "asan":
+        # The engine's own leaks at exit are not ours to report.
+        env["ASAN_OPTIONS"] = "detect_leaks=0:halt_on_error=1:abort_on_error=1:verify_asan_link_order=0"
+        env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
+    else:
+        # Every report of a run is printed (the runners fail on any), and the process then exits 66;
+        # tools/sanitizers/tsan.supp says what is suppressed and why.
+        env["TSAN_OPTIONS"] = (f"suppressions={REPO / 'tools/sanitizers/tsan.supp'}:halt_on_error=0:exitcode=66:"
+                               "second_deadlock_stack=1:history_size=4")
+    return env
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--asan", action="store_true", help="build and test with AddressSanitizer and UBSan")
+    sanitizers = parser.add_mutually_exclusive_group()
+    sanitizers.add_argument("--asan", dest="sanitizer", action="store_const", const="asan",
+                            help="build and test with AddressSanitizer and UBSan")
+    sanitizers.add_argument("--tsan", dest="sanitizer", action="store_const", const="tsan",
+                            help="build and test with ThreadSanitizer")
     parser.add_argument("--fuzz-seconds", type=int, default=int(os.environ.get("CADENZA_FUZZ_SECONDS", "20")),
                         help="how long each libFuzzer target runs (default 20 s; 0 only replays known cases)")
     args = parser.parse_args()
 
-    build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + (["asan=yes"] if args.asan else [])
+    sanitizer = args.sanitizer
+    build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + ([f"{sanitizer}=yes"] if sanitizer else [])
     code, _ = run("build", build)
     if code != 0:
         print("0 passed, 1 failed")
         return 1
 
-    test_env = dict(os.environ)
-    variant = "template_debug_asan" if args.asan else "template_debug"
-    if args.asan:
-        # Godot itself is not instrumented: the sanitizer runtimes load first and the engine's own
-        # leaks at exit are not ours to report.
-        runtimes = [subprocess.check_output(["g++", f"-print-file-name={lib}"], text=True).strip()
-                    for lib in ("libasan.so", "libubsan.so")]
-        # no_deepbind comes first so Godot's dlopen reaches it before the sanitizer's.
-        test_env["LD_PRELOAD"] = " ".join([str(REPO / f"build/{variant}/libno_deepbind.so")] + runtimes)
-        test_env["ASAN_OPTIONS"] = "detect_leaks=0:halt_on_error=1:abort_on_error=1:verify_asan_link_order=0"
-        test_env["UBSAN_OPTIONS"] = "print_stacktrace=1:halt_on_error=1"
+    variant = f"template_debug_{sanitizer}" if sanitizer else "template_debug"
+    test_env = sanitizer_environment(sanitizer, variant)
+    scale = SLOWDOWN[sanitizer]
 
     results = []
-    if not args.asan:  # what ships is never sanitized: an --asan run tests the sanitized library only
+    if not sanitizer:  # what ships is never sanitized: a sanitizer run tests the sanitized library only
         # The Windows programs (run under Wine by tests/python/test_portable_programs.py), then the
         # addon package with every platform's libraries, its binaries checked (tools/package.py).
         code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
@@ -115,7 +152,7 @@ def main():
         results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
         results.append(host_checks())
 
-    code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env)
+    code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env, timeout=UNIT_SECONDS * scale)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
     # The build machine's MIDI renderer (FluidSynth), which is not part of what ships.
     code, out = run("MIDI renderer tests", ["build/tools/render_tests"])
@@ -128,7 +165,8 @@ def main():
         print("import: the editor printed errors or warnings loading the project" if complaints else "")
         results.append(("import", 1, (0, 1)))
 
-    code, out = run("GDScript tests", [sys.executable, "tools/godot_tests.py", "tests/godot"], test_env)
+    code, out = run("GDScript tests", [sys.executable, "tools/godot_tests.py", "--timeout", str(SUITE_SECONDS * scale),
+                                       "tests/godot"], test_env)
     results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out)))
 
     code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
@@ -139,7 +177,7 @@ def main():
 
     results.append(fuzz(args.fuzz_seconds))
 
-    if args.asan:
+    if sanitizer:
         # The sanitized library replaced the plain one in godot_project; put the plain one back.
         run("restore the plain build", ["scons", "-Q", f"-j{os.cpu_count() or 2}"])
 

@@ -1,5 +1,5 @@
 extends "../godot_runner/test_case.gd"
-## Loops forever in its only test; run with a short --timeout.
+## Loops forever in its only test (busy, unlike fixture_wait.gd); run with a short --timeout.
 
 
 func test_hangs():

@@ -91,11 +91,22 @@ def test_timeout_kills_godot_and_names_the_running_test(supervise):
     suite = suite_file("hang")
     start = time.monotonic()
     code, lines = supervise("--timeout", "3", suite)
-    assert time.monotonic() - start < 30
-    assert lines == [
-        f"FAIL {suite}::test_hangs — timed out after 3 s; Godot was killed",
-        "0 passed, 1 failed",
-    ]
+    assert time.monotonic() - start < 60
+    assert lines[0] == f"FAIL {suite}::test_hangs — timed out after 3 s; Godot was killed"
+    assert any("still working" in line for line in lines[1:]), lines  # a busy loop is told from a wait
+    assert lines[-1] == "0 passed, 1 failed"
+    assert code == 1
+
+
+def test_timeout_tells_a_wait_and_shows_where_each_thread_is(supervise):
+    suite = suite_file("wait")
+    code, lines = supervise("--timeout", "3", suite)
+    assert lines[0] == f"FAIL {suite}::test_waits — timed out after 3 s; Godot was killed"
+    assert any("every thread waits (a hang, not slowness)" in line for line in lines[1:]), lines
+    threads = [line for line in lines if line.startswith("    Thread ")]
+    assert len(threads) >= 2, lines  # gdb's backtrace of every thread: Godot's main one and its workers
+    assert any(line.startswith("      #0 ") for line in lines), lines
+    assert lines[-1] == "0 passed, 1 failed"
     assert code == 1
 
 

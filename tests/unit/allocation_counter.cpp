@@ -1,6 +1,6 @@
 // malloc and its relatives are interposed here, in the executable, so calls from shared libraries
 // (onnxruntime, aubio, libstdc++'s operator new) land here too and are passed on to glibc. Under
-// AddressSanitizer, which owns malloc, the sanitizer's allocation hook counts instead, and sees
+// AddressSanitizer or ThreadSanitizer, which own malloc, the sanitizer's allocation hook counts instead, and sees
 // more: FFTW's aligned allocations pass the interposed functions by, so only
 // `tools/cadenza test --asan` catches those (it found aubio's DCT allocating on every frame).
 #include "allocation_counter.h"
@@ -21,7 +21,7 @@ long cadenza::test::allocations() {
 	return count.load();
 }
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 extern "C" int __sanitizer_install_malloc_and_free_hooks(
 		void (*malloc_hook)(const volatile void *, size_t), void (*free_hook)(const volatile void *));
 namespace {

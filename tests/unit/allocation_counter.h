@@ -10,7 +10,7 @@ long allocations();
 
 // Whether allocations() sees the allocations of every library (glibc's malloc interposed, or the
 // sanitizer's hook), or only the program's own C++ ones (allocation_counter.cpp).
-#if defined(__GLIBC__) || defined(__SANITIZE_ADDRESS__)
+#if defined(__GLIBC__) || defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 inline constexpr bool counts_library_allocations = true;
 #else
 inline constexpr bool counts_library_allocations = false;

@@ -1,4 +1,4 @@
-// Preloaded only for AddressSanitizer runs: Godot opens extensions with RTLD_DEEPBIND, which the
+// Preloaded only for sanitizer runs (ASan, TSan): Godot opens extensions with RTLD_DEEPBIND, which the
 // sanitizer runtime refuses (google/sanitizers#611). This drops that one flag and opens as usual.
 #define _GNU_SOURCE
 #include <dlfcn.h>

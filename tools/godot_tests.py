@@ -170,6 +170,20 @@ class SuiteRun:
             self.report.failed_test(self.name, f"{describe_exit(code)} after the tests finished", self.tail)
 
 
+def output_lines(process):
+    """A queue of `process`'s output lines, then None: a thread reads the pipe, so that the wait
+    for the next line can time out."""
+    lines = queue.Queue()
+
+    def pump():
+        for line in process.stdout:
+            lines.put(line.rstrip("\n"))
+        lines.put(None)
+
+    threading.Thread(target=pump, daemon=True).start()
+    return lines
+
+
 def run_suite(suite, args, report):
     run = SuiteRun(shorten(str(suite)), report)
     command = [args.godot, "--headless", "--path", str(args.project), "-s", str(RUNNER), "--", str(suite)]
@@ -187,15 +201,7 @@ def run_suite(suite, args, report):
         report.failed_test(run.name, f"cannot start Godot ({args.godot}): {error}")
         return
 
-    # A thread reads the pipe so that the wait for the next line can time out.
-    lines = queue.Queue()
-
-    def pump():
-        for line in process.stdout:
-            lines.put(line.rstrip("\n"))
-        lines.put(None)
-
-    threading.Thread(target=pump, daemon=True).start()
+    lines = output_lines(process)
     deadline = time.monotonic() + args.timeout
     while True:
         try:

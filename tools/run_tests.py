@@ -175,7 +175,8 @@ def main():
     pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
     results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
 
-    results.append(fuzz(args.fuzz_seconds))
+    if sanitizer != "tsan":  # the fuzzers are single-threaded, built with ASan: nothing for TSan to see
+        results.append(fuzz(args.fuzz_seconds))
 
     if sanitizer:
         # The sanitized library replaced the plain one in godot_project; put the plain one back.

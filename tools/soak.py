@@ -19,11 +19,11 @@ import re
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import stuck_process
+from godot_tests import output_lines
 
 REPO = Path(__file__).resolve().parent.parent
 MARK = "@@soak "
@@ -110,14 +110,7 @@ def soak(args):
     print("soak: " + " ".join(command), flush=True)
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                text=True, errors="replace", start_new_session=True)
-    lines = queue.Queue()
-
-    def pump():
-        for line in process.stdout:
-            lines.put(line.rstrip("\n"))
-        lines.put(None)
-
-    threading.Thread(target=pump, daemon=True).start()
+    lines = output_lines(process)
     start = time.monotonic()
     deadline = start + seconds + args.slack
     samples, marks = [], {}

@@ -11,6 +11,8 @@ import time
 FRAMES_PER_THREAD = 12
 # gdb's frame lines carry the arguments' values, which say nothing about where a thread is.
 ARGUMENTS = re.compile(r" \(.*?\) (at|from) ")
+# Frames without a name (Godot's and the C library's, stripped) say nothing either.
+UNNAMED = re.compile(r" in \?\? ")
 
 
 def cpu_seconds(pid):
@@ -34,7 +36,8 @@ def activity(pid, seconds=2.0):
 
 
 def thread_backtraces(pid, timeout=90):
-    """gdb's backtrace of every thread of `pid`, FRAMES_PER_THREAD frames each, arguments left out."""
+    """gdb's backtrace of every thread of `pid`: its named frames, FRAMES_PER_THREAD at most,
+    arguments left out."""
     gdb = shutil.which("gdb")
     if not gdb:
         return ["(no gdb here to show where each thread is; tools/sid-packages.txt installs it)"]
@@ -50,7 +53,7 @@ def thread_backtraces(pid, timeout=90):
         if line.startswith("Thread "):
             lines.append(line)
             frames = 0
-        elif line.startswith("#"):
+        elif line.startswith("#") and not UNNAMED.search(line):
             frames += 1
             if frames <= FRAMES_PER_THREAD:
                 lines.append("  " + ARGUMENTS.sub(r" \1 ", line))

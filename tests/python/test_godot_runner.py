@@ -105,7 +105,7 @@ def test_timeout_tells_a_wait_and_shows_where_each_thread_is(supervise):
     assert any("every thread waits (a hang, not slowness)" in line for line in lines[1:]), lines
     threads = [line for line in lines if line.startswith("    Thread ")]
     assert len(threads) >= 2, lines  # gdb's backtrace of every thread: Godot's main one and its workers
-    assert any(line.startswith("      #0 ") for line in lines), lines
+    assert any(" in pthread_cond_wait " in line for line in lines), lines  # where the main thread waits
     assert lines[-1] == "0 passed, 1 failed"
     assert code == 1
 

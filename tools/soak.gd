@@ -97,6 +97,8 @@ func _run(seconds: float, period: float) -> void:
 			skeleton.free()
 	_stream_player.stop()
 	_bus_player.stop()
+	# The audio server lets a stopped playback go on its next mix: quitting before it would leak it.
+	await create_timer(0.5).timeout
 	_stream_player.free()
 	_bus_player.free()
 	DirAccess.remove_absolute(CORRUPT_MODEL)

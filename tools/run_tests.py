@@ -169,6 +169,11 @@ def main():
                                        "tests/godot"], test_env)
     results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out)))
 
+    # A minute of the soak: every kind of source at once, a random change every 1.5 s (each kind of
+    # change five times), on the build under test.
+    code, _ = run("soak", [sys.executable, "tools/soak.py", "--minutes", "1", "--period", "1.5"], test_env)
+    results.append(("soak", code, (1, 0) if code == 0 else (0, 1)))
+
     code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
     summary = out.strip().splitlines()[-1] if out.strip() else ""
     passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)

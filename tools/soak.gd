@@ -3,7 +3,8 @@ extends SceneTree
 ##   godot --headless --path godot_project -s ../tools/soak.gd -- --seconds N --seed S --period P
 ## Characters on every kind of source at once: a stream player, a live bus (its capture), live MIDI
 ## sent through Input.parse_input_event. Every `period` seconds one random change (seeded) of those
-## a game or an editor makes. Then everything is put back as it started, and the run ends.
+## a game or an editor makes, every kind once in each round of eight. Then everything is put back as
+## it started, and the run ends.
 ## Protocol lines on stdout, each "@@soak WHAT ...":
 ##   baseline             set up and settled: threads and files now are the baseline
 ##   change KIND DETAIL   one change made
@@ -34,6 +35,7 @@ var _changes := {}  # kind of change -> how many
 var _midi_clock := 0.0
 var _midi_note := -1
 var _model_changes := 0
+var _next_changes: Array = []  # every kind of change once, in a random order, then again
 
 
 func _initialize() -> void:
@@ -200,7 +202,14 @@ func _any_character() -> Skeleton3D:
 
 
 func _change() -> void:
-	var change: String = CHANGES[_rng.randi_range(0, CHANGES.size() - 1)]
+	if _next_changes.is_empty():
+		_next_changes = CHANGES.duplicate()
+		for i in range(_next_changes.size() - 1, 0, -1):  # Fisher-Yates, on the seeded generator
+			var j := _rng.randi_range(0, i)
+			var swap = _next_changes[i]
+			_next_changes[i] = _next_changes[j]
+			_next_changes[j] = swap
+	var change: String = _next_changes.pop_back()
 	_changes[change] += 1
 	var detail := ""
 	match change:

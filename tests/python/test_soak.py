@@ -1,9 +1,6 @@
-"""The soak (tools/soak.py, tools/soak.gd): a minute of it on the real extension in headless Godot,
-and its verdict on what it observed, each reason it can fail shown failing."""
+"""The soak's verdict (tools/soak.py) on what it observed, each reason it can fail shown failing.
+tools/run_tests.py runs a minute of the soak itself, on the build under test."""
 
-import os
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -12,22 +9,6 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
 import soak  # noqa: E402
-
-GODOT = shutil.which(os.environ.get("GODOT") or "godot")
-
-
-def test_a_minute_of_soak_passes_with_every_change_and_source():
-    if GODOT is None:
-        pytest.skip("no Godot ($GODOT or godot on PATH)")
-    result = subprocess.run([sys.executable, str(REPO / "tools/soak.py"), "--minutes", "1", "--seed", "3",
-                             "--period", "1.5"], cwd=REPO, capture_output=True, text=True, timeout=400)
-    print(result.stdout)
-    assert result.returncode == 0, result.stdout[-4000:]
-    summary = result.stdout.splitlines()
-    assert summary[-1] == "soak: PASS"
-    changes = next(line for line in summary if line.startswith("@@soak changes "))
-    # Seed 3 makes every kind of change at least once in the minute.
-    assert all(count > 0 for count in soak.counts(changes.removeprefix("@@soak changes ")).values()), changes
 
 
 def observed(**changes):

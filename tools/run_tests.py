@@ -174,11 +174,15 @@ def main():
     code, _ = run("soak", [sys.executable, "tools/soak.py", "--minutes", "1", "--period", "1.5"], test_env)
     results.append(("soak", code, (1, 0) if code == 0 else (0, 1)))
 
-    code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
-    summary = out.strip().splitlines()[-1] if out.strip() else ""
-    passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)
-    pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
-    results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
+    # pytest checks the programs, the package and the training code, most of them not the sanitized
+    # build: ASan runs it (it preloads into everything cheaply), TSan does not (Python, torch and
+    # Wine under it report their own threads, and it takes half an hour).
+    if sanitizer != "tsan":
+        code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
+        summary = out.strip().splitlines()[-1] if out.strip() else ""
+        passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)
+        pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
+        results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
 
     if sanitizer != "tsan":  # the fuzzers are single-threaded, built with ASan: nothing for TSan to see
         results.append(fuzz(args.fuzz_seconds))

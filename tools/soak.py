@@ -117,6 +117,7 @@ def soak(args):
     result = {"expected": [], "unexpected": [], "changes": {}, "beats": {}, "beats_after_restore": {},
               "baseline": {}, "end": {}}
     next_sample = start
+    in_report = False
     while True:
         now = time.monotonic()
         if now >= next_sample:
@@ -148,7 +149,11 @@ def soak(args):
                 marks[what] = time.monotonic()
             elif what in ("beats", "beats_after_restore", "changes"):
                 result[what] = counts(rest)
+        elif in_report:  # a sanitizer's report is shown whole
+            print(f"    {line}", flush=True)
+            in_report = not line.startswith("SUMMARY: ")
         elif ERROR_LINE.match(line) or SANITIZER_LINE.match(line):
+            in_report = bool(SANITIZER_LINE.match(line))
             kind = "expected" if any(p.search(line) for p in EXPECTED) else "unexpected"
             result[kind].append(line)
             if kind == "unexpected":

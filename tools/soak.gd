@@ -16,7 +16,6 @@ const ClickTrack := preload("../tests/godot/click_track.gd")
 const MARK := "@@soak "
 const BUS := "SoakBus"
 const MODEL := "res://addons/cadenza/models/default.onnx"
-const CORRUPT_MODEL := "user://soak_corrupt_model.onnx"
 const PRESETS := ["still", "normal", "exaggerated", "rhythmic"]
 const KINDS := ["stream", "bus", "midi"]
 const PER_KIND := 2
@@ -24,6 +23,8 @@ const SETTLE_SECONDS := 8.0
 const MIDI_BPM := 120.0
 const CHANGES := ["seek", "stream", "pause", "model", "profile", "character", "bus", "midi_input"]
 
+# Named for the process, so that soaks side by side do not share it.
+var _corrupt_model := "user://soak_corrupt_model_%d.onnx" % OS.get_process_id()
 var _rng := RandomNumberGenerator.new()  # the changes: the same for a seed on any machine
 var _notes := RandomNumberGenerator.new()  # the live notes, which follow the frames
 var _streams: Array[AudioStreamWAV] = []
@@ -62,7 +63,7 @@ func _arguments() -> Dictionary:
 ## The shipped model cut in half: what a model file broken on disk looks like.
 func _write_corrupt_model() -> void:
 	var bytes := FileAccess.get_file_as_bytes(MODEL)
-	var file := FileAccess.open(CORRUPT_MODEL, FileAccess.WRITE)
+	var file := FileAccess.open(_corrupt_model, FileAccess.WRITE)
 	file.store_buffer(bytes.slice(0, bytes.size() / 2))
 	file.close()
 
@@ -103,7 +104,7 @@ func _run(seconds: float, period: float) -> void:
 	await create_timer(0.5).timeout
 	_stream_player.free()
 	_bus_player.free()
-	DirAccess.remove_absolute(CORRUPT_MODEL)
+	DirAccess.remove_absolute(_corrupt_model)
 	_streams.clear()  # what this script holds would be reported leaked at exit
 	_characters.clear()
 	await process_frame
@@ -226,7 +227,7 @@ func _change() -> void:
 			_stream_player.stream_paused = not _stream_player.stream_paused
 			detail = "paused" if _stream_player.stream_paused else "resumed"
 		"model":  # in turn, so that every run that swaps a model meets the corrupt one first
-			var model: String = [CORRUPT_MODEL, MODEL, ""][_model_changes % 3]
+			var model: String = [_corrupt_model, MODEL, ""][_model_changes % 3]
 			_model_changes += 1
 			_modifier(_any_character()).model = model
 			detail = model if model else "none"

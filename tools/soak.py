@@ -36,7 +36,7 @@ ERROR_LINE = re.compile(r"^(ERROR|SCRIPT ERROR|USER ERROR|WARNING|USER WARNING|S
 SANITIZER_LINE = re.compile(r"^(==\d+==)?(WARNING|ERROR): \w+Sanitizer: ")
 # What the soak provokes on purpose: the corrupt model, reported once per character given it.
 EXPECTED = [re.compile(r"MusicGestureModifier3D: the model is not used, procedural gestures carry on: "
-                       r"'user://soak_corrupt_model\.onnx'")]
+                       r"'user://soak_corrupt_model_\d+\.onnx'")]
 
 
 def sample(pid):

@@ -7,9 +7,10 @@ live bus, live MIDI) and a random change every few seconds (tools/soak.gd), watc
 Samples the Godot process's resident memory, threads and open files from /proc every second,
 counts its error lines (the corrupt model's message, which the soak causes on purpose, apart from
 everything else) and prints a summary. Exits 1 on a crash or timeout, an unexpected error or
-warning line (or no error for the corrupt model the soak gives), memory growth after the warm-up above GROWTH_MB_PER_HOUR for the time measured
-(plus NOISE_MB), threads or open files not back to their baseline once everything is as it
-started, or a kind of source that signalled no beats once settled at the end.
+warning line (or no error for the corrupt model the soak gives), memory growth after the warm-up
+above GROWTH_MB_PER_HOUR for the time measured plus NOISE_MB (not judged under a sanitizer, whose
+allocator keeps freed memory aside), threads or open files not back to their baseline once
+everything is as it started, or a kind of source that signalled no beats once settled at the end.
 """
 
 import argparse
@@ -87,7 +88,7 @@ def verdict(result):
     if result["unexpected"]:
         problems.append(f"{len(result['unexpected'])} unexpected error line(s)")
     limit = GROWTH_MB_PER_HOUR * result["hours"] + NOISE_MB
-    if result["growth_mb"] > limit:
+    if not result.get("sanitized") and result["growth_mb"] > limit:
         problems.append(f"resident memory grew {result['growth_mb']:.1f} MB after the warm-up (limit {limit:.1f} MB)")
     for what in ("threads", "files"):
         baseline, end = result["baseline"].get(what), result["end"].get(what)
@@ -164,7 +165,9 @@ def soak(args):
     warmup_end = run_start + max(WARMUP_MIN_SECONDS, WARMUP_FRACTION * (run_end - run_start))
     measured = [s for s in samples if s[0] <= run_end]
     rate, hours = growth(measured, warmup_end)
-    result.update(growth_mb=rate * hours, hours=hours)
+    # A sanitizer's allocator keeps freed memory aside (ASan's quarantine), so memory is not judged then.
+    result.update(growth_mb=rate * hours, hours=hours,
+                  sanitized=any(runtime in os.environ.get("LD_PRELOAD", "") for runtime in ("libasan", "libtsan")))
     rss = [s[1] for s in measured if s[0] >= warmup_end]
     print(f"soak: {seconds / 60:g} min, seed {args.seed}, a change every {args.period:g} s: "
           f"{sum(result['changes'].values())} changes ({', '.join(f'{k} {v}' for k, v in result['changes'].items())})")
@@ -172,7 +175,8 @@ def soak(args):
     if rss:
         print(f"soak: resident memory after the warm-up ({warmup_end - run_start:.0f} s): {rss[0]:.1f} MB, then "
               f"{min(rss):.1f}-{max(rss):.1f} MB, {rss[-1]:.1f} MB at the end; growth {rate:+.2f} MB/h over "
-              f"{hours * 60:.1f} min ({rate * hours:+.2f} MB; limit {GROWTH_MB_PER_HOUR:g} MB/h + {NOISE_MB:g} MB)")
+              f"{hours * 60:.1f} min ({rate * hours:+.2f} MB; limit {GROWTH_MB_PER_HOUR:g} MB/h + {NOISE_MB:g} MB"
+              + ("; not judged under a sanitizer)" if result["sanitized"] else ")"))
     print(f"soak: threads {result['baseline'].get('threads')} at the baseline, {result['end'].get('threads')} at "
           f"the end; open files {result['baseline'].get('files')}, {result['end'].get('files')}")
     print(f"soak: error lines: {len(result['expected'])} expected (the corrupt model), "

@@ -27,6 +27,7 @@ def test_the_verdict_passes_a_clean_run_and_fails_each_fault():
     assert soak.verdict(observed(unexpected=["ERROR: something"])) == ["1 unexpected error line(s)"]
     assert "resident memory grew" in soak.verdict(observed(growth_mb=5.1, hours=1.0))[0]
     assert soak.verdict(observed(growth_mb=4.9, hours=1.0)) == []  # 1 MB/h for an hour, plus the noise
+    assert soak.verdict(observed(growth_mb=130.0, hours=0.02, sanitized=True)) == []  # ASan's quarantine
     assert soak.verdict(observed(end={"threads": 31, "files": 40})) == ["threads: 31 at the end, 30 at the baseline"]
     assert soak.verdict(observed(end={"threads": 30, "files": 41})) == ["files: 41 at the end, 40 at the baseline"]
     assert soak.verdict(observed(expected=[])) == ["the corrupt model was given, and no error said so"]

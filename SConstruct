@@ -151,6 +151,28 @@ if env["platform"] == "windows":
     # aubio as a DLL) is left out everywhere.
     aubio_config_text += "#define strerror_r(errnum, buffer, size) strerror_s(buffer, size, errnum)\n"
 aubio_sources = sorted(p for p in aubio_src.rglob("*.c") if p.relative_to(aubio_src).as_posix() != "utils/windll.c")
+# Fixes to aubio's sources, applied to a copy in the build folder (the fetched sources stay as
+# published): {file: [(text, replacement)]}; each text must be there exactly once.
+aubio_fixes = {
+    # The beat tracker's phase loop reads dfrev[i + round(bp * k)], which reaches dfrev[winlen], one
+    # past the end, when the beat period bp is fractional (AddressSanitizer, heap-buffer-overflow at
+    # beattracking.c:202): that term is left out.
+    "tempo/beattracking.c": [(
+        "bt->phout->data[i] += bt->dfrev->data[i + (uint_t) ROUND (bp * k)];",
+        "if (i + (uint_t) ROUND (bp * k) < winlen) bt->phout->data[i] += bt->dfrev->data[i + (uint_t) ROUND (bp * k)];",
+    )],
+}
+
+
+def fix_aubio_source(target, source, env):
+    text = Path(str(source[0])).read_text()
+    for old, new in aubio_fixes[env["AUBIO_FILE"]]:
+        if text.count(old) != 1:
+            raise UserError(f"aubio's {env['AUBIO_FILE']} is not the one its fix was written for: {old!r}")
+        text = text.replace(old, new)
+    Path(str(target[0])).write_text(text)
+
+
 # <aubio/aubio.h> as an installed aubio would be included, and Debian's header-only doctest for
 # the unit tests: one folder of links, since the cross builds must not see the build machine's
 # /usr/include.
@@ -252,7 +274,15 @@ def build_slice(slice_env, out):
         # clang's UBSan function check stops at: aubio's code, not ours, and harmless on every ABI.
         aubio_env.Append(CCFLAGS=["-fno-sanitize=function"])
     config = aubio_env.Textfile(f"{out}/aubio_config/config.h", [aubio_env.Value(aubio_config_text)], LINESEPARATOR="")
-    aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", str(p))
+    def aubio_source(path):
+        name = path.relative_to(aubio_src).as_posix()
+        if name not in aubio_fixes:
+            return str(path)
+        fixed = aubio_env.Command(f"{out}/aubio_fixed/{name}", str(path), fix_aubio_source, AUBIO_FILE=name)
+        aubio_env.Depends(fixed, aubio_env.Value(repr(aubio_fixes[name])))
+        return fixed
+
+    aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", aubio_source(p))
                      for p in aubio_sources]
     aubio_env.Depends(aubio_objects, config)
     aubio = aubio_env.StaticLibrary(f"{out}/aubio", aubio_objects)

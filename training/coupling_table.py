@@ -13,7 +13,7 @@ the shipped model and without it, measured against the notes of the MIDI file. W
 --work (default build/coupling). Prints the markdown table and writes it to --out when given. A row
 whose figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
 A second table gives the procedural gestures' size on each piece from audio and from MIDI
-(`cadenza-cli gestures`, the same engine at 100 frames/s; MIDI with --beats-from-onsets, as the node
+(`cadenza-cli gestures --no-model`, the same engine at 100 frames/s; MIDI with --beats-from-onsets, as the node
 takes it): the 5-95 % range in degrees of the head's nod (Head and Neck pitch), the torso's pitch
 and tilt (Spine, Chest and UpperChest summed) and the left shoulder's raise.
 """
@@ -50,7 +50,7 @@ def amplitudes(music: Path, profile: str, cli: Path, out: Path):
     """5-95 % ranges in degrees of the procedural gestures' head nod, torso pitch and tilt, shoulder
     raise, for audio or (beats from the notes) a MIDI file."""
     midi = ["--beats-from-onsets"] if music.suffix == ".mid" else []
-    _run([cli, "gestures", music, "--out", out, "--profile", profile, "--quiet", *midi], f"the gestures of {music.name}")
+    _run([cli, "gestures", music, "--out", out, "--profile", profile, "--no-model", "--quiet", *midi], f"the gestures of {music.name}")
     with open(out, newline="") as file:
         rows = list(csv.reader(file))
     column = {name: i for i, name in enumerate(rows[0])}

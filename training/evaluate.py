@@ -122,8 +122,8 @@ def procedural_rotations(audio: Path, cli=None):
     """cadenza-cli gestures' per-frame rotation vectors (frames, 14, 3) in degrees, at 100 frames/s."""
     with tempfile.TemporaryDirectory() as scratch:
         out = Path(scratch) / "gestures.csv"
-        proc = subprocess.run([str(cli or default_cli()), "gestures", str(audio), "--out", str(out), "--fps", "100", "--quiet"],
-                              capture_output=True, text=True)
+        proc = subprocess.run([str(cli or default_cli()), "gestures", str(audio), "--out", str(out), "--fps", "100",
+                               "--no-model", "--quiet"], capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"cadenza-cli gestures {audio} failed ({proc.returncode}): {proc.stderr.strip()[-2000:]}")
         header = out.read_text().split("\n", 1)[0].split(",")

@@ -5,8 +5,8 @@
     tools/cadenza exec python3 training/plot_gestures.py IN [--profile normal] [--start 20] [--seconds 12]
                                                             [--out docs/images/gestures.png]
 
-IN is any audio or MIDI file. The gestures come from `cadenza-cli gestures` (the C++ engines the
-Godot node runs); this script only draws them: joint angles over time with the detected beats as
+IN is any audio or MIDI file. The gestures come from `cadenza-cli gestures --no-model` (the C++
+engines the Godot node runs, without the learned model); this script only draws them: joint angles over time with the detected beats as
 vertical lines, and RMS beneath.
 """
 
@@ -52,7 +52,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as scratch:
         table = Path(scratch) / "gestures.csv"
         subprocess.run([str(cli), "gestures", str(args.input), "--out", str(table), "--profile", args.profile,
-                        "--quiet"], check=True)
+                        "--no-model", "--quiet"], check=True)
         with open(table) as f:
             rows = list(csv.reader(f))
     header, data = rows[0], np.array(rows[1:], dtype=np.float64)

@@ -152,8 +152,7 @@ bool write_schema(const std::string &path, const FeatureMetadata &m, int64_t fra
 	return write_atomically(path, error, [&](std::ofstream &out) { out << text; });
 }
 
-bool write_gesture_csv(const std::string &path, const std::vector<features::Frame> &frames,
-		const std::vector<gestures::BodyOffsets> &poses, std::string *error) {
+bool write_gesture_csv(const std::string &path, const std::vector<GesturePose> &poses, std::string *error) {
 	return write_atomically(path, error, [&](std::ostream &out) {
 		using features::Channel;
 		out << "time,beat,rms,loudness_db";
@@ -163,15 +162,15 @@ bool write_gesture_csv(const std::string &path, const std::vector<features::Fram
 		out << ",root_x,root_y,root_z\n";
 		constexpr double degrees = 180.0 / 3.14159265358979323846;
 		char number[64];
-		for (size_t k = 0; k < frames.size() && k < poses.size(); ++k) {
-			const features::Frame &f = frames[k];
-			std::snprintf(number, sizeof(number), "%.6f", f.time);
+		for (const GesturePose &pose : poses) {
+			const features::Frame &f = pose.frame;
+			std::snprintf(number, sizeof(number), "%.6f", pose.time);
 			out << number << "," << f[Channel::Beat] << "," << f[Channel::Rms] << "," << f[Channel::Loudness];
-			for (const Vec3 &r : poses[k].rotation) {
+			for (const Vec3 &r : pose.offsets.rotation) {
 				std::snprintf(number, sizeof(number), ",%.5f,%.5f,%.5f", r.x * degrees, r.y * degrees, r.z * degrees);
 				out << number;
 			}
-			const Vec3 root = poses[k].root_position * 100.0f;
+			const Vec3 root = pose.offsets.root_position * 100.0f;
 			std::snprintf(number, sizeof(number), ",%.5f,%.5f,%.5f\n", root.x, root.y, root.z);
 			out << number;
 		}

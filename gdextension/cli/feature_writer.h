@@ -34,10 +34,15 @@ bool write_npy_matrix(
 // gets index k and time k / frame_rate.
 bool read_npy(const std::string &path, int64_t frame_rate, std::vector<features::Frame> *frames, std::string *error);
 bool write_csv(const std::string &path, const std::vector<features::Frame> &frames, std::string *error);
-// time, beat, rms, loudness_db, then per joint <Joint>_x/_y/_z (rotation vector, degrees) and
-// root_x/_y/_z (cm).
-bool write_gesture_csv(const std::string &path, const std::vector<features::Frame> &frames,
-		const std::vector<gestures::BodyOffsets> &poses, std::string *error);
+// A pose of the gestures: its time, the latest feature frame stepped on for it, and the offsets.
+struct GesturePose {
+	double time = 0.0;
+	features::Frame frame;
+	gestures::BodyOffsets offsets;
+};
+// time, beat, rms, loudness_db (of the pose's frame), then per joint <Joint>_x/_y/_z (rotation
+// vector, degrees) and root_x/_y/_z (cm).
+bool write_gesture_csv(const std::string &path, const std::vector<GesturePose> &poses, std::string *error);
 bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
 
 } // namespace cadenza::cli

@@ -20,8 +20,6 @@ void GestureBake::bind_members(gd::ClassBinder<GestureBake> &b) {
 void GestureBake::start(Setup setup) {
 	retarget_.bind(setup.skeleton, setup.bone_map);
 	fps_ = setup.fps;
-	frame_rate_ = static_cast<double>(setup.frame_rate);
-	model_ = std::move(setup.model);
 	double length = setup.length_seconds;
 	if (setup.stream.is_valid()) {
 		auto analysis = std::make_unique<StreamAnalysis>(
@@ -30,10 +28,11 @@ void GestureBake::start(Setup setup) {
 		length = analysis->length_seconds();
 		source_ = std::move(analysis);
 	} else {
-		source_ = std::make_unique<FrameList>(std::move(setup.frames));
+		source_ = std::make_unique<performance::FrameList>(std::move(setup.frames));
 	}
-	engine_ = std::make_unique<gestures::GestureEngine>(frame_rate_, setup.profile);
-	engine_->set_performance_length(length);
+	stepper_ = std::make_unique<performance::PerformanceStepper>(setup.frame_rate, setup.profile);
+	stepper_->set_length(length);
+	stepper_->set_model(std::move(setup.model)); // in step: a bake does not depend on thread timing
 
 	animation_ = gd::create_ref<gd::Animation>(gd::Animation::get_class_static());
 	animation_->set_length(static_cast<float>(length));
@@ -63,18 +62,8 @@ bool GestureBake::process(double max_msec) {
 	}
 	const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double, std::milli>(max_msec);
 	while (next_key_ < keys_) {
-		const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
-		const bool complete = source_->finished(); // read before ready(): then every frame is there
-		const int64_t ready = source_->ready();
-		for (; next_frame_ < ready && source_->frame(next_frame_).time <= t + 1e-9; ++next_frame_) {
-			const features::Frame &frame = source_->frame(next_frame_);
-			if (model_) {
-				// The model runs in step with the frames here, so a bake does not depend on thread timing.
-				engine_->set_learned(model::learned_offsets(model_->info(), model_->step(frame)));
-			}
-			engine_->step(frame);
-		}
-		if (next_frame_ == ready && !complete) {
+		stepper_->advance_to(static_cast<double>(next_key_) / static_cast<double>(fps_), *source_);
+		if (!stepper_->caught_up()) {
 			return false; // the frames up to this key are not all analysed yet
 		}
 		add_key();
@@ -102,7 +91,7 @@ void GestureBake::finish() {
 
 void GestureBake::add_key() {
 	const double t = static_cast<double>(next_key_) / static_cast<double>(fps_);
-	const gestures::BodyOffsets offsets = engine_->offsets_at(t - 1.0 / frame_rate_);
+	const gestures::BodyOffsets offsets = stepper_->pose();
 	for (size_t j = 0; j < tracks_.size(); ++j) {
 		if (tracks_[j] >= 0) {
 			animation_->rotation_track_insert_key(

@@ -2,12 +2,14 @@
 // Animation a slice at a time, so an editor dialog can show progress and stay responsive. A stream
 // is analysed on a worker thread (StreamAnalysis); a MIDI file's frames are its symbolic analysis,
 // made before (MidiSequence::frames). process() turns the frames analysed so far into keys on the
-// calling thread. Made by MusicGestureModifier3D.start_bake(); bake_animation() runs one to the end.
+// calling thread, through the same PerformanceStepper the modifier plays with, asked for each key's
+// time as the modifier asks for the heard position, with the model run in step with the frames.
+// Made by MusicGestureModifier3D.start_bake(); bake_animation() runs one to the end.
 #pragma once
 
 #include "binding/class_db.h"
-#include "core/gestures/gesture_engine.h"
 #include "core/model/gesture_model.h"
+#include "core/performance/performance_stepper.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
 
@@ -51,17 +53,15 @@ public:
 private:
 	void add_key();
 
-	std::unique_ptr<FrameSource> source_;
+	std::unique_ptr<performance::FrameSource> source_;
 	StreamAnalysis *analysis_ = nullptr; // source_, when it is a stream's
-	std::unique_ptr<gestures::GestureEngine> engine_;
-	std::unique_ptr<model::GestureModel> model_;
+	std::unique_ptr<performance::PerformanceStepper> stepper_;
 	SkeletonRetarget retarget_;
 	gd::Ref<gd::Animation> animation_;
 	std::array<int64_t, body::joint_count> tracks_{};
 	int64_t hips_position_track_ = -1;
 	int64_t fps_ = 30;
-	double frame_rate_ = 100.0;
-	int64_t keys_ = 0, next_key_ = 0, next_frame_ = 0;
+	int64_t keys_ = 0, next_key_ = 0;
 	bool finished_ = true; // until started
 };
 

@@ -10,7 +10,7 @@
 
 #include "binding/class_db.h"
 #include "core/features/audio_analyzer.h"
-#include "nodes/frame_source.h"
+#include "core/performance/frame_source.h"
 
 #include <atomic>
 #include <memory>
@@ -20,7 +20,7 @@
 
 namespace cadenza {
 
-class LiveAnalysis final : public FrameSource {
+class LiveAnalysis final : public performance::FrameSource {
 public:
 	// The analysis of `bus` that every modifier listening to it shares (one feature engine per bus,
 	// however many characters): made on first use, freed, capture removed, with its last user.

@@ -14,13 +14,6 @@ namespace cadenza {
 
 namespace {
 
-// After a seek, the gestures are run over this much music before the new position, silently, so
-// the beat clock and the smoothed levels are where they would have been.
-constexpr int64_t warmup_frames = 2 * MusicGestureModifier3D::frame_rate;
-// The heard position wobbles back by up to a mix (93 ms headless) as mixes land; only a bigger step
-// back is a seek. Within it the gestures just wait for the position to catch up.
-constexpr int64_t seek_frames = MusicGestureModifier3D::frame_rate / 8;
-
 // What the modifier needs of a player, 2D-less or 3D.
 struct PlayerState {
 	bool playing = false;
@@ -149,7 +142,7 @@ std::unique_ptr<model::GestureModel> MusicGestureModifier3D::read_model(std::str
 }
 
 void MusicGestureModifier3D::load_model() {
-	model_.reset();
+	stepper_.set_model(std::unique_ptr<model::ModelWorker>());
 	model_problem_.clear();
 	if (model_path_.length() == 0) {
 		return;
@@ -161,7 +154,7 @@ void MusicGestureModifier3D::load_model() {
 		GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + error);
 		return;
 	}
-	model_ = std::make_unique<model::ModelWorker>(std::move(model));
+	stepper_.set_model(std::make_unique<model::ModelWorker>(std::move(model)));
 }
 
 void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
@@ -263,12 +256,12 @@ gd::PackedStringArray MusicGestureModifier3D::get_missing_bones() const {
 }
 
 gd::Dictionary MusicGestureModifier3D::get_features() const {
-	return feature_dictionary(last_frame_);
+	return feature_dictionary(stepper_.last_frame());
 }
 
 gd::Dictionary MusicGestureModifier3D::get_gesture_weights() const {
 	gd::Dictionary weights;
-	const gestures::GestureProfile &profile = engine_.gliding_profile();
+	const gestures::GestureProfile &profile = stepper_.engine().gliding_profile();
 	for (const gestures::ProfileField &field : gestures::profile_fields()) {
 		if ((field.section == "mix" && field.name != "response_seconds") || field.name == "weight") {
 			weights.set(gd::Variant(gd::String(GestureProfile::property_name(field))),
@@ -287,15 +280,9 @@ bool MusicGestureModifier3D::get_editor_preview() const {
 }
 
 void MusicGestureModifier3D::reset() {
-	started_ = false;
-	if (model_) {
-		model_->reset();
-	}
+	stepper_.restart();
 	retarget_.unbind();
-	next_frame_ = quiet_until_ = 0;
-	silent_clock_ = 0.0;
 	beats_ = 0;
-	last_frame_ = {};
 }
 
 gestures::GestureProfile MusicGestureModifier3D::effective_profile() const {
@@ -386,26 +373,32 @@ void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
 	emit_signal(skeleton_bound_signal, int64_t{retarget_.mapped_count()}, get_missing_bones());
 }
 
-void MusicGestureModifier3D::step(const features::Frame &frame, bool with_signals) {
-	if (model_) {
-		// The newest prediction there is: the learned part lags by the worker's few microseconds.
-		model::Prediction prediction;
-		if (model_->latest(&prediction)) {
-			engine_.set_learned(prediction.offsets);
-		}
-		model_->push(frame);
-		if (model_->failed() && model_problem_.empty()) {
-			model_problem_ = model_->failure(); // once: the model now predicts its rest pose
+// The music's events, as the modifier's signals.
+struct MusicGestureModifier3D::Signals final : performance::EventListener {
+	explicit Signals(MusicGestureModifier3D *modifier) : modifier(modifier) {}
+	void heard(const gestures::GestureEvents &events) override { modifier->emit_events(events); }
+	MusicGestureModifier3D *modifier;
+};
+
+// Live notes, made into frames as they are stepped.
+struct MusicGestureModifier3D::LiveNotes final : performance::FrameMaker {
+	explicit LiveNotes(midi::SymbolicAnalyzer *analyzer) : analyzer(analyzer) {}
+	features::Frame next_frame() override { return analyzer->next_frame(); }
+	midi::SymbolicAnalyzer *analyzer;
+};
+
+void MusicGestureModifier3D::check_model() {
+	if (model_problem_.empty() && stepper_.has_model()) {
+		std::string failure = stepper_.model_failure();
+		if (!failure.empty()) {
+			model_problem_ = std::move(failure); // once: the model now predicts its rest pose
 			GD_ERROR("MusicGestureModifier3D: the model failed, procedural gestures carry on: " + model_problem_);
 			update_configuration_warnings();
 		}
 	}
-	engine_.step(frame);
-	last_frame_ = frame;
-	const gestures::GestureEvents &events = engine_.events();
-	if (!with_signals) {
-		return;
-	}
+}
+
+void MusicGestureModifier3D::emit_events(const gestures::GestureEvents &events) {
 	if (events.beat) {
 		static const gd::StringName &beat_signal = gd::detail::intern("beat"); // looked up once
 		emit_signal(beat_signal, ++beats_, double{events.beat_strength});
@@ -453,38 +446,6 @@ const LiveAnalysis *MusicGestureModifier3D::listen_live(const gd::StringName *bu
 	return live_.get();
 }
 
-void MusicGestureModifier3D::advance_to(double seconds, const FrameSource *analysis) {
-	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
-	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate) + 1e-6));
-	if (target < next_frame_ - seek_frames || target - next_frame_ > warmup_frames) {
-		// A seek (or music starting after silence): the gestures run on through the music just
-		// before the new position, silently, so the beat clock and levels are where they would be.
-		// Nothing is reset, so breathing and posture carry on without a jump.
-		next_frame_ = std::max<int64_t>(analysis ? analysis->oldest() : 0, target - warmup_frames);
-		quiet_until_ = target; // the warm-up's beats were not heard: no signals for them
-	}
-	const int64_t available = analysis ? analysis->ready() : 0;
-	const bool complete = analysis && analysis->finished();
-	for (; next_frame_ <= target; ++next_frame_) {
-		if (!analysis && midi_) {
-			step(midi_->next_frame(), true); // live notes
-			continue;
-		}
-		if (next_frame_ < available) {
-			step(analysis->frame(next_frame_), next_frame_ >= quiet_until_);
-		} else if (complete || !analysis) {
-			step(features::Frame{next_frame_, static_cast<double>(next_frame_) / frame_rate, {}}, false);
-		} else {
-			return; // the analysis has not got this far yet: wait for it
-		}
-		if (midi_) {
-			// The live notes' clock runs on while other music drives the gestures, so a note
-			// played now is timed right when MIDI takes over (its frames are not used meanwhile).
-			midi_->next_frame();
-		}
-	}
-}
-
 void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	gd::Skeleton3D skeleton = get_skeleton();
 	if (!skeleton || (!editor_preview_ && gd::Engine::singleton().is_editor_hint())) {
@@ -493,16 +454,13 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	if (!retarget_.bound_to(skeleton)) {
 		bind_skeleton(skeleton);
 	}
-	engine_.set_profile(effective_profile());
-	if (!started_) { // a performance starts at the settings, not gliding to them from the defaults
-		engine_.reset();
-		started_ = true;
-	}
+	stepper_.set_profile(effective_profile());
 
 	const PlayerState player = state_of(source_player());
 	const gd::StringName *live_bus =
 			player.plays_live() ? &player.bus : (source_.is_empty() && has_bus_ ? &bus_ : nullptr);
-	double heard = 0.0;
+	Signals signals(this);
+	int64_t stepped = 0; // frames of music with a position
 	if (player.plays_stream()) {
 		live_.reset();
 		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
@@ -511,21 +469,24 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 		}
 		const gd::AudioServer audio = gd::AudioServer::singleton();
 		// What the listener hears now: the last mix, plus the time since, minus the output latency.
-		heard = player.position + audio.get_time_since_last_mix() - audio.get_output_latency();
-		advance_to(heard, analysis_.get());
-		silent_clock_ = 0.0;
+		const double heard = player.position + audio.get_time_since_last_mix() - audio.get_output_latency();
+		stepper_.set_length(analysis_->length_seconds());
+		stepped = stepper_.advance_to(heard, *analysis_, &signals);
 	} else if (const LiveAnalysis *live = listen_live(live_bus)) {
-		heard = live->heard_seconds();
-		advance_to(heard, live);
-		silent_clock_ = 0.0;
+		stepper_.set_length(0.0);
+		stepped = stepper_.advance_to(live->heard_seconds(), *live, &signals);
 	} else {
-		silent_clock_ += delta;
-		heard = static_cast<double>(next_frame_) / frame_rate + silent_clock_;
-		advance_to(heard, nullptr);
-		silent_clock_ = heard - static_cast<double>(next_frame_) / frame_rate;
+		stepper_.set_length(0.0);
+		LiveNotes notes(midi_.get());
+		stepper_.advance_by(delta, midi_ ? &notes : nullptr, &signals);
 	}
-	retarget_.apply(
-			skeleton, engine_.offsets_at(engine_.time() - (static_cast<double>(next_frame_) / frame_rate - heard)));
+	// The live notes' clock runs on while other music drives the gestures, so a note played now is
+	// timed right when MIDI takes over (its frames are not used meanwhile).
+	for (int64_t k = 0; midi_ && k < stepped; ++k) {
+		midi_->next_frame();
+	}
+	check_model();
+	retarget_.apply(skeleton, stepper_.pose());
 }
 
 gd::Ref<gd::RefCounted> MusicGestureModifier3D::start_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps) {

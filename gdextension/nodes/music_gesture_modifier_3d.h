@@ -9,13 +9,13 @@
 // With midi_input, notes played live on a MIDI instrument
 // (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
 // (models/FORMAT.md) runs on a worker thread shared by every modifier that uses the same model, in
-// one batched run (ModelWorker), and joins the mix.
+// one batched run (ModelWorker), and joins the mix. The stepping itself, the same as a bake's and
+// the command line's, is core/performance/performance_stepper.h.
 #pragma once
 
 #include "binding/class_db.h"
-#include "core/gestures/gesture_engine.h"
 #include "core/midi/symbolic_analyzer.h"
-#include "core/model/model_worker.h"
+#include "core/performance/performance_stepper.h"
 #include "nodes/live_analysis.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
@@ -75,13 +75,14 @@ public:
 private:
 	// The player `source` names, or a null handle.
 	gd::Node source_player() const;
-	// Steps the gestures through every frame up to `seconds` of `analysis` (silence where it has
-	// no frames yet, or when it is null), emitting the music's signals.
-	void advance_to(double seconds, const FrameSource *analysis);
 	// The live analysis of `bus` (null: none), made when the bus changes; null in the editor and
 	// when the bus cannot be listened to (said once).
 	const LiveAnalysis *listen_live(const gd::StringName *bus);
-	void step(const features::Frame &frame, bool with_signals);
+	struct Signals;	  // the stepper's events, emitted as signals
+	struct LiveNotes; // live MIDI as the stepper's frames
+	void emit_events(const gestures::GestureEvents &events);
+	// Says once that the model failed.
+	void check_model();
 	gestures::GestureProfile effective_profile() const;
 	void bind_skeleton(const gd::Skeleton3D &skeleton);
 	// Reads and checks the model file; on failure says why once and leaves the gestures procedural.
@@ -91,7 +92,6 @@ private:
 	gd::Ref<gd::RefCounted> make_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const;
 
 	gd::String model_path_;
-	std::unique_ptr<model::ModelWorker> model_;
 	std::string model_problem_; // why the model is not used, for the configuration warning
 	gd::NodePath source_;
 	gd::StringName bus_; // listened to when source_ is empty
@@ -102,18 +102,13 @@ private:
 	bool editor_preview_ = true;
 	gd::Ref<gd::BoneMap> bone_map_;
 
-	gestures::GestureEngine engine_{static_cast<double>(frame_rate)};
+	performance::PerformanceStepper stepper_{frame_rate};
 	std::shared_ptr<StreamAnalysis> analysis_;
 	std::shared_ptr<LiveAnalysis> live_;
 	std::string live_problem_; // why live_ could not be made, for the configuration warning
 	gd::StringName failed_bus_;
 	SkeletonRetarget retarget_;
-	bool started_ = false;		// the engine has been reset to the settings since reset()
-	int64_t next_frame_ = 0;	// index of the next frame to step on
-	int64_t quiet_until_ = 0;	// frames before this one are a seek's warm-up
-	double silent_clock_ = 0.0; // seconds, while no music plays
 	int64_t beats_ = 0;
-	features::Frame last_frame_{};
 };
 
 } // namespace cadenza

@@ -9,7 +9,7 @@
 
 #include "binding/class_db.h"
 #include "core/features/feature_schema.h"
-#include "nodes/frame_source.h"
+#include "core/performance/frame_source.h"
 
 #include <atomic>
 #include <memory>
@@ -19,7 +19,7 @@
 
 namespace cadenza {
 
-class StreamAnalysis final : public FrameSource {
+class StreamAnalysis final : public performance::FrameSource {
 public:
 	// `sample_rate`: the rate the stream's playback mixes at (the audio server's mix rate).
 	StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate);

@@ -125,7 +125,7 @@ TEST_CASE("onnxruntime allocates on every run, which is why models run on a work
 	CHECK(test::allocations() > before); // if this fails, onnxruntime stopped allocating: simplify
 }
 
-TEST_CASE("the worker runs the model off the caller's thread; push, latest and reset do not allocate") {
+TEST_CASE("the worker runs the model off the caller's thread; push, take and reset do not allocate") {
 	std::string error;
 	auto loaded = GestureModel::load_file(model_path("linear.onnx"), &error);
 	REQUIRE(loaded);
@@ -136,7 +136,7 @@ TEST_CASE("the worker runs the model off the caller's thread; push, latest and r
 	model::Prediction prediction;
 	auto wait_for = [&](int64_t index) {
 		for (int spin = 0; spin < 2000000; ++spin) {
-			if (worker.latest(&prediction) && prediction.frame_index == index) {
+			if (worker.take(index, &prediction) && prediction.frame_index == index) {
 				return true;
 			}
 			std::this_thread::yield();
@@ -160,11 +160,40 @@ TEST_CASE("the worker runs the model off the caller's thread; push, latest and r
 	// worker is idle, so whatever is counted was this thread's.
 	const long idle = test::allocations();
 	for (int k = 0; k < 100; ++k) {
-		worker.latest(&prediction);
+		worker.take(k, &prediction);
 		worker.reset();
 	}
 	CHECK(test::allocations() == idle);
 	CHECK_FALSE(worker.failed());
+}
+
+TEST_CASE("the worker's predictions are taken in order, by frame; those from before a reset never") {
+	model::ModelWorker worker(load(model_path("linear.onnx")));
+	features::Frame frame;
+	frame[Channel::Rms] = 0.2f;
+	frame[Channel::Beat] = 1.0f;
+	for (int k = 0; k < 10; ++k) {
+		frame.index = k;
+		REQUIRE(worker.push(frame));
+	}
+	model::Prediction prediction;
+	auto taken = [&](int64_t up_to, int64_t index) {
+		for (int spin = 0; spin < 2000000; ++spin) {
+			if (worker.take(up_to, &prediction) && prediction.frame_index == index) {
+				return true;
+			}
+			std::this_thread::yield();
+		}
+		return false;
+	};
+	REQUIRE(taken(4, 4)); // the newest up to frame 4, never a later one
+	CHECK_FALSE(worker.take(4, &prediction));
+	worker.reset(); // frames 5 to 9 were of the performance before
+	frame.index = 0;
+	REQUIRE(worker.push(frame));
+	REQUIRE(taken(100, 0));
+	CHECK(prediction.joints == load(model_path("linear.onnx"))->step(frame)); // from the rest state
+	CHECK_FALSE(worker.take(100, &prediction));
 }
 
 TEST_CASE("the worker drops frames rather than block when it is far behind, and reports failure") {
@@ -179,7 +208,7 @@ TEST_CASE("the worker drops frames rather than block when it is far behind, and 
 		frame.index = k;
 		accepted += worker.push(frame);
 	}
-	CHECK(accepted >= static_cast<int>(model::ModelWorker::capacity));
+	CHECK(accepted == static_cast<int>(model::ModelWorker::capacity)); // none taken: no room for more
 	for (int spin = 0; spin < 2000000 && !worker.failed(); ++spin) {
 		std::this_thread::yield();
 	}
@@ -357,7 +386,7 @@ TEST_CASE("characters that use one model share one batch, each with its own stat
 	frame[Channel::Beat] = 1.0f;
 	auto wait_for = [](model::ModelWorker &worker, int64_t index, model::Prediction *prediction) {
 		for (int spin = 0; spin < 2000000; ++spin) {
-			if (worker.latest(prediction) && prediction->frame_index == index) {
+			if (worker.take(index, prediction) && prediction->frame_index == index) {
 				return true;
 			}
 			std::this_thread::yield();

@@ -79,6 +79,7 @@ void GestureEngine::reset() {
 		spring = DampedSpring(learned_smoothing_seconds);
 	}
 	previous_time_ = 0.0;
+	stepped_ = false;
 	events_ = {};
 }
 
@@ -117,9 +118,11 @@ void GestureEngine::step(const features::Frame &frame) {
 				static_cast<float>(spring[1].step(motion.y, dt)), static_cast<float>(spring[2].step(motion.z, dt))};
 	}
 	previous_ = current_;
-	previous_time_ = music_.time();
+	const double before = music_.time();
 	glide(dt);
 	music_.update(frame, profile_.dynamics, dt);
+	previous_time_ = stepped_ ? before : music_.time(); // the first step has none before it
+	stepped_ = true;
 
 	for (BodyOffsets &part : parts_) {
 		part.clear();

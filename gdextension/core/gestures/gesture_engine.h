@@ -85,7 +85,7 @@ public:
 	void step(const features::Frame &frame);
 
 	double frame_rate() const { return frame_rate_; }
-	// Seconds since the first step, at the latest step.
+	// The music's time at the latest step: the first frame's time plus a frame for every step since.
 	double time() const { return music_.time(); }
 	const BodyOffsets &offsets() const { return current_; }
 	// Offsets at `seconds`, linearly between the last two steps (held outside them).
@@ -125,6 +125,7 @@ private:
 	double learned_seconds_ = 0.0; // since the first learned offsets
 	BodyOffsets previous_, current_;
 	double previous_time_ = 0.0;
+	bool stepped_ = false; // since reset()
 	GestureEvents events_;
 };
 

@@ -23,7 +23,9 @@ void MusicState::update(const features::Frame &frame, const DynamicsParameters &
 		frame_[unit] = std::clamp(frame_[unit], 0.0f, 1.0f);
 	}
 	frame_[Channel::Pitch] = std::clamp(frame_[Channel::Pitch], 0.0f, 127.0f);
-	time_ = started_ ? time_ + dt : 0.0;
+	// The music's own time: a performance that starts (or seeks) into the music starts at its frame's time.
+	const bool first = !started_;
+	time_ = first ? (std::isfinite(frame.time) ? frame.time : 0.0) : time_ + dt;
 	started_ = true;
 	// A tempo no music has is no tempo: it would make the beat clock spin or stall.
 	const double tempo =
@@ -39,7 +41,7 @@ void MusicState::update(const features::Frame &frame, const DynamicsParameters &
 		silent_seconds_ = 0.0;
 		played_ = true;
 	} else {
-		silent_seconds_ += time_ > 0.0 ? dt : 0.0;
+		silent_seconds_ += first ? 0.0 : dt;
 	}
 }
 

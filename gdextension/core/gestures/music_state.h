@@ -35,7 +35,7 @@ private:
 	DampedSpring level_{0.3};
 	double instant_level_ = 0.0;
 	bool started_ = false;
-	double time_ = 0.0; // of the latest frame
+	double time_ = 0.0; // of the latest frame: the first frame's time, then counted up by the steps
 	double silent_seconds_ = 0.0;
 	bool played_ = false;
 };

@@ -77,11 +77,10 @@ private:
 		model_->step(characters_, frames_);
 		for (size_t k = 0; k < stepped_.size(); ++k) {
 			Slot &slot = *stepped_[k];
-			Prediction &prediction = slot.predictions.back();
-			prediction.frame_index = frames_[k]->index;
-			prediction.joints = model_->joints(slot.character);
-			prediction.offsets = learned_offsets(model_->info(), prediction.joints);
-			slot.predictions.publish();
+			prediction_.frame_index = frames_[k]->index;
+			prediction_.joints = model_->joints(slot.character);
+			prediction_.offsets = learned_offsets(model_->info(), prediction_.joints);
+			slot.predictions.push(prediction_); // room for it: push() counts what is not taken
 			const std::string &failure = model_->failure(slot.character);
 			if (!failure.empty() && !slot.failed.load(std::memory_order_relaxed)) {
 				slot.failure = failure;
@@ -104,13 +103,14 @@ private:
 	}
 
 	std::unique_ptr<GestureModel> model_;
-	std::mutex slots_mutex_; // held by a round and by add/remove; never by push, latest or reset
+	std::mutex slots_mutex_; // held by a round and by add/remove; never by push, take or reset
 	std::vector<Slot *> slots_;
 	std::vector<int> free_characters_{0}; // a new model has one character
 	std::vector<Job> jobs_;				  // a round's frames, one per slot
 	std::vector<Slot *> stepped_;
 	std::vector<int> characters_;
 	std::vector<const features::Frame *> frames_;
+	Prediction prediction_;			  // the one being made
 	std::atomic<uint32_t> pushes_{0}; // what the thread sleeps on
 	std::atomic<bool> stopping_{false};
 	std::thread thread_;
@@ -154,6 +154,9 @@ int ModelWorker::batch_size() const {
 }
 
 bool ModelWorker::push(const features::Frame &frame) {
+	if (pushed_ - popped_ >= capacity) {
+		return false; // the jobs and predictions waiting would not fit the rings
+	}
 	const bool reset_first = slot_->reset_requested.exchange(false, std::memory_order_acq_rel);
 	if (!slot_->jobs.push({frame, reset_first})) {
 		if (reset_first) {
@@ -161,16 +164,36 @@ bool ModelWorker::push(const features::Frame &frame) {
 		}
 		return false;
 	}
+	++pushed_;
 	batch_->wake();
 	return true;
 }
 
-bool ModelWorker::latest(Prediction *prediction) {
-	if (!slot_->predictions.take()) {
-		return false;
+bool ModelWorker::take(int64_t index, Prediction *prediction) {
+	bool taken = false;
+	while (holding_ || slot_->predictions.pop(held_)) {
+		if (!holding_) {
+			++popped_;
+			if (stale_ > 0) {
+				--stale_; // from before a reset
+				continue;
+			}
+		}
+		if (held_.frame_index > index) {
+			holding_ = true;
+			break;
+		}
+		holding_ = false;
+		*prediction = held_;
+		taken = true;
 	}
-	*prediction = slot_->predictions.front();
-	return true;
+	return taken;
+}
+
+void ModelWorker::reset() {
+	slot_->reset_requested.store(true, std::memory_order_release);
+	stale_ = pushed_ - popped_;
+	holding_ = false;
 }
 
 } // namespace cadenza::model

@@ -2,14 +2,13 @@
 // which allocates on every run. Every character that uses one model (the same file bytes) shares
 // one session and one thread: each round, the thread takes at most one queued frame from every
 // character and steps them all in one batched run. Frames go in through a lock-free ring per
-// character and its newest prediction comes back through a triple buffer: pushing, reading and
+// character and its predictions come back, in order, through another: pushing, taking and
 // resetting neither lock nor allocate. Characters join and leave while the others run; only
 // that, off the per-frame path, takes the lock a round holds.
 #pragma once
 
 #include "core/model/gesture_model.h"
 #include "core/realtime/spsc_ring.h"
-#include "core/realtime/triple_buffer.h"
 
 #include <atomic>
 #include <cstdint>
@@ -35,12 +34,16 @@ public:
 	ModelWorker &operator=(const ModelWorker &) = delete;
 
 	const ModelInfo &info() const;
-	// Queues a frame; false if this character is `capacity` frames behind (the frame is dropped).
+	// Queues a frame; false if `capacity` of this character's frames are queued or predicted and not
+	// taken yet (the frame is dropped).
 	bool push(const features::Frame &frame);
-	// The newest prediction since the last call, if there is one.
-	bool latest(Prediction *prediction);
-	// This character starts a new performance before the next frame queued after this call.
-	void reset() { slot_->reset_requested.store(true, std::memory_order_release); }
+	// The newest prediction made so far from a frame whose index is at most `index`; false if none
+	// came since the last call (predictions from later frames wait for a later call). Predictions
+	// are taken in the order of their frames, so take the indices in increasing order.
+	bool take(int64_t index, Prediction *prediction);
+	// This character starts a new performance before the next frame queued after this call; what
+	// was predicted from the frames before it is never taken.
+	void reset();
 	// True once the model has failed for this character (see GestureModel::step for what it then
 	// predicts); the reason is failure().
 	bool failed() const { return slot_->failed.load(std::memory_order_acquire); }
@@ -59,7 +62,7 @@ public:
 	struct Slot {
 		int character = 0; // in the batch's GestureModel
 		realtime::SpscRing<Job, capacity> jobs;
-		realtime::TripleBuffer<Prediction> predictions;
+		realtime::SpscRing<Prediction, capacity> predictions; // never full: push() keeps count
 		std::atomic<bool> reset_requested{false};
 		std::atomic<bool> failed{false};
 		std::string failure; // written by the thread once, before failed
@@ -68,6 +71,11 @@ public:
 private:
 	std::shared_ptr<Batch> batch_;
 	std::unique_ptr<Slot> slot_;
+	// The caller's side, never touched by the thread.
+	uint64_t pushed_ = 0, popped_ = 0; // frames queued, and predictions popped from the ring
+	uint64_t stale_ = 0;			   // predictions still to come from before the latest reset
+	Prediction held_;				   // popped, from a frame later than the last take asked for
+	bool holding_ = false;
 };
 
 } // namespace cadenza::model

@@ -1,6 +1,7 @@
-// What a modifier steps its gestures on: feature frames that another thread makes, read by index.
-// StreamAnalysis makes a stream's frames ahead of its playback; LiveAnalysis makes a bus's frames
-// as its audio is mixed; a FrameList holds frames made beforehand (a MIDI file's analysis).
+// What a performance steps its gestures on: feature frames that another thread may be making, read
+// by index. In the node, StreamAnalysis makes a stream's frames ahead of its playback and
+// LiveAnalysis a bus's frames as its audio is mixed; a FrameList holds frames made beforehand (a
+// MIDI file's analysis, a file the command line analysed).
 #pragma once
 
 #include "core/features/feature_schema.h"
@@ -9,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace cadenza {
+namespace cadenza::performance {
 
 class FrameSource {
 public:
@@ -35,4 +36,4 @@ private:
 	std::vector<features::Frame> frames_;
 };
 
-} // namespace cadenza
+} // namespace cadenza::performance

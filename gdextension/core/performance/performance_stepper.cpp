@@ -1,0 +1,171 @@
+#include "core/performance/performance_stepper.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cadenza::performance {
+
+namespace {
+
+features::Frame silence(int64_t index, int64_t frame_rate) {
+	return features::Frame{index, static_cast<double>(index) / static_cast<double>(frame_rate), {}};
+}
+
+} // namespace
+
+PerformanceStepper::PerformanceStepper(int64_t frame_rate, const gestures::GestureProfile &profile) :
+		frame_rate_(frame_rate), engine_(static_cast<double>(frame_rate), profile) {}
+
+void PerformanceStepper::set_model(std::unique_ptr<model::GestureModel> model) {
+	worker_.reset();
+	in_step_ = std::move(model);
+	model_first_ = fed_ = next_; // it joins from the next frame, as at the start of a performance
+}
+
+void PerformanceStepper::set_model(std::unique_ptr<model::ModelWorker> model) {
+	in_step_.reset();
+	worker_ = std::move(model);
+	model_first_ = fed_ = next_;
+}
+
+std::string PerformanceStepper::model_failure() const {
+	if (in_step_) {
+		return in_step_->failure();
+	}
+	return worker_ && worker_->failed() ? worker_->failure() : std::string();
+}
+
+void PerformanceStepper::restart() {
+	started_ = false;
+	next_ = quiet_until_ = model_first_ = fed_ = 0;
+	target_ = -1;
+	source_ = nullptr;
+	heard_ = own_clock_ = 0.0;
+	last_frame_ = {};
+	engine_.reset();
+	if (worker_) {
+		worker_->reset();
+	}
+}
+
+void PerformanceStepper::start(int64_t first, int64_t heard, int64_t model_first) {
+	engine_.reset(); // at the profile as set, not gliding to it
+	started_ = true;
+	next_ = first;
+	quiet_until_ = heard;
+	model_first_ = fed_ = model_first;
+	if (in_step_) {
+		in_step_->reset();
+	}
+	if (worker_) {
+		worker_->reset();
+	}
+}
+
+int64_t PerformanceStepper::advance_to(double seconds, const FrameSource &source, EventListener *listener) {
+	own_clock_ = 0.0;
+	return advance(seconds, &source, nullptr, listener);
+}
+
+int64_t PerformanceStepper::advance_by(double delta, FrameMaker *maker, EventListener *listener) {
+	const double at = static_cast<double>(next_) / static_cast<double>(frame_rate_);
+	const double seconds = (started_ ? at + own_clock_ : 0.0) + delta;
+	const int64_t stepped = advance(seconds, nullptr, maker, listener);
+	own_clock_ = seconds - static_cast<double>(next_) / static_cast<double>(frame_rate_);
+	return stepped;
+}
+
+int64_t PerformanceStepper::advance(
+		double seconds, const FrameSource *source, FrameMaker *maker, EventListener *listener) {
+	heard_ = seconds;
+	// The epsilon keeps a time that is a whole number of frames (0.2 s) from flooring to the one before.
+	const auto target = static_cast<int64_t>(std::floor(seconds * static_cast<double>(frame_rate_) + 1e-6));
+	target_ = target;
+	const auto warmup = static_cast<int64_t>(warmup_seconds * static_cast<double>(frame_rate_));
+	const auto back = static_cast<int64_t>(seek_back_seconds * static_cast<double>(frame_rate_));
+	const bool switched = source != source_; // other music, or music after none: a new performance
+	source_ = source;
+	if (!started_ || switched || target < next_ - back || target - next_ > warmup) {
+		// The model joins for the warm-up's last frames only: their predictions are first needed
+		// after the target, by which time the worker has made them.
+		const int64_t first = std::max<int64_t>(source ? source->oldest() : 0, target - warmup);
+		start(first, target, std::max(first, target - learned_latency_frames + 1));
+	}
+	const bool complete = source && source->finished(); // read before ready(): then every frame is there
+	const int64_t available = source ? source->ready() : 0;
+	if (worker_ && source) {
+		feed_ahead(*source);
+	}
+	int64_t stepped = 0;
+	for (; next_ <= target; ++next_, ++stepped) {
+		if (source && next_ < available) {
+			step(source->frame(next_), next_ >= quiet_until_, listener);
+		} else if (source && !complete) {
+			break; // the analysis has not got this far yet: wait for it
+		} else if (!source && maker) {
+			step(maker->next_frame(), next_ >= quiet_until_, listener);
+		} else {
+			step(silence(next_, frame_rate_), false, listener); // past the music's end, or none
+		}
+	}
+	if (worker_ && source) {
+		feed_ahead(*source);
+	}
+	return stepped;
+}
+
+void PerformanceStepper::feed_ahead(const FrameSource &source) {
+	const int64_t until = std::min(source.ready(), std::max(next_, model_first_) + model_lookahead_frames);
+	for (; fed_ < until; ++fed_) {
+		features::Frame frame = source.frame(fed_);
+		frame.index = fed_;
+		if (!worker_->push(frame)) {
+			return; // the worker is far behind: again on the next call
+		}
+	}
+}
+
+void PerformanceStepper::feed(const features::Frame &frame) {
+	if (in_step_) {
+		const model::JointPositions &joints = in_step_->step(frame);
+		predictions_[static_cast<size_t>(next_ % (learned_latency_frames + 1))] =
+				model::learned_offsets(in_step_->info(), joints);
+	} else {
+		features::Frame indexed = frame;
+		indexed.index = next_;
+		worker_->push(indexed); // refused when far behind: that prediction will be late
+	}
+	fed_ = next_ + 1;
+}
+
+void PerformanceStepper::step(const features::Frame &frame, bool heard, EventListener *listener) {
+	if (has_model() && next_ >= model_first_) {
+		if (fed_ == next_) {
+			feed(frame);
+		}
+		const int64_t from = next_ - learned_latency_frames; // the frame whose prediction joins now
+		if (from >= model_first_ && in_step_) {
+			engine_.set_learned(predictions_[static_cast<size_t>(from % (learned_latency_frames + 1))]);
+		} else if (from >= model_first_) {
+			if (worker_->take(from, &prediction_)) {
+				late_ += prediction_.frame_index < from;
+				engine_.set_learned(prediction_.offsets);
+			} else {
+				++late_; // the learned part holds its latest prediction for this step
+			}
+		}
+	}
+	engine_.step(frame);
+	last_frame_ = frame;
+	if (heard && listener) {
+		listener->heard(engine_.events());
+	}
+}
+
+gestures::BodyOffsets PerformanceStepper::pose() const {
+	// One frame behind the features: the last step is the frame at next_ - 1.
+	return engine_.offsets_at(
+			engine_.time() - (static_cast<double>(next_) / static_cast<double>(frame_rate_) - heard_));
+}
+
+} // namespace cadenza::performance

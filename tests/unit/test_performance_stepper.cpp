@@ -1,0 +1,213 @@
+// The performance stepper (core/performance/performance_stepper.h) on a click track analysed by the
+// real feature engine: where the music is decides the pose, seeks included; the learned part joins
+// learned_latency_frames after its frame, whether the model runs in step or on its worker.
+#include "core/performance/performance_stepper.h"
+#include "gesture_test_music.h"
+
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <thread>
+#include <vector>
+
+using namespace cadenza;
+using performance::FrameList;
+using performance::PerformanceStepper;
+
+namespace {
+
+constexpr double seconds = 10.0;
+constexpr int fps = 60; // display frames a second
+
+std::unique_ptr<model::GestureModel> shipped_model() {
+	const auto path =
+			std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "default.onnx";
+	std::string error;
+	auto model = model::GestureModel::load_file(path.string(), &error);
+	REQUIRE_MESSAGE(model, error);
+	return model;
+}
+
+const FrameList &clicks() {
+	static const FrameList frames(test::analyse(test::click_track(120.0, seconds)));
+	return frames;
+}
+
+PerformanceStepper stepper(bool with_model) {
+	PerformanceStepper made;
+	made.set_length(seconds);
+	if (with_model) {
+		made.set_model(shipped_model());
+	}
+	return made;
+}
+
+// The poses at display frames `from` to `to` (inclusive) of `fps`, advancing to each in turn.
+std::vector<gestures::BodyOffsets> play(PerformanceStepper &s, int from, int to) {
+	std::vector<gestures::BodyOffsets> poses;
+	for (int n = from; n <= to; ++n) {
+		s.advance_to(static_cast<double>(n) / fps, clicks());
+		poses.push_back(s.pose());
+	}
+	return poses;
+}
+
+bool same(const std::vector<gestures::BodyOffsets> &a, const std::vector<gestures::BodyOffsets> &b) {
+	if (a.size() != b.size()) {
+		return false;
+	}
+	for (size_t k = 0; k < a.size(); ++k) {
+		if (a[k].rotation != b[k].rotation || !(a[k].root_position == b[k].root_position)) {
+			return false;
+		}
+	}
+	return true;
+}
+
+float largest_rotation(const std::vector<gestures::BodyOffsets> &poses) {
+	float largest = 0.0f;
+	for (const gestures::BodyOffsets &pose : poses) {
+		for (const Vec3 &r : pose.rotation) {
+			largest = std::max(largest, r.length());
+		}
+	}
+	return largest;
+}
+
+} // namespace
+
+TEST_CASE("a seek forward, back or to the end gives the pose of a performance that started there") {
+	for (const bool with_model : {false, true}) {
+		CAPTURE(with_model);
+		// Played from the start to 3 s, then seeks: forward to 7 s, back to 4 s, to the end.
+		PerformanceStepper seeking = stepper(with_model);
+		play(seeking, 0, 3 * fps);
+		for (const double to : {7.0, 4.0, seconds}) {
+			CAPTURE(to);
+			const int first = static_cast<int>(std::lround(to * fps));
+			const int last = std::min(first + fps, static_cast<int>(seconds * fps) + fps / 2);
+			const std::vector<gestures::BodyOffsets> after_seek = play(seeking, first, last);
+			PerformanceStepper fresh = stepper(with_model); // its first position is `to`
+			CHECK(same(after_seek, play(fresh, first, last)));
+			CHECK(largest_rotation(after_seek) > 0.01f); // the poses compared are gestures, not rest
+		}
+	}
+}
+
+TEST_CASE("a small step back is waited out, not a seek; a step ahead past the warm-up is one") {
+	PerformanceStepper s = stepper(false);
+	play(s, 0, 2 * fps);
+	const int64_t next = s.next_frame();
+	s.advance_to(2.0 - 0.1, clicks()); // the heard position wobbling back by 100 ms
+	CHECK(s.next_frame() == next);
+	const gestures::BodyOffsets held = s.pose();
+	s.advance_to(2.0, clicks());
+	CHECK(s.next_frame() == next); // nothing stepped twice
+	CHECK(s.pose().rotation == held.rotation);
+	s.advance_to(2.0 + PerformanceStepper::warmup_seconds + 0.5, clicks());
+	PerformanceStepper fresh = stepper(false);
+	fresh.advance_to(2.0 + PerformanceStepper::warmup_seconds + 0.5, clicks());
+	CHECK(s.pose().rotation == fresh.pose().rotation);
+}
+
+TEST_CASE("the learned part mixed at a frame is the model's prediction from learned_latency_frames before") {
+	// The stepper at the bake's rate of one pose a frame against the engine stepped by hand.
+	PerformanceStepper s = stepper(true);
+	auto model = shipped_model(); // a second character of the same session, from its rest
+	gestures::GestureEngine engine;
+	engine.set_performance_length(seconds);
+	std::vector<gestures::BodyOffsets> predictions;
+	for (int64_t i = 0; i < 300; ++i) {
+		const features::Frame &frame = clicks().frame(i);
+		predictions.push_back(model::learned_offsets(model->info(), model->step(frame)));
+		if (i >= PerformanceStepper::learned_latency_frames) {
+			engine.set_learned(predictions[static_cast<size_t>(i - PerformanceStepper::learned_latency_frames)]);
+		}
+		engine.step(frame);
+		s.advance_to(static_cast<double>(i) / 100.0, clicks());
+		REQUIRE(s.engine().offsets().rotation == engine.offsets().rotation);
+	}
+	CHECK(largest_rotation({engine.offsets()}) > 0.0f);
+}
+
+TEST_CASE("the model on its worker gives the poses of the model in step, at 30, 60 and 144 fps") {
+	for (const int rate : {30, 60, 144}) {
+		CAPTURE(rate);
+		PerformanceStepper in_step = stepper(true);
+		PerformanceStepper on_worker = stepper(false);
+		on_worker.set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		float apart = 0.0f;
+		for (int n = 0; n <= static_cast<int>(4.0 * rate); ++n) {
+			const double t = static_cast<double>(n) / rate;
+			in_step.advance_to(t, clicks());
+			on_worker.advance_to(t, clicks());
+			for (size_t j = 0; j < body::joint_count; ++j) {
+				apart = std::max(apart, (in_step.pose().rotation[j] - on_worker.pose().rotation[j]).length());
+			}
+			// A display frame's time: the worker runs meanwhile (a stream's frames go to it ahead).
+			std::this_thread::sleep_for(std::chrono::milliseconds(2));
+		}
+		MESSAGE("model on its worker at " << rate << " fps: " << on_worker.late_predictions()
+										  << " late predictions, poses " << apart << " rad apart at most");
+		CHECK(on_worker.late_predictions() == 0);
+		CHECK(apart == 0.0f);
+	}
+}
+
+TEST_CASE("past a finished source's end the music is silence; where a source has no frames yet it waits") {
+	PerformanceStepper s = stepper(false);
+	s.advance_to(seconds + 1.0, clicks());
+	CHECK(s.caught_up());
+	CHECK(s.last_frame().values == features::Frame{}.values);
+
+	// A source whose frames are not all made yet.
+	struct Growing final : performance::FrameSource {
+		int64_t made = 50;
+		int64_t ready() const override { return made; }
+		int64_t oldest() const override { return 0; }
+		const features::Frame &frame(int64_t i) const override { return clicks().frame(i); }
+		bool finished() const override { return false; }
+	} growing;
+	PerformanceStepper waiting = stepper(false);
+	waiting.advance_to(1.0, growing);
+	CHECK_FALSE(waiting.caught_up());
+	CHECK(waiting.next_frame() == 50);
+	growing.made = 200;
+	waiting.advance_to(1.0, growing);
+	CHECK(waiting.caught_up());
+	PerformanceStepper whole = stepper(false);
+	whole.advance_to(1.0, clicks());
+	CHECK(waiting.pose().rotation == whole.pose().rotation);
+}
+
+TEST_CASE("with no music the performance's own clock runs through silence") {
+	PerformanceStepper s = stepper(false);
+	for (int n = 0; n < 90; ++n) {
+		s.advance_by(1.0 / 60.0, nullptr);
+	}
+	CHECK(s.next_frame() == 151);									 // at 1.5 s: frames 0 to 150 stepped
+	CHECK(s.engine().offsets()[body::Joint::Chest].length() > 0.0f); // breathing
+}
+
+TEST_CASE("other music starts a performance at its position, as after silence") {
+	PerformanceStepper s = stepper(false);
+	for (int n = 0; n < 30; ++n) {
+		s.advance_by(1.0 / 60.0, nullptr); // half a second of silence: the character breathes
+	}
+	const FrameList other(test::analyse(test::click_track(90.0, 3.0)));
+	for (int n = 0; n <= 60; ++n) {
+		s.advance_to(static_cast<double>(n) / 60.0, clicks()); // the music starts: at 0, not where the silence was
+	}
+	PerformanceStepper fresh = stepper(false);
+	for (int n = 0; n <= 60; ++n) {
+		fresh.advance_to(static_cast<double>(n) / 60.0, clicks());
+	}
+	CHECK(s.pose().rotation == fresh.pose().rotation);
+	s.advance_to(1.0, other); // another stream at the same position: anew, with its warm-up
+	PerformanceStepper on_other = stepper(false);
+	on_other.advance_to(1.0, other);
+	CHECK(s.pose().rotation == on_other.pose().rotation);
+}

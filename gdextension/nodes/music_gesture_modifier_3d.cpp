@@ -7,7 +7,6 @@
 #include "nodes/midi_sequence.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 
 namespace cadenza {

@@ -80,7 +80,8 @@ public:
 	void set_model(std::unique_ptr<model::GestureModel> model);
 	void set_model(std::unique_ptr<model::ModelWorker> model);
 	bool has_model() const { return in_step_ || worker_; }
-	// Why the model failed (it then predicts its rest pose); empty while it works. Not per frame.
+	// Why the model failed (it then predicts its rest pose); empty, and nothing allocated, while it
+	// works.
 	std::string model_failure() const;
 
 	// Back to before any music: the next position starts a performance.

@@ -130,6 +130,189 @@ std::unique_ptr<GestureModel> GestureModel::load_file(const std::string &path, s
 
 namespace {
 
+// The session's options, then the session: onnxruntime throws if the bytes are no model it can run.
+Ort::Session create_session(const void *data, size_t size) {
+	Ort::SessionOptions options;
+	// A model of a few thousand weights: threads would cost more than they save, and spinning
+	// ones would burn a core the game needs.
+	options.SetIntraOpNumThreads(1);
+	options.SetInterOpNumThreads(1);
+	options.AddConfigEntry("session.intra_op.allow_spinning", "0");
+	options.AddConfigEntry("session.inter_op.allow_spinning", "0");
+	options.SetGraphOptimizationLevel(GraphOptimizationLevel::ORT_ENABLE_ALL);
+	return Ort::Session(environment(), data, size, options);
+}
+
+// A session's custom metadata, looked up by key; nullopt for a key the file does not have.
+class Metadata {
+public:
+	explicit Metadata(const Ort::Session &session) : metadata_(session.GetModelMetadata()) {}
+
+	std::optional<std::string> operator()(const char *key) const {
+		auto value = metadata_.LookupCustomMetadataMapAllocated(key, allocator_);
+		return value ? std::optional<std::string>(value.get()) : std::nullopt;
+	}
+
+private:
+	Ort::ModelMetadata metadata_;
+	mutable Ort::AllocatorWithDefaultOptions allocator_;
+};
+
+// The required keys, then the format and schema versions; why not, or "" if the file passes.
+std::string check_metadata(const Metadata &meta) {
+	for (const char *key : {"cadenza.format", "cadenza.schema_version", "cadenza.channels", "cadenza.frame_rate",
+				 "cadenza.joints", "cadenza.rest_pose"}) {
+		if (!meta(key)) {
+			return std::string("the model has no ") + key + " metadata (see models/FORMAT.md)";
+		}
+	}
+	if (text::parse_number<double>(*meta("cadenza.format")) != format_version) {
+		return "model format " + *meta("cadenza.format") + " is not supported (this is format " +
+			   std::to_string(format_version) +
+			   ", with a batch dimension: export the model again with python3 -m training.onnx_export)";
+	}
+	if (text::parse_number<double>(*meta("cadenza.schema_version")) != features::schema_version) {
+		return "the model was trained on feature schema " + *meta("cadenza.schema_version") +
+			   "; this engine computes schema " + std::to_string(features::schema_version);
+	}
+	return "";
+}
+
+// The shape of the input or output called `name`: empty if it is no float tensor, nullopt if there is none.
+std::optional<std::vector<int64_t>> tensor_shape(const Ort::Session &session, bool input, const char *name) {
+	Ort::AllocatorWithDefaultOptions allocator;
+	const size_t count = input ? session.GetInputCount() : session.GetOutputCount();
+	for (size_t i = 0; i < count; ++i) {
+		const auto found =
+				input ? session.GetInputNameAllocated(i, allocator) : session.GetOutputNameAllocated(i, allocator);
+		if (std::strcmp(found.get(), name) != 0) {
+			continue;
+		}
+		const Ort::TypeInfo type = input ? session.GetInputTypeInfo(i) : session.GetOutputTypeInfo(i);
+		if (type.GetONNXType() != ONNX_TYPE_TENSOR ||
+				type.GetTensorTypeAndShapeInfo().GetElementType() != ONNX_TENSOR_ELEMENT_DATA_TYPE_FLOAT) {
+			return std::vector<int64_t>{};
+		}
+		return type.GetTensorTypeAndShapeInfo().GetShape();
+	}
+	return std::nullopt;
+}
+
+// The shapes of a model's two inputs and two outputs, each [N, k] once checked.
+struct Shapes {
+	std::vector<int64_t> features, state, joints, state_out;
+};
+
+// The inputs' and outputs' count, names, types and shapes; why not, or "" with `shapes` filled.
+std::string check_shapes(const Ort::Session &session, Shapes *shapes) {
+	if (session.GetInputCount() != 2 || session.GetOutputCount() != 2) {
+		return "a Cadenza model has two inputs (features, state) and two outputs (joints, state_out)";
+	}
+	const auto features_shape = tensor_shape(session, true, "features"),
+			   state_shape = tensor_shape(session, true, "state");
+	const auto joints_shape = tensor_shape(session, false, "joints"),
+			   state_out_shape = tensor_shape(session, false, "state_out");
+	if (!features_shape || !state_shape || !joints_shape || !state_out_shape) {
+		return "a Cadenza model's inputs are named features and state, its outputs joints and state_out";
+	}
+	// onnxruntime reports a symbolic dimension as -1.
+	auto batched_row = [](const std::vector<int64_t> &shape) {
+		return shape.size() == 2 && shape[0] < 0 && shape[1] > 0;
+	};
+	if (!batched_row(*features_shape) || !batched_row(*state_shape) || !batched_row(*joints_shape) ||
+			!batched_row(*state_out_shape)) {
+		return "every input and output is a float32 tensor of shape [N, k], a symbolic batch dimension N "
+			   "and a fixed k (features " +
+			   shape_text(*features_shape) + ", state " + shape_text(*state_shape) + ", joints " +
+			   shape_text(*joints_shape) + ", state_out " + shape_text(*state_out_shape) + ")";
+	}
+	if ((*joints_shape)[1] != output_size) {
+		return "joints must be [N, 42] (14 joints, x y z), not " + shape_text(*joints_shape);
+	}
+	if ((*state_shape)[1] != (*state_out_shape)[1]) {
+		return "state " + shape_text(*state_shape) + " and state_out " + shape_text(*state_out_shape) +
+			   " must have the same size";
+	}
+	if ((*state_shape)[1] > largest_state) {
+		return "state " + shape_text(*state_shape) + " is larger than this runtime carries (" +
+			   std::to_string(largest_state) + " numbers)";
+	}
+	*shapes = {*features_shape, *state_shape, *joints_shape, *state_out_shape};
+	return "";
+}
+
+// The feature channels cadenza.channels names, one per column of features; why not, or "".
+std::string read_channels(const Metadata &meta, const Shapes &shapes, ModelInfo *info) {
+	const std::string channel_list = *meta("cadenza.channels");
+	for (const std::string_view name : split(channel_list, ',')) {
+		const auto channel = features::find_channel(name);
+		if (!channel) {
+			return "the model reads a feature channel '" + std::string(name) + "' that feature schema " +
+				   std::to_string(features::schema_version) + " does not have";
+		}
+		info->channels.push_back(*channel);
+	}
+	if (static_cast<int64_t>(info->channels.size()) != shapes.features[1]) {
+		return "cadenza.channels names " + std::to_string(info->channels.size()) + " channels but features is " +
+			   shape_text(shapes.features);
+	}
+	return "";
+}
+
+// cadenza.rest_pose: 42 finite numbers, each within the joint bound; why not, or "".
+std::string read_rest_pose(const Metadata &meta, ModelInfo *info) {
+	const std::string rest_list = *meta("cadenza.rest_pose");
+	const auto rest = split(rest_list, ',');
+	if (rest.size() != output_size) {
+		return "cadenza.rest_pose has " + std::to_string(rest.size()) + " numbers, not 42";
+	}
+	for (size_t i = 0; i < rest.size(); ++i) {
+		const auto value = text::parse_number<double>(rest[i]);
+		if (!value) {
+			return "cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
+				   "') is not a finite number";
+		}
+		// The bound its predictions are held to: beyond it, it is no body (and its bones overflow).
+		if (std::abs(*value) > GestureModel::joint_bound) {
+			return "cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
+				   "') is more than " + std::to_string(static_cast<int>(GestureModel::joint_bound)) +
+				   " m from the hips";
+		}
+		float *joint = &info->rest_pose[i / 3].x;
+		joint[i % 3] = static_cast<float>(*value);
+	}
+	return "";
+}
+
+// The model's description from its metadata, checked against its shapes; why not, or "" with `info` filled.
+std::string read_info(const Metadata &meta, const Shapes &shapes, ModelInfo *info) {
+	info->name = meta("cadenza.name").value_or("unnamed");
+	info->description = meta("cadenza.description").value_or("");
+	info->licence = meta("cadenza.licence").value_or("");
+	const auto rate = text::parse_number<double>(*meta("cadenza.frame_rate"));
+	if (!rate || *rate < 1 || *rate > 1000 || *rate != std::floor(*rate)) {
+		return "cadenza.frame_rate '" + *meta("cadenza.frame_rate") + "' is not a whole number of frames/s";
+	}
+	info->frame_rate = static_cast<int>(*rate);
+	if (std::string why = read_channels(meta, shapes, info); !why.empty()) {
+		return why;
+	}
+	const std::string joint_list = *meta("cadenza.joints");
+	const auto joint_names = split(joint_list, ',');
+	bool canonical = joint_names.size() == body::joint_count;
+	for (size_t j = 0; canonical && j < joint_names.size(); ++j) {
+		canonical = joint_names[j] == body::joints()[j].name;
+	}
+	if (!canonical) {
+		return "cadenza.joints must list the 14 canonical joints in order (Hips, Spine, ... RightHand)";
+	}
+	if (std::string why = read_rest_pose(meta, info); !why.empty()) {
+		return why;
+	}
+	info->state_size = static_cast<int>(shapes.state[1]);
+	return "";
+}
+
 // Makes and checks a session for a model file's bytes; null (with why in `error`) if it breaks a rule.
 std::shared_ptr<Loaded> open_session(const void *data, size_t size, std::string *error) {
 	auto fail = [&](const std::string &why) -> std::shared_ptr<Loaded> {
@@ -138,140 +321,20 @@ std::shared_ptr<Loaded> open_session(const void *data, size_t size, std::string 
 	};
 	try {
 		auto s = std::make_shared<Loaded>();
-		Ort::SessionOptions options;
-		// A model of a few thousand weights: threads would cost more than they save, and spinning
-		// ones would burn a core the game needs.
-		options.SetIntraOpNumThreads(1);
-		options.SetInterOpNumThreads(1);
-		options.AddConfigEntry("session.intra_op.allow_spinning", "0");
-		options.AddConfigEntry("session.inter_op.allow_spinning", "0");
-		options.SetGraphOptimizationLevel(GraphOptimizationLevel::ORT_ENABLE_ALL);
-		s->session = Ort::Session(environment(), data, size, options);
-
+		s->session = create_session(data, size);
 		// The version first: a file of another version breaks the rules below for that reason.
-		Ort::AllocatorWithDefaultOptions allocator;
-		const Ort::ModelMetadata metadata = s->session.GetModelMetadata();
-		auto meta = [&](const char *key) -> std::optional<std::string> {
-			auto value = metadata.LookupCustomMetadataMapAllocated(key, allocator);
-			return value ? std::optional<std::string>(value.get()) : std::nullopt;
-		};
-		for (const char *key : {"cadenza.format", "cadenza.schema_version", "cadenza.channels", "cadenza.frame_rate",
-					 "cadenza.joints", "cadenza.rest_pose"}) {
-			if (!meta(key)) {
-				return fail(std::string("the model has no ") + key + " metadata (see models/FORMAT.md)");
-			}
+		const Metadata meta(s->session);
+		if (std::string why = check_metadata(meta); !why.empty()) {
+			return fail(why);
 		}
-		if (text::parse_number<double>(*meta("cadenza.format")) != format_version) {
-			return fail("model format " + *meta("cadenza.format") + " is not supported (this is format " +
-						std::to_string(format_version) +
-						", with a batch dimension: export the model again with python3 -m training.onnx_export)");
+		Shapes shapes;
+		if (std::string why = check_shapes(s->session, &shapes); !why.empty()) {
+			return fail(why);
 		}
-		if (text::parse_number<double>(*meta("cadenza.schema_version")) != features::schema_version) {
-			return fail("the model was trained on feature schema " + *meta("cadenza.schema_version") +
-						"; this engine computes schema " + std::to_string(features::schema_version));
-		}
-
-		if (s->session.GetInputCount() != 2 || s->session.GetOutputCount() != 2) {
-			return fail("a Cadenza model has two inputs (features, state) and two outputs (joints, state_out)");
-		}
-		auto tensor_shape = [&](bool input, const char *name) -> std::optional<std::vector<int64_t>> {
-			const size_t count = input ? s->session.GetInputCount() : s->session.GetOutputCount();
-			for (size_t i = 0; i < count; ++i) {
-				const auto found = input ? s->session.GetInputNameAllocated(i, allocator)
-										 : s->session.GetOutputNameAllocated(i, allocator);
-				if (std::strcmp(found.get(), name) != 0) {
-					continue;
-				}
-				const Ort::TypeInfo type = input ? s->session.GetInputTypeInfo(i) : s->session.GetOutputTypeInfo(i);
-				if (type.GetONNXType() != ONNX_TYPE_TENSOR ||
-						type.GetTensorTypeAndShapeInfo().GetElementType() != ONNX_TENSOR_ELEMENT_DATA_TYPE_FLOAT) {
-					return std::vector<int64_t>{};
-				}
-				return type.GetTensorTypeAndShapeInfo().GetShape();
-			}
-			return std::nullopt;
-		};
-		const auto features_shape = tensor_shape(true, "features"), state_shape = tensor_shape(true, "state");
-		const auto joints_shape = tensor_shape(false, "joints"), state_out_shape = tensor_shape(false, "state_out");
-		if (!features_shape || !state_shape || !joints_shape || !state_out_shape) {
-			return fail("a Cadenza model's inputs are named features and state, its outputs joints and state_out");
-		}
-		// onnxruntime reports a symbolic dimension as -1.
-		auto batched_row = [](const std::vector<int64_t> &shape) {
-			return shape.size() == 2 && shape[0] < 0 && shape[1] > 0;
-		};
-		if (!batched_row(*features_shape) || !batched_row(*state_shape) || !batched_row(*joints_shape) ||
-				!batched_row(*state_out_shape)) {
-			return fail("every input and output is a float32 tensor of shape [N, k], a symbolic batch dimension N "
-						"and a fixed k (features " +
-						shape_text(*features_shape) + ", state " + shape_text(*state_shape) + ", joints " +
-						shape_text(*joints_shape) + ", state_out " + shape_text(*state_out_shape) + ")");
-		}
-		if ((*joints_shape)[1] != output_size) {
-			return fail("joints must be [N, 42] (14 joints, x y z), not " + shape_text(*joints_shape));
-		}
-		if ((*state_shape)[1] != (*state_out_shape)[1]) {
-			return fail("state " + shape_text(*state_shape) + " and state_out " + shape_text(*state_out_shape) +
-						" must have the same size");
-		}
-		if ((*state_shape)[1] > largest_state) {
-			return fail("state " + shape_text(*state_shape) + " is larger than this runtime carries (" +
-						std::to_string(largest_state) + " numbers)");
-		}
-
 		ModelInfo info;
-		info.name = meta("cadenza.name").value_or("unnamed");
-		info.description = meta("cadenza.description").value_or("");
-		info.licence = meta("cadenza.licence").value_or("");
-		const auto rate = text::parse_number<double>(*meta("cadenza.frame_rate"));
-		if (!rate || *rate < 1 || *rate > 1000 || *rate != std::floor(*rate)) {
-			return fail("cadenza.frame_rate '" + *meta("cadenza.frame_rate") + "' is not a whole number of frames/s");
+		if (std::string why = read_info(meta, shapes, &info); !why.empty()) {
+			return fail(why);
 		}
-		info.frame_rate = static_cast<int>(*rate);
-		const std::string channel_list = *meta("cadenza.channels");
-		for (const std::string_view name : split(channel_list, ',')) {
-			const auto channel = features::find_channel(name);
-			if (!channel) {
-				return fail("the model reads a feature channel '" + std::string(name) + "' that feature schema " +
-							std::to_string(features::schema_version) + " does not have");
-			}
-			info.channels.push_back(*channel);
-		}
-		if (static_cast<int64_t>(info.channels.size()) != (*features_shape)[1]) {
-			return fail("cadenza.channels names " + std::to_string(info.channels.size()) +
-						" channels but features is " + shape_text(*features_shape));
-		}
-		const std::string joint_list = *meta("cadenza.joints");
-		const auto joint_names = split(joint_list, ',');
-		bool canonical = joint_names.size() == body::joint_count;
-		for (size_t j = 0; canonical && j < joint_names.size(); ++j) {
-			canonical = joint_names[j] == body::joints()[j].name;
-		}
-		if (!canonical) {
-			return fail("cadenza.joints must list the 14 canonical joints in order (Hips, Spine, ... RightHand)");
-		}
-		const std::string rest_list = *meta("cadenza.rest_pose");
-		const auto rest = split(rest_list, ',');
-		if (rest.size() != output_size) {
-			return fail("cadenza.rest_pose has " + std::to_string(rest.size()) + " numbers, not 42");
-		}
-		for (size_t i = 0; i < rest.size(); ++i) {
-			const auto value = text::parse_number<double>(rest[i]);
-			if (!value) {
-				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
-							"') is not a finite number");
-			}
-			// The bound its predictions are held to: beyond it, it is no body (and its bones overflow).
-			if (std::abs(*value) > GestureModel::joint_bound) {
-				return fail("cadenza.rest_pose number " + std::to_string(i + 1) + " ('" + std::string(rest[i]) +
-							"') is more than " + std::to_string(static_cast<int>(GestureModel::joint_bound)) +
-							" m from the hips");
-			}
-			float *joint = &info.rest_pose[i / 3].x;
-			joint[i % 3] = static_cast<float>(*value);
-		}
-		info.state_size = static_cast<int>((*state_shape)[1]);
-
 		s->info = std::move(info);
 		s->bytes.assign(static_cast<const char *>(data), size);
 		return s;

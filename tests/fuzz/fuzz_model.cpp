@@ -11,6 +11,7 @@
 //
 //   scons fuzz=yes && build/fuzz/fuzz_model -max_total_time=180 NEW_CORPUS tests/fuzz/corpus/model
 #include "core/model/gesture_model.h"
+#include "fuzz_require.h"
 
 #include <cmath>
 #include <cstdint>
@@ -24,14 +25,6 @@
 using namespace cadenza;
 
 namespace {
-
-// A broken invariant: says which, then stops as libFuzzer expects of a finding.
-void require(bool condition, const char *what) {
-	if (!condition) {
-		std::fprintf(stderr, "broken: %s\n", what);
-		std::abort();
-	}
-}
 
 // The fuzzer's bytes, read front to back; zeros once they run out.
 struct Input {

@@ -5,6 +5,7 @@
 //
 //   scons fuzz=yes && build/fuzz/fuzz_profile -max_total_time=180 NEW_CORPUS tests/fuzz/corpus/profile
 #include "core/gestures/gesture_profile.h"
+#include "fuzz_require.h"
 
 #include <cmath>
 #include <cstdint>
@@ -14,18 +15,6 @@
 #include <string_view>
 
 using namespace cadenza::gestures;
-
-namespace {
-
-// A broken invariant: says which, then stops as libFuzzer expects of a finding.
-void require(bool condition, const char *what) {
-	if (!condition) {
-		std::fprintf(stderr, "broken: %s\n", what);
-		std::abort();
-	}
-}
-
-} // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 	const std::string_view text(reinterpret_cast<const char *>(data), size);

@@ -5,6 +5,7 @@
 //
 //   scons fuzz=yes && build/fuzz/fuzz_wav -max_total_time=180 NEW_CORPUS tests/fuzz/corpus/wav
 #include "core/features/wav_source.h"
+#include "fuzz_require.h"
 
 #include <sys/mman.h>
 #include <unistd.h>
@@ -16,18 +17,6 @@
 #include <vector>
 
 using namespace cadenza::features;
-
-namespace {
-
-// A broken invariant: says which, then stops as libFuzzer expects of a finding.
-void require(bool condition, const char *what) {
-	if (!condition) {
-		std::fprintf(stderr, "broken: %s\n", what);
-		std::abort();
-	}
-}
-
-} // namespace
 
 // A reader's buffers are bounded whatever the header claims: one allocation over 64 MB is a
 // finding too (libFuzzer reads the flag after this adds it).

@@ -5,7 +5,9 @@ extends Skeleton3D
 ## The body only follows the bones, so any humanoid rig with these names can take its place.
 
 const Materials := preload("materials.gd")
+const Face := preload("face.gd")
 const HEIGHT := 1.75
+const HAIR := Color(0.16, 0.1, 0.06)
 # Cadenza moves the upper body only, but a seated pianist needs legs: [bone, parent, rest offset].
 const LEGS := [
 	["LeftUpperLeg", "Hips", Vector3(0.09, -0.06, 0.0)],
@@ -38,9 +40,9 @@ const LIMBS := [
 	["RightLowerLeg", "RightFoot", 0.05],
 	["RightFoot", "RightToes", 0.04],
 ]
-# [bone, from, to, radius] in the bone's own space (rests are identity: arms along X).
+# [bone, from, to, radius] in the bone's own space (rests are identity: arms along X); the head
+# is face.gd's.
 const ENDS := [
-	["Head", Vector3(0.0, 0.05, 0.01), Vector3(0.0, 0.11, 0.01), 0.1],
 	["LeftHand", Vector3(0.02, 0.0, 0.0), Vector3(0.09, 0.0, 0.0), 0.032],
 	["RightHand", Vector3(-0.02, 0.0, 0.0), Vector3(-0.09, 0.0, 0.0), 0.032],
 ]
@@ -116,14 +118,9 @@ func _build_body() -> void:
 		var sphere := MeshInstance3D.new()
 		sphere.mesh = _sphere_mesh(ball[1], joints)
 		_attach(_body, ball[0]).add_child(sphere)
-	# A nose, so which way the head faces reads from any side.
-	var nose := MeshInstance3D.new()
-	var box := BoxMesh.new()
-	box.size = Vector3(0.03, 0.04, 0.04)
-	box.material = wood
-	nose.mesh = box
-	nose.position = Vector3(0.0, 0.07, 0.105)
-	_attach(_body, "Head").add_child(nose)
+	# The face, so which way the head turns reads from the audience: the bone's axes are the
+	# face's (identity rests, facing +Z).
+	Face.build(_attach(_body, "Head"), Vector3(0, 0.1, 0.015), Basis(), 0.1, wood, HAIR, true)
 
 
 func _build_thesis_view() -> void:

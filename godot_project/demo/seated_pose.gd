@@ -1,10 +1,13 @@
 extends RefCounted
 ## Seats a humanoid skeleton at a keyboard: a slight lean to the keys, the head looking down at
-## them, thighs forward, and each hand on a key, reached with a two-bone solve. It works in the
-## skeleton's space from the bones' global rests, so any rig with SkeletonProfileHumanoid names
-## poses the same whatever its rest axes. Cadenza's gestures then add to this pose.
+## them and a little out to the hall, thighs forward, and each hand on a key, reached with a
+## two-bone solve. It works in the skeleton's space from the bones' global rests, so any rig with
+## SkeletonProfileHumanoid names poses the same whatever its rest axes. Cadenza's gestures then add
+## to this pose.
 
 const LEAN_DEGREES := {"Spine": 5.0, "Chest": 3.0, "UpperChest": 2.0, "Neck": 8.0, "Head": 10.0}
+# The head turned a little to the pianist's right, towards the hall, as a pianist plays to it.
+const TURN_DEGREES := {"Neck": -12.0, "Head": -18.0}
 # Which way the elbows point (skeleton space, facing +Z, left = +X): out, down and a little back.
 const ELBOW_POLE := Vector3(0.7, -1.0, -0.4)
 
@@ -14,11 +17,13 @@ static func apply(skeleton: Skeleton3D, left_hand: Vector3, right_hand: Vector3)
 	skeleton.reset_bone_poses()
 	for bone in LEAN_DEGREES:
 		_turn(skeleton, bone, Vector3.RIGHT, deg_to_rad(LEAN_DEGREES[bone]))
+	for bone in TURN_DEGREES:
+		_turn(skeleton, bone, Vector3.UP, deg_to_rad(TURN_DEGREES[bone]))
 	for side in ["Left", "Right"]:
 		var out := 1.0 if side == "Left" else -1.0
-		_aim(skeleton, side + "UpperLeg", side + "LowerLeg", Vector3(0.06 * out, -0.12, 1.0))
-		_aim(skeleton, side + "LowerLeg", side + "Foot", Vector3(0.0, -1.0, 0.12))
-		_aim(skeleton, side + "Foot", side + "Toes", Vector3(0.0, -0.25, 1.0))
+		aim(skeleton, side + "UpperLeg", side + "LowerLeg", Vector3(0.06 * out, -0.12, 1.0))
+		aim(skeleton, side + "LowerLeg", side + "Foot", Vector3(0.0, -1.0, 0.12))
+		aim(skeleton, side + "Foot", side + "Toes", Vector3(0.0, -0.25, 1.0))
 	var to_skeleton := skeleton.global_transform.affine_inverse()
 	_reach(skeleton, "Left", to_skeleton * left_hand, ELBOW_POLE)
 	_reach(skeleton, "Right", to_skeleton * right_hand, ELBOW_POLE * Vector3(-1, 1, 1))
@@ -39,12 +44,12 @@ static func _reach(skeleton: Skeleton3D, side: String, target: Vector3, pole: Ve
 	var angle := acos(clampf((a * a + distance * distance - b * b) / (2.0 * a * distance), -1, 1))
 	var bend := (pole - along * pole.dot(along)).normalized()
 	var elbow := shoulder + (along * cos(angle) + bend * sin(angle)) * a
-	_aim(skeleton, side + "UpperArm", side + "LowerArm", elbow - shoulder)
-	_aim(skeleton, side + "LowerArm", side + "Hand", shoulder + along * distance - elbow)
+	aim(skeleton, side + "UpperArm", side + "LowerArm", elbow - shoulder)
+	aim(skeleton, side + "LowerArm", side + "Hand", shoulder + along * distance - elbow)
 
 
 ## Turns `bone_name` so that its child's joint lies along `direction` (skeleton space).
-static func _aim(
+static func aim(
 	skeleton: Skeleton3D, bone_name: String, child_name: String, direction: Vector3
 ) -> void:
 	var bone := skeleton.find_bone(bone_name)

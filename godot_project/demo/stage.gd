@@ -1,6 +1,7 @@
 extends Node3D
 ## Cadenza's demo: a pianist at a grand piano on a small lit stage, moved by a
-## MusicGestureModifier3D to the music playing, to a MIDI keyboard, or to the computer keyboard.
+## MusicGestureModifier3D to the music playing, to a MIDI keyboard, or to the computer keyboard,
+## and a singer beside the piano, on another rig and preset, moved by the same music.
 ##
 ## Options, after `--` on Godot's command line (OS.get_cmdline_user_args()):
 ##     --music PATH           play this audio (.wav, .ogg, .mp3) or MIDI (.mid, played live) file
@@ -19,6 +20,7 @@ extends Node3D
 
 const Tones := preload("tones.gd")
 const SeatedPose := preload("seated_pose.gd")
+const StandingPose := preload("standing_pose.gd")
 const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
 const Framing := preload("framing.gd")
@@ -69,6 +71,9 @@ var _notes_playback: AudioStreamPlaybackPolyphonic
 
 @onready var skeleton: Skeleton3D = $Pianist/Skeleton
 @onready var modifier: MusicGestureModifier3D = $Pianist/Skeleton/Gestures
+## The second performer, a singer on a rig of other bone names, on the same music.
+@onready var singer: Skeleton3D = $Singer/Skeleton
+@onready var singer_modifier: MusicGestureModifier3D = $Singer/Skeleton/Gestures
 @onready var music: AudioStreamPlayer = $Music
 @onready var piano: Node3D = $Piano
 @onready var _notes: AudioStreamPlayer = $Notes
@@ -123,9 +128,11 @@ func _ready() -> void:
 	preset = modifier.profile.resource_path
 	modifier.profile = modifier.profile.duplicate()
 	modifier.active = options.gestures
+	singer_modifier.active = options.gestures
 	add_child(midi_file)
 	skeleton.thesis_view = options.thesis_view
 	SeatedPose.apply(skeleton, _wrist_above(LEFT_HAND_KEY), _wrist_above(RIGHT_HAND_KEY))
+	StandingPose.apply(singer, singer_modifier.bone_map)
 	if options.self_test > 0.0:
 		# The project's autoload, watching for errors since startup; a new one where there is none.
 		var test := get_node_or_null("/root/CadenzaSelfTest")
@@ -136,7 +143,7 @@ func _ready() -> void:
 	if options.framing != "":
 		_framing = Framing.new()
 		add_child(_framing)
-		_framing.watch(skeleton, $Camera)
+		_framing.watch($Camera, {"pianist": modifier, "singer": singer_modifier}, {"piano": piano})
 	load_music(options.music if options.music != "" else DEFAULT_MUSIC)
 	if options.bake != "" and Bake.bake_to_file(modifier, options.bake, BAKE_FPS, true) != OK:
 		quit(1)  # the bake said why

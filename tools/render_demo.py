@@ -44,7 +44,17 @@ def scale_framing(path, size):
     """framing.json's pixels are the rendered frame's; the video is scaled to `size`."""
     framing = json.loads(path.read_text())
     sx, sy = size[0] / framing["size"][0], size[1] / framing["size"][1]
-    framing["frames"] = [[[round(x * sx, 1), round(y * sy, 1)] for x, y in frame] for frame in framing["frames"]]
+
+    def scaled(pixels):
+        """An [x, y] pixel, or lists of them nested to any depth (framing.gd's layout), scaled."""
+        if pixels and isinstance(pixels[0], (int, float)):
+            return [round(pixels[0] * sx, 1), round(pixels[1] * sy, 1)]
+        return [scaled(p) for p in pixels]
+
+    framing["frames"] = scaled(framing["frames"])
+    for performer in framing.get("performers", {}).values():
+        performer["frames"], performer["nose"] = scaled(performer["frames"]), scaled(performer["nose"])
+    framing["regions"] = {name: scaled(boxes) for name, boxes in framing.get("regions", {}).items()}
     framing["size"] = list(size)
     path.write_text(json.dumps(framing))
 

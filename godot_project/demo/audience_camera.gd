@@ -3,7 +3,7 @@ extends Camera3D
 ## to, as in a hall), high enough to see the hands over the fallboard. It drifts slowly between two
 ## seats and back, always on the two performers, so the view lives without ever losing a joint.
 ## The drift runs on the frame clock (the frames' deltas), so a --fixed-fps run is the same every
-## time.
+## time. Its field of view is the width's, so a window of another shape still holds both.
 
 ## Where the camera is at the start and half a period later.
 @export var seat_from := Vector3(-2.5, 2.3, 0.65)

@@ -211,26 +211,107 @@ func test_options_from_the_command_line() -> void:
 	Stage.parse_options(["--fast"])
 
 
-func test_the_camera_frames_every_joint_and_the_framing_is_written() -> void:
+func test_the_camera_frames_both_performers_faces_first_and_the_framing_is_written() -> void:
 	var framing: Node = Framing.new()
 	add_child_autofree(framing)
-	framing.watch(_stage.skeleton, _stage.get_node("Camera"))
+	var performers := {"pianist": _stage.modifier, "singer": _stage.singer_modifier}
+	framing.watch(_stage.get_node("Camera"), performers, {"piano": _stage.piano})
 	await wait_frames(5)
-	var frames: Array = framing.frames()
-	assert_true(frames.size() >= 4, "%d frames recorded" % frames.size())
 	var screen := _stage.get_viewport().get_visible_rect()
 	var joints := CadenzaHumanoid.joint_names()
-	for point in frames[-1]:
-		assert_true(screen.has_point(Vector2(point[0], point[1])), "on screen: %s" % [point])
-	var head: Array = frames[-1][joints.find("Head")]
-	var hips: Array = frames[-1][joints.find("Hips")]
-	assert_true(head[1] < hips[1], "upright: the head above the hips on screen")
+	for name in performers:
+		var frames: Array = framing.frames(name)
+		assert_true(frames.size() >= 4, "%s: %d frames recorded" % [name, frames.size()])
+		for point in frames[-1]:
+			assert_true(
+				screen.has_point(Vector2(point[0], point[1])), "%s on screen: %s" % [name, point]
+			)
+		var head: Array = frames[-1][joints.find("Head")]
+		var hips: Array = frames[-1][joints.find("Hips")]
+		assert_true(head[1] < hips[1], "%s upright: the head above the hips on screen" % name)
 	var path := "user://cadenza_framing_test.json"
 	assert_eq(framing.save(path), OK)
 	var saved: Dictionary = JSON.parse_string(FileAccess.get_file_as_string(path))
-	assert_eq(saved.joints, Array(joints))
-	assert_eq(saved.frames.size(), frames.size())
 	DirAccess.remove_absolute(path)
+	assert_eq(saved.joints, Array(joints))
+	assert_eq(saved.frames, saved.performers.pianist.frames, "frames: the pianist's, as before")
+	for name in performers:
+		var performer: Dictionary = saved.performers[name]
+		assert_eq(performer.frames.size(), framing.frames(name).size(), name)
+		assert_eq(performer.nose.size(), performer.frames.size(), name)
+		# The face, not the profile or the back of the head, is towards the audience.
+		for facing in performer.facing:
+			assert_true(facing > 0.3, "%s faces the camera: cosine %f" % [name, facing])
+	var box: Array = saved.regions.piano[-1]
+	assert_true(box[0][0] < box[1][0] and box[0][1] < box[1][1], "the piano's box %s" % [box])
+	var piano := Rect2(box[0][0], box[0][1], box[1][0] - box[0][0], box[1][1] - box[0][1])
+	assert_true(screen.intersects(piano), "the piano is in view")
+
+
+func test_the_singer_is_a_rig_of_other_bone_names_and_rests_reached_through_a_bone_map() -> void:
+	var singer: Skeleton3D = _stage.singer
+	var modifier: MusicGestureModifier3D = _stage.singer_modifier
+	assert_eq(modifier.bone_map, load("res://demo/singer_bone_map.tres"))
+	for joint in CadenzaHumanoid.joint_names():
+		var name: String = modifier.bone_map.get_skeleton_bone_name(joint)
+		assert_ne(name, joint, "the rig's own name for " + joint)
+		assert_eq(singer.find_bone(joint), -1, "no bone is named " + joint)
+		var bone := singer.find_bone(name)
+		assert_true(bone >= 0, "the rig has %s for %s" % [name, joint])
+		var rest := singer.get_bone_global_rest(bone).basis.get_rotation_quaternion()
+		var degrees := rad_to_deg(rest.angle_to(Quaternion.IDENTITY))
+		assert_true(
+			degrees > 5.0, "%s's rest is turned (%f degrees), not identity" % [name, degrees]
+		)
+	assert_eq(modifier.get_missing_bones(), PackedStringArray())
+	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
+	assert_eq(modifier.profile.to_text(), GestureProfile.preset("exaggerated").to_text())
+	assert_ne(modifier.profile.to_text(), _stage.modifier.profile.to_text(), "another preset")
+	# Without the map the modifier finds none of the rig's bones: the map is what reaches them.
+	modifier.bone_map = null
+	assert_eq(modifier.get_missing_bones().size(), CadenzaHumanoid.joint_names().size())
+	modifier.bone_map = load("res://demo/singer_bone_map.tres")
+	assert_eq(modifier.get_missing_bones(), PackedStringArray())
+
+
+func test_the_singer_moves_to_the_music_that_moves_the_pianist_from_the_same_analysis() -> void:
+	var singer: Skeleton3D = _stage.singer
+	var modifier: MusicGestureModifier3D = _stage.singer_modifier
+	var player: Node = modifier.get_node(modifier.source)
+	assert_true(is_same(player, _stage.modifier.get_node(_stage.modifier.source)), "one player")
+	assert_true(is_same(player, _stage.music))
+	# Outside the skeleton's update the bones hold the standing pose, without the gestures.
+	var standing := {}
+	var bones := {}
+	for joint in ["Spine", "Chest", "UpperChest", "Neck", "Head", "LeftShoulder", "RightShoulder"]:
+		var bone := singer.find_bone(modifier.bone_map.get_skeleton_bone_name(joint))
+		bones[joint] = bone
+		standing[joint] = singer.get_bone_pose_rotation(bone)
+	var largest := {}
+	var pianist_heard := []
+	var singer_heard := []
+	var record_pianist := func(): pianist_heard.append(_stage.modifier.get_features())
+	var measure := func():
+		singer_heard.append(modifier.get_features())
+		for joint in bones:
+			var pose := singer.get_bone_pose_rotation(bones[joint])
+			largest[joint] = maxf(
+				largest.get(joint, 0.0), rad_to_deg(pose.angle_to(standing[joint]))
+			)
+	_stage.skeleton.skeleton_updated.connect(record_pianist)
+	singer.skeleton_updated.connect(measure)
+	await get_tree().create_timer(2.0).timeout
+	singer.skeleton_updated.disconnect(measure)
+	_stage.skeleton.skeleton_updated.disconnect(record_pianist)
+	assert_true(singer_heard.size() >= 20, "%d frames measured" % singer_heard.size())
+	for joint in bones:
+		assert_true(largest[joint] > 1.0, "%s turned up to %f degrees" % [joint, largest[joint]])
+	# Both step on the one stream's feature frames: each frame the singer heard, the pianist heard
+	# too (the two may step a frame apart, the listener's clock read a moment apart).
+	var unheard := singer_heard.filter(func(features): return not pianist_heard.has(features))
+	assert_eq(unheard.size(), 0, "feature frames only the singer stepped on")
+	var loud := singer_heard.filter(func(features): return features["rms"] > 0.0)
+	assert_true(loud.size() > 0, "the features are the music's: %d frames with sound" % loud.size())
 
 
 func _preset_index(title: String) -> int:

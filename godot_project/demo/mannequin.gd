@@ -107,7 +107,7 @@ func thesis_links() -> Array[Node]:
 
 
 func _build_body() -> void:
-	var wood := Materials.surface(Color(0.86, 0.69, 0.49), 0.55)
+	var wood := Materials.surface(Color(0.68, 0.52, 0.36), 0.55)
 	var joints := Materials.surface(Color(0.62, 0.45, 0.3), 0.45)
 	for limb in LIMBS:
 		var to := get_bone_rest(find_bone(limb[1])).origin

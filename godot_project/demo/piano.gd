@@ -33,7 +33,7 @@ const LID_OPEN_DEGREES := 32.0
 
 
 func _ready() -> void:
-	var ebony := Materials.surface(Color(0.07, 0.065, 0.07), 0.25)
+	var ebony := Materials.surface(Color(0.14, 0.13, 0.14), 0.2)
 	var ivory := Materials.surface(Color(0.95, 0.93, 0.88), 0.3)
 	_build_keys(ivory, ebony)
 	# Key bed and the cheeks either side of the keys.

@@ -101,7 +101,7 @@ static func _along_bone(entry: Array) -> Basis:
 
 
 func _build_body() -> void:
-	var skin := Materials.surface(Color(0.9, 0.72, 0.56), 0.55)
+	var skin := Materials.surface(Color(0.8, 0.6, 0.46), 0.55)
 	var gown := Materials.surface(Color(0.15, 0.35, 0.75), 0.6)
 	for limb in LIMBS:
 		var material := gown if limb[0].begins_with("Spine") else skin

@@ -9,7 +9,7 @@ extends Camera3D
 @export var seat_from := Vector3(-2.5, 2.3, 0.65)
 @export var seat_to := Vector3(-2.2, 2.1, 1.0)
 ## The point the camera looks at, between the two performers.
-@export var focus := Vector3(-0.5, 1.0, -0.45)
+@export var focus := Vector3(-0.62, 1.1, -0.5)
 ## Seconds from one seat to the other and back.
 @export var period := 24.0
 

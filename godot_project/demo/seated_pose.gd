@@ -7,7 +7,7 @@ extends RefCounted
 
 const LEAN_DEGREES := {"Spine": 5.0, "Chest": 3.0, "UpperChest": 2.0, "Neck": 8.0, "Head": 10.0}
 # The head turned a little to the pianist's right, towards the hall, as a pianist plays to it.
-const TURN_DEGREES := {"Neck": -12.0, "Head": -18.0}
+const TURN_DEGREES := {"Neck": -15.0, "Head": -25.0}
 # Which way the elbows point (skeleton space, facing +Z, left = +X): out, down and a little back.
 const ELBOW_POLE := Vector3(0.7, -1.0, -0.4)
 

@@ -241,7 +241,7 @@ func test_the_camera_frames_both_performers_faces_first_and_the_framing_is_writt
 		assert_eq(performer.nose.size(), performer.frames.size(), name)
 		# The face, not the profile or the back of the head, is towards the audience.
 		for facing in performer.facing:
-			assert_true(facing > 0.3, "%s faces the camera: cosine %f" % [name, facing])
+			assert_true(facing > 0.35, "%s faces the camera: cosine %f" % [name, facing])
 	var box: Array = saved.regions.piano[-1]
 	assert_true(box[0][0] < box[1][0] and box[0][1] < box[1][1], "the piano's box %s" % [box])
 	var piano := Rect2(box[0][0], box[0][1], box[1][0] - box[0][0], box[1][1] - box[0][1])
@@ -288,30 +288,35 @@ func test_the_singer_moves_to_the_music_that_moves_the_pianist_from_the_same_ana
 		bones[joint] = bone
 		standing[joint] = singer.get_bone_pose_rotation(bone)
 	var largest := {}
-	var pianist_heard := []
-	var singer_heard := []
-	var record_pianist := func(): pianist_heard.append(_stage.modifier.get_features())
 	var measure := func():
-		singer_heard.append(modifier.get_features())
 		for joint in bones:
 			var pose := singer.get_bone_pose_rotation(bones[joint])
 			largest[joint] = maxf(
 				largest.get(joint, 0.0), rad_to_deg(pose.angle_to(standing[joint]))
 			)
-	_stage.skeleton.skeleton_updated.connect(record_pianist)
+	# Each modifier steps through every feature frame of the music, so one analysis gives both the
+	# same onsets, of the same strengths, in the same order.
+	var onsets := {"pianist": [], "singer": []}
+	var heard := {
+		"pianist": func(strength): onsets.pianist.append(strength),
+		"singer": func(strength): onsets.singer.append(strength),
+	}
+	_stage.modifier.onset.connect(heard.pianist)
+	modifier.onset.connect(heard.singer)
 	singer.skeleton_updated.connect(measure)
 	await get_tree().create_timer(2.0).timeout
 	singer.skeleton_updated.disconnect(measure)
-	_stage.skeleton.skeleton_updated.disconnect(record_pianist)
-	assert_true(singer_heard.size() >= 20, "%d frames measured" % singer_heard.size())
+	_stage.modifier.onset.disconnect(heard.pianist)
+	modifier.onset.disconnect(heard.singer)
 	for joint in bones:
-		assert_true(largest[joint] > 1.0, "%s turned up to %f degrees" % [joint, largest[joint]])
-	# Both step on the one stream's feature frames: each frame the singer heard, the pianist heard
-	# too (the two may step a frame apart, the listener's clock read a moment apart).
-	var unheard := singer_heard.filter(func(features): return not pianist_heard.has(features))
-	assert_eq(unheard.size(), 0, "feature frames only the singer stepped on")
-	var loud := singer_heard.filter(func(features): return features["rms"] > 0.0)
-	assert_true(loud.size() > 0, "the features are the music's: %d frames with sound" % loud.size())
+		assert_true(
+			largest.get(joint, 0.0) > 1.0, "%s turned %f degrees" % [joint, largest.get(joint, 0.0)]
+		)
+	assert_true(onsets.pianist.size() >= 3, "%d onsets in 2 s of clicks" % onsets.pianist.size())
+	# The two may stand a frame apart when the time runs out: the last onset may be one's only.
+	var shared := mini(onsets.pianist.size(), onsets.singer.size())
+	assert_true(absi(onsets.pianist.size() - onsets.singer.size()) <= 1, "%s" % onsets)
+	assert_eq(onsets.singer.slice(0, shared), onsets.pianist.slice(0, shared))
 
 
 func _preset_index(title: String) -> int:

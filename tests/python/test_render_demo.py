@@ -1,6 +1,7 @@
 """The README's main command, tools/render_demo.py (tools/cadenza render), on the first seconds of the
-bundled piece at a small size: a video with sound whose frames show the pianist moving, framed by
-the camera, and a baked animation that loads in Godot."""
+bundled piece at a small size: a video with sound whose frames show both performers, the pianist and
+the singer, in frame, lit, facing the audience and moving, and a baked animation that loads in
+Godot."""
 
 import json
 import os
@@ -17,6 +18,16 @@ GODOT = os.environ.get("GODOT", "godot")
 SECONDS = 4.0
 WIDTH, HEIGHT = 480, 270
 SAMPLES_PER_SECOND = 5
+FPS = 30  # the render's frame rate: framing.json has an entry per frame of the video
+PERFORMERS = ("pianist", "singer")
+MARGIN = 20  # pixels around a performer's joints that their body covers
+# What "reads" means for a region of the frame, in luma (0-255): not mostly black, not blown out.
+BLACK, BLOWN_OUT = 16, 245
+BRIGHTNESS = (35, 200)  # the region's mean
+MOST_BLACK, MOST_BLOWN_OUT = 0.3, 0.15  # fractions of its pixels
+# A face towards the camera: the cosine between the way the head faces and the way to the camera
+# (1 full face, 0 profile, below 0 the back of the head).
+FACING = 0.35
 
 
 @pytest.fixture(scope="module")
@@ -74,25 +85,97 @@ def test_the_video_has_picture_and_sound_for_the_whole_performance(rendered):
     assert np.sqrt(np.mean(samples ** 2)) > 0.005, "the piano is heard"
 
 
-def test_the_pianist_is_in_frame_and_moves(rendered):
+def sampled(per_frame, count):
+    """framing.json's per-frame entries at the `count` video frames sampled SAMPLES_PER_SECOND a second."""
+    return [per_frame[min(round(i * FPS / SAMPLES_PER_SECOND), len(per_frame) - 1)] for i in range(count)]
+
+
+def joint_box(points):
+    """(left, top, right, bottom) in pixels, clipped to the frame: the joints' box with the body around it."""
+    points = np.asarray(points, np.float64)
+    left, top = np.maximum(points.reshape(-1, 2).min(axis=0) - MARGIN, 0).astype(int)
+    right, bottom = np.minimum(points.reshape(-1, 2).max(axis=0) + MARGIN, [WIDTH, HEIGHT]).astype(int)
+    return left, top, right, bottom
+
+
+def luma(video):
+    return video @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+
+
+def region_figures(video, boxes):
+    """The luma of the region `boxes` covers in each sampled frame: its mean, 5th and 95th percentiles,
+    and its fractions of black and of blown-out pixels."""
+    pixels = np.concatenate([luma(frame[top:bottom, left:right]).ravel()
+                             for frame, (left, top, right, bottom) in zip(video, boxes)])
+    return {"mean": pixels.mean(), "p5": np.percentile(pixels, 5), "p95": np.percentile(pixels, 95),
+            "black": (pixels < BLACK).mean(), "blown_out": (pixels > BLOWN_OUT).mean()}
+
+
+@pytest.fixture(scope="module")
+def framing(rendered):
     out, _ = rendered
-    framing = json.loads((out / "framing.json").read_text())
-    joints = np.array(framing["frames"], np.float64)  # [frame, joint, xy]
+    return json.loads((out / "framing.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def video(rendered):
+    out, _ = rendered
+    sampled_video = frames(out / "performance.mp4", SAMPLES_PER_SECOND)
+    assert len(sampled_video) >= SECONDS * SAMPLES_PER_SECOND - 1
+    return sampled_video
+
+
+def test_both_performers_are_in_frame_every_frame(framing):
     assert framing["size"] == [WIDTH, HEIGHT]
-    assert joints.shape[1] == 14
-    assert (joints[..., 0] > 0).all() and (joints[..., 0] < WIDTH).all(), "every joint in frame, every frame"
-    assert (joints[..., 1] > 0).all() and (joints[..., 1] < HEIGHT).all()
-    # Where the pianist is on screen: the joints' box, with a margin for the body around them.
-    left, top = np.maximum(joints.min(axis=(0, 1)) - 20, 0).astype(int)
-    right, bottom = np.minimum(joints.max(axis=(0, 1)) + 20, [WIDTH, HEIGHT]).astype(int)
-    video = frames(out / "performance.mp4", SAMPLES_PER_SECOND)
-    assert len(video) >= SECONDS * SAMPLES_PER_SECOND - 1
+    assert sorted(framing["performers"]) == sorted(PERFORMERS)
+    assert framing["frames"] == framing["performers"]["pianist"]["frames"], "frames: the pianist's"
+    for name in PERFORMERS:
+        joints = np.array(framing["performers"][name]["frames"], np.float64)  # [frame, joint, xy]
+        assert joints.shape[0] >= SECONDS * FPS and joints.shape[1] == 14, name
+        assert (joints[..., 0] > 0).all() and (joints[..., 0] < WIDTH).all(), f"{name}: every joint, every frame"
+        assert (joints[..., 1] > 0).all() and (joints[..., 1] < HEIGHT).all(), name
+
+
+def test_the_performers_face_the_camera(framing):
+    for name in PERFORMERS:
+        facing = np.array(framing["performers"][name]["facing"])
+        assert facing.min() > FACING, f"{name}'s face towards the camera: cosine {facing.min():.2f} to {facing.max():.2f}"
+        nose = np.array(framing["performers"][name]["nose"])
+        assert ((nose > 0) & (nose < [WIDTH, HEIGHT])).all(), f"{name}'s face in frame"
+
+
+def test_the_pianist_and_the_piano_are_lit_neither_black_nor_blown_out(framing, video):
+    regions = {
+        "pianist": [joint_box(points) for points in sampled(framing["performers"]["pianist"]["frames"], len(video))],
+        "piano": [joint_box(box) for box in sampled(framing["regions"]["piano"], len(video))],
+    }
+    for name, boxes in regions.items():
+        figures = region_figures(video, boxes)
+        shown = ", ".join(f"{key} {value:.2f}" for key, value in figures.items())
+        assert BRIGHTNESS[0] < figures["mean"] < BRIGHTNESS[1], f"{name}: {shown}"
+        assert figures["black"] < MOST_BLACK, f"{name}: {shown}"
+        assert figures["blown_out"] < MOST_BLOWN_OUT, f"{name}: {shown}"
+
+
+def test_both_performers_move(framing, video):
     change = np.abs(np.diff(video, axis=0)).mean(axis=3)  # [pair, y, x]
-    inside = np.zeros((HEIGHT, WIDTH), bool)
-    inside[top:bottom, left:right] = True
-    moving = change[:, inside].mean(axis=1)
-    assert (moving > 0.2).mean() >= 0.8, f"consecutive frames differ where the pianist is: {moving.round(2)}"
-    assert change[:, inside].mean() > 4 * change[:, ~inside].mean(), "what moves is the pianist, not the stage"
+    still = np.ones((HEIGHT, WIDTH), bool)
+    inside = {}
+    for name in PERFORMERS:
+        joints = np.array(framing["performers"][name]["frames"], np.float64)
+        # The head's place on screen against the hips': the body's own motion, not the camera's drift.
+        head_from_hips = joints[:, 5] - joints[:, 0]
+        span = np.ptp(head_from_hips, axis=0)
+        assert span.max() > 2.0, f"{name}'s head moves against the hips on screen: {span.round(1)} px"
+        left, top, right, bottom = joint_box(joints)
+        inside[name] = np.zeros((HEIGHT, WIDTH), bool)
+        inside[name][top:bottom, left:right] = True
+        still &= ~inside[name]
+    for name in PERFORMERS:
+        moving = change[:, inside[name]].mean(axis=1)
+        assert (moving > 0.2).mean() >= 0.8, f"consecutive frames differ where the {name} is: {moving.round(2)}"
+        ratio = change[:, inside[name]].mean() / change[:, still].mean()
+        assert ratio > 3, f"what moves is the {name}, not the stage: {ratio:.1f} times the change elsewhere"
 
 
 def test_the_stills_show_different_poses(rendered):

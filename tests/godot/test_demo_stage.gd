@@ -5,6 +5,7 @@ extends "../godot_runner/test_case.gd"
 const ClickTrack := preload("click_track.gd")
 const Stage := preload("res://demo/stage.gd")
 const Framing := preload("res://demo/framing.gd")
+const SINGER_BONE_MAP := preload("res://demo/singer_bone_map.tres")
 const CLICKS := "user://cadenza_demo_clicks.wav"
 
 var _stage: Node3D
@@ -251,7 +252,7 @@ func test_the_camera_frames_both_performers_faces_first_and_the_framing_is_writt
 func test_the_singer_is_a_rig_of_other_bone_names_and_rests_reached_through_a_bone_map() -> void:
 	var singer: Skeleton3D = _stage.singer
 	var modifier: MusicGestureModifier3D = _stage.singer_modifier
-	assert_eq(modifier.bone_map, load("res://demo/singer_bone_map.tres"))
+	assert_eq(modifier.bone_map, SINGER_BONE_MAP)
 	for joint in CadenzaHumanoid.joint_names():
 		var name: String = modifier.bone_map.get_skeleton_bone_name(joint)
 		assert_ne(name, joint, "the rig's own name for " + joint)
@@ -270,7 +271,7 @@ func test_the_singer_is_a_rig_of_other_bone_names_and_rests_reached_through_a_bo
 	# Without the map the modifier finds none of the rig's bones: the map is what reaches them.
 	modifier.bone_map = null
 	assert_eq(modifier.get_missing_bones().size(), CadenzaHumanoid.joint_names().size())
-	modifier.bone_map = load("res://demo/singer_bone_map.tres")
+	modifier.bone_map = SINGER_BONE_MAP
 	assert_eq(modifier.get_missing_bones(), PackedStringArray())
 
 

@@ -90,11 +90,11 @@ def sampled(per_frame, count):
     return [per_frame[min(round(i * FPS / SAMPLES_PER_SECOND), len(per_frame) - 1)] for i in range(count)]
 
 
-def joint_box(points):
-    """(left, top, right, bottom) in pixels, clipped to the frame: the joints' box with the body around it."""
-    points = np.asarray(points, np.float64)
-    left, top = np.maximum(points.reshape(-1, 2).min(axis=0) - MARGIN, 0).astype(int)
-    right, bottom = np.minimum(points.reshape(-1, 2).max(axis=0) + MARGIN, [WIDTH, HEIGHT]).astype(int)
+def screen_box(points, margin=0):
+    """(left, top, right, bottom) in pixels, clipped to the frame: the box around `points`, `margin` wider."""
+    points = np.asarray(points, np.float64).reshape(-1, 2)
+    left, top = np.maximum(points.min(axis=0) - margin, 0).astype(int)
+    right, bottom = np.minimum(points.max(axis=0) + margin, [WIDTH, HEIGHT]).astype(int)
     return left, top, right, bottom
 
 
@@ -139,15 +139,17 @@ def test_both_performers_are_in_frame_every_frame(framing):
 def test_the_performers_face_the_camera(framing):
     for name in PERFORMERS:
         facing = np.array(framing["performers"][name]["facing"])
-        assert facing.min() > FACING, f"{name}'s face towards the camera: cosine {facing.min():.2f} to {facing.max():.2f}"
+        shown = f"cosine {facing.min():.2f} to {facing.max():.2f}"
+        assert facing.min() > FACING, f"{name}'s face towards the camera: {shown}"
         nose = np.array(framing["performers"][name]["nose"])
         assert ((nose > 0) & (nose < [WIDTH, HEIGHT])).all(), f"{name}'s face in frame"
 
 
 def test_the_pianist_and_the_piano_are_lit_neither_black_nor_blown_out(framing, video):
+    pianist = sampled(framing["performers"]["pianist"]["frames"], len(video))
     regions = {
-        "pianist": [joint_box(points) for points in sampled(framing["performers"]["pianist"]["frames"], len(video))],
-        "piano": [joint_box(box) for box in sampled(framing["regions"]["piano"], len(video))],
+        "pianist": [screen_box(joints, MARGIN) for joints in pianist],
+        "piano": [screen_box(box) for box in sampled(framing["regions"]["piano"], len(video))],
     }
     for name, boxes in regions.items():
         figures = region_figures(video, boxes)
@@ -161,13 +163,14 @@ def test_both_performers_move(framing, video):
     change = np.abs(np.diff(video, axis=0)).mean(axis=3)  # [pair, y, x]
     still = np.ones((HEIGHT, WIDTH), bool)
     inside = {}
+    head, hips = framing["joints"].index("Head"), framing["joints"].index("Hips")
     for name in PERFORMERS:
         joints = np.array(framing["performers"][name]["frames"], np.float64)
         # The head's place on screen against the hips': the body's own motion, not the camera's drift.
-        head_from_hips = joints[:, 5] - joints[:, 0]
+        head_from_hips = joints[:, head] - joints[:, hips]
         span = np.ptp(head_from_hips, axis=0)
         assert span.max() > 2.0, f"{name}'s head moves against the hips on screen: {span.round(1)} px"
-        left, top, right, bottom = joint_box(joints)
+        left, top, right, bottom = screen_box(joints, MARGIN)
         inside[name] = np.zeros((HEIGHT, WIDTH), bool)
         inside[name][top:bottom, left:right] = True
         still &= ~inside[name]

@@ -5,7 +5,8 @@ extends Camera3D
 ## The drift runs on the frame clock (the frames' deltas), so a --fixed-fps run is the same every
 ## time. Its field of view is the width's, so a window of another shape still holds both.
 
-## Where the camera is at the start and half a period later.
+## Where the camera is at the start (as stage.tscn places it, for the editor) and half a period
+## later.
 @export var seat_from := Vector3(-2.5, 2.3, 0.65)
 @export var seat_to := Vector3(-2.2, 2.1, 1.0)
 ## The point the camera looks at, between the two performers.

@@ -5,7 +5,6 @@ it registers. The Linux library natively and the Windows DLL under Wine must reg
 classes, parents, methods, properties and signals, and those must be the documented ones
 (gdextension/doc_classes/, which the editor's help shows)."""
 
-import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
@@ -13,7 +12,8 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from conftest import REPO, wine_environment
+
 sys.path.insert(0, str(REPO / "tools"))
 from fetch_deps import fetch  # noqa: E402
 
@@ -22,11 +22,6 @@ HOST_SOURCE = REPO / "tools" / "extension_host" / "extension_host.c"
 OUT = REPO / "build" / "extension_host"
 TARGETS = {"linux": ("x86_64-linux-gnu.2.28", "extension_host", ["-ldl"]),
            "windows": ("x86_64-windows-gnu", "extension_host.exe", [])}
-
-
-def wine_environment():
-    """Wine with its own prefix in build/ and without its debug chatter."""
-    return dict(os.environ, WINEPREFIX=str(REPO / "build" / "wine"), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
 
 
 @pytest.fixture(scope="module")

@@ -8,24 +8,20 @@ libm of another version, Windows' UCRT), whose float rounding moves a value by f
 TOLERANCE of its channel's spread. A build that computes anything differently (another FFT,
 another frame clock, a channel out of order) moves whole channels far past it."""
 
-import os
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from conftest import REPO, wine_environment
+
 LINUX = REPO / "build" / "template_debug"
 WINDOWS = REPO / "build" / "windows.template_debug"
 TEST_AUDIO = REPO / "godot_project" / "demo" / "music" / "traumerei.wav"
 HOST_FEATURES = REPO / "build" / "host_checks" / "features.npy"
 # Largest difference allowed, relative to the channel's standard deviation over the piece.
 TOLERANCE = 1e-3
-
-
-def wine_environment():
-    return dict(os.environ, WINEPREFIX=str(REPO / "build" / "wine"), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
 
 
 def program(folder, name):

@@ -310,6 +310,41 @@ TEST_CASE("note pulse: the rock's smoothed speed is least on the notes") {
 	CHECK(static_cast<double>(close) >= 0.6 * static_cast<double>(offsets.size()));
 }
 
+// A run's notes are grouped into strokes, a few notes each: the rock must quicken as the playing
+// does and slow as it slows. Regrouping at each tempo (a turn at the first note 0.25 s after the last)
+// makes 7 notes a second rock faster than 9 (two notes a stroke, 286 ms, against three, 333 ms).
+TEST_CASE("note pulse: a run keeps its grouping, so the rock follows the run's tempo") {
+	const std::vector<std::pair<double, double>> runs = {{9.0, 6.0}, {7.0, 6.0}, {10.0, 6.0}}; // notes/s, seconds
+	std::vector<midi::Event> events;
+	std::vector<std::pair<double, double>> spans;
+	double start = 0.5;
+	for (const auto &[rate, seconds] : runs) {
+		for (double t = start; t < start + seconds - 1e-6; t += 1.0 / rate) {
+			events.push_back(midi::Event::note_on(t, 0, 60, 90));
+			events.push_back(midi::Event::note_off(t + 0.05, 0, 60));
+		}
+		spans.emplace_back(start + 1.0, start + seconds); // a second to settle into the tempo
+		start += seconds;
+	}
+	const auto frames = midi::analyze_events(events, static_cast<size_t>(start * 100.0) + 100);
+	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	std::vector<double> speeds;
+	for (const auto &[from, to] : spans) {
+		double sum = 0.0;
+		int count = 0;
+		for (size_t k = 1; k < poses.size(); ++k) {
+			if (frames[k].time >= from && frames[k].time < to) {
+				sum += std::abs(poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x) / 0.01;
+				++count;
+			}
+		}
+		speeds.push_back(sum / count);
+	}
+	INFO("mean spine speed at 9, 7 and 10 notes/s: " << speeds[0] << " " << speeds[1] << " " << speeds[2]);
+	CHECK(speeds[1] < 0.9 * speeds[0]);
+	CHECK(speeds[2] > 1.05 * speeds[0]);
+}
+
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {
 	const auto frames = test::analyse(test::click_track(100.0, 30.0));
 	gestures::ArcParameters arc;

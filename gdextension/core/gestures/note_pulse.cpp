@@ -35,8 +35,20 @@ void NotePulse::start_stroke(double to, double seconds) {
 void NotePulse::step(const MusicState &music, const PulseParameters &parameters, double dt, BodyOffsets &out) {
 	using features::Channel;
 	since_turn_ += dt;
+	since_note_ += dt;
 	const features::Frame &frame = music.frame();
-	if (frame[Channel::Onset] > 0.0f && since_turn_ >= shortest_stroke_seconds) {
+	const bool note = frame[Channel::Onset] > 0.0f;
+	if (note) {
+		// A chord's tones stamped a display frame apart are one note of the run.
+		notes_since_turn_ += since_note_ > frame_jitter_seconds ? 1 : 0;
+		since_note_ = 0.0;
+	}
+	const double turn_after = notes_since_turn_ < group_	? regroup_seconds
+							  : notes_since_turn_ == group_ ? keep_group_seconds
+															: shortest_stroke_seconds;
+	if (note && since_turn_ >= turn_after) {
+		group_ = since_turn_ >= longest_stroke_seconds ? 1 : notes_since_turn_;
+		notes_since_turn_ = 0;
 		side_ = -side_;
 		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes.
 		const double spacing = std::min(since_turn_, longest_stroke_seconds);

@@ -38,17 +38,23 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 	since_note_ += dt;
 	const features::Frame &frame = music.frame();
 	const bool note = frame[Channel::Onset] > 0.0f;
-	if (note) {
-		// A chord's tones stamped a display frame apart are one note of the run.
-		notes_since_turn_ += since_note_ > frame_jitter_seconds ? 1 : 0;
-		since_note_ = 0.0;
+	// A chord's tones stamped a display frame apart are one note of the run.
+	if (note && since_note_ > frame_jitter_seconds) {
+		++notes_since_turn_;
+		shortest_gap_ = std::min(shortest_gap_, since_note_);
+		longest_gap_ = std::max(longest_gap_, since_note_);
 	}
+	since_note_ = note ? 0.0 : since_note_;
 	const double turn_after = notes_since_turn_ < group_	? regroup_seconds
 							  : notes_since_turn_ == group_ ? keep_group_seconds
 															: shortest_stroke_seconds;
 	if (note && since_turn_ >= turn_after) {
-		group_ = since_turn_ >= longest_stroke_seconds ? 1 : notes_since_turn_;
+		// Only an even run has a grouping to keep: dotted rhythms turn by time alone.
+		const bool even = since_turn_ < longest_stroke_seconds && longest_gap_ <= even_run_ratio * shortest_gap_;
+		group_ = even ? notes_since_turn_ : 1;
 		notes_since_turn_ = 0;
+		shortest_gap_ = longest_stroke_seconds;
+		longest_gap_ = 0.0;
 		side_ = -side_;
 		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes.
 		const double spacing = std::min(since_turn_, longest_stroke_seconds);

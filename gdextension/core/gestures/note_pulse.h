@@ -5,7 +5,7 @@
 // to the last turn ride on its stroke, so fast runs give a steady rock rather than a tremor; the
 // stroke's size follows the note's strength and the level.
 //
-// A run keeps its grouping: once strokes span n notes, the stroke turns on the n-th note while
+// An even run keeps its grouping: once strokes span n evenly spaced notes, the stroke turns on the n-th note while
 // those n notes last at least `keep_group_seconds`, and before it only after `regroup_seconds`.
 // A stroke per group of notes then lasts as long as the group, so the rock quickens as the playing
 // does; without it a run slowing from 9 to 7 notes a second would fall from three notes a stroke to
@@ -31,6 +31,8 @@ public:
 
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
 	static constexpr double keep_group_seconds = 0.19, regroup_seconds = 0.35;
+	// Notes are evenly spaced while the longest gap between them is at most this many times the shortest.
+	static constexpr double even_run_ratio = 1.8;
 	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
 	static constexpr double frame_jitter_seconds = 0.04;
 
@@ -42,12 +44,13 @@ private:
 	State at(double elapsed) const;
 	void start_stroke(double to, double seconds);
 
-	double side_ = 1.0;							  // which way the next note sends the body
-	double since_turn_ = shortest_stroke_seconds; // seconds since the latest turn
-	double since_note_ = shortest_stroke_seconds; // seconds since the latest note
-	int notes_since_turn_ = 0;					  // notes riding on the stroke, and the one now
-	int group_ = 1;								  // notes the latest stroke spanned
-	double stroke_seconds_ = 0.5;				  // the notes' recent spacing, smoothed
+	double side_ = 1.0;												   // which way the next note sends the body
+	double since_turn_ = shortest_stroke_seconds;					   // seconds since the latest turn
+	double since_note_ = shortest_stroke_seconds;					   // seconds since the latest note
+	int notes_since_turn_ = 0;										   // notes riding on the stroke, and the one now
+	double shortest_gap_ = longest_stroke_seconds, longest_gap_ = 0.0; // between this stroke's notes
+	int group_ = 1;													   // notes the latest stroke spanned
+	double stroke_seconds_ = 0.5;									   // the notes' recent spacing, smoothed
 	// The stroke under way: from `from_` at the latest turn to rest at `to_`, `duration_` long.
 	State from_;
 	double to_ = 0.0, duration_ = 0.5, elapsed_ = 0.0;

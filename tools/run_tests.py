@@ -132,6 +132,18 @@ def main():
     args = parser.parse_args()
 
     sanitizer = args.sanitizer
+    results = []
+    if sanitizer != "tsan":  # what pytest checks (TSan runs no pytest)
+        # The Windows programs (run under Wine by tests/python/test_portable_programs.py), then the
+        # addon package with every platform's libraries, its binaries checked (tools/package.py).
+        # What ships is never sanitized: under ASan these are made plain first, and the sanitized
+        # build below then puts its library in godot_project for the Godot tests.
+        code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
+        results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
+        code, _ = run("package", [sys.executable, "tools/package.py"])
+        results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
+        results.append(host_checks())
+
     build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + ([f"{sanitizer}=yes"] if sanitizer else [])
     code, _ = run("build", build)
     if code != 0:
@@ -141,16 +153,6 @@ def main():
     variant = f"template_debug_{sanitizer}" if sanitizer else "template_debug"
     test_env = sanitizer_environment(sanitizer, variant)
     scale = SLOWDOWN[sanitizer]
-
-    results = []
-    if not sanitizer:  # what ships is never sanitized: a sanitizer run tests the sanitized library only
-        # The Windows programs (run under Wine by tests/python/test_portable_programs.py), then the
-        # addon package with every platform's libraries, its binaries checked (tools/package.py).
-        code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
-        results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
-        code, _ = run("package", [sys.executable, "tools/package.py"])
-        results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
-        results.append(host_checks())
 
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env, timeout=UNIT_SECONDS * scale)
     results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))

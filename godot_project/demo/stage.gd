@@ -7,6 +7,8 @@ extends Node3D
 ##     --no-ui                no designer panel (for stills and videos)
 ##     --no-gestures          the modifier off: the seated pose alone, for comparison
 ##     --thesis-view          spheres on the joints and sticks between them, not the mannequin
+##     --overlay              show what the motion follows: the beat, the loudness, the preset
+##                            (overlay.gd)
 ##     --seconds SECONDS      quit after SECONDS (for stills and videos: unlike Godot's own
 ##                            --quit-after, it stops the sound first, so nothing leaks at exit)
 ##     --render               for a video (tools/render_demo.py): no panel, quit when the piece ends
@@ -22,6 +24,7 @@ const SeatedPose := preload("seated_pose.gd")
 const SelfTest := preload("self_test.gd")
 const DesignerPanel := preload("designer_panel.gd")
 const Framing := preload("framing.gd")
+const Overlay := preload("overlay.gd")
 const Bake := preload("res://addons/cadenza/bake.gd")
 const BAKE_FPS := 30
 const DEFAULT_MUSIC := "res://demo/music/traumerei.wav"
@@ -80,6 +83,7 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 		"ui": true,
 		"gestures": true,
 		"thesis_view": false,
+		"overlay": false,
 		"seconds": 0.0,
 		"render": false,
 		"bake": "",
@@ -105,6 +109,8 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 			parsed.gestures = false
 		elif arg == "--thesis-view":
 			parsed.thesis_view = true
+		elif arg == "--overlay":
+			parsed.overlay = true
 		elif arg == "--render":
 			parsed.render = true
 			parsed.ui = false
@@ -149,6 +155,10 @@ func _ready() -> void:
 			music.stream.get_length() if music.stream else midi_file.sequence.get_duration()
 		)
 		get_tree().create_timer(length).timeout.connect(quit)
+	if options.overlay:
+		var overlay := Overlay.new()
+		add_child(overlay)
+		overlay.setup(modifier, preset.get_file().get_basename())
 	if options.ui:
 		var layer := CanvasLayer.new()
 		add_child(layer)

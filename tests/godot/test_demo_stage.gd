@@ -5,6 +5,7 @@ extends "../godot_runner/test_case.gd"
 const ClickTrack := preload("click_track.gd")
 const Stage := preload("res://demo/stage.gd")
 const Framing := preload("res://demo/framing.gd")
+const Overlay := preload("res://demo/overlay.gd")
 const CLICKS := "user://cadenza_demo_clicks.wav"
 
 var _stage: Node3D
@@ -187,12 +188,15 @@ func test_music_that_cannot_be_read_is_reported_and_the_music_goes_on() -> void:
 
 
 func test_options_from_the_command_line() -> void:
-	var args := ["--music=a.mid", "--no-ui", "--no-gestures", "--thesis-view", "--seconds", "9"]
+	var args := [
+		"--music=a.mid", "--no-ui", "--no-gestures", "--thesis-view", "--overlay", "--seconds", "9"
+	]
 	var expected := {
 		"music": "a.mid",
 		"ui": false,
 		"gestures": false,
 		"thesis_view": true,
+		"overlay": true,
 		"seconds": 9.0,
 		"render": false,
 		"bake": "",
@@ -207,6 +211,7 @@ func test_options_from_the_command_line() -> void:
 		[video.render, video.ui, video.bake, video.framing], [true, false, "/o/p.res", "/o/f.json"]
 	)
 	assert_eq(Stage.parse_options(["--self-test"]).self_test, 5.0)
+	assert_false(Stage.parse_options([]).overlay, "no overlay unless asked")
 	expect_engine_error("unknown option --fast")
 	Stage.parse_options(["--fast"])
 
@@ -231,6 +236,36 @@ func test_the_camera_frames_every_joint_and_the_framing_is_written() -> void:
 	assert_eq(saved.joints, Array(joints))
 	assert_eq(saved.frames.size(), frames.size())
 	DirAccess.remove_absolute(path)
+
+
+func test_the_overlay_flashes_on_the_beat_and_meters_the_loudness() -> void:
+	var overlay: CanvasLayer = Overlay.new()
+	add_child(overlay)
+	overlay.setup(_stage.modifier, "normal")
+	assert_eq(overlay.flash, 0.0, "dark until a beat")
+	_stage.modifier.beat.emit(1, 0.5)
+	assert_almost_eq(overlay.flash, 0.7, 1e-6, "a beat lights it by its accent")
+	overlay._process(0.1)
+	assert_almost_eq(overlay.flash, 0.3, 1e-6, "and it fades on the frame clock")
+	_stage.modifier.beat.emit(2, 0.0)
+	assert_almost_eq(overlay.flash, 0.4, 1e-6, "an unaccented beat still shows")
+	# The click track plays (a click each half second): the meter reads the loudness the modifier
+	# hears, and fills on the clicks. Headless frames come faster than the music: a second of it.
+	var floor_db: float = Overlay.DesignerPanel.LOUDNESS_FLOOR_DB
+	var fullest := 0.0
+	var frames := 0
+	while _stage.music.get_playback_position() < 1.2 and frames < 5000:
+		await wait_frames(1)
+		frames += 1
+		overlay._process(0.0)
+		var loudness: float = _stage.modifier.features.loudness
+		var expected := clampf(inverse_lerp(floor_db, 0.0, loudness), 0.0, 1.0)
+		assert_almost_eq(overlay.level, expected, 1e-6, "the meter's fill at %f dB" % loudness)
+		fullest = maxf(fullest, overlay.level)
+	assert_true(fullest > 0.3, "the clicks fill the meter: %f" % fullest)
+	var label: Label = overlay.find_children("*", "Label", false, false)[0]
+	assert_eq(label.text, "normal", "the preset's name")
+	overlay.free()
 
 
 func _preset_index(title: String) -> int:

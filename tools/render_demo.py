@@ -102,15 +102,15 @@ def render(music, out, seconds, size, fps, overlay=False, gestures=True, compare
             # The same scene on the same frame clock without the gestures (nor the overlay, which shows
             # what they follow): the halves differ by them alone.
             print("render: playing it again without the gestures", flush=True)
-            still_movie = scratch / "no-gestures.avi"
-            play(still_movie, [*scene_args, "--no-gestures"], fps)
-            picture = ["-i", str(movie), "-i", str(still_movie), "-filter_complex",
+            no_gestures_movie = scratch / "no-gestures.avi"
+            play(no_gestures_movie, [*scene_args, "--no-gestures"], fps)
+            picture = ["-i", str(movie), "-i", str(no_gestures_movie), "-filter_complex",
                        f"[0:v]{scale},{label('gestures on')}[on];[1:v]{scale},{label('gestures off')}[off];"
                        "[on][off]hstack[v]", "-map", "[v]", "-map", "0:a"]
         else:
             picture = ["-i", str(movie), "-vf", scale]
         video = scratch / "performance.mp4"
-        # x264's veryfast: half medium's time for 1.5 dB less PSNR, at 46 dB still the frames as rendered.
+        # x264's veryfast: about half medium's time for 1.5 dB less PSNR; at 46 dB, the frames as rendered.
         run(["ffmpeg", "-v", "error", "-y", *picture, "-c:v", "libx264", "-preset", "veryfast",
              "-crf", "20", "-pix_fmt", "yuv420p", "-c:a", "aac", "-b:a", "160k", "-movflags", "+faststart",
              str(video)])

@@ -16,7 +16,8 @@ from conftest import REPO
 
 SECONDS = 4.0
 WIDTH, HEIGHT = 320, 180
-# What the same frames differ by when encoded in two videos (mean absolute difference, 0-255).
+# What the same frames differ by when encoded in two videos (mean absolute difference, 0-255; the
+# off half against the plain render measured 0.31 at most, a frame).
 CODEC_NOISE = 1.5
 # The rows above the side-by-side video's labels (at the bottom of each half).
 ABOVE_LABELS = slice(0, int(HEIGHT * 0.8))
@@ -51,7 +52,11 @@ def videos(tmp_path_factory):
     root = tmp_path_factory.mktemp("compare")
     compare = render(root / "compare", "--compare")
     side_by_side = frames(compare / "performance.mp4", 2 * WIDTH)
+    streams = json.loads(subprocess.run(
+        ["ffprobe", "-v", "error", "-show_streams", "-of", "json", str(compare / "performance.mp4")],
+        capture_output=True, text=True, check=True).stdout)["streams"]
     return {
+        "streams": {stream["codec_type"]: stream for stream in streams},
         "on": side_by_side[:, :, :WIDTH],
         "off": side_by_side[:, :, WIDTH:],
         "framing": json.loads((compare / "framing.json").read_text()),
@@ -73,6 +78,8 @@ def per_frame(difference):
 
 
 def test_the_halves_are_labelled_and_as_long_as_the_renders(videos):
+    assert videos["streams"]["audio"]["codec_name"] == "aac", "one video with the sound"
+    assert (videos["streams"]["video"]["width"], videos["streams"]["video"]["height"]) == (2 * WIDTH, HEIGHT)
     assert len(videos["on"]) == len(videos["no_gestures"]) == len(videos["overlay"])
     assert len(videos["on"]) >= SECONDS * 30
     # The labels, white on black at the bottom of each half, are what the off half adds to the plain render.

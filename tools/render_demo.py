@@ -15,7 +15,7 @@ them, so motion and music stay in sync whatever the machine's speed), and makes 
     DIR/framing.json        where the pianist's joints are on screen, frame by frame
 
 --overlay shows what the motion follows (godot_project/demo/overlay.gd): a light flashing on the
-beats, a loudness meter and the preset's name. --no-gestures renders the seated pose alone.
+beats, a loudness meter and the preset's name. --no-gestures renders the performers' poses alone.
 --compare renders the piece twice on the same frame clock, with the gestures and without them (nor
 the overlay), and puts the two side by side, labelled: the video is twice --size wide, its left half
 the gestures, framing.json that half's joints.
@@ -51,7 +51,17 @@ def scale_framing(path, size):
     """framing.json's pixels are the rendered frame's; the video is scaled to `size`."""
     framing = json.loads(path.read_text())
     sx, sy = size[0] / framing["size"][0], size[1] / framing["size"][1]
-    framing["frames"] = [[[round(x * sx, 1), round(y * sy, 1)] for x, y in frame] for frame in framing["frames"]]
+
+    def scaled(pixels):
+        """An [x, y] pixel, or lists of them nested to any depth (framing.gd's layout), scaled."""
+        if pixels and isinstance(pixels[0], (int, float)):
+            return [round(pixels[0] * sx, 1), round(pixels[1] * sy, 1)]
+        return [scaled(p) for p in pixels]
+
+    framing["frames"] = scaled(framing["frames"])
+    for performer in framing.get("performers", {}).values():
+        performer["frames"], performer["nose"] = scaled(performer["frames"]), scaled(performer["nose"])
+    framing["regions"] = {name: scaled(boxes) for name, boxes in framing.get("regions", {}).items()}
     framing["size"] = list(size)
     path.write_text(json.dumps(framing))
 
@@ -145,7 +155,7 @@ def main():
     parser.add_argument("--overlay", action="store_true",
                         help="show the beat, the loudness and the preset's name over the picture")
     parser.add_argument("--no-gestures", dest="gestures", action="store_false",
-                        help="the seated pose alone, the modifier off")
+                        help="the performers' poses alone, the modifiers off")
     parser.add_argument("--compare", action="store_true",
                         help="gestures on (left) and off (right) side by side, each half --size")
     options = parser.parse_args()

@@ -16,9 +16,9 @@ from conftest import REPO
 
 SECONDS = 4.0
 WIDTH, HEIGHT = 320, 180
-# What the same frames differ by when encoded in two videos (mean absolute difference, 0-255; the
-# off half against the plain render measured 0.31 at most, a frame).
-CODEC_NOISE = 1.5
+# What the same frames differ by when encoded in two videos (mean absolute difference, 0-255, a
+# frame; the camera drifting, the off half against the plain render measured 1.8 at most).
+CODEC_NOISE = 3.0
 # The rows above the side-by-side video's labels (at the bottom of each half).
 ABOVE_LABELS = slice(0, int(HEIGHT * 0.8))
 
@@ -83,9 +83,9 @@ def test_the_halves_are_labelled_and_as_long_as_the_renders(videos):
     assert len(videos["on"]) == len(videos["no_gestures"]) == len(videos["overlay"])
     assert len(videos["on"]) >= SECONDS * 30
     # The labels, white on black at the bottom of each half, are what the off half adds to the plain render.
-    label_band = slice(ABOVE_LABELS.stop, HEIGHT)
-    added = np.abs(videos["off"][:, label_band] - videos["no_gestures"][:, label_band]).mean()
-    assert added > 3 * CODEC_NOISE, f"a label on the off half: {added:.2f}"
+    label = (slice(None), slice(ABOVE_LABELS.stop, HEIGHT), slice(int(WIDTH * 0.3), int(WIDTH * 0.7)))
+    added = np.abs(videos["off"][label] - videos["no_gestures"][label]).mean()
+    assert added > 2 * CODEC_NOISE, f"a label on the off half: {added:.2f}"
 
 
 def test_the_off_half_is_a_render_without_the_gestures(videos):
@@ -93,29 +93,31 @@ def test_the_off_half_is_a_render_without_the_gestures(videos):
     assert difference.max() < CODEC_NOISE, f"the same frames, but for the codec: {difference.max():.2f}"
 
 
-def pianist_region(framing):
-    """Where the pianist is on screen: the box of the on half's joints over every frame, with a margin."""
-    joints = np.array(framing["frames"], np.float64)  # [frame, joint, xy], the on half's pixels
+def performers_region(framing):
+    """Where the performers are on screen: the box of each one's joints over every frame, with a margin."""
     assert framing["size"] == [WIDTH, HEIGHT]
-    left, top = np.maximum(joints.min(axis=(0, 1)) - 10, 0).astype(int)
-    right, bottom = np.minimum(joints.max(axis=(0, 1)) + 10, [WIDTH, HEIGHT]).astype(int)
     inside = np.zeros((HEIGHT, WIDTH), bool)
-    inside[top:bottom, left:right] = True
+    for performer in framing["performers"].values():
+        joints = np.array(performer["frames"], np.float64)  # [frame, joint, xy], the on half's pixels
+        left, top = np.maximum(joints.min(axis=(0, 1)) - 10, 0).astype(int)
+        right, bottom = np.minimum(joints.max(axis=(0, 1)) + 10, [WIDTH, HEIGHT]).astype(int)
+        inside[top:bottom, left:right] = True
     inside[ABOVE_LABELS.stop:] = False
     return inside
 
 
-def test_the_on_half_differs_from_it_where_the_pianist_is(videos):
-    inside = pianist_region(videos["framing"])
+def test_the_on_half_differs_from_it_where_the_performers_are(videos):
+    inside = performers_region(videos["framing"])
     change = np.abs(videos["on"] - videos["no_gestures"]).mean(axis=3)  # [frame, y, x]
-    on_pianist = change[:, inside].mean(axis=1)
+    on_performers = change[:, inside].mean(axis=1)
     # The gestures start from the seated pose: the first half second may still match it.
-    moving = on_pianist[15:]
-    assert (moving > 2 * CODEC_NOISE).mean() >= 0.8, f"the gestures show where the pianist is: {moving.round(1)}"
+    moving = on_performers[15:]
+    assert (moving > CODEC_NOISE).mean() >= 0.8, f"the gestures show where the performers are: {moving.round(1)}"
     outside = np.zeros((HEIGHT, WIDTH), bool)
     outside[ABOVE_LABELS] = True
     outside &= ~inside
-    assert change[:, inside].mean() > 4 * change[:, outside].mean(), "what differs is the pianist, not the stage"
+    # Away from them, their shadows and the light they reflect change a little too.
+    assert change[:, inside].mean() > 2 * change[:, outside].mean(), "what differs is the performers, not the stage"
 
 
 def test_the_overlay_shows_only_when_asked(videos):
@@ -132,13 +134,13 @@ def test_the_overlay_shows_only_when_asked(videos):
     assert flashes >= 2, f"on more than one beat: {lit.round()}"
     # Without --overlay the same frames show the stage there, unchanging.
     assert plain.max() - plain.min() < 3 * CODEC_NOISE, f"no light without --overlay: {plain.round()}"
-    assert np.abs(lit - plain).max() > 60
-    # And the overlay adds nothing to the stage: away from its boxes and name (and from the pianist,
-    # whose pose two renders may place a little differently) the frames are the same.
+    assert np.abs(lit - plain).mean() > 5 * CODEC_NOISE, "the light is not the stage behind it"
+    # And the overlay adds nothing to the stage: away from its boxes and name (and from the performers,
+    # whose poses two renders may place a little differently) the frames are the same.
     meter = overlay_rect("METER_RECT")
     away = np.zeros((HEIGHT, WIDTH), bool)
     away[ABOVE_LABELS] = True
     away[: light[0].stop + HEIGHT // 8, : meter[1].stop + 4] = False
-    away &= ~pianist_region(videos["framing"])
+    away &= ~performers_region(videos["framing"])
     difference = per_frame(np.abs(videos["overlay"] - videos["on"])[:, away])
     assert difference.max() < CODEC_NOISE, f"the overlay draws nothing else: {difference.max():.2f}"

@@ -25,18 +25,22 @@ static func build(
 	var dark := Materials.surface(Color(0.05, 0.04, 0.04), 0.4)
 	var hair := Materials.surface(hair_color, 0.8)
 	# A skull a little taller than wide, the jaw forward.
-	_part(head, _sphere(radius, skin), Vector3.ZERO, Vector3(0.92, 1.08, 1.0))
-	_part(head, _sphere(radius * 0.72, skin), Vector3(0, -0.45, 0.25) * radius)
+	_part(head, Materials.sphere(radius, skin), Vector3.ZERO, Vector3(0.92, 1.08, 1.0))
+	_part(head, Materials.sphere(radius * 0.72, skin), Vector3(0, -0.45, 0.25) * radius)
 	for side in [-1.0, 1.0]:
 		var eye := Vector3(0.36 * side, 0.12, 0.86) * radius
-		_part(head, _sphere(radius * 0.13, Materials.surface(Color(0.95, 0.95, 0.92), 0.3)), eye)
-		_part(head, _sphere(radius * 0.08, dark), eye + Vector3(0, 0, 0.09) * radius)
+		_part(
+			head,
+			Materials.sphere(radius * 0.13, Materials.surface(Color(0.95, 0.95, 0.92), 0.3)),
+			eye
+		)
+		_part(head, Materials.sphere(radius * 0.08, dark), eye + Vector3(0, 0, 0.09) * radius)
 		_part(
 			head,
 			_box(Vector3(0.32, 0.06, 0.08) * radius, hair),
 			eye + Vector3(0, 0.2, 0.06) * radius
 		)
-		_part(head, _sphere(radius * 0.2, skin), Vector3(0.93 * side, 0, 0) * radius)
+		_part(head, Materials.sphere(radius * 0.2, skin), Vector3(0.93 * side, 0, 0) * radius)
 		if glasses:
 			var rim := TorusMesh.new()
 			rim.inner_radius = radius * 0.2
@@ -62,7 +66,7 @@ static func build(
 	var lips := Materials.surface(Color(0.55, 0.18, 0.16), 0.5)
 	_part(head, _box(Vector3(0.38, 0.07, 0.1) * radius, lips), Vector3(0, -0.48, 0.88) * radius)
 	# Hair: a cap over the crown and the back of the head, leaving the face bare.
-	var cap := _sphere(radius * 1.08, hair)
+	var cap := Materials.sphere(radius * 1.08, hair)
 	cap.is_hemisphere = true
 	cap.height = radius * 1.08
 	var crown := _part(head, cap, Vector3(0, 0.08, -0.08) * radius, Vector3(0.96, 1.0, 1.0))
@@ -79,14 +83,6 @@ static func _part(
 	part.scale = scale
 	head.add_child(part)
 	return part
-
-
-static func _sphere(radius: float, material: Material) -> SphereMesh:
-	var mesh := SphereMesh.new()
-	mesh.radius = radius
-	mesh.height = 2.0 * radius
-	mesh.material = material
-	return mesh
 
 
 static func _box(size: Vector3, material: Material) -> BoxMesh:

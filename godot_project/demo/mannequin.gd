@@ -111,12 +111,12 @@ func _build_body() -> void:
 	var joints := Materials.surface(Color(0.62, 0.45, 0.3), 0.45)
 	for limb in LIMBS:
 		var to := get_bone_rest(find_bone(limb[1])).origin
-		_capsule(_attach(_body, limb[0]), Vector3.ZERO, to, limb[2], wood)
+		Materials.capsule(_attach(_body, limb[0]), Vector3.ZERO, to, limb[2], wood)
 	for end in ENDS:
-		_capsule(_attach(_body, end[0]), end[1], end[2], end[3], wood)
+		Materials.capsule(_attach(_body, end[0]), end[1], end[2], end[3], wood)
 	for ball in BALLS:
 		var sphere := MeshInstance3D.new()
-		sphere.mesh = _sphere_mesh(ball[1], joints)
+		sphere.mesh = Materials.sphere(ball[1], joints)
 		_attach(_body, ball[0]).add_child(sphere)
 	# The face, so which way the head turns reads from the audience: the bone's axes are the
 	# face's (identity rests, facing +Z).
@@ -130,12 +130,12 @@ func _build_thesis_view() -> void:
 		var bone := find_bone(joint)
 		var sphere := MeshInstance3D.new()
 		sphere.name = "Joint" + joint
-		sphere.mesh = _sphere_mesh(0.032, joint_material)
+		sphere.mesh = Materials.sphere(0.032, joint_material)
 		_attach(_thesis, joint).add_child(sphere)
 		var parent := get_bone_parent(bone)
 		if parent >= 0:
 			# Hung on the parent, which the stick turns with, reaching to this joint's rest offset.
-			var stick := _capsule(
+			var stick := Materials.capsule(
 				_attach(_thesis, get_bone_name(parent)),
 				Vector3.ZERO,
 				get_bone_rest(bone).origin,
@@ -161,28 +161,3 @@ func _follow_bones() -> void:
 	for view in [_body, _thesis]:
 		for holder in view.values():
 			holder.transform = get_bone_global_pose(holder.get_meta("bone"))
-
-
-func _capsule(
-	parent: Node3D, from: Vector3, to: Vector3, radius: float, material: Material
-) -> MeshInstance3D:
-	var mesh := CapsuleMesh.new()
-	mesh.radius = radius
-	mesh.height = (to - from).length() + 2.0 * radius
-	mesh.material = material
-	var instance := MeshInstance3D.new()
-	instance.mesh = mesh
-	# The capsule's axis is Y; turn it onto from -> to.
-	var axis := (to - from).normalized()
-	instance.basis = Basis(Quaternion(Vector3.UP, axis))
-	instance.position = (from + to) / 2.0
-	parent.add_child(instance)
-	return instance
-
-
-func _sphere_mesh(radius: float, material: Material) -> SphereMesh:
-	var mesh := SphereMesh.new()
-	mesh.radius = radius
-	mesh.height = 2.0 * radius
-	mesh.material = material
-	return mesh

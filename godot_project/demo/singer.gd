@@ -106,7 +106,7 @@ func _build_body() -> void:
 	for limb in LIMBS:
 		var material := gown if limb[0].begins_with("Spine") else skin
 		var to := get_bone_rest(find_bone(PREFIX + limb[1])).origin
-		_capsule(_attach(limb[0]), to, limb[2], material)
+		Materials.capsule(_attach(limb[0]), Vector3.ZERO, to, limb[2], material)
 	# A gown from the waist down, hung on the hips so it sways with them; in skeleton space turned
 	# into the bone's.
 	var hips := _attach("Hips")
@@ -146,16 +146,3 @@ func _attach(bone_name: String) -> Node3D:
 func _follow_bones() -> void:
 	for holder in _body.values():
 		holder.transform = get_bone_global_pose(holder.get_meta("bone"))
-
-
-## A capsule from the bone's joint to `to` (bone space).
-func _capsule(parent: Node3D, to: Vector3, radius: float, material: Material) -> void:
-	var mesh := CapsuleMesh.new()
-	mesh.radius = radius
-	mesh.height = to.length() + 2.0 * radius
-	mesh.material = material
-	var instance := MeshInstance3D.new()
-	instance.mesh = mesh
-	instance.basis = Basis(Quaternion(Vector3.UP, to.normalized()))
-	instance.position = to / 2.0
-	parent.add_child(instance)

@@ -1,6 +1,10 @@
-"""What the pytest suites share: the cadenza-cli they test, and how Wine runs the Windows programs."""
+"""What the pytest suites share: the cadenza-cli they test, how Wine runs the Windows programs, and
+the demo's render."""
 
 import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -23,3 +27,21 @@ def wine_environment():
     under libasan it hangs (measured: unit_tests.exe past 600 s, "failed to deallocate")."""
     env = {key: value for key, value in os.environ.items() if key != "LD_PRELOAD"}
     return dict(env, WINEPREFIX=str(REPO / "build" / "wine"), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
+
+
+def render_demo(out, seconds, size, *options):
+    """tools/render_demo.py's first `seconds` at `size` (w, h) with `options` into `out`; its stdout.
+    In its own process group, killed whole on a timeout: a demo that never quits (a script error
+    keeps the movie writer going) must not leave Godot rendering after the test."""
+    command = [sys.executable, str(REPO / "tools" / "render_demo.py"), "--out", str(out), "--seconds", str(seconds),
+               "--size", f"{size[0]}x{size[1]}", *options]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    try:
+        stdout, stderr = process.communicate(timeout=900)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        stdout, stderr = process.communicate()
+        pytest.fail(f"the render {list(options)} did not finish in 900 s:\n{stdout}{stderr}")
+    assert process.returncode == 0, stdout + stderr
+    return stdout

@@ -8,7 +8,6 @@ classes, parents, methods, properties and signals, and those must be the documen
 import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
-from pathlib import Path
 
 import pytest
 

@@ -9,7 +9,6 @@ TOLERANCE of its channel's spread. A build that computes anything differently (a
 another frame clock, a channel out of order) moves whole channels far past it."""
 
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -3,16 +3,13 @@ follows, on screen), on the first seconds of the bundled piece at a small size: 
 video's halves are the same frames but for the gestures, and the overlay shows only when asked."""
 
 import json
-import os
 import re
-import signal
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, render_demo
 
 SECONDS = 4.0
 WIDTH, HEIGHT = 320, 180
@@ -24,18 +21,7 @@ ABOVE_LABELS = slice(0, int(HEIGHT * 0.8))
 
 
 def render(out, *options):
-    """tools/render_demo.py with `options` into `out`; its own process group, killed whole on a timeout."""
-    command = [sys.executable, str(REPO / "tools" / "render_demo.py"), "--out", str(out), "--seconds", str(SECONDS),
-               "--size", f"{WIDTH}x{HEIGHT}", *options]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
-    try:
-        stdout, stderr = process.communicate(timeout=900)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        stdout, stderr = process.communicate()
-        pytest.fail(f"{options} did not finish in 900 s:\n{stdout}{stderr}")
-    assert process.returncode == 0, stdout + stderr
+    render_demo(out, SECONDS, (WIDTH, HEIGHT), *options)
     return out
 
 

@@ -5,14 +5,12 @@ Godot."""
 
 import json
 import os
-import signal
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, render_demo
 
 GODOT = os.environ.get("GODOT", "godot")
 SECONDS = 4.0
@@ -33,21 +31,7 @@ FACING = 0.35
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
     out = tmp_path_factory.mktemp("render")
-    # In its own process group, killed whole on a timeout: a demo that never quits (a script error
-    # keeps the movie writer going) must not leave Godot rendering after the test.
-    render = subprocess.Popen(
-        [sys.executable, str(REPO / "tools" / "render_demo.py"), "--out", str(out), "--seconds", str(SECONDS),
-         "--size", f"{WIDTH}x{HEIGHT}"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-    )
-    try:
-        stdout, stderr = render.communicate(timeout=900)
-    except subprocess.TimeoutExpired:
-        os.killpg(render.pid, signal.SIGKILL)
-        stdout, stderr = render.communicate()
-        pytest.fail(f"the render did not finish in 900 s:\n{stdout}{stderr}")
-    assert render.returncode == 0, stdout + stderr
-    return out, stdout
+    return out, render_demo(out, SECONDS, (WIDTH, HEIGHT))
 
 
 def probe(path):

@@ -1,6 +1,7 @@
 #include "nodes/live_analysis.h"
 
 #include "core/features/capture_drain.h"
+#include "nodes/heard_clock.h"
 #include "nodes/shared_registry.h"
 
 #include <algorithm>
@@ -81,9 +82,8 @@ LiveAnalysis::~LiveAnalysis() {
 }
 
 double LiveAnalysis::heard_seconds() const {
-	const gd::AudioServer audio = gd::AudioServer::singleton();
 	const double mixed = static_cast<double>(capture_->get_pushed_frames()) / sample_rate_;
-	return std::max(0.0, mixed + audio.get_time_since_last_mix() - audio.get_output_latency());
+	return std::max(0.0, mixed + past_last_mix());
 }
 
 int64_t LiveAnalysis::oldest() const {

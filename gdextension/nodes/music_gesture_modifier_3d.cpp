@@ -3,6 +3,7 @@
 #include "binding/errors.h"
 #include "core/model/onnxruntime_library.h"
 #include "nodes/feature_dictionary.h"
+#include "nodes/heard_clock.h"
 #include "nodes/midi_sequence.h"
 
 #include <algorithm>
@@ -478,9 +479,8 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 			analysis_ = StreamAnalysis::shared(
 					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
 		}
-		const gd::AudioServer audio = gd::AudioServer::singleton();
 		// What the listener hears now: the last mix, plus the time since, minus the output latency.
-		const double heard = player.position + audio.get_time_since_last_mix() - audio.get_output_latency();
+		const double heard = player.position + past_last_mix();
 		stepper_.set_length(analysis_->length_seconds());
 		stepped = stepper_.advance_to(heard, *analysis_, &signals);
 	} else if (const LiveAnalysis *live = listen_live(live_bus)) {

@@ -1,0 +1,14 @@
+#include "nodes/heard_clock.h"
+
+#include "binding/class_db.h"
+
+namespace cadenza {
+
+double past_last_mix() {
+	// The movie path is set on the command line before any scene runs: read once, not per frame.
+	static const bool writing_movie = gd::Engine::singleton().get_write_movie_path().length() > 0;
+	const gd::AudioServer audio = gd::AudioServer::singleton();
+	return (writing_movie ? 0.0 : audio.get_time_since_last_mix()) - audio.get_output_latency();
+}
+
+} // namespace cadenza

@@ -45,6 +45,10 @@ static func build(
 			var rim := TorusMesh.new()
 			rim.inner_radius = radius * 0.2
 			rim.outer_radius = radius * 0.26
+			rim.rings = Materials.round_segments(rim.outer_radius)
+			rim.ring_segments = Materials.round_segments(
+				(rim.outer_radius - rim.inner_radius) / 2.0
+			)
 			rim.material = dark
 			# A torus lies in its XZ plane: turned a quarter about X, it faces forward.
 			var lens := _part(head, rim, eye + Vector3(0, 0, 0.2) * radius)
@@ -56,11 +60,7 @@ static func build(
 			)
 	if glasses:
 		_part(head, _box(Vector3(0.25, 0.04, 0.04) * radius, dark), Vector3(0, 0.14, 1.06) * radius)
-	var nose := CylinderMesh.new()
-	nose.top_radius = radius * 0.05
-	nose.bottom_radius = radius * 0.16
-	nose.height = radius * 0.4
-	nose.material = skin
+	var nose := Materials.cone(radius * 0.05, radius * 0.16, radius * 0.4, skin)
 	# The cone's axis is Y: tipped forward, its point forward and down.
 	_part(head, nose, Vector3(0, -0.12, 1.0) * radius).rotation.x = deg_to_rad(70.0)
 	var lips := Materials.surface(Color(0.55, 0.18, 0.16), 0.5)

@@ -111,12 +111,7 @@ func _build_body() -> void:
 	# into the bone's.
 	var hips := _attach("Hips")
 	var dress := MeshInstance3D.new()
-	var cone := CylinderMesh.new()
-	cone.top_radius = 0.13
-	cone.bottom_radius = 0.3
-	cone.height = DRESS_LENGTH
-	cone.material = gown
-	dress.mesh = cone
+	dress.mesh = Materials.cone(0.13, 0.3, DRESS_LENGTH, gown)
 	var to_bone := get_bone_global_rest(find_bone(PREFIX + "Hips")).basis.inverse()
 	dress.transform = Transform3D(to_bone, to_bone * Vector3(0, 0.1 - DRESS_LENGTH / 2.0, 0))
 	hips.add_child(dress)

@@ -13,8 +13,6 @@ extends Node3D
 ##     --seconds SECONDS      quit after SECONDS (for stills and videos: unlike Godot's own
 ##                            --quit-after, it stops the sound first, so nothing leaks at exit)
 ##     --render               for a video (tools/render_demo.py): no panel, quit when the piece ends
-##     --draw-from SECONDS    draw no 3D before SECONDS, the performance running all the same: a
-##                            part of a render made in parts on several cores (tools/render_demo.py)
 ##     --bake PATH            first bake the gestures to the music into an Animation at PATH
 ##     --framing PATH         at the end, write where the joints were on screen (framing.gd)
 ##     --self-test[=SECONDS]  play SECONDS (default 5) headless, check the bones moved and no
@@ -93,18 +91,13 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 		"overlay": false,
 		"seconds": 0.0,
 		"render": false,
-		"draw_from": 0.0,
 		"bake": "",
 		"framing": "",
 		"self_test": 0.0,
 	}
 	# Options with a value, given as "--name VALUE" or "--name=VALUE".
 	var valued := {
-		"--music": "music",
-		"--seconds": "seconds",
-		"--draw-from": "draw_from",
-		"--bake": "bake",
-		"--framing": "framing",
+		"--music": "music", "--seconds": "seconds", "--bake": "bake", "--framing": "framing"
 	}
 	var i := 0
 	while i < args.size():
@@ -163,11 +156,6 @@ func _ready() -> void:
 		return
 	if options.seconds > 0.0:
 		get_tree().create_timer(options.seconds).timeout.connect(quit)
-	if options.draw_from > 0.0:
-		get_viewport().disable_3d = true
-		get_tree().create_timer(options.draw_from).timeout.connect(
-			func() -> void: get_viewport().disable_3d = false
-		)
 	if options.render:
 		# The piece's length, not its end: the generated fallback loops.
 		var length := (

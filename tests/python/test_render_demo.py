@@ -1,28 +1,22 @@
 """The README's main command, tools/render_demo.py (tools/cadenza render), on the first seconds of the
 bundled piece at a small size: a video with sound whose frames show both performers, the pianist and
 the singer, in frame, lit, facing the audience and moving, and a baked animation that loads in
-Godot. It is rendered in two parts at once, as on a 2-core machine, and must be the video one run
-makes, frame for frame."""
+Godot."""
 
 import json
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from conftest import REPO, render_demo
 
-sys.path.insert(0, str(REPO / "tools"))
-from render_demo import part_starts  # noqa: E402
-
 GODOT = os.environ.get("GODOT", "godot")
 SECONDS = 4.0
 WIDTH, HEIGHT = 480, 270
 SAMPLES_PER_SECOND = 5
 FPS = 30  # the render's frame rate: framing.json has an entry per frame of the video
-PARTS = 2
 PERFORMERS = ("pianist", "singer")
 MARGIN = 20  # pixels around a performer's joints that their body covers
 # What "reads" means for a region of the frame, in luma (0-255): not mostly black, not blown out.
@@ -37,7 +31,7 @@ FACING = 0.35
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory):
     out = tmp_path_factory.mktemp("render")
-    return out, render_demo(out, SECONDS, (WIDTH, HEIGHT), "--jobs", str(PARTS))
+    return out, render_demo(out, SECONDS, (WIDTH, HEIGHT))
 
 
 def probe(path):
@@ -46,11 +40,10 @@ def probe(path):
     return json.loads(done.stdout)
 
 
-def frames(path, per_second=None):
-    """The video's frames, `per_second` of them a second (all without), as an array [frame, y, x, rgb]."""
-    rate = ["-vf", f"fps={per_second}"] if per_second else []
-    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), *rate, "-f", "rawvideo", "-pix_fmt", "rgb24",
-                          "-"], capture_output=True, check=True).stdout
+def frames(path, per_second):
+    """The video's frames, `per_second` of them a second, as an array [frame, y, x, rgb]."""
+    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), "-vf", f"fps={per_second}", "-f", "rawvideo",
+                          "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
     return np.frombuffer(raw, np.uint8).reshape(-1, HEIGHT, WIDTH, 3).astype(np.float32)
 
 
@@ -70,40 +63,10 @@ def test_the_video_has_picture_and_sound_for_the_whole_performance(rendered):
     assert (kinds["video"]["width"], kinds["video"]["height"]) == (WIDTH, HEIGHT)
     assert kinds["audio"]["codec_name"] == "aac"
     assert abs(float(info["format"]["duration"]) - SECONDS) < 0.5
-    samples = sound(out / "performance.mp4")
+    sound = subprocess.run(["ffmpeg", "-v", "error", "-i", str(out / "performance.mp4"), "-f", "s16le", "-ac", "1",
+                            "-"], capture_output=True, check=True).stdout
+    samples = np.frombuffer(sound, np.int16).astype(np.float64) / 32768.0
     assert np.sqrt(np.mean(samples ** 2)) > 0.005, "the piano is heard"
-
-
-def sound(path):
-    """The video's sound, mono samples in [-1, 1]."""
-    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), "-f", "s16le", "-ac", "1", "-"],
-                         capture_output=True, check=True).stdout
-    return np.frombuffer(raw, np.int16).astype(np.float64) / 32768.0
-
-
-def test_the_render_in_parts_is_the_render_in_one_run(rendered, tmp_path):
-    """Each part plays the piece from its start and draws from its own first frame on: the joined
-    video must be one run's (--jobs 1), the same frames, sound and framing. A part whose motion
-    started at its first frame would differ there; a join a frame off repeats or drops one, which
-    the frames' own changes from one to the next (the camera drifts, the performers move) show."""
-    out, _ = rendered
-    render_demo(tmp_path, SECONDS, (WIDTH, HEIGHT), "--jobs", "1")
-    parts, single = frames(out / "performance.mp4"), frames(tmp_path / "performance.mp4")
-    assert parts.shape == single.shape
-    apart = np.abs(parts - single).mean(axis=(1, 2, 3))
-    join = round(part_starts(SECONDS, PARTS, FPS)[1] * FPS)
-    step = np.abs(np.diff(single, axis=0)).mean(axis=(1, 2, 3))
-    print(f"parts against one run: {apart.max():.4f} of 255 apart at worst; one frame to the next at the "
-          f"join (frame {join}): {step[join - 1]:.3f}")
-    tolerance = 0.02  # a frame's mean difference, of 255: the same frames, as x264 codes them
-    assert step[join - 2:join + 1].min() > 5 * tolerance, "a frame repeated or dropped at the join would show"
-    assert apart.max() <= tolerance, f"frame {apart.argmax()} differs by {apart.max():.3f}"
-    assert np.abs(sound(out / "performance.mp4") - sound(tmp_path / "performance.mp4")).max() < 1e-3
-    joined, one_run = (json.loads((d / "framing.json").read_text())["performers"] for d in (out, tmp_path))
-    for name in PERFORMERS:
-        assert len(joined[name]["frames"]) == len(one_run[name]["frames"])
-        worst = np.abs(np.asarray(joined[name]["frames"]) - np.asarray(one_run[name]["frames"])).max()
-        assert worst <= 0.5, f"{name}'s joints {worst} px apart"
 
 
 def sampled(per_frame, count):

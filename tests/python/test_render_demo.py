@@ -1,7 +1,7 @@
 """The README's main command, tools/render_demo.py (tools/cadenza render), on the first seconds of the
 bundled piece at a small size: a video with sound whose frames show both performers, the pianist and
 the singer, in frame, lit, facing the audience and moving, and a baked animation that loads in
-Godot."""
+Godot; rendered again, the same video."""
 
 import json
 import os
@@ -40,10 +40,11 @@ def probe(path):
     return json.loads(done.stdout)
 
 
-def frames(path, per_second):
-    """The video's frames, `per_second` of them a second, as an array [frame, y, x, rgb]."""
-    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), "-vf", f"fps={per_second}", "-f", "rawvideo",
-                          "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
+def frames(path, per_second=None):
+    """The video's frames, `per_second` of them a second (all without), as an array [frame, y, x, rgb]."""
+    rate = ["-vf", f"fps={per_second}"] if per_second else []
+    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), *rate, "-f", "rawvideo", "-pix_fmt", "rgb24",
+                          "-"], capture_output=True, check=True).stdout
     return np.frombuffer(raw, np.uint8).reshape(-1, HEIGHT, WIDTH, 3).astype(np.float32)
 
 
@@ -63,10 +64,38 @@ def test_the_video_has_picture_and_sound_for_the_whole_performance(rendered):
     assert (kinds["video"]["width"], kinds["video"]["height"]) == (WIDTH, HEIGHT)
     assert kinds["audio"]["codec_name"] == "aac"
     assert abs(float(info["format"]["duration"]) - SECONDS) < 0.5
-    sound = subprocess.run(["ffmpeg", "-v", "error", "-i", str(out / "performance.mp4"), "-f", "s16le", "-ac", "1",
-                            "-"], capture_output=True, check=True).stdout
-    samples = np.frombuffer(sound, np.int16).astype(np.float64) / 32768.0
+    samples = sound(out / "performance.mp4")
     assert np.sqrt(np.mean(samples ** 2)) > 0.005, "the piano is heard"
+
+
+def sound(path):
+    """The video's sound, mono samples in [-1, 1]."""
+    raw = subprocess.run(["ffmpeg", "-v", "error", "-i", str(path), "-f", "s16le", "-ac", "1", "-"],
+                         capture_output=True, check=True).stdout
+    return np.frombuffer(raw, np.int16).astype(np.float64) / 32768.0
+
+
+def test_a_render_made_again_is_the_same_video(rendered, tmp_path):
+    """Everything in the render runs on the frame clock and the mixed sound, so it can be made again
+    for a comparison: the same frames, sound and framing. It used to differ from run to run (PSNR
+    30-31 dB between two renders' stills), as the heard position took in the wall clock's time
+    since the last mix; the frames' own change from one to the next (the camera drifts, the
+    performers move) is what a frame off would show."""
+    out, _ = rendered
+    render_demo(tmp_path, SECONDS, (WIDTH, HEIGHT))
+    first, again = frames(out / "performance.mp4"), frames(tmp_path / "performance.mp4")
+    assert first.shape == again.shape
+    apart = np.abs(first - again).mean(axis=(1, 2, 3))
+    step = np.abs(np.diff(first, axis=0)).mean(axis=(1, 2, 3))
+    print(f"two renders: {apart.max():.4f} of 255 apart at worst; one frame to the next: median {np.median(step):.3f}")
+    tolerance = 0.02  # a frame's mean difference, of 255: the same frames, as x264 codes them
+    assert np.median(step) > 5 * tolerance, "the check sees a frame's worth of motion"
+    assert apart.max() <= tolerance, f"frame {apart.argmax()} differs by {apart.max():.3f}"
+    assert np.abs(sound(out / "performance.mp4") - sound(tmp_path / "performance.mp4")).max() < 1e-3
+    first_framing, framing_again = (json.loads((d / "framing.json").read_text())["performers"] for d in (out, tmp_path))
+    for name in PERFORMERS:
+        worst = np.abs(np.asarray(first_framing[name]["frames"]) - np.asarray(framing_again[name]["frames"])).max()
+        assert worst <= 0.5, f"{name}'s joints {worst} px apart"
 
 
 def sampled(per_frame, count):

@@ -16,7 +16,7 @@ static func surface(color: Color, roughness: float) -> StandardMaterial3D:
 
 ## Segments around a round shape of `radius`: as few as keep its outline within OUTLINE_PIXELS of a
 ## circle. The software renderer's time goes with the vertices it transforms, once for each light
-## and shadow: Godot's default of 64 for every shape, the eyes' included, was most of a frame.
+## and shadow: Godot's default of 64 for every shape, the eyes' included, was 40 % of a frame.
 static func round_segments(radius: float) -> int:
 	var pixels := maxf(radius * PIXELS_PER_METRE, OUTLINE_PIXELS * 2.0)
 	return clampi(ceili(PI / acos(1.0 - OUTLINE_PIXELS / pixels)), 8, 64)
@@ -27,7 +27,7 @@ static func sphere(radius: float, material: Material) -> SphereMesh:
 	mesh.radius = radius
 	mesh.height = 2.0 * radius
 	mesh.radial_segments = round_segments(radius)
-	mesh.rings = mesh.radial_segments / 2
+	mesh.rings = floori(mesh.radial_segments / 2.0)
 	mesh.material = material
 	return mesh
 
@@ -41,7 +41,7 @@ static func capsule(
 	mesh.height = (to - from).length() + 2.0 * radius
 	mesh.radial_segments = round_segments(radius)
 	# Rings per end cap, a quarter circle each: the same step as around.
-	mesh.rings = mesh.radial_segments / 4 + 1
+	mesh.rings = floori(mesh.radial_segments / 4.0) + 1
 	mesh.material = material
 	var instance := MeshInstance3D.new()
 	instance.mesh = mesh

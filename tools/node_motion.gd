@@ -137,6 +137,10 @@ func _played_live(
 				frame.append_array([origin.x, origin.y, origin.z])
 			latest[0] = frame
 	)
+	# Input parsed before the main loop's first iteration (here, still in _initialize) never reaches
+	# _input: the first frame's events, the piece's first note or chord, would be lost, and with
+	# them one turn of the note pulse, so every later stroke went the other way.
+	await process_frame
 	player.play()
 	for frame in range(1, int(floor(length * fps)) + 1):
 		latest[0] = PackedFloat32Array()

@@ -197,8 +197,10 @@ def short_performance(path, bars=24, render=True):
 WALTZ_BEAT = 60 / 168  # seconds
 # The joints of the bake of a MIDI file and of the file played live, apart on average over the frames
 # and joints: live notes come up to a display frame (33 ms) early, and the bake knows where the piece
-# ends (the performance arc). Measured on the short waltz: 16 mm (the hands' swing, 67 mm at worst).
-LIVE_TOLERANCE_METRES = 0.025
+# ends (the performance arc). Measured on the short waltz: 5.4 mm (19 mm at worst); 19.4 mm when
+# tools/node_motion.gd lost the first display frame's notes (sent before Godot's main loop ran, so
+# every stroke of the note pulse after the first note went the other way).
+LIVE_TOLERANCE_METRES = 0.010
 
 
 def assert_follows(positions, onsets, what):
@@ -237,6 +239,26 @@ def test_the_node_follows_the_performance_from_its_midi_file_and_played_live(tmp
     assert file.shape == live.shape
     apart = np.linalg.norm(file - live, axis=-1).mean()
     assert apart < LIVE_TOLERANCE_METRES, apart
+
+
+def test_a_file_played_live_moves_as_its_bake_from_the_first_chord(tmp_path):
+    # The chorale's first 8 chords (4 voices spread by a hand's timing, so many span two display
+    # frames live; the sustain pedal every 2 chords): played live they must give the bake's motion,
+    # strokes of the note pulse included. Measured: 3.2 mm apart on average (16.7 mm at worst); 19.4 mm
+    # when the first chord, sent before Godot's main loop ran, never reached the node: the pulse's
+    # alternation was one chord off, every stroke the other way.
+    piece = PIECES["chorale"]()
+    piece.notes = [note for note in piece.notes if note.beat < 8]
+    midi = tmp_path / "chorale.mid"
+    write_performance(piece, midi)
+    file, live = (node_motion(midi, model="none", path=path) for path in ("file", "live"))
+    assert file.shape == live.shape
+    apart = np.linalg.norm(file - live, axis=-1)
+    assert apart.mean() < 0.008, apart.mean()
+    # The first chord moves the body live as in the bake: the head's forward lean over its stroke.
+    first = slice(1, int(FPS))
+    lean = [(motion[first, 5, 2] - motion[first, 0, 2]).mean() for motion in (file, live)]
+    assert abs(lean[0]) > 0.005 and lean[0] * lean[1] > 0 and abs(lean[1] - lean[0]) < 0.5 * abs(lean[0]), lean
 
 
 def test_the_shipped_model_leaves_a_silent_character_in_its_own_pose(tmp_path):

@@ -49,8 +49,12 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 							  : notes_since_turn_ == group_ ? keep_group_seconds
 															: shortest_stroke_seconds;
 	if (note && since_turn_ >= turn_after) {
-		// Only an even run has a grouping to keep: dotted rhythms turn by time alone.
-		const bool even = since_turn_ < longest_stroke_seconds && longest_gap_ <= even_run_ratio * shortest_gap_;
+		// Only an even run has a grouping to keep: dotted rhythms turn by time alone. A live note is
+		// stamped up to a display frame late, so each gap of a run played evenly may be a frame's jitter
+		// longer or shorter than it was played (110 ms sixteenths come 60 to 170 ms apart at 30 fps).
+		const bool even =
+				since_turn_ < longest_stroke_seconds &&
+				longest_gap_ - frame_jitter_seconds <= even_run_ratio * (shortest_gap_ + frame_jitter_seconds);
 		group_ = even ? notes_since_turn_ : 1;
 		notes_since_turn_ = 0;
 		shortest_gap_ = longest_stroke_seconds;

@@ -31,7 +31,8 @@ public:
 
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
 	static constexpr double keep_group_seconds = 0.19, regroup_seconds = 0.35;
-	// Notes are evenly spaced while the longest gap between them is at most this many times the shortest.
+	// Notes are evenly spaced while the longest gap between them is at most this many times the shortest,
+	// each gap taken a display frame's jitter towards the other.
 	static constexpr double even_run_ratio = 1.8;
 	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
 	static constexpr double frame_jitter_seconds = 0.04;

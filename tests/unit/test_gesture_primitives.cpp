@@ -365,3 +365,45 @@ TEST_CASE("the performance arc grows gestures at the start and shrinks them at a
 	arc.weight = 0.0f;
 	CHECK(performance.step(music, arc, 30.0) == 1.0);
 }
+
+// Live notes are stamped on display frames (Godot gives InputEventMIDI no time): 110 ms sixteenths
+// played a little unevenly (up to 12 ms early or late) come 67, 100, 133 or 167 ms apart at 30 fps.
+// The run must keep its grouping of three notes a stroke as it does from a file; a gap pair judged
+// uneven drops it to two notes a stroke, kept from then on, and the rock quickens by half for no
+// change in the playing.
+TEST_CASE("note pulse: a run stamped on 30 fps display frames keeps its grouping") {
+	for (const unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
+		std::mt19937 rng(seed);
+		std::uniform_real_distribution<double> early_or_late(-0.012, 0.012);
+		std::vector<midi::Event> events;
+		for (int i = 0; i < 180; ++i) {
+			const double played = 0.5 + 0.11 * i + early_or_late(rng);
+			const double stamped = (std::floor(played * 30.0) + 1.0) / 30.0; // the display frame after it
+			events.push_back(midi::Event::note_on(stamped, 0, 60, 90));
+			events.push_back(midi::Event::note_off(stamped + 0.05, 0, 60));
+		}
+		const auto frames = midi::analyze_events(events, 2200);
+		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+		std::vector<double> turns;
+		int heading = 0;
+		for (size_t k = 1; k < poses.size(); ++k) {
+			const float step = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
+			const int now = std::abs(step) < 1e-9f ? 0 : step > 0.0f ? 1 : -1;
+			if (now != 0 && now != heading) {
+				if (heading != 0) {
+					turns.push_back(frames[k - 1].time);
+				}
+				heading = now;
+			}
+		}
+		double shortest = 1e9;
+		for (size_t i = 1; i < turns.size(); ++i) {
+			if (turns[i - 1] > 1.5) {
+				shortest = std::min(shortest, turns[i] - turns[i - 1]);
+			}
+		}
+		INFO("seed " << seed << ": " << turns.size() << " turns, the shortest stroke " << shortest << " s");
+		CHECK(turns.size() >= 55);
+		CHECK(shortest >= 0.28); // three notes a stroke: 300 to 367 ms; two: 200 to 267
+	}
+}

@@ -47,6 +47,24 @@ std::vector<BodyOffsets> run(const std::vector<features::Frame> &frames, const P
 	return out;
 }
 
+// When the note pulse's spine pitch turns: where the body sets off the other way, whether from a
+// moving stroke or from rest at a stroke's end (seconds, the frames' times).
+std::vector<double> spine_turns(const std::vector<features::Frame> &frames, const std::vector<BodyOffsets> &poses) {
+	std::vector<double> turns;
+	int heading = 0;
+	for (size_t k = 1; k < poses.size(); ++k) {
+		const float step = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
+		const int now = std::abs(step) < 1e-9f ? 0 : step > 0.0f ? 1 : -1;
+		if (now != 0 && now != heading) {
+			if (heading != 0) {
+				turns.push_back(frames[k - 1].time);
+			}
+			heading = now;
+		}
+	}
+	return turns;
+}
+
 std::vector<float> join(std::vector<float> a, const std::vector<float> &b) {
 	a.insert(a.end(), b.begin(), b.end());
 	return a;
@@ -178,20 +196,7 @@ TEST_CASE("note pulse: the upper body turns on every note, slow or fast, and onl
 	}
 	const auto frames = test::analyse(audio);
 	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
-	// A turn is where the body sets off the other way, whether from a moving stroke or from rest at
-	// a stroke's end.
-	std::vector<double> turns;
-	int heading = 0;
-	for (size_t k = 1; k < poses.size(); ++k) {
-		const float step = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
-		const int now = std::abs(step) < 1e-9f ? 0 : step > 0.0f ? 1 : -1;
-		if (now != 0 && now != heading) {
-			if (heading != 0) {
-				turns.push_back(frames[k - 1].time);
-			}
-			heading = now;
-		}
-	}
+	const std::vector<double> turns = spine_turns(frames, poses);
 	auto after_a_note = [&](double t) {
 		return std::any_of(notes.begin(), notes.end(), [&](double n) { return t >= n && t <= n + 0.12; });
 	};
@@ -384,18 +389,7 @@ TEST_CASE("note pulse: a run stamped on 30 fps display frames keeps its grouping
 		}
 		const auto frames = midi::analyze_events(events, 2200);
 		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
-		std::vector<double> turns;
-		int heading = 0;
-		for (size_t k = 1; k < poses.size(); ++k) {
-			const float step = poses[k][Joint::Spine].x - poses[k - 1][Joint::Spine].x;
-			const int now = std::abs(step) < 1e-9f ? 0 : step > 0.0f ? 1 : -1;
-			if (now != 0 && now != heading) {
-				if (heading != 0) {
-					turns.push_back(frames[k - 1].time);
-				}
-				heading = now;
-			}
-		}
+		const std::vector<double> turns = spine_turns(frames, poses);
 		double shortest = 1e9;
 		for (size_t i = 1; i < turns.size(); ++i) {
 			if (turns[i - 1] > 1.5) {

@@ -19,6 +19,7 @@ var _camera: Camera3D
 var _joints := CadenzaHumanoid.joint_names()
 # name: {"skeleton", "bones", "head", "forward", "frames", "nose", "facing", "last"}
 var _performers := {}
+var _first: Dictionary  # the first performer's record: the props' boxes are taken with its frames
 var _regions := {}  # name: {"corners": [global points], "boxes": []}
 
 
@@ -48,6 +49,8 @@ func watch(camera: Camera3D, performers: Dictionary, regions := {}) -> void:
 			"last": -1,
 		}
 		_performers[name] = record
+		if _first.is_empty():
+			_first = record
 		# While the skeleton signals its update its bones hold the pose with the gestures.
 		skeleton.skeleton_updated.connect(_record.bind(record))
 	for name in regions:
@@ -102,7 +105,7 @@ func _record(record: Dictionary) -> void:
 	var to_camera := (_camera.global_position - head.origin).normalized()
 	record.facing.append(snappedf(forward.dot(to_camera), 0.001))
 	# Once a frame, with the first performer: the props' boxes as the camera sees them now.
-	if is_same(record, _performers.values()[0]):
+	if is_same(record, _first):
 		for region in _regions.values():
 			var pixels: Array = region.corners.map(func(corner): return _pixel(corner))
 			var xs: Array = pixels.map(func(p): return p[0])

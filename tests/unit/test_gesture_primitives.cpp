@@ -79,6 +79,58 @@ float hand_height(const BodyOffsets &pose) {
 	return body::posed_positions(rotations)[static_cast<size_t>(Joint::LeftHand)].y;
 }
 
+// Where a watcher sees the rock stop, as issue 13's kinematic beats: the strict minima of the spine's
+// speed smoothed over 2 frames at 30 fps (6.7 at 100), between `from` and `to` s. Returns each one's
+// distance from the nearest note, s (negative: before it).
+std::vector<double> still_points_from_notes(const std::vector<features::Frame> &frames,
+		const std::vector<BodyOffsets> &poses, const std::vector<double> &notes, double from, double to) {
+	std::vector<double> speed(poses.size(), 0.0);
+	for (size_t k = 1; k + 1 < poses.size(); ++k) {
+		speed[k] = std::abs(poses[k + 1][Joint::Spine].x - poses[k - 1][Joint::Spine].x) / 0.02;
+	}
+	const double sigma = 100.0 * 2.0 / 30.0;
+	std::vector<double> smooth(speed.size(), 0.0);
+	for (size_t k = 0; k < speed.size(); ++k) {
+		double sum = 0.0, weights = 0.0;
+		for (int d = -25; d <= 25; ++d) {
+			const auto j = static_cast<int64_t>(k) + d;
+			if (j >= 0 && j < static_cast<int64_t>(speed.size())) {
+				const double w = std::exp(-d * d / (2.0 * sigma * sigma));
+				sum += w * speed[static_cast<size_t>(j)];
+				weights += w;
+			}
+		}
+		smooth[k] = sum / weights;
+	}
+	std::vector<double> offsets;
+	for (size_t k = 1; k + 1 < smooth.size(); ++k) {
+		if (frames[k].time >= from && frames[k].time < to && smooth[k] < smooth[k - 1] && smooth[k] < smooth[k + 1]) {
+			double nearest = 1e9;
+			for (const double n : notes) {
+				nearest = std::abs(frames[k].time - n) < std::abs(nearest) ? frames[k].time - n : nearest;
+			}
+			offsets.push_back(nearest);
+		}
+	}
+	return offsets;
+}
+
+// The still points sit on the notes: a median within 30 ms, most within 50 ms.
+void check_still_on_the_notes(const std::vector<double> &offsets) {
+	REQUIRE(offsets.size() > 20);
+	std::vector<double> sorted = offsets;
+	std::sort(sorted.begin(), sorted.end());
+	const double median = sorted[sorted.size() / 2];
+	const auto close = std::count_if(offsets.begin(), offsets.end(), [](double d) { return std::abs(d) <= 0.05; });
+	std::string shown;
+	for (const double d : offsets) {
+		shown += std::to_string(static_cast<int>(std::lround(d * 1000))) + " ";
+	}
+	INFO("minima ms from the nearest note: " << shown);
+	CHECK(std::abs(median) <= 0.03);
+	CHECK(static_cast<double>(close) >= 0.6 * static_cast<double>(offsets.size()));
+}
+
 } // namespace
 
 TEST_CASE("pitch following: a rising melody lifts head and hands, a falling one lowers them") {
@@ -273,46 +325,39 @@ TEST_CASE("note pulse: the rock's smoothed speed is least on the notes") {
 	}
 	const auto frames = midi::analyze_events(events, 4100);
 	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
-	std::vector<double> speed(poses.size(), 0.0);
-	for (size_t k = 1; k + 1 < poses.size(); ++k) {
-		speed[k] = std::abs(poses[k + 1][Joint::Spine].x - poses[k - 1][Joint::Spine].x) / 0.02;
-	}
-	const double sigma = 100.0 * 2.0 / 30.0;
-	std::vector<double> smooth(speed.size(), 0.0);
-	for (size_t k = 0; k < speed.size(); ++k) {
-		double sum = 0.0, weights = 0.0;
-		for (int d = -25; d <= 25; ++d) {
-			const auto j = static_cast<int64_t>(k) + d;
-			if (j >= 0 && j < static_cast<int64_t>(speed.size())) {
-				const double w = std::exp(-d * d / (2.0 * sigma * sigma));
-				sum += w * speed[static_cast<size_t>(j)];
-				weights += w;
+	const std::vector<double> offsets = still_points_from_notes(frames, poses, notes, 1.5, 40.0);
+	check_still_on_the_notes(offsets);
+}
+
+// A dotted rhythm (a march: dotted eighth, sixteenth, quarter, twice a bar, at 112 BPM with a little
+// rubato) alternates strokes of 0.4 and 0.67 s, the sixteenth riding on the second. Its still points
+// must sit on its notes too, played as written or stamped on 30 fps display frames as live notes are. A
+// stroke as long as the notes' smoothed spacing (0.53 s) is cut short by the 0.4 s gap and rests before
+// the end of the 0.67 s one; a stroke as long as the gap before it, the other way round.
+TEST_CASE("note pulse: a dotted rhythm's rock is least on its notes") {
+	for (const bool live : {false, true}) {
+		std::mt19937 rng(3);
+		std::uniform_real_distribution<double> early_or_late(-0.008, 0.008);
+		std::vector<midi::Event> events;
+		std::vector<double> notes;
+		double beat_start = 0.5;
+		for (int beat = 0; beat < 72; beat += 2) {
+			const double beat_seconds = 60.0 / (112.0 * (1.0 + 0.03 * std::sin(beat * std::numbers::pi / 16.0)));
+			for (const double at : {0.0, 0.75, 1.0}) {
+				const double played = beat_start + at * beat_seconds + early_or_late(rng);
+				const double heard = live ? (std::floor(played * 30.0) + 1.0) / 30.0 : played;
+				notes.push_back(played);
+				events.push_back(midi::Event::note_on(heard, 0, 60, 90));
+				events.push_back(midi::Event::note_off(heard + 0.05, 0, 60));
 			}
+			beat_start += 2.0 * beat_seconds;
 		}
-		smooth[k] = sum / weights;
+		const auto frames = midi::analyze_events(events, static_cast<size_t>(beat_start * 100.0) + 100);
+		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+		const std::string heard = live ? "stamped on display frames" : "as played";
+		INFO("notes " << heard);
+		check_still_on_the_notes(still_points_from_notes(frames, poses, notes, 3.0, beat_start));
 	}
-	std::vector<double> offsets; // of each minimum from the nearest note, s
-	for (size_t k = 150; k + 1 < smooth.size() && frames[k].time < 40.0; ++k) {
-		if (smooth[k] < smooth[k - 1] && smooth[k] < smooth[k + 1]) {
-			double nearest = 1e9;
-			for (const double n : notes) {
-				nearest = std::abs(frames[k].time - n) < std::abs(nearest) ? frames[k].time - n : nearest;
-			}
-			offsets.push_back(nearest);
-		}
-	}
-	REQUIRE(offsets.size() > 20);
-	std::vector<double> sorted = offsets;
-	std::sort(sorted.begin(), sorted.end());
-	const double median = sorted[sorted.size() / 2];
-	const auto close = std::count_if(offsets.begin(), offsets.end(), [](double d) { return std::abs(d) <= 0.05; });
-	std::string shown;
-	for (const double d : offsets) {
-		shown += std::to_string(static_cast<int>(std::lround(d * 1000))) + " ";
-	}
-	INFO("minima ms from the nearest note: " << shown);
-	CHECK(std::abs(median) <= 0.03);
-	CHECK(static_cast<double>(close) >= 0.6 * static_cast<double>(offsets.size()));
 }
 
 // A run's notes are grouped into strokes, a few notes each: the rock must quicken as the playing

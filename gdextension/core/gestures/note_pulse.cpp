@@ -1,6 +1,7 @@
 #include "core/gestures/note_pulse.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 namespace cadenza::gestures {
@@ -32,6 +33,26 @@ void NotePulse::start_stroke(double to, double seconds) {
 	elapsed_ = 0.0;
 }
 
+double NotePulse::next_stroke_seconds(double spacing) {
+	// How far each guess of this spacing was off: by tempo, and by the rhythm repeating after
+	// `period` strokes (the spacing `period` strokes back).
+	misses_[0] += 0.3 * (std::abs(spacing - tempo_guess_) - misses_[0]);
+	for (size_t period = 2; period <= rhythm_strokes; ++period) {
+		misses_[period - 1] += 0.3 * (std::abs(spacing - spacings_[period - 2]) - misses_[period - 1]);
+	}
+	std::copy_backward(spacings_.begin(), spacings_.end() - 1, spacings_.end());
+	spacings_[0] = spacing;
+	stroke_seconds_ += 0.3 * (spacing - stroke_seconds_);
+	// A note sooner than the smoothed spacing by more than a display frame's jitter says the playing
+	// got faster: the next stroke is as short at once.
+	tempo_guess_ = spacing < stroke_seconds_ - frame_jitter_seconds ? spacing : stroke_seconds_;
+	// A rhythm of long and short gaps (dotted notes, 3+3+2) repeats: the period whose guesses have been
+	// far better than the tempo's sets the stroke.
+	const auto best = std::min_element(misses_.begin() + 1, misses_.end());
+	return rhythm_trust * *best + frame_jitter_seconds < misses_[0] ? spacings_[best - misses_.begin() - 1]
+																	: tempo_guess_;
+}
+
 void NotePulse::step(const MusicState &music, const PulseParameters &parameters, double dt, BodyOffsets &out) {
 	using features::Channel;
 	since_turn_ += dt;
@@ -61,17 +82,13 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		longest_gap_ = 0.0;
 		side_ = -side_;
 		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes.
-		const double spacing = std::min(since_turn_, longest_stroke_seconds);
-		stroke_seconds_ += 0.3 * (spacing - stroke_seconds_);
+		const double stroke = next_stroke_seconds(std::min(since_turn_, longest_stroke_seconds));
 		since_turn_ = 0.0;
 		// The stroke's size is set by the note, not followed between notes: a level that dips
 		// between them would turn the body where there is no note. The note's own level counts as
 		// well, so the first note after a rest, before the smoothed level has risen, moves the body
 		// at once.
 		const double level = std::max(music.level(), music.instant_level());
-		// A note sooner than the smoothed spacing by more than a display frame's jitter says the playing
-		// got faster: the next stroke is as short at once.
-		const double stroke = spacing < stroke_seconds_ - frame_jitter_seconds ? spacing : stroke_seconds_;
 		start_stroke(side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level, stroke);
 	}
 	if (!music.playing() && to_ != 0.0) {

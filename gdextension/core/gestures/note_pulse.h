@@ -11,6 +11,11 @@
 // does; without it a run slowing from 9 to 7 notes a second would fall from three notes a stroke to
 // two and rock faster.
 //
+// A stroke lasts as long as the next notes are expected to be apart: the notes' recent spacing, or, for
+// a rhythm that repeats (dotted notes, 3+3+2), the spacing one period of strokes back, where that has
+// guessed far better. A stroke that is cut short by its note turns late; one whose note is late rests
+// before it: either way the still point misses the note.
+//
 // A stroke eases out of the turn and into the next as fast as it left (a cubic from the body's
 // state at the note to rest at the far end, over the notes' recent spacing), so the body slows
 // into each note as much as it speeds out of it: a spring would leave at once and creep in, and a
@@ -20,6 +25,9 @@
 #include "core/gestures/body_offsets.h"
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/music_state.h"
+
+#include <array>
+#include <cstddef>
 
 namespace cadenza::gestures {
 
@@ -36,6 +44,10 @@ public:
 	static constexpr double even_run_ratio = 1.8;
 	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
 	static constexpr double frame_jitter_seconds = 0.04;
+	// A repeating rhythm is looked for over this many strokes; its period sets the stroke's length once
+	// its guesses have been off less than 1 / `rhythm_trust` of the tempo's, less a display frame's jitter.
+	static constexpr size_t rhythm_strokes = 8;
+	static constexpr double rhythm_trust = 3.0;
 
 private:
 	// Where the body is and how fast it moves, -1..1 of half the depth (per second).
@@ -44,6 +56,8 @@ private:
 	};
 	State at(double elapsed) const;
 	void start_stroke(double to, double seconds);
+	// Takes the spacing of the stroke just ended (the notes' since the last turn); returns the next stroke's.
+	double next_stroke_seconds(double spacing);
 
 	double side_ = 1.0;												   // which way the next note sends the body
 	double since_turn_ = shortest_stroke_seconds;					   // seconds since the latest turn
@@ -52,6 +66,11 @@ private:
 	double shortest_gap_ = longest_stroke_seconds, longest_gap_ = 0.0; // between this stroke's notes
 	int group_ = 1;													   // notes the latest stroke spanned
 	double stroke_seconds_ = 0.5;									   // the notes' recent spacing, smoothed
+	// The spacings of the latest strokes, latest first; the guess of the next by tempo; how far that guess
+	// (first) and each period's have been off of late (smoothed).
+	std::array<double, rhythm_strokes> spacings_{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+	std::array<double, rhythm_strokes> misses_{};
+	double tempo_guess_ = 0.5;
 	// The stroke under way: from `from_` at the latest turn to rest at `to_`, `duration_` long.
 	State from_;
 	double to_ = 0.0, duration_ = 0.5, elapsed_ = 0.0;

@@ -216,6 +216,26 @@ TEST_CASE("swung eighths at 120 BPM: the tempo is the beat's, and the beats fall
 	CHECK(fit.worst_seconds <= 0.04);
 }
 
+// A run states its beat as surely as quarter notes do: sixteenths at 132 BPM are 110 ms apart, faster
+// than any tempo, and each note's intervals to the three before it are a quarter, a half and three
+// quarters of a beat. Counted as unexplained, they held the confidence under the beats' threshold:
+// no beat ever came, however long the run. (Which note of four is the beat, the notes' timing alone
+// cannot say; nor whether even notes are triplets or eighths.)
+TEST_CASE("running sixteenths at 132 BPM: the beat's tempo, and a beat every beat, on a note") {
+	const std::vector<double> played = steady(4 * 132.0, 96);
+	const double eighth_beat = played[32];
+	const LiveRun run = play_live(notes_at(played), played.back() + 0.5);
+	const double error = worst_tempo_error(run, eighth_beat, played.back(), [&](double) { return 132.0; });
+	const BeatFit fit = beats_against(run, played, eighth_beat, played.back());
+	std::printf("live MIDI, sixteenths at 132 BPM: worst tempo error %.2f %% after 8 beats, beats %d, worst beat "
+				"%.1f ms from a played note\n",
+			error * 100.0, fit.beats, fit.worst_seconds * 1e3);
+	CHECK(error <= 0.03);
+	CHECK(fit.beats >= 14); // one per played beat, 15 of them
+	CHECK(fit.beats <= 16);
+	CHECK(fit.worst_seconds <= 0.04);
+}
+
 TEST_CASE("a 10 s pause: the beats stop, and follow again when the player resumes at another tempo") {
 	std::vector<double> played = steady(100.0, 16);
 	const double pause_from = played.back();

@@ -25,6 +25,24 @@ Fit fit(double interval, double period) {
 	return {beats, beats >= 1 ? (interval / beats - period) / period : 1.0};
 }
 
+// How well `period` explains an interval shorter than it as an even division of the beat (halves,
+// thirds or quarters: the eighths, triplets and sixteenths a beat is played in): the Gaussian weight
+// of its relative timing error against the nearest such division, 0 when it is none of them.
+double subdivision_fit(double interval, double period, double sigma) {
+	double best = 0.0;
+	for (int divisions = 2; divisions <= max_beats_per_interval; ++divisions) {
+		const double step = period / divisions;
+		const long steps = std::lround(interval / step);
+		if (steps >= 1 && steps < divisions) {
+			const double error = (interval - static_cast<double>(steps) * step) / (static_cast<double>(steps) * step);
+			if (std::fabs(error) < 3.0 * sigma) {
+				best = std::max(best, std::exp(-0.5 * (error / sigma) * (error / sigma)));
+			}
+		}
+	}
+	return best;
+}
+
 } // namespace
 
 TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempoConfig &config) {
@@ -88,14 +106,19 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 		period = sum_periods / sum_weights;
 	}
 
-	double possible = 0.0;
+	// Intervals within a beat count as explained where they divide it evenly: a run of sixteenths
+	// states its beat as surely as quarter notes do.
+	double possible = 0.0, within_beats = 0.0;
 	for (size_t i = 0; i < interval_count; ++i) {
 		const Fit f = fit(intervals[i].length, period);
 		if (f.beats <= max_beats_per_interval) {
 			possible += intervals[i].weight / std::max(1, f.beats);
 		}
+		if (intervals[i].length < period * (1.0 - 3.0 * sigma)) {
+			within_beats += intervals[i].weight * subdivision_fit(intervals[i].length, period, sigma);
+		}
 	}
-	const double explained = possible > 0.0 ? std::min(1.0, score(period) / possible) : 0.0;
+	const double explained = possible > 0.0 ? std::min(1.0, (score(period) + within_beats) / possible) : 0.0;
 	const double evidence = std::min(1.0, static_cast<double>(count - 1) / 6.0);
 	return {60.0 / period, explained * evidence};
 }

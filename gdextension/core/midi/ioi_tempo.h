@@ -12,7 +12,9 @@
 // half (eighths at 100 BPM as 100), a slower one as itself (quarters at 180 BPM as 180). The best
 // candidate is then refined to the weighted mean of interval / m over the intervals it explains,
 // so a steady pulse gives its tempo exactly. Confidence is the share of the intervals' weight the
-// period explains, times how much evidence there is (full from 7 onsets on).
+// period explains (an interval within a beat where it divides the beat into halves, thirds or
+// quarters, so a run of sixteenths states its beat), times how much evidence there is (full from 7
+// onsets on).
 //
 // Beats: once the tempo is confident enough, the beats are placed on the grid (one period apart)
 // through the recent onset on whose grid the onsets that begin the longer intervals fall (the beat

@@ -219,16 +219,26 @@ TEST_CASE("swung eighths at 120 BPM: the tempo is the beat's, and the beats fall
 // A run states its beat as surely as quarter notes do: sixteenths at 132 BPM are 110 ms apart, faster
 // than any tempo, and each note's intervals to the three before it are a quarter, a half and three
 // quarters of a beat. Counted as unexplained, they held the confidence under the beats' threshold:
-// no beat ever came, however long the run. (Which note of four is the beat, the notes' timing alone
-// cannot say; nor whether even notes are triplets or eighths.)
-TEST_CASE("running sixteenths at 132 BPM: the beat's tempo, and a beat every beat, on a note") {
-	const std::vector<double> played = steady(4 * 132.0, 96);
-	const double eighth_beat = played[32];
-	const LiveRun run = play_live(notes_at(played), played.back() + 0.5);
+// no beat ever came, however long the run. Which note of four is the beat, the timing cannot say; the
+// accent on it does (a beat on any note but the accented one is at least 110 ms from a played beat).
+// The run starts on the beat's last sixteenth, so a tracker that ignores loudness starts its beats
+// from the note it happens to be on. (Whether even notes are triplets or eighths, nothing says.)
+TEST_CASE("running sixteenths at 132 BPM, accented on the beat: the beat's tempo, and a beat on every accent") {
+	const std::vector<double> played = steady(4 * 132.0, 97);
+	std::vector<Event> events;
+	std::vector<double> beats;
+	for (size_t i = 0; i < played.size(); ++i) {
+		const bool on_the_beat = i % 4 == 1;
+		beats.insert(beats.end(), on_the_beat, played[i]);
+		events.push_back(Event::note_on(played[i], 0, 60 + static_cast<int>(i % 7), on_the_beat ? 110 : 70));
+		events.push_back(Event::note_off(played[i] + 0.05, 0, 60 + static_cast<int>(i % 7)));
+	}
+	const double eighth_beat = beats[8];
+	const LiveRun run = play_live(events, played.back() + 0.5);
 	const double error = worst_tempo_error(run, eighth_beat, played.back(), [&](double) { return 132.0; });
-	const BeatFit fit = beats_against(run, played, eighth_beat, played.back());
+	const BeatFit fit = beats_against(run, beats, eighth_beat, played.back());
 	std::printf("live MIDI, sixteenths at 132 BPM: worst tempo error %.2f %% after 8 beats, beats %d, worst beat "
-				"%.1f ms from a played note\n",
+				"%.1f ms from a played beat\n",
 			error * 100.0, fit.beats, fit.worst_seconds * 1e3);
 	CHECK(error <= 0.03);
 	CHECK(fit.beats >= 14); // one per played beat, 15 of them

@@ -12,6 +12,10 @@ constexpr int neighbours = 4; // each onset pairs with this many before it
 // How far an onset near a beat pulls the beat to itself: most of the way, so a player who slows
 // down is followed within a beat, with a little left to smooth out one note's timing.
 constexpr double phase_gain = 0.8;
+// An onset this soon before a beat (of its period) is taken as the beat's note at once.
+constexpr double rush_window = 0.1;
+// A tempo estimate this much (relative) off the one before is a new reading of the tempo, not a drift.
+constexpr double tempo_jump = 0.12;
 
 // How well `period` explains an interval: the beats it spans and the Gaussian weight of its
 // relative timing error, divided by the beats (0 when it spans none, or too many).
@@ -123,22 +127,20 @@ TempoEstimate estimate_tempo(std::span<const double> onset_times, const IoiTempo
 	return {60.0 / period, explained * evidence};
 }
 
-void IoiBeatTracker::add_onset(double time) {
+void IoiBeatTracker::add_onset(double time, float strength) {
 	if (onset_count_ > 0) {
 		time = std::max(time, last_onset_); // out-of-order times are taken as "now"
 	}
 	if (onset_count_ == max_onsets) {
-		std::copy(onsets_.begin() + 1, onsets_.end(), onsets_.begin());
-		--onset_count_;
+		forget(1);
 	}
-	onsets_[onset_count_++] = time;
+	onsets_[onset_count_] = time;
+	strengths_[onset_count_++] = std::clamp(strength, 0.0f, 1.0f);
 	size_t stale = 0;
 	while (stale < onset_count_ && onsets_[stale] < time - config_.window_seconds) {
 		++stale;
 	}
-	std::copy(onsets_.begin() + static_cast<ptrdiff_t>(stale), onsets_.begin() + static_cast<ptrdiff_t>(onset_count_),
-			onsets_.begin());
-	onset_count_ -= stale;
+	forget(stale);
 	last_onset_ = time;
 
 	const TempoEstimate estimate = estimate_tempo(std::span(onsets_.data(), onset_count_), config_);
@@ -151,16 +153,24 @@ void IoiBeatTracker::add_onset(double time) {
 		return;
 	}
 	const double period = 60.0 / estimate_.bpm;
+	if (beating_ && std::fabs(estimate_.bpm / tracked_bpm_ - 1.0) > tempo_jump) {
+		// A new reading of the tempo (a run's first notes grouped in threes, then in fours), not a
+		// drift: its grid starts again from the onset that fits it best.
+		beating_ = beat_due_now_ = false;
+	}
+	tracked_bpm_ = estimate_.bpm;
 	if (!beating_) {
 		if (estimate_.confidence >= config_.anchor_confidence) {
 			beating_ = true;
 			const double anchor = beat_anchor(period);
 			const double beats_since = std::round((time - anchor) / period);
-			if (std::fabs(time - (anchor + beats_since * period)) <= 0.25 * period) {
+			early_offset_ = no_onset;
+			if (std::fabs(time - (anchor + beats_since * period)) <= rush_window * period) {
 				beat_due_now_ = true; // this onset is on the beat
 				next_beat_ = time;
 			} else {
-				latest_beat_ = anchor + std::floor((time - anchor) / period) * period;
+				latest_beat_ = latest_grid_ = anchor + std::floor((time - anchor) / period) * period;
+				nearest_offset_ = 0.0; // a beat of the grid before the beats start: nothing to correct
 				next_beat_ = latest_beat_ + period;
 			}
 		}
@@ -169,21 +179,47 @@ void IoiBeatTracker::add_onset(double time) {
 	if (beat_due_now_) {
 		return; // anchored on an onset this very frame
 	}
+	// The onset nearest a beat, within a quarter period, is its note and corrects it. Near the coming beat,
+	// one soon before it (a player rushing) or on its frame moves it at once; one further before it
+	// waits for the beat, since a nearer one may yet come (the sixteenth before the beat of a run).
 	const double tolerance = 0.25 * period;
-	next_beat_ = latest_beat_ + period;
-	if (std::fabs(time - next_beat_) <= tolerance) {
-		next_beat_ += phase_gain * (time - next_beat_);
-	} else if (std::fabs(time - latest_beat_) <= tolerance) {
-		latest_beat_ += phase_gain * (time - latest_beat_);
+	const double from_next = time - (latest_beat_ + period), from_latest = time - latest_grid_;
+	if (std::fabs(from_next) <= tolerance) {
+		if (std::fabs(from_next) < std::fabs(early_offset_)) {
+			early_offset_ = from_next;
+			if (from_next >= -rush_window * period) {
+				next_beat_ = latest_beat_ + period + phase_gain * from_next;
+			}
+		}
+	} else if (std::fabs(from_latest) <= tolerance && std::fabs(from_latest) < std::fabs(nearest_offset_)) {
+		nearest_offset_ = from_latest; // a late beat note, nearer than any before the beat
+		latest_beat_ = latest_grid_ + phase_gain * from_latest;
 		next_beat_ = latest_beat_ + period;
 	}
 }
 
+void IoiBeatTracker::flag_beat(double period) {
+	latest_grid_ = latest_beat_ + period;
+	nearest_offset_ = early_offset_;
+	latest_beat_ = latest_grid_ + (std::isfinite(early_offset_) ? phase_gain * early_offset_ : 0.0);
+	early_offset_ = no_onset;
+	next_beat_ = latest_beat_ + period;
+}
+
+void IoiBeatTracker::forget(size_t oldest) {
+	const auto from = static_cast<ptrdiff_t>(oldest), to = static_cast<ptrdiff_t>(onset_count_);
+	std::copy(onsets_.begin() + from, onsets_.begin() + to, onsets_.begin());
+	std::copy(strengths_.begin() + from, strengths_.begin() + to, strengths_.begin());
+	onset_count_ -= oldest;
+}
+
 double IoiBeatTracker::beat_anchor(double period) const {
 	// Each grid through one of the last two periods' onsets scores the onsets near it by the interval
-	// that follows them (capped at a period): beat notes begin the longer intervals. Equal scores
-	// (a steady pulse) keep the newest onset.
+	// that follows them (capped at a period) and by their strength: beat notes begin the longer
+	// intervals and are played louder (a run of even sixteenths says its beat by its accents alone).
+	// Equal scores (a steady pulse) keep the newest onset.
 	constexpr double grid_sigma_beats = 0.1;
+	constexpr double unaccented = 0.5; // an onset's weight at strength 0; at full strength, three times that
 	const double newest = onsets_[onset_count_ - 1];
 	double anchor = newest, best_score = -1.0;
 	for (size_t c = onset_count_; c-- > 0 && onsets_[c] >= newest - 2.0 * period;) {
@@ -191,7 +227,8 @@ double IoiBeatTracker::beat_anchor(double period) const {
 		for (size_t i = 0; i + 1 < onset_count_; ++i) {
 			const double beats = (onsets_[i] - onsets_[c]) / period;
 			const double off_grid = (beats - std::round(beats)) / grid_sigma_beats;
-			score += std::min(onsets_[i + 1] - onsets_[i], period) * std::exp(-0.5 * off_grid * off_grid);
+			score += std::min(onsets_[i + 1] - onsets_[i], period) * (unaccented + strengths_[i]) *
+					 std::exp(-0.5 * off_grid * off_grid);
 		}
 		if (score > best_score * (1.0 + 1e-9) + 1e-12) {
 			best_score = score;
@@ -212,7 +249,9 @@ bool IoiBeatTracker::advance(double time, double half_frame) {
 	}
 	if (beat_due_now_) {
 		beat_due_now_ = false;
-		latest_beat_ = next_beat_;
+		latest_beat_ = latest_grid_ = next_beat_;
+		nearest_offset_ = 0.0;
+		early_offset_ = no_onset;
 		next_beat_ = latest_beat_ + period;
 		return true;
 	}
@@ -220,8 +259,7 @@ bool IoiBeatTracker::advance(double time, double half_frame) {
 		return false;
 	}
 	while (next_beat_ < time + half_frame) { // one flag even if a long frame skipped beats
-		latest_beat_ = next_beat_;
-		next_beat_ += period;
+		flag_beat(period);
 	}
 	return true;
 }

@@ -17,10 +17,15 @@
 // onsets on).
 //
 // Beats: once the tempo is confident enough, the beats are placed on the grid (one period apart)
-// through the recent onset on whose grid the onsets that begin the longer intervals fall (the beat
-// notes of swung or dotted rhythms, not their short off-beats). Beats are then predicted one
-// period apart and flagged on the frame nearest each. An onset within a quarter period of a beat
-// pulls that beat 80 % of the way to itself (phase correction); onsets between beats leave it.
+// through the recent onset on whose grid the onsets that begin the longer intervals, and the louder
+// ones, fall (the beat notes of swung or dotted rhythms, not their short off-beats; the accented
+// notes of an even run). Beats are then predicted one period apart and flagged on the frame nearest
+// each. The onset nearest a beat, within a quarter period, pulls that beat 80 % of the way to itself
+// (phase correction); onsets between beats leave it. Nearest, not first: the sixteenth before a run's
+// beat is a quarter period early too, so an onset before a beat moves it at once only when it is
+// within a tenth of a period (a player rushing), and otherwise when the beat comes, if no nearer
+// onset came. A tempo that jumps by more than 12 % (a run's first notes heard in threes, then in
+// fours) is a new reading, not a drift: the grid is placed again.
 // After 4 beat periods (at least 2 s) with no onset the beats stop, with the tempo kept and its
 // confidence 0, until playing resumes.
 //
@@ -30,6 +35,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <span>
 
 namespace cadenza::midi {
@@ -58,8 +64,9 @@ public:
 
 	explicit IoiBeatTracker(const IoiTempoConfig &config = {}) : config_(config) {}
 
-	// An onset (one per chord: callers merge near-simultaneous notes), times ascending.
-	void add_onset(double time);
+	// An onset (one per chord: callers merge near-simultaneous notes), times ascending, and its
+	// strength 0..1 (velocity / 127).
+	void add_onset(double time, float strength);
 	// Moves to the frame at `time`; true when a beat is flagged on it (the frame within
 	// `half_frame` of the beat, or the first frame after an anchoring onset).
 	bool advance(double time, double half_frame);
@@ -74,14 +81,23 @@ public:
 private:
 	// The onset the beats start from: the one whose grid best fits the longer intervals' onsets.
 	double beat_anchor(double period) const;
+	void forget(size_t oldest); // drops the oldest onsets
+	// Flags the coming beat: the grid's, moved towards its nearest onset so far.
+	void flag_beat(double period);
 
 	IoiTempoConfig config_;
 	std::array<double, max_onsets> onsets_{};
+	std::array<float, max_onsets> strengths_{};
 	size_t onset_count_ = 0;
 	TempoEstimate estimate_;
 	bool beating_ = false;
 	bool beat_due_now_ = false; // an anchoring onset: flag the beat on the next frame
 	double latest_beat_ = 0.0, next_beat_ = 0.0;
+	double tracked_bpm_ = 0.0; // the tempo at the latest onset
+	// Phase correction: where the grid had the latest beat, and how far from it its nearest onset was;
+	// how far from the coming beat its nearest onset so far is (no_onset: none yet).
+	static constexpr double no_onset = std::numeric_limits<double>::infinity();
+	double latest_grid_ = 0.0, nearest_offset_ = no_onset, early_offset_ = no_onset;
 	double last_onset_ = 0.0;
 };
 

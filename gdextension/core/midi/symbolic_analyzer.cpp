@@ -98,7 +98,7 @@ void SymbolicAnalyzer::note_onset(double time, float strength) {
 	}
 	onsets_[(onset_start_ + onset_count_) % onset_history] = {time, strength};
 	++onset_count_;
-	beat_tracker_.add_onset(time);
+	beat_tracker_.add_onset(time, strength);
 }
 
 float SymbolicAnalyzer::accent_near(double beat_time) const {

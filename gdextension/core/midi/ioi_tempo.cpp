@@ -198,6 +198,12 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 	}
 }
 
+void IoiBeatTracker::chord_tone(float strength) {
+	if (onset_count_ > 0) {
+		strengths_[onset_count_ - 1] = std::max(strengths_[onset_count_ - 1], std::clamp(strength, 0.0f, 1.0f));
+	}
+}
+
 void IoiBeatTracker::flag_beat(double period) {
 	latest_grid_ = latest_beat_ + period;
 	nearest_offset_ = early_offset_;

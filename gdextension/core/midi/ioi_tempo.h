@@ -67,6 +67,8 @@ public:
 	// An onset (one per chord: callers merge near-simultaneous notes), times ascending, and its
 	// strength 0..1 (velocity / 127).
 	void add_onset(double time, float strength);
+	// Another tone of the latest onset's chord: the onset is as strong as its strongest tone.
+	void chord_tone(float strength);
 	// Moves to the frame at `time`; true when a beat is flagged on it (the frame within
 	// `half_frame` of the beat, or the first frame after an anchoring onset).
 	bool advance(double time, double half_frame);

@@ -89,6 +89,7 @@ void SymbolicAnalyzer::note_onset(double time, float strength) {
 		Onset &latest = onsets_[(onset_start_ + onset_count_ - 1) % onset_history];
 		if (time - latest.time <= config_.chord_seconds) {
 			latest.strength = std::max(latest.strength, strength);
+			beat_tracker_.chord_tone(strength);
 			return;
 		}
 	}

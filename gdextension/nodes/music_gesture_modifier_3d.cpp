@@ -159,6 +159,10 @@ void MusicGestureModifier3D::load_model() {
 		}
 		return;
 	}
+	if (writing_movie()) {
+		stepper_.set_model(std::move(model)); // in step, as a bake: no prediction comes late
+		return;
+	}
 	stepper_.set_model(std::make_unique<model::ModelWorker>(std::move(model)));
 }
 
@@ -478,6 +482,9 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
 			analysis_ = StreamAnalysis::shared(
 					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
+			if (writing_movie()) {
+				analysis_->wait(); // every frame there before the first is drawn
+			}
 		}
 		// What the listener hears now: the last mix, plus the time since, minus the output latency.
 		const double heard = player.position + past_last_mix();

@@ -9,7 +9,9 @@
 // With midi_input, notes played live on a MIDI instrument
 // (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
 // (models/FORMAT.md) runs on a worker thread shared by every modifier that uses the same model, in
-// one batched run (ModelWorker), and joins the mix. The stepping itself, the same as a bake's and
+// one batched run (ModelWorker), and joins the mix. Under the movie writer (`--write-movie`) the
+// stream's analysis is waited for and the model runs in step, so a render does not depend on how
+// the threads kept up and is the same every time. The stepping itself, the same as a bake's and
 // the command line's, is core/performance/performance_stepper.h.
 #pragma once
 

@@ -80,8 +80,10 @@ public:
 	void set_model(std::unique_ptr<model::GestureModel> model);
 	void set_model(std::unique_ptr<model::ModelWorker> model);
 	bool has_model() const { return in_step_ || worker_; }
-	// The node's model file as its worker loaded it, for a bake of the same model; null without one.
-	const std::string *model_bytes() const { return worker_ ? &worker_->bytes() : nullptr; }
+	// The node's model file as it was loaded, for a bake of the same model; null without one.
+	const std::string *model_bytes() const {
+		return worker_ ? &worker_->bytes() : in_step_ ? &in_step_->bytes() : nullptr;
+	}
 	// Why the model failed (it then predicts its rest pose); empty, and nothing allocated, while it
 	// works.
 	std::string model_failure() const;

@@ -34,7 +34,7 @@ public:
 	static std::shared_ptr<StreamAnalysis> shared(
 			const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate);
 
-	// Blocks until every frame is made (for baking).
+	// Blocks until every frame is made (for baking, and for a movie's frames).
 	void wait();
 
 	GDExtensionObjectPtr stream() const { return stream_.ptr(); }

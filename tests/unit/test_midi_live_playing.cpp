@@ -224,34 +224,50 @@ TEST_CASE("swung eighths at 120 BPM: the tempo is the beat's, and the beats fall
 // The run starts on the beat's last sixteenth, so a tracker that ignores loudness starts its beats
 // from the note it happens to be on. (Whether even notes are triplets or eighths, nothing says.)
 TEST_CASE("running sixteenths at 132 BPM, accented on the beat: the beat's tempo, and a beat on every accent") {
-	for (const bool chord : {false, true}) {
-		CAPTURE(chord); // the accent a chord whose first tone is soft: the onset is as strong as its loudest
+	enum class Accent { plain, chord, late };
+	for (const Accent accent : {Accent::plain, Accent::chord, Accent::late}) {
+		// A chord whose first tone is soft: the onset is as strong as its loudest. Late: leaned on, 12 ms
+		// after its place, so the sixteenth before it begins the longer interval.
+		const char *name = accent == Accent::plain	 ? ""
+						   : accent == Accent::chord ? ", accents as chords"
+													 : ", accents late";
+		CAPTURE(name);
 		const std::vector<double> played = steady(4 * 132.0, 97);
 		std::vector<Event> events;
 		std::vector<double> beats;
 		for (size_t i = 0; i < played.size(); ++i) {
 			const bool on_the_beat = i % 4 == 1;
 			const int note = 60 + static_cast<int>(i % 7);
-			beats.insert(beats.end(), on_the_beat, played[i]);
-			if (on_the_beat && chord) {
-				events.push_back(Event::note_on(played[i], 0, note - 12, 40));
-				events.push_back(Event::note_off(played[i] + 0.05, 0, note - 12));
+			const double at = played[i] + (on_the_beat && accent == Accent::late ? 0.012 : 0.0);
+			beats.insert(beats.end(), on_the_beat, at);
+			if (on_the_beat && accent == Accent::chord) {
+				events.push_back(Event::note_on(at - 0.004, 0, note - 12, 40));
+				events.push_back(Event::note_off(at + 0.05, 0, note - 12));
 			}
-			events.push_back(Event::note_on(played[i] + (chord ? 0.004 : 0.0), 0, note, on_the_beat ? 110 : 70));
-			events.push_back(Event::note_off(played[i] + 0.05, 0, note));
+			events.push_back(Event::note_on(at, 0, note, on_the_beat ? 110 : 70));
+			events.push_back(Event::note_off(at + 0.05, 0, note));
 		}
 		std::stable_sort(events.begin(), events.end(), [](const Event &a, const Event &b) { return a.time < b.time; });
 		const double eighth_beat = beats[8];
 		const LiveRun run = play_live(events, played.back() + 0.5);
 		const double error = worst_tempo_error(run, eighth_beat, played.back(), [&](double) { return 132.0; });
 		const BeatFit fit = beats_against(run, beats, eighth_beat, played.back());
+		// Each beat's accent is the accented note's, seen within the 50 ms it may come after the beat.
+		float weakest_accent = 1.0f;
+		for (size_t k = 0; k + 5 < run.frames.size(); ++k) {
+			if (run.frames[k][Channel::Beat] == 1.0f && run.frames[k].time >= eighth_beat &&
+					run.frames[k].time < played.back()) {
+				weakest_accent = std::min(weakest_accent, run.frames[k + 5][Channel::BeatAccent]);
+			}
+		}
 		std::printf("live MIDI, sixteenths at 132 BPM%s: worst tempo error %.2f %% after 8 beats, beats %d, worst "
-					"beat %.1f ms from a played beat\n",
-				chord ? ", accents as chords" : "", error * 100.0, fit.beats, fit.worst_seconds * 1e3);
+					"beat %.1f ms from a played beat, weakest beat accent %.2f\n",
+				name, error * 100.0, fit.beats, fit.worst_seconds * 1e3, weakest_accent);
 		CHECK(error <= 0.03);
 		CHECK(fit.beats >= 14); // one per played beat, 15 of them
 		CHECK(fit.beats <= 16);
 		CHECK(fit.worst_seconds <= 0.04);
+		CHECK(weakest_accent == doctest::Approx(110.0 / 127.0));
 	}
 }
 

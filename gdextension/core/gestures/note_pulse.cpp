@@ -37,8 +37,8 @@ double NotePulse::next_stroke_seconds(double spacing) {
 	// How far each guess of this spacing was off: by tempo, and by the rhythm repeating after
 	// `period` strokes (the spacing `period` strokes back).
 	misses_[0] += 0.3 * (std::abs(spacing - tempo_guess_) - misses_[0]);
-	for (size_t period = 2; period <= rhythm_strokes; ++period) {
-		misses_[period - 1] += 0.3 * (std::abs(spacing - spacings_[period - 2]) - misses_[period - 1]);
+	for (size_t period = 1; period <= rhythm_strokes; ++period) {
+		misses_[period] += 0.3 * (std::abs(spacing - spacings_[period - 1]) - misses_[period]);
 	}
 	std::copy_backward(spacings_.begin(), spacings_.end() - 1, spacings_.end());
 	spacings_[0] = spacing;
@@ -47,10 +47,10 @@ double NotePulse::next_stroke_seconds(double spacing) {
 	// got faster: the next stroke is as short at once.
 	tempo_guess_ = spacing < stroke_seconds_ - frame_jitter_seconds ? spacing : stroke_seconds_;
 	// A rhythm of long and short gaps (dotted notes, 3+3+2) repeats: the period whose guesses have been
-	// far better than the tempo's sets the stroke.
+	// far better than the tempo's sets the stroke, to the spacing that period back from the next.
 	const auto best = std::min_element(misses_.begin() + 1, misses_.end());
-	return rhythm_trust * *best + frame_jitter_seconds < misses_[0] ? spacings_[best - misses_.begin() - 1]
-																	: tempo_guess_;
+	const auto period = static_cast<size_t>(best - misses_.begin());
+	return rhythm_trust * *best + frame_jitter_seconds < misses_[0] ? spacings_[period - 1] : tempo_guess_;
 }
 
 void NotePulse::step(const MusicState &music, const PulseParameters &parameters, double dt, BodyOffsets &out) {

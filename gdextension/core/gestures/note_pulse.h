@@ -44,9 +44,9 @@ public:
 	static constexpr double even_run_ratio = 1.8;
 	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
 	static constexpr double frame_jitter_seconds = 0.04;
-	// A repeating rhythm is looked for over this many strokes; its period sets the stroke's length once
+	// A rhythm repeating every 1 to this many strokes is looked for; its period sets the stroke's length once
 	// its guesses have been off less than 1 / `rhythm_trust` of the tempo's, less a display frame's jitter.
-	static constexpr size_t rhythm_strokes = 8;
+	static constexpr size_t rhythm_strokes = 7;
 	static constexpr double rhythm_trust = 3.0;
 
 private:
@@ -68,8 +68,8 @@ private:
 	double stroke_seconds_ = 0.5;									   // the notes' recent spacing, smoothed
 	// The spacings of the latest strokes, latest first; the guess of the next by tempo; how far that guess
 	// (first) and each period's have been off of late (smoothed).
-	std::array<double, rhythm_strokes> spacings_{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
-	std::array<double, rhythm_strokes> misses_{};
+	std::array<double, rhythm_strokes> spacings_{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+	std::array<double, rhythm_strokes + 1> misses_{};
 	double tempo_guess_ = 0.5;
 	// The stroke under way: from `from_` at the latest turn to rest at `to_`, `duration_` long.
 	State from_;

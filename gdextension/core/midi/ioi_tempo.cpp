@@ -153,7 +153,8 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 		return;
 	}
 	const double period = 60.0 / estimate_.bpm;
-	if (beating_ && std::fabs(estimate_.bpm / tracked_bpm_ - 1.0) > tempo_jump) {
+	const bool new_reading = beating_ && std::fabs(estimate_.bpm / tracked_bpm_ - 1.0) > tempo_jump;
+	if (new_reading) {
 		// A new reading of the tempo (a run's first notes grouped in threes, then in fours), not a
 		// drift: its grid starts again from the onset that fits it best.
 		beating_ = beat_due_now_ = false;
@@ -165,13 +166,17 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 			const double anchor = beat_anchor(period);
 			const double beats_since = std::round((time - anchor) / period);
 			early_offset_ = no_onset;
-			if (std::fabs(time - (anchor + beats_since * period)) <= rush_window * period) {
+			early_pending_ = false;
+			nearest_offset_ = 0.0; // the grid's latest beat needs no correction
+			if (std::fabs(time - (anchor + beats_since * period)) > rush_window * period) {
+				latest_beat_ = latest_grid_ = anchor + std::floor((time - anchor) / period) * period;
+				next_beat_ = latest_beat_ + period;
+			} else if (new_reading && time - latest_beat_ < 0.5 * period) {
+				latest_beat_ = latest_grid_ = time; // on the beat, but one was flagged just now
+				next_beat_ = latest_beat_ + period;
+			} else {
 				beat_due_now_ = true; // this onset is on the beat
 				next_beat_ = time;
-			} else {
-				latest_beat_ = latest_grid_ = anchor + std::floor((time - anchor) / period) * period;
-				nearest_offset_ = 0.0; // a beat of the grid before the beats start: nothing to correct
-				next_beat_ = latest_beat_ + period;
 			}
 		}
 		return;
@@ -179,23 +184,17 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 	if (beat_due_now_) {
 		return; // anchored on an onset this very frame
 	}
-	// The onset nearest a beat, within a quarter period, is its note and corrects it. Near the coming beat,
-	// one soon before it (a player rushing) or on its frame moves it at once; one further before it
-	// waits for the beat, since a nearer one may yet come (the sixteenth before the beat of a run).
+	// The onset nearest a beat, within a quarter period, is its note and corrects it.
 	const double tolerance = 0.25 * period;
 	const double from_next = time - (latest_beat_ + period), from_latest = time - latest_grid_;
 	if (std::fabs(from_next) <= tolerance) {
-		if (std::fabs(from_next) < std::fabs(early_offset_)) {
-			early_offset_ = from_next;
-			if (from_next >= -rush_window * period) {
-				next_beat_ = latest_beat_ + period + phase_gain * from_next;
-			}
-		}
+		early_offset_ = std::fabs(from_next) < std::fabs(early_offset_) ? from_next : early_offset_;
 	} else if (std::fabs(from_latest) <= tolerance && std::fabs(from_latest) < std::fabs(nearest_offset_)) {
-		nearest_offset_ = from_latest; // a late beat note, nearer than any before the beat
+		nearest_offset_ = from_latest; // after the beat, and nearer it than any onset before it
+		early_pending_ = false;
 		latest_beat_ = latest_grid_ + phase_gain * from_latest;
-		next_beat_ = latest_beat_ + period;
 	}
+	next_beat_ = latest_beat_ + period + (taken_at_once(early_offset_, period) ? phase_gain * early_offset_ : 0.0);
 }
 
 void IoiBeatTracker::chord_tone(float strength) {
@@ -204,10 +203,16 @@ void IoiBeatTracker::chord_tone(float strength) {
 	}
 }
 
+bool IoiBeatTracker::taken_at_once(double offset, double period) {
+	return std::isfinite(offset) && offset >= -rush_window * period;
+}
+
 void IoiBeatTracker::flag_beat(double period) {
 	latest_grid_ = latest_beat_ + period;
 	nearest_offset_ = early_offset_;
-	latest_beat_ = latest_grid_ + (std::isfinite(early_offset_) ? phase_gain * early_offset_ : 0.0);
+	const bool at_once = taken_at_once(early_offset_, period);
+	latest_beat_ = latest_grid_ + (at_once ? phase_gain * early_offset_ : 0.0);
+	early_pending_ = std::isfinite(early_offset_) && !at_once;
 	early_offset_ = no_onset;
 	next_beat_ = latest_beat_ + period;
 }
@@ -256,10 +261,14 @@ bool IoiBeatTracker::advance(double time, double half_frame) {
 	if (beat_due_now_) {
 		beat_due_now_ = false;
 		latest_beat_ = latest_grid_ = next_beat_;
-		nearest_offset_ = 0.0;
-		early_offset_ = no_onset;
 		next_beat_ = latest_beat_ + period;
 		return true;
+	}
+	if (early_pending_ && time >= latest_grid_ - nearest_offset_) {
+		// No onset came after the beat as near as the one well before it: that one was its note.
+		early_pending_ = false;
+		latest_beat_ = latest_grid_ + phase_gain * nearest_offset_;
+		next_beat_ = latest_beat_ + period + (taken_at_once(early_offset_, period) ? phase_gain * early_offset_ : 0.0);
 	}
 	if (next_beat_ >= time + half_frame) {
 		return false;

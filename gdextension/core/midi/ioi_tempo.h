@@ -84,8 +84,10 @@ private:
 	// The onset the beats start from: the one whose grid best fits the longer intervals' onsets.
 	double beat_anchor(double period) const;
 	void forget(size_t oldest); // drops the oldest onsets
-	// Flags the coming beat: the grid's, moved towards its nearest onset so far.
+	// Flags the coming beat: the grid's, moved towards its nearest onset so far if that was soon before it.
 	void flag_beat(double period);
+	// Whether an onset `offset` s from a beat moves it at once: from a tenth of a period before it on.
+	static bool taken_at_once(double offset, double period);
 
 	IoiTempoConfig config_;
 	std::array<double, max_onsets> onsets_{};
@@ -96,10 +98,12 @@ private:
 	bool beat_due_now_ = false; // an anchoring onset: flag the beat on the next frame
 	double latest_beat_ = 0.0, next_beat_ = 0.0;
 	double tracked_bpm_ = 0.0; // the tempo at the latest onset
-	// Phase correction: where the grid had the latest beat, and how far from it its nearest onset was;
-	// how far from the coming beat its nearest onset so far is (no_onset: none yet).
+	// Phase correction: where the grid had the latest beat, and how far from it its nearest onset was
+	// (early_pending_: one well before it, applied once no nearer one can come); how far from the coming
+	// beat its nearest onset so far is (no_onset: none yet).
 	static constexpr double no_onset = std::numeric_limits<double>::infinity();
 	double latest_grid_ = 0.0, nearest_offset_ = no_onset, early_offset_ = no_onset;
+	bool early_pending_ = false;
 	double last_onset_ = 0.0;
 };
 

@@ -168,15 +168,15 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 			early_offset_ = no_onset;
 			early_pending_ = false;
 			nearest_offset_ = 0.0; // the grid's latest beat needs no correction
-			if (std::fabs(time - (anchor + beats_since * period)) > rush_window * period) {
-				latest_beat_ = latest_grid_ = anchor + std::floor((time - anchor) / period) * period;
-				next_beat_ = latest_beat_ + period;
-			} else if (new_reading && time - latest_beat_ < 0.5 * period) {
-				latest_beat_ = latest_grid_ = time; // on the beat, but one was flagged just now
-				next_beat_ = latest_beat_ + period;
-			} else {
-				beat_due_now_ = true; // this onset is on the beat
+			const bool on_the_beat = std::fabs(time - (anchor + beats_since * period)) <= rush_window * period;
+			if (on_the_beat && !(new_reading && time - latest_beat_ < 0.5 * period)) {
+				beat_due_now_ = true; // flagged on the next frame
 				next_beat_ = time;
+			} else {
+				// The grid's latest beat: before this onset, or this onset when a beat was flagged just now.
+				latest_beat_ = latest_grid_ =
+						on_the_beat ? time : anchor + std::floor((time - anchor) / period) * period;
+				next_beat_ = latest_beat_ + period;
 			}
 		}
 		return;
@@ -194,7 +194,7 @@ void IoiBeatTracker::add_onset(double time, float strength) {
 		early_pending_ = false;
 		latest_beat_ = latest_grid_ + phase_gain * from_latest;
 	}
-	next_beat_ = latest_beat_ + period + (taken_at_once(early_offset_, period) ? phase_gain * early_offset_ : 0.0);
+	next_beat_ = coming_beat(period);
 }
 
 void IoiBeatTracker::chord_tone(float strength) {
@@ -207,6 +207,10 @@ bool IoiBeatTracker::taken_at_once(double offset, double period) {
 	return std::isfinite(offset) && offset >= -rush_window * period;
 }
 
+double IoiBeatTracker::coming_beat(double period) const {
+	return latest_beat_ + period + (taken_at_once(early_offset_, period) ? phase_gain * early_offset_ : 0.0);
+}
+
 void IoiBeatTracker::flag_beat(double period) {
 	latest_grid_ = latest_beat_ + period;
 	nearest_offset_ = early_offset_;
@@ -214,7 +218,7 @@ void IoiBeatTracker::flag_beat(double period) {
 	latest_beat_ = latest_grid_ + (at_once ? phase_gain * early_offset_ : 0.0);
 	early_pending_ = std::isfinite(early_offset_) && !at_once;
 	early_offset_ = no_onset;
-	next_beat_ = latest_beat_ + period;
+	next_beat_ = coming_beat(period);
 }
 
 void IoiBeatTracker::forget(size_t oldest) {
@@ -268,7 +272,7 @@ bool IoiBeatTracker::advance(double time, double half_frame) {
 		// No onset came after the beat as near as the one well before it: that one was its note.
 		early_pending_ = false;
 		latest_beat_ = latest_grid_ + phase_gain * nearest_offset_;
-		next_beat_ = latest_beat_ + period + (taken_at_once(early_offset_, period) ? phase_gain * early_offset_ : 0.0);
+		next_beat_ = coming_beat(period);
 	}
 	if (next_beat_ >= time + half_frame) {
 		return false;

@@ -88,6 +88,8 @@ private:
 	void flag_beat(double period);
 	// Whether an onset `offset` s from a beat moves it at once: from a tenth of a period before it on.
 	static bool taken_at_once(double offset, double period);
+	// When the coming beat is due: a period after the latest, moved by an onset taken at once.
+	double coming_beat(double period) const;
 
 	IoiTempoConfig config_;
 	std::array<double, max_onsets> onsets_{};

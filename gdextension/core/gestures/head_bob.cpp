@@ -40,7 +40,14 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	up *= squeeze;
 	double u = clock.phase() + rate * parameters.lead_seconds + down;
 	u -= std::floor(u);
-	const double shape = u < down ? ease(u / down) : u < down + up ? 1.0 - ease((u - down) / up) : 0.0;
+	if (u < nod_position_) { // a new nod begins
+		nodding_ = !music.resting();
+	}
+	nod_position_ = u;
+	const double shape = !nodding_		 ? 0.0
+						 : u < down		 ? ease(u / down)
+						 : u < down + up ? 1.0 - ease((u - down) / up)
+										 : 0.0;
 	const auto nod = static_cast<float>(depth * shape);
 	out[Joint::Head] += pitch_forward(head_share * nod);
 	out[Joint::Neck] += pitch_forward((1.0f - head_share) * nod);

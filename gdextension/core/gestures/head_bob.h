@@ -1,6 +1,7 @@
 // Head bob: a nod into every beat. The head reaches the bottom of the nod, and stops there,
 // `lead_seconds` before the beat, as a player's does, rather than reacting after it; depth follows
-// the beat's accent and the level.
+// the beat's accent and the level. No nod begins once the music rests (MusicState::resting): the
+// nod under way ends and the head stays still, rather than nodding on to a beat nobody plays.
 #pragma once
 
 #include "core/gestures/body_offsets.h"
@@ -18,8 +19,10 @@ public:
 
 private:
 	DampedSpring depth_{0.5};
-	DampedSpring tempo_{1.0}; // beats per second, smoothed
-	double accent_ = 0.0;	  // of the latest beat, held until the next
+	DampedSpring tempo_{1.0};	// beats per second, smoothed
+	double accent_ = 0.0;		// of the latest beat, held until the next
+	double nod_position_ = 0.0; // through the current nod and the rest after it, 0 to 1
+	bool nodding_ = false;		// whether the current nod began while the music played
 };
 
 } // namespace cadenza::gestures

@@ -37,6 +37,8 @@ void MusicState::update(const features::Frame &frame, const DynamicsParameters &
 	clock_.update(dt, tempo, beat_seconds_ago);
 	instant_level_ = loudness_level(frame_[Channel::Envelope], dynamics);
 	level_.step(instant_level_, dt);
+	quiet_seconds_ = loudness_level(frame_[Channel::Rms], dynamics) > 0.0 ? 0.0 : quiet_seconds_ + dt;
+	resting_ = quiet_seconds_ > (clock_.rate() > 0.0 ? 2.0 / clock_.rate() : 1.0);
 	if (instant_level_ > 0.0) {
 		silent_seconds_ = 0.0;
 		played_ = true;

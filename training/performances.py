@@ -14,7 +14,8 @@ The set spans what the motion must follow: slow and fast, legato and staccato, s
 - nocturne: a cantabile melody over broken-chord triplets at 60 BPM, strong rubato;
 - waltz: 3/4 at 168 BPM (a bar a second), accented downbeats, an accelerando and a rallentando;
 - etude: running sixteenths at 132 BPM, accents every beat, terraced dynamics;
-- march: dotted rhythms and staccato chords at 112 BPM, sforzandi;
+- march: at 112 BPM, a strain of dotted rhythms and staccato chords, a trio of oom-pah quarters
+  and a break strain of running eighths, sforzandi;
 - ballad: a syncopated melody at 84 BPM, off-beat accents and pauses between phrases.
 Träumerei, the demo's own recording-like MIDI file, completes the evaluation set
 (training.coupling_table).
@@ -129,19 +130,40 @@ def etude():
 
 
 def march():
+    """A march in its form: the march strain's dotted rhythm, a trio of oom-pah quarters under a
+    held tune, and a break strain of running eighths, eight bars each: the trio piano and the break
+    strain forte, as marches mark them, each strain with its own crescendo and diminuendo."""
     notes = []
     roots = [48, 53, 55, 48, 48, 57, 55, 48] * 3
+    trio_tune = [72, 74, 76, 74, 72, 71, 72, 72]
+    run = [0, 4, 7, 4, 12, 7, 4, 7]
     for bar, root in enumerate(roots):
         b = bar * 4.0
-        for beat, length in ((0, 0.75), (0.75, 0.25), (1, 0.5), (2, 0.75), (2.75, 0.25), (3, 0.5)):
-            strong = beat in (0, 2)
-            for interval in (12, 16, 19):
-                notes.append(Note(b + beat, length * 0.5, root + interval, 0.55, 0.5 if strong else 0.0))
-            if strong:
+        strain = bar // 8
+        if strain == 0:
+            for beat, length in ((0, 0.75), (0.75, 0.25), (1, 0.5), (2, 0.75), (2.75, 0.25), (3, 0.5)):
+                strong = beat in (0, 2)
+                for interval in (12, 16, 19):
+                    notes.append(Note(b + beat, length * 0.5, root + interval, 0.55, 0.5 if strong else 0.0))
+                if strong:
+                    notes.append(Note(b + beat, 0.9, root, 0.6, 0.4))
+        elif strain == 1:
+            for beat in range(4):
+                if beat % 2 == 0:
+                    notes.append(Note(b + beat, 0.9, root - (7 if beat == 2 else 0), 0.6, 0.3))
+                else:
+                    notes.extend(chords([root + 12], b + beat, 0.45, (4, 7), 0.4))
+            notes.append(Note(b, 1.9, trio_tune[bar % 8], 0.8, 0.2))
+            notes.append(Note(b + 2, 1.9, trio_tune[bar % 8] + 2, 0.75))
+        else:
+            for k in range(8):
+                notes.append(Note(b + k / 2, 0.4, root + 12 + run[k], 0.6, 0.4 if k % 4 == 0 else 0.0))
+            for beat in (0, 2):
                 notes.append(Note(b + beat, 0.9, root, 0.6, 0.4))
         if bar % 4 == 3:  # a sforzando chord closing each phrase
             notes.extend(chords([root + 12], b + 3.5, 0.5, (0, 4, 7, 12), 0.8, 1.0))
-    return Piece("march", notes, lambda b: rubato(b, 16, 112, 0.03, 0.25), lambda b: phrase_arch(b, 32, 0.45, 1.0), 4)
+    strains = lambda b: [0.9, 0.55, 1.0][min(2, int(b // 32))] * phrase_arch(b, 32, 0.45, 1.0)
+    return Piece("march", notes, lambda b: rubato(b, 16, 112, 0.03, 0.25), strains, 4)
 
 
 def ballad():

@@ -82,6 +82,9 @@ def test_speed_that_follows_the_note_density_and_loudness_correlates_with_both()
     positions[:, 4:6, 2] = rest[4:6, 2] + amplitude[:, None] * np.cos(2 * np.pi * t * 2)[:, None]
     result = coupling(positions, FPS, onsets, velocities)
     assert result["r_speed_density"] > 0.8 and result["r_speed_velocity"] > 0.8, result
+    assert result["r_density_velocity"] > 0.8, result  # louder where busier, in this music
+    softer_when_busier = coupling(positions, FPS, onsets, 1.0 - velocities)
+    assert softer_when_busier["r_density_velocity"] < -0.8, softer_when_busier
     steady = coupling(nodding(t), FPS, onsets, velocities)
     assert abs(steady["r_speed_density"]) < 0.3, steady
 

@@ -30,7 +30,7 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
 - r(speed, density), r(speed, velocity): Pearson correlation over whole 1 s windows of the mean
   joint speed with the number of merged onsets and with the mean velocity of those onsets (0 in a
   window without one: silence is no velocity). r(density, velocity), the music's own correlation of
-  the two over the windows that hold a note, says how far one of those can stand in for the other.
+  the two over the same windows, says how far one of those can stand in for the other.
 - frozen: the share of whole 2 s windows of the performance (those that start before its last
   onset: the silence after the last note rings out is rest, not a freeze) whose mean speed is
   under 0.1 x the median frame speed.
@@ -133,10 +133,9 @@ def coupling(positions, fps, onset_times, onset_velocities):
     window_speed = window_means(speed, window)
     result["r_speed_density"] = pearson(window_speed, density)
     result["r_speed_velocity"] = pearson(window_speed, mean_velocity)
-    # The music's own, over the windows that hold a note (a silent window's 0 would count for both):
-    # where note rate and loudness go together, either correlation helps the other.
-    sounding = density > 0
-    result["r_density_velocity"] = pearson(density[sounding], mean_velocity[sounding])
+    # The music's own, over the same windows: where note rate and loudness go together (a silent
+    # window is 0 for both), either correlation helps the other.
+    result["r_density_velocity"] = pearson(density, mean_velocity)
 
     frozen_windows = window_means(speed, int(round(FROZEN_WINDOW * fps)))
     frozen_windows = frozen_windows[: max(1, int(np.ceil(times[-1] / FROZEN_WINDOW)))]

@@ -12,6 +12,8 @@ through InputEventMIDI at its own times (tools/node_motion.gd, training.coupling
 the shipped model and without it, measured against the notes of the MIDI file. Work files go to
 --work (default build/coupling). Prints the markdown table and writes it to --out when given. A row
 whose figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
+Each row also gives the music's own r(density, velocity): where it is high, a motion that follows
+only one of note rate and loudness meets both correlations.
 A second table gives the procedural gestures' size on each piece from audio and from MIDI
 (`cadenza-cli gestures --no-model`, the same engine at 100 frames/s; MIDI with --beats-from-onsets, as the node
 takes it): the 5-95 % range in degrees of the head's nod (Head and Neck pitch), the torso's pitch

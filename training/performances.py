@@ -156,7 +156,7 @@ def march():
             notes.append(Note(b, 1.9, trio_tune[bar % 8], 0.8, 0.2))
             notes.append(Note(b + 2, 1.9, trio_tune[bar % 8] + 2, 0.75))
         else:
-            for k in range(8):
+            for k in range(7 if bar % 4 == 3 else 8):  # the phrase's sforzando takes the last eighth
                 notes.append(Note(b + k / 2, 0.4, root + 12 + run[k], 0.6, 0.4 if k % 4 == 0 else 0.0))
             for beat in (0, 2):
                 notes.append(Note(b + beat, 0.9, root, 0.6, 0.4))

@@ -86,7 +86,7 @@
 			How far ahead of the beat the nod reaches its lowest point, where it stops: players anticipate the beat rather than react to it.
 		</member>
 		<member name="head_bob_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The head bob's share of the mix. The head nods into every beat while the music plays; once the sound has rested for two beats, no nod begins until it plays again.
+			The head bob's share of the mix. The head nods into every beat while the music plays; once the sound has rested for two and a half beats, no nod begins until it plays again.
 		</member>
 		<member name="lift_hold_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.4">
 			How long a loud note must ring, with no new onset, before the body lifts.
@@ -191,7 +191,7 @@
 			The share of the sway that turns the torso rather than tilting it sideways.
 		</member>
 		<member name="sway_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The torso sway's share of the mix. Once the sound has rested for two beats the sway stops at its next turn and settles to the middle; it rocks on from a beat when the music comes back.
+			The torso sway's share of the mix. Once the sound has rested for two and a half beats the sway stops at its next turn and settles to the middle; when the music comes back it rocks on from there as the beat clock reaches the same turn of the bar.
 		</member>
 	</members>
 </class>

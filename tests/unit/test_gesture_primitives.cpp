@@ -231,59 +231,77 @@ TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat")
 }
 
 // When the music stops, the body stops keeping time: no nod begins once the sound has rested for
-// more than MusicState's rest, and the sway stops at its next turn and settles, rather than both
-// going on, ever smaller, to beats nobody plays (the old nod still moved 3 s into the silence). Both
-// start again with the music. The clicks themselves rest most of every beat, and that must not count.
+// MusicState's rest, and the sway stops at its next turn and settles, rather than both going on,
+// ever smaller, to beats nobody plays (the old nod still moved 3 s into the silence). Both start
+// again with the music, the sway on the side of the bar it would have been on had the music not
+// stopped: rests of an even and an odd number of beats. The clicks themselves leave most of every
+// beat quiet, and that must not count as a rest.
 TEST_CASE("when the music rests the nod and the sway stop keeping time, and start again with it") {
-	constexpr double bpm = 120.0, played = 8.0, rest = 4.0;
-	std::vector<float> audio = test::click_track(bpm, played);
-	audio.resize(audio.size() + static_cast<size_t>(rest * test::test_sample_rate), 0.0f);
-	audio = join(audio, test::click_track(bpm, 8.0));
-	const auto frames = test::analyse(audio);
-	const auto nods = run<gestures::HeadBob>(frames, gestures::HeadBobParameters{});
-	const auto sways = run<gestures::TorsoSway>(frames, gestures::SwayParameters{});
-	auto head = [&](size_t k) { return nods[k][Joint::Head].x; };
-	auto tilt = [&](size_t k) { return sways[k][Joint::Spine].z; };
-	auto nod_peaks = [&](double from, double to) {
-		int peaks = 0;
-		for (size_t k = 1; k + 1 < frames.size(); ++k) {
-			const double t = frames[k].time;
-			peaks += t >= from && t < to && head(k) > 0.005f && head(k) >= head(k - 1) && head(k) > head(k + 1);
+	constexpr double bpm = 120.0, played = 8.0, beat = 60.0 / bpm;
+	const auto throughout = test::analyse(test::click_track(bpm, played + 6.0 + 8.0));
+	const auto unbroken = run<gestures::TorsoSway>(throughout, gestures::SwayParameters{});
+	for (const double rest : {4.0, 4.5}) {
+		CAPTURE(rest);
+		std::vector<float> audio = test::click_track(bpm, played);
+		audio.resize(audio.size() + static_cast<size_t>(rest * test::test_sample_rate), 0.0f);
+		audio = join(audio, test::click_track(bpm, 8.0));
+		const auto frames = test::analyse(audio);
+		const auto nods = run<gestures::HeadBob>(frames, gestures::HeadBobParameters{});
+		const auto sways = run<gestures::TorsoSway>(frames, gestures::SwayParameters{});
+		auto head = [&](size_t k) { return nods[k][Joint::Head].x; };
+		auto tilt = [&](size_t k) { return sways[k][Joint::Spine].z; };
+		auto nod_peaks = [&](double from, double to) {
+			int peaks = 0;
+			for (size_t k = 1; k + 1 < frames.size(); ++k) {
+				const double t = frames[k].time;
+				peaks += t >= from && t < to && head(k) > 0.005f && head(k) >= head(k - 1) && head(k) > head(k + 1);
+			}
+			return peaks;
+		};
+		// A nod a beat while the clicks play (4 to 8 s: 8 beats), none in the silence once the rest
+		// is heard (2.5 beats after the last click) and the nod under way has ended, and a nod a beat
+		// again from the second beat after the clicks come back.
+		CHECK(nod_peaks(4.0, played) >= 7);
+		double moving = 0.0;
+		for (size_t k = 0; k < frames.size(); ++k) {
+			if (frames[k].time >= played + 3.5 * beat && frames[k].time < played + rest) {
+				moving = std::max(moving, static_cast<double>(std::abs(head(k))));
+			}
 		}
-		return peaks;
-	};
-	// A nod a beat while the clicks play (4 to 8 s: 8 beats), none in the silence once the rest is
-	// heard (two beats after the last click) and the nod under way has ended, and a nod a beat again
-	// from the second beat after the clicks come back.
-	const double beat = 60.0 / bpm;
-	CHECK(nod_peaks(4.0, played) >= 7);
-	double still_from = played + 2.5 * beat, moving = 0.0;
-	for (size_t k = 0; k < frames.size(); ++k) {
-		if (frames[k].time >= still_from && frames[k].time < played + rest) {
-			moving = std::max(moving, static_cast<double>(std::abs(head(k))));
+		CHECK(moving == 0.0);
+		const double back = played + rest;
+		CHECK(nod_peaks(back + 2.0 * beat, back + 6.0) >= 7);
+		// The sway turns once a beat while the clicks play, and not at all in the silence after its
+		// stop: it only settles towards the middle.
+		auto turns = [&](double from, double to) {
+			int count = 0;
+			for (size_t k = 1; k + 1 < frames.size(); ++k) {
+				const double t = frames[k].time;
+				const float before = tilt(k) - tilt(k - 1), after = tilt(k + 1) - tilt(k);
+				count += t >= from && t < to && before * after < 0.0f;
+			}
+			return count;
+		};
+		CHECK(turns(4.0, played) >= 7);
+		CHECK(turns(played + 4.0 * beat, back) == 0);
+		float settled = 0.0f;
+		for (size_t k = 0; k < frames.size(); ++k) {
+			settled = frames[k].time >= back - 0.1 && frames[k].time < back ? std::abs(tilt(k)) : settled;
 		}
+		CHECK(settled < 0.2f * 1.0f * std::numbers::pi_v<float> / 180.0f);
+		CHECK(turns(back + 2.0 * beat, back + 6.0) >= 7);
+		// Over to the same side on every beat as the sway through clicks that never stopped.
+		int beats = 0, same_side = 0;
+		for (size_t k = 0; k < frames.size() && k < unbroken.size(); ++k) {
+			const double t = frames[k].time, since = t - back;
+			if (since >= 4.0 * beat && since < 6.0 && std::abs(std::remainder(since, beat)) < 0.005) {
+				++beats;
+				same_side += (tilt(k) > 0.0f) == (unbroken[k][Joint::Spine].z > 0.0f);
+			}
+		}
+		CHECK(beats >= 7);
+		CHECK(same_side == beats);
 	}
-	CHECK(moving == 0.0);
-	CHECK(nod_peaks(played + rest + 2.0 * beat, played + rest + 6.0) >= 7);
-	// The sway turns once a beat while the clicks play, and not at all in the silence after its stop:
-	// it only settles towards the middle.
-	auto turns = [&](double from, double to) {
-		int count = 0;
-		for (size_t k = 1; k + 1 < frames.size(); ++k) {
-			const double t = frames[k].time;
-			const float before = tilt(k) - tilt(k - 1), after = tilt(k + 1) - tilt(k);
-			count += t >= from && t < to && before * after < 0.0f;
-		}
-		return count;
-	};
-	CHECK(turns(4.0, played) >= 7);
-	CHECK(turns(played + 3.0 * beat, played + rest) == 0);
-	float settled = 0.0f;
-	for (size_t k = 0; k < frames.size(); ++k) {
-		settled = frames[k].time >= played + rest - 0.1 && frames[k].time < played + rest ? std::abs(tilt(k)) : settled;
-	}
-	CHECK(settled < 0.2f * 1.0f * std::numbers::pi_v<float> / 180.0f);
-	CHECK(turns(played + rest + 2.0 * beat, played + rest + 6.0) >= 7);
 }
 
 // The note pulse's turns are its still points, where the body reads as keeping time: each must sit

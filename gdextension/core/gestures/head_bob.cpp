@@ -38,19 +38,19 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	const double squeeze = std::min(1.0, longest_nod_beats / (down + up));
 	down *= squeeze;
 	up *= squeeze;
-	double u = clock.phase() + rate * parameters.lead_seconds + down;
-	u -= std::floor(u);
-	if (u < nod_position_) { // a new nod begins
+	const double ahead = clock.beats() + rate * parameters.lead_seconds + down;
+	const double nod = std::floor(ahead), u = ahead - nod;
+	if (nod != nod_) { // a new nod begins, where the shape is 0
+		nod_ = nod;
 		nodding_ = !music.resting();
 	}
-	nod_position_ = u;
 	const double shape = !nodding_		 ? 0.0
 						 : u < down		 ? ease(u / down)
 						 : u < down + up ? 1.0 - ease((u - down) / up)
 										 : 0.0;
-	const auto nod = static_cast<float>(depth * shape);
-	out[Joint::Head] += pitch_forward(head_share * nod);
-	out[Joint::Neck] += pitch_forward((1.0f - head_share) * nod);
+	const auto pitch = static_cast<float>(depth * shape);
+	out[Joint::Head] += pitch_forward(head_share * pitch);
+	out[Joint::Neck] += pitch_forward((1.0f - head_share) * pitch);
 }
 
 } // namespace cadenza::gestures

@@ -9,6 +9,8 @@
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/music_state.h"
 
+#include <limits>
+
 namespace cadenza::gestures {
 
 class HeadBob {
@@ -19,10 +21,12 @@ public:
 
 private:
 	DampedSpring depth_{0.5};
-	DampedSpring tempo_{1.0};	// beats per second, smoothed
-	double accent_ = 0.0;		// of the latest beat, held until the next
-	double nod_position_ = 0.0; // through the current nod and the rest after it, 0 to 1
-	bool nodding_ = false;		// whether the current nod began while the music played
+	DampedSpring tempo_{1.0}; // beats per second, smoothed
+	double accent_ = 0.0;	  // of the latest beat, held until the next
+	// Which nod the clock is in (the beat it leads into, counted from the first), and whether it
+	// began while the music played; -inf before the first step.
+	double nod_ = -std::numeric_limits<double>::infinity();
+	bool nodding_ = false;
 };
 
 } // namespace cadenza::gestures

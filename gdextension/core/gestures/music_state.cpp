@@ -5,6 +5,13 @@
 
 namespace cadenza::gestures {
 
+namespace {
+// The rest: quiet for two and a half beats (a player keeps time through a beat's rest and through
+// staccato chords every other beat, and the clock may run a little fast), or a second with no beat;
+// it ends at a note or after 50 ms of sound.
+constexpr double rest_beats = 2.5, rest_seconds_without_beat = 1.0, rest_ends_after_seconds = 0.05;
+} // namespace
+
 double loudness_level(double envelope, const DynamicsParameters &dynamics) {
 	const double db = 20.0 * std::log10(std::max(envelope, 1e-10));
 	const double span = std::max(1.0, static_cast<double>(dynamics.loud_db - dynamics.quiet_db));
@@ -37,8 +44,14 @@ void MusicState::update(const features::Frame &frame, const DynamicsParameters &
 	clock_.update(dt, tempo, beat_seconds_ago);
 	instant_level_ = loudness_level(frame_[Channel::Envelope], dynamics);
 	level_.step(instant_level_, dt);
-	quiet_seconds_ = loudness_level(frame_[Channel::Rms], dynamics) > 0.0 ? 0.0 : quiet_seconds_ + dt;
-	resting_ = quiet_seconds_ > (clock_.rate() > 0.0 ? 2.0 / clock_.rate() : 1.0);
+	const bool sound = loudness_level(frame_[Channel::Rms], dynamics) > 0.0;
+	quiet_seconds_ = sound ? 0.0 : quiet_seconds_ + dt;
+	sound_seconds_ = sound ? sound_seconds_ + dt : 0.0;
+	if (quiet_seconds_ > (clock_.rate() > 0.0 ? rest_beats / clock_.rate() : rest_seconds_without_beat)) {
+		resting_ = true;
+	} else if (frame_[Channel::Onset] > 0.0f || sound_seconds_ >= rest_ends_after_seconds) {
+		resting_ = false; // a note, or sound that lasts; a moment of sound with no note does not
+	}
 	if (instant_level_ > 0.0) {
 		silent_seconds_ = 0.0;
 		played_ = true;

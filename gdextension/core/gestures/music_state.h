@@ -30,9 +30,9 @@ public:
 	// True until the music has been heard, and after a long silence: the performance has not begun.
 	bool playing() const { return played_ && silent_seconds_ < 2.0; }
 	// True once the sound itself (the frame's RMS, not the slow envelope) has been under the quiet
-	// level for longer than two beats (a second with no beat): the music has stopped, or rests, and
-	// gestures that keep time stop keeping it. A player keeps time through a beat's rest, so a
-	// staccato chord every other beat does not count as one.
+	// level for two and a half beats (a second with no beat), until a note or sound that lasts: the
+	// music has stopped, or rests, and gestures that keep time stop keeping it. A player keeps time
+	// through a beat's rest, so a staccato chord every other beat does not count as one.
 	bool resting() const { return resting_; }
 
 private:
@@ -44,6 +44,7 @@ private:
 	double time_ = 0.0; // of the latest frame: the first frame's time, then counted up by the steps
 	double silent_seconds_ = 0.0;
 	double quiet_seconds_ = std::numeric_limits<double>::infinity(); // of the frame's sound
+	double sound_seconds_ = 0.0;
 	bool resting_ = true;
 	bool played_ = false;
 };

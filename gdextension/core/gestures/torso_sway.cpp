@@ -18,10 +18,9 @@ void TorsoSway::step(const MusicState &music, const SwayParameters &parameters, 
 	const features::BeatClock &clock = music.clock();
 	const bool on_beats = parameters.period_beats > 0.0f && clock.rate() > 0.0;
 	double speed = 1.0 / parameters.free_period_seconds;
-	const double clock_cycles = on_beats ? clock.beats() / parameters.period_beats : 0.0;
 	if (on_beats) {
 		speed = clock.rate() / parameters.period_beats;
-		const double error = clock_cycles - cycles_;
+		const double error = clock.beats() / parameters.period_beats - cycles_;
 		speed *= 1.0 + bar_pull * (error - std::round(error));
 	}
 	const bool playing = !music.resting();
@@ -29,13 +28,18 @@ void TorsoSway::step(const MusicState &music, const SwayParameters &parameters, 
 		held_ = true;
 		stop_at_ = std::ceil(2.0 * cycles_) / 2.0; // the turns are at every half cycle
 	}
-	// Rocking on: at once when the music comes back before the stop or when the sway is free, else
-	// from the stop on the clock's next turn, so the rock turns on the beats again.
-	if (playing && held_ &&
-			(cycles_ < stop_at_ || !on_beats || std::floor(2.0 * clock_cycles) != std::floor(2.0 * clock_cycles_))) {
+	// Rocking on: at once when the music comes back before the stop or when the sway is free; else
+	// when the clock passes the stop's own turn of the bar (a whole number of cycles from it), so the
+	// rock sets off on a beat and on the side of the bar the clock says. The previous step's beats
+	// count only if they were on the same clock: a tempo lost or a new period is no turn passed.
+	const bool passed_turn = on_beats && previous_period_ == parameters.period_beats &&
+							 std::floor(clock.beats() / parameters.period_beats - stop_at_) !=
+									 std::floor(previous_beats_ / parameters.period_beats - stop_at_);
+	if (playing && held_ && (cycles_ < stop_at_ || !on_beats || passed_turn)) {
 		held_ = false;
 	}
-	clock_cycles_ = clock_cycles;
+	previous_beats_ = clock.beats();
+	previous_period_ = on_beats ? parameters.period_beats : 0.0f;
 	cycles_ = held_ ? std::min(stop_at_, cycles_ + speed * dt) : cycles_ + speed * dt;
 	const double amplitude =
 			amplitude_.step(parameters.amplitude_degrees * music.level(), dt) * std::numbers::pi / 180.0;

@@ -97,7 +97,8 @@ def table(results):
         lines.append(
             f"| {name} | {path} | {label} | {r['seconds']:.0f} s | {r['events']} | {r['ba']:.3f} "
             f"| {r['random_mean']:.3f} ± {r['random_sd']:.3f} | {r['z']:+.1f} | {r['r_speed_density']:+.2f} "
-            f"| {r['r_speed_velocity']:+.2f} | {r['r_density_velocity']:+.2f} | {r['frozen_share']:.0%} | {r['mean_speed'] * 1000:.1f} mm/s "
+            f"| {r['r_speed_velocity']:+.2f} | {r['r_density_velocity']:+.2f} | {r['frozen_share']:.0%} "
+            f"| {r['mean_speed'] * 1000:.1f} mm/s "
             f"| {r['jerk']:.1f} m/s³ | {'met' if meets(r) else '**missed**'} |")
     lines += ["", "| piece | from | head nod | torso pitch | torso tilt | shoulder raise |", "|---|---|---|---|---|---|"]
     for name, path, _, r in results:

@@ -86,7 +86,7 @@
 			How far ahead of the beat the nod reaches its lowest point, where it stops: players anticipate the beat rather than react to it.
 		</member>
 		<member name="head_bob_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The head bob's share of the mix. The head nods into every beat while the music plays; once the sound has rested for two and a half beats, no nod begins until it plays again.
+			The head bob's share of the mix. The head nods into every beat while the music plays; once the sound has rested for a beat and a half, no nod begins until it plays again.
 		</member>
 		<member name="lift_hold_seconds" type="float" setter="set_parameter" getter="get_parameter" default="0.4">
 			How long a loud note must ring, with no new onset, before the body lifts.
@@ -146,7 +146,7 @@
 			A silence at least this long before a sound starts a new phrase; a silence this long also returns the posture to neutral.
 		</member>
 		<member name="phrase_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The phrase posture shifts' share of the mix.
+			The phrase posture shifts' share of the mix. A new posture is taken at the start of a phrase; while the sound rests (a beat and a half of silence) the body relaxes to its own pose, and takes the phrase's posture up again if the phrase plays on.
 		</member>
 		<member name="pitch_follow_head_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
 			How far the head tilts up for a melody an octave above the recent notes (and down for one below).
@@ -191,7 +191,7 @@
 			The share of the sway that turns the torso rather than tilting it sideways.
 		</member>
 		<member name="sway_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The torso sway's share of the mix. Once the sound has rested for two and a half beats the sway stops at its next turn and settles to the middle; when the music comes back it rocks on from there as the beat clock reaches the same turn of the bar.
+			The torso sway's share of the mix. Once the sound has rested for a beat and a half the sway stops at its next turn and settles to the middle; when the music comes back it rocks on from there as the beat clock reaches the same turn of the bar.
 		</member>
 	</members>
 </class>

@@ -197,6 +197,53 @@ TEST_CASE("phrase shift: music after a silence starts a phrase and a new posture
 	CHECK(silent[Joint::Head].length() < poses[290][Joint::Head].length() + 1e-6f);
 }
 
+// The posture is the phrase's: while the music rests (as the nod and the sway stop keeping time) the
+// body relaxes to its own pose, and takes the posture up again if the phrase plays on after the rest;
+// a rest too short for a new phrase (under the 0.8 s of silence that starts one) brings no new posture.
+TEST_CASE("phrase shift: the posture relaxes while the music rests and comes back when the phrase plays on") {
+	constexpr double bpm = 180.0, played = 4.0, rest = 0.9;
+	std::vector<float> audio = test::click_track(bpm, played, 0.5f);
+	audio.resize(audio.size() + static_cast<size_t>(rest * test::test_sample_rate), 0.0f);
+	audio = join(audio, test::click_track(bpm, 4.0, 0.5f));
+	audio.resize(audio.size() + static_cast<size_t>(3.0 * test::test_sample_rate), 0.0f);
+	const auto frames = test::analyse(audio);
+	std::vector<bool> started;
+	const auto poses = run<gestures::PhraseShift>(frames, gestures::PhraseParameters{}, nullptr, &started);
+	gestures::MusicState music;
+	std::vector<bool> resting;
+	for (const features::Frame &frame : frames) {
+		music.update(frame, {}, 0.01);
+		resting.push_back(music.resting());
+	}
+	auto posture = [&](double t) {
+		const BodyOffsets &pose = poses[static_cast<size_t>(std::lround(t * 100.0))];
+		return (pose[Joint::Spine] + pose[Joint::Head]).length();
+	};
+	auto first_rest_after = [&](double t) {
+		for (size_t k = static_cast<size_t>(t * 100.0); k < resting.size(); ++k) {
+			if (resting[k]) {
+				return frames[k].time;
+			}
+		}
+		return 1e9;
+	};
+	const double back = played + rest, end = back + 4.0;
+	const double paused = first_rest_after(played - 0.2), stopped = first_rest_after(end - 0.2);
+	int phrases = 0;
+	for (size_t k = 0; k < started.size(); ++k) {
+		phrases += started[k] && frames[k].time > 1.0 ? 1 : 0;
+	}
+	INFO("rests at " << paused << " and " << stopped << " s; posture " << posture(played) << " before the rest, "
+					 << posture(back) << " as the clicks come back, " << posture(back + 2.5) << " 2.5 s later, "
+					 << posture(stopped) << " and " << posture(stopped + 0.5) << " as the music stops and 0.5 s after");
+	CHECK(phrases == 0); // the phrase plays on through the rest
+	REQUIRE(paused < back);
+	CHECK(posture(back) < 0.95 * posture(played));
+	CHECK(posture(back + 2.5) > 0.95 * posture(played));
+	REQUIRE(stopped < end + 1.0);
+	CHECK(posture(stopped + 0.5) < 0.9 * posture(stopped));
+}
+
 TEST_CASE("shrug: shoulders lift on accents and sink back between them") {
 	const auto poses =
 			run<gestures::AccentShrug>(test::analyse(test::click_track(80.0, 10.0)), gestures::ShrugParameters{});
@@ -236,6 +283,30 @@ TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat")
 // again with the music, the sway on the side of the bar it would have been on had the music not
 // stopped: rests of an even and an odd number of beats. The clicks themselves leave most of every
 // beat quiet, and that must not count as a rest.
+// The music rests once its sound has been gone a beat and a half (the clicks last a few ms): a beat's
+// silence between clicks is none; two and a half beats kept the character nodding and swaying for a
+// second after the last note.
+TEST_CASE("the music rests after a beat and a half of silence") {
+	constexpr double bpm = 120.0, played = 6.0;
+	std::vector<float> audio = test::click_track(bpm, played);
+	audio.resize(audio.size() + static_cast<size_t>(3.0 * test::test_sample_rate), 0.0f);
+	gestures::MusicState music;
+	double rest = -1.0, last_click = 0.0;
+	for (const features::Frame &frame : test::analyse(audio)) {
+		music.update(frame, {}, 0.01);
+		last_click = frame[features::Channel::Onset] > 0.0f ? frame.time : last_click;
+		if (frame.time > 2.0 && frame.time < played + 0.1) {
+			CHECK_FALSE(music.resting()); // a beat's silence between clicks is no rest
+		}
+		if (rest < 0.0 && frame.time > played && music.resting()) {
+			rest = frame.time - last_click;
+		}
+	}
+	INFO("rests " << rest << " s after the last click");
+	CHECK(rest > 1.5 * 60.0 / bpm - 0.02);
+	CHECK(rest < 1.5 * 60.0 / bpm + 0.15);
+}
+
 TEST_CASE("when the music rests the nod and the sway stop keeping time, and start again with it") {
 	constexpr double bpm = 120.0, played = 8.0, beat = 60.0 / bpm;
 	const auto throughout = test::analyse(test::click_track(bpm, played + 6.0 + 8.0));
@@ -259,12 +330,12 @@ TEST_CASE("when the music rests the nod and the sway stop keeping time, and star
 			return peaks;
 		};
 		// A nod a beat while the clicks play (4 to 8 s: 8 beats), none in the silence once the rest
-		// is heard (2.5 beats after the last click) and the nod under way has ended, and a nod a beat
+		// is heard (1.5 beats after the last click) and the nod under way has ended, and a nod a beat
 		// again from the second beat after the clicks come back.
 		CHECK(nod_peaks(4.0, played) >= 7);
 		double moving = 0.0;
 		for (size_t k = 0; k < frames.size(); ++k) {
-			if (frames[k].time >= played + 3.5 * beat && frames[k].time < played + rest) {
+			if (frames[k].time >= played + 2.5 * beat && frames[k].time < played + rest) {
 				moving = std::max(moving, static_cast<double>(std::abs(head(k))));
 			}
 		}
@@ -283,7 +354,7 @@ TEST_CASE("when the music rests the nod and the sway stop keeping time, and star
 			return count;
 		};
 		CHECK(turns(4.0, played) >= 7);
-		CHECK(turns(played + 4.0 * beat, back) == 0);
+		CHECK(turns(played + 3.0 * beat, back) == 0);
 		float settled = 0.0f;
 		for (size_t k = 0; k < frames.size(); ++k) {
 			settled = frames[k].time >= back - 0.1 && frames[k].time < back ? std::abs(tilt(k)) : settled;
@@ -468,6 +539,49 @@ TEST_CASE("note pulse: a run keeps its grouping, so the rock follows the run's t
 	INFO("mean spine speed at 9, 7 and 10 notes/s: " << speeds[0] << " " << speeds[1] << " " << speeds[2]);
 	CHECK(speeds[1] < 0.9 * speeds[0]);
 	CHECK(speeds[2] > 1.05 * speeds[0]);
+}
+
+// An onset detector misses soft notes: aubio flags 315 of the 384 sixteenths of the coupling set's
+// etude. The run's time goes on through a note not heard, so the rock must keep turning every three
+// notes on the notes as played, heard or not. Counting only the notes heard, a stroke missing one
+// of its notes waits for a fourth and comes to rest between notes before it turns.
+TEST_CASE("note pulse: a run keeps its time through notes that were not heard") {
+	for (const unsigned seed : {11u, 12u, 13u, 14u}) {
+		std::mt19937 rng(seed);
+		std::bernoulli_distribution unheard(0.2);
+		std::vector<midi::Event> events;
+		std::vector<double> played;
+		for (int i = 0; i < 240; ++i) {
+			const double t = 0.5 + 0.11 * i;
+			played.push_back(t);
+			if (i < 8 || !unheard(rng)) { // the run is heard whole as it starts
+				events.push_back(midi::Event::note_on(t, 0, 60, 90));
+				events.push_back(midi::Event::note_off(t + 0.05, 0, 60));
+			}
+		}
+		const auto frames = midi::analyze_events(events, 2800);
+		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+		const std::vector<double> turns = spine_turns(frames, poses);
+		int three_notes = 0, four_notes = 0, strokes = 0;
+		for (size_t i = 1; i < turns.size(); ++i) {
+			if (turns[i - 1] > 2.0) {
+				++strokes;
+				const double stroke = turns[i] - turns[i - 1];
+				three_notes += std::abs(stroke - 0.33) < 0.02 ? 1 : 0;
+				four_notes += std::abs(stroke - 0.44) < 0.02 ? 1 : 0;
+			}
+		}
+		const std::vector<double> offsets = still_points_from_notes(frames, poses, played, 2.0, 26.5);
+		const auto on_a_note =
+				std::count_if(offsets.begin(), offsets.end(), [](double d) { return std::abs(d) <= 0.02; });
+		INFO("seed " << seed << ": " << three_notes << " and " << four_notes << " of " << strokes
+					 << " strokes three and four notes long; " << on_a_note << " of " << offsets.size()
+					 << " still points within 20 ms of a played note");
+		CHECK(strokes >= 55);
+		CHECK(three_notes >= 0.6 * strokes);
+		CHECK(three_notes + four_notes >= 0.8 * strokes);
+		CHECK(on_a_note >= 0.68 * static_cast<double>(offsets.size()));
+	}
 }
 
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {

@@ -6,10 +6,10 @@
 namespace cadenza::gestures {
 
 namespace {
-// The rest: quiet for two and a half beats (a player keeps time through a beat's rest and through
-// staccato chords every other beat, and the clock may run a little fast), or a second with no beat;
-// it ends at a note or after 50 ms of sound.
-constexpr double rest_beats = 2.5, rest_seconds_without_beat = 1.0, rest_ends_after_seconds = 0.05;
+// The rest: quiet for a beat and a half (a player keeps time through a beat's rest, and the clock
+// may run a little fast), or a second with no beat; it ends at a note or after 50 ms of sound. Two
+// and a half beats kept the sway rocking and the head nodding for a second after the last note.
+constexpr double rest_beats = 1.5, rest_seconds_without_beat = 1.0, rest_ends_after_seconds = 0.05;
 } // namespace
 
 double loudness_level(double envelope, const DynamicsParameters &dynamics) {

@@ -30,9 +30,9 @@ public:
 	// True until the music has been heard, and after a long silence: the performance has not begun.
 	bool playing() const { return played_ && silent_seconds_ < 2.0; }
 	// True once the sound itself (the frame's RMS, not the slow envelope) has been under the quiet
-	// level for two and a half beats (a second with no beat), until a note or sound that lasts: the
-	// music has stopped, or rests, and gestures that keep time stop keeping it. A player keeps time
-	// through a beat's rest, so a staccato chord every other beat does not count as one.
+	// level for a beat and a half (a second with no beat), until a note or sound that lasts: the
+	// music has stopped, or rests, and gestures that keep time stop keeping it and the body relaxes
+	// to its own pose. A player keeps time through a beat's rest, so that does not count as one.
 	bool resting() const { return resting_; }
 
 private:

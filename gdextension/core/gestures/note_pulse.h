@@ -9,7 +9,10 @@
 // those n notes last at least `keep_group_seconds`, and before it only after `regroup_seconds`.
 // A stroke per group of notes then lasts as long as the group, so the rock quickens as the playing
 // does; without it a run slowing from 9 to 7 notes a second would fall from three notes a stroke to
-// two and rock faster.
+// two and rock faster. The run's time goes on through notes that were not heard (an onset detector
+// misses soft ones: a fifth of a fast run's on recorded piano): a gap of two or more of the notes'
+// spacings counts as that many notes, so the stroke still turns on the group's last note, or, when that
+// was the one not heard, on the note after it, and the stroke after that is as long as a group again.
 //
 // A stroke lasts as long as the next notes are expected to be apart: the notes' recent spacing, or, for
 // a rhythm that repeats (dotted notes, 3+3+2), the spacing one period of strokes back, where that has
@@ -58,6 +61,8 @@ private:
 	void start_stroke(double to, double seconds);
 	// Takes the spacing of the stroke just ended (the notes' since the last turn); returns the next stroke's.
 	double next_stroke_seconds(double spacing);
+	// How many of an even run's notes a gap since the latest note stands for (1 outside a run).
+	int note_slots(double gap) const;
 
 	double side_ = 1.0;												   // which way the next note sends the body
 	double since_turn_ = shortest_stroke_seconds;					   // seconds since the latest turn
@@ -65,7 +70,9 @@ private:
 	int notes_since_turn_ = 0;										   // notes riding on the stroke, and the one now
 	double shortest_gap_ = longest_stroke_seconds, longest_gap_ = 0.0; // between this stroke's notes
 	int group_ = 1;													   // notes the latest stroke spanned
-	double stroke_seconds_ = 0.5;									   // the notes' recent spacing, smoothed
+	double note_spacing_ = 0.5;										   // between the notes, smoothed
+	bool late_turn_ = false;	  // the group's last note was not heard: the stroke turns on the note after
+	double stroke_seconds_ = 0.5; // the strokes' recent spacing, smoothed
 	// The spacings of the latest strokes, latest first; the guess of the next by tempo; how far that guess
 	// (first) and each period's have been off of late (smoothed).
 	std::array<double, rhythm_strokes> spacings_{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};

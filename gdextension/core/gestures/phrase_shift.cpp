@@ -58,7 +58,8 @@ void PhraseShift::step(const MusicState &music, const PhraseParameters &paramete
 	std::array<float, 3> posture{};
 	for (size_t i = 0; i < posture.size(); ++i) {
 		posture_[i].set_response(parameters.settle_seconds);
-		posture[i] = static_cast<float>(posture_[i].step(target_[i], dt)) * amplitude;
+		// While the music rests the body relaxes to its own pose; a phrase that plays on takes its posture up again.
+		posture[i] = static_cast<float>(posture_[i].step(music.resting() ? 0.0f : target_[i], dt)) * amplitude;
 	}
 	out[Joint::Spine] += pitch_forward(0.5f * posture[0]) + turn_left(0.3f * posture[1]);
 	out[Joint::Chest] += pitch_forward(0.5f * posture[0]) + turn_left(0.3f * posture[1]);

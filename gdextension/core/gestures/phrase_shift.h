@@ -1,7 +1,8 @@
 // Phrase-start posture shift: when the music starts again after a silence, or an onset much
 // stronger than the ones before marks a new phrase, the body settles into a new posture (a lean,
 // a turn, a head tilt), chosen from a seeded sequence so the same music gives the same postures.
-// In a long silence the posture returns to neutral.
+// While the music rests (MusicState::resting) the body relaxes to neutral, and a phrase that plays on
+// after the rest takes its posture up again; in a long silence the posture is let go.
 #pragma once
 
 #include "core/gestures/body_offsets.h"

@@ -146,7 +146,7 @@
 			A silence at least this long before a sound starts a new phrase; a silence this long also returns the posture to neutral.
 		</member>
 		<member name="phrase_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The phrase posture shifts' share of the mix. A new posture is taken at the start of a phrase; while the sound rests (a beat and a half of silence) the body relaxes to its own pose, and takes the phrase's posture up again if the phrase plays on.
+			The phrase posture shifts' share of the mix. A new posture is taken at the start of a phrase; while the sound rests (a beat and a half of silence, a second where there is no beat) the body relaxes to its own pose, and takes the phrase's posture up again if the phrase plays on.
 		</member>
 		<member name="pitch_follow_head_degrees_per_octave" type="float" setter="set_parameter" getter="get_parameter" default="3.0">
 			How far the head tilts up for a melody an octave above the recent notes (and down for one below).
@@ -164,7 +164,7 @@
 			How far the upper body rocks with the notes, from the forward end of the rock to the back, at full strength and loudness.
 		</member>
 		<member name="pulse_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
-			The note pulse's share of the mix: the upper body rocks forward and back, one stroke per note, and turns (is still for an instant) on each note, so the motion keeps time with what is played without needing a tempo.
+			The note pulse's share of the mix: the upper body rocks forward and back, one stroke per note (per group of notes in a fast run, whose time it keeps through notes an onset detector did not hear), and turns (is still for an instant) on the notes, so the motion keeps time with what is played without needing a tempo.
 		</member>
 		<member name="shrug_lift_degrees" type="float" setter="set_parameter" getter="get_parameter" default="1.2">
 			How far the shoulders lift on a strong accent in loud music.

@@ -199,7 +199,8 @@ TEST_CASE("phrase shift: music after a silence starts a phrase and a new posture
 
 // The posture is the phrase's: while the music rests (as the nod and the sway stop keeping time) the
 // body relaxes to its own pose, and takes the posture up again if the phrase plays on after the rest;
-// a rest too short for a new phrase (under the 0.8 s of silence that starts one) brings no new posture.
+// a rest too short for a new phrase (under the 0.8 s of silence that starts one, as PhraseShift hears
+// it on the slow envelope: 1.2 s from the last click to the next) brings no new posture.
 TEST_CASE("phrase shift: the posture relaxes while the music rests and comes back when the phrase plays on") {
 	constexpr double bpm = 180.0, played = 4.0, rest = 0.9;
 	std::vector<float> audio = test::click_track(bpm, played, 0.5f);
@@ -216,7 +217,7 @@ TEST_CASE("phrase shift: the posture relaxes while the music rests and comes bac
 		resting.push_back(music.resting());
 	}
 	auto posture = [&](double t) {
-		const BodyOffsets &pose = poses[static_cast<size_t>(std::lround(t * 100.0))];
+		const BodyOffsets &pose = poses[std::min(static_cast<size_t>(std::lround(t * 100.0)), poses.size() - 1)];
 		return (pose[Joint::Spine] + pose[Joint::Head]).length();
 	};
 	auto first_rest_after = [&](double t) {
@@ -238,7 +239,7 @@ TEST_CASE("phrase shift: the posture relaxes while the music rests and comes bac
 					 << posture(stopped) << " and " << posture(stopped + 0.5) << " as the music stops and 0.5 s after");
 	CHECK(phrases == 0); // the phrase plays on through the rest
 	REQUIRE(paused < back);
-	CHECK(posture(back) < 0.95 * posture(played));
+	CHECK(posture(back) < 0.7 * posture(played));
 	CHECK(posture(back + 2.5) > 0.95 * posture(played));
 	REQUIRE(stopped < end + 1.0);
 	CHECK(posture(stopped + 0.5) < 0.9 * posture(stopped));
@@ -277,12 +278,6 @@ TEST_CASE("sway follows the beat: a 2-beat sway crosses the middle once a beat")
 	CHECK(crossings <= 4);
 }
 
-// When the music stops, the body stops keeping time: no nod begins once the sound has rested for
-// MusicState's rest, and the sway stops at its next turn and settles, rather than both going on,
-// ever smaller, to beats nobody plays (the old nod still moved 3 s into the silence). Both start
-// again with the music, the sway on the side of the bar it would have been on had the music not
-// stopped: rests of an even and an odd number of beats. The clicks themselves leave most of every
-// beat quiet, and that must not count as a rest.
 // The music rests once its sound has been gone a beat and a half (the clicks last a few ms): a beat's
 // silence between clicks is none; two and a half beats kept the character nodding and swaying for a
 // second after the last note.
@@ -307,6 +302,12 @@ TEST_CASE("the music rests after a beat and a half of silence") {
 	CHECK(rest < 1.5 * 60.0 / bpm + 0.15);
 }
 
+// When the music stops, the body stops keeping time: no nod begins once the sound has rested for
+// MusicState's rest, and the sway stops at its next turn and settles, rather than both going on,
+// ever smaller, to beats nobody plays (the old nod still moved 3 s into the silence). Both start
+// again with the music, the sway on the side of the bar it would have been on had the music not
+// stopped: rests of an even and an odd number of beats. The clicks themselves leave most of every
+// beat quiet, and that must not count as a rest.
 TEST_CASE("when the music rests the nod and the sway stop keeping time, and start again with it") {
 	constexpr double bpm = 120.0, played = 8.0, beat = 60.0 / bpm;
 	const auto throughout = test::analyse(test::click_track(bpm, played + 6.0 + 8.0));
@@ -582,6 +583,30 @@ TEST_CASE("note pulse: a run keeps its time through notes that were not heard") 
 		CHECK(three_notes + four_notes >= 0.8 * strokes);
 		CHECK(on_a_note >= 0.68 * static_cast<double>(offsets.size()));
 	}
+}
+
+// A run that slows to half its speed (sixteenths, then eighths) is notes played slower, not notes
+// not heard: after a stroke or two the rock regroups and turns on the eighths. Taking every eighth
+// for a sixteenth and a missing one would keep strokes of three sixteenths' length, each at rest for
+// the last 110 ms before its turn.
+TEST_CASE("note pulse: a run that slows down regroups and turns on its notes") {
+	std::vector<midi::Event> events;
+	std::vector<double> notes;
+	double t = 0.5;
+	for (; t < 6.5; t += 0.11) {
+		notes.push_back(t);
+	}
+	const double slower = t;
+	for (; t < 22.0; t += 0.22) {
+		notes.push_back(t);
+	}
+	for (const double note : notes) {
+		events.push_back(midi::Event::note_on(note, 0, 60, 90));
+		events.push_back(midi::Event::note_off(note + 0.05, 0, 60));
+	}
+	const auto frames = midi::analyze_events(events, 2300);
+	const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+	check_still_on_the_notes(still_points_from_notes(frames, poses, notes, slower + 2.5, 22.0));
 }
 
 TEST_CASE("the performance arc grows gestures at the start and shrinks them at a known end") {

@@ -32,7 +32,9 @@ public:
 	// True once the sound itself (the frame's RMS, not the slow envelope) has been under the quiet
 	// level for a beat and a half (a second with no beat), until a note or sound that lasts: the
 	// music has stopped, or rests, and gestures that keep time stop keeping it and the body relaxes
-	// to its own pose. A player keeps time through a beat's rest, so that does not count as one.
+	// to its own pose. A player keeps time through a beat's rest, so a beat of silence is none; a
+	// staccato chord every other beat, silent for 1.75 beats between, is one, and the nod and the sway
+	// take up the beat again at the next chord.
 	bool resting() const { return resting_; }
 
 private:

@@ -54,12 +54,13 @@ double NotePulse::next_stroke_seconds(double spacing) {
 }
 
 int NotePulse::note_slots(double gap) const {
-	// Half a display frame's jitter: a live run's gaps, stamped on display frames, are up to a frame
-	// longer than played, and a note not heard makes one at least twice as long.
-	if (group_ <= 1 || gap < 1.5 * note_spacing_ + 0.5 * frame_jitter_seconds) {
+	// From one and a half spacings and half a display frame's jitter on: a live run's single gaps,
+	// stamped on 30 fps frames, come up to half again as long (167 ms for 110 ms sixteenths), and a
+	// note not heard makes one twice as long. A gap of a stroke or more is a pause, not notes.
+	if (group_ <= 1 || gap >= longest_stroke_seconds || gap < 1.5 * note_spacing_ + 0.5 * frame_jitter_seconds) {
 		return 1;
 	}
-	return std::max(1, static_cast<int>(std::lround(gap / note_spacing_)));
+	return static_cast<int>(std::lround(gap / note_spacing_));
 }
 
 void NotePulse::step(const MusicState &music, const PulseParameters &parameters, double dt, BodyOffsets &out) {
@@ -71,13 +72,17 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 	// A chord's tones stamped a display frame apart are one note of the run.
 	if (note && since_note_ > frame_jitter_seconds) {
 		// The notes not heard count, up to the group's turn: past it, the turn is late, not the group longer.
-		const int slots = note_slots(since_note_);
-		late_turn_ = notes_since_turn_ + slots > group_ && group_ > 1;
+		// A detector misses notes here and there; long gaps that come most of the time (a run slowing
+		// to half its speed) are the rhythm, and count as one note each.
+		const int gap_slots = note_slots(since_note_);
+		long_gap_share_ += long_gap_memory * ((gap_slots > 1 ? 1.0 : 0.0) - long_gap_share_);
+		const int slots = long_gap_share_ < rhythm_gap_share ? gap_slots : 1;
+		past_turn_ = slots > 1 && notes_since_turn_ + slots > group_;
 		notes_since_turn_ = std::max(notes_since_turn_ + 1, std::min(notes_since_turn_ + slots, group_));
-		const double gap = since_note_ / slots;
-		shortest_gap_ = std::min(shortest_gap_, gap);
-		longest_gap_ = std::max(longest_gap_, gap);
-		note_spacing_ += 0.3 * (std::min(gap, longest_stroke_seconds) - note_spacing_);
+		const double slot_gap = std::min(since_note_ / slots, longest_stroke_seconds);
+		shortest_gap_ = std::min(shortest_gap_, slot_gap);
+		longest_gap_ = std::max(longest_gap_, slot_gap);
+		note_spacing_ += 0.3 * (slot_gap - note_spacing_);
 	}
 	since_note_ = note ? 0.0 : since_note_;
 	const double turn_after = notes_since_turn_ < group_	? regroup_seconds
@@ -90,15 +95,18 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		const bool even =
 				since_turn_ < longest_stroke_seconds &&
 				longest_gap_ - frame_jitter_seconds <= even_run_ratio * (shortest_gap_ + frame_jitter_seconds);
-		// A turn late for a note not heard says nothing of the tempo: the group lasted as long as its notes.
-		const double spacing = late_turn_ ? group_ * note_spacing_ : since_turn_;
+		// A turn late for a note not heard says nothing of the tempo: the stroke spanned a group's notes.
+		// Late turns running are the rhythm (a dotted one in the run's time): they span what they took.
+		const bool missed = past_turn_ && !late_turn_;
+		late_turn_ = past_turn_;
+		const double stroke_span = missed ? notes_since_turn_ * note_spacing_ : since_turn_;
 		group_ = even ? notes_since_turn_ : 1;
 		notes_since_turn_ = 0;
 		shortest_gap_ = longest_stroke_seconds;
 		longest_gap_ = 0.0;
 		side_ = -side_;
 		// A stroke lasts about as long as the notes are apart, so the body arrives as the next comes.
-		const double stroke = next_stroke_seconds(std::min(spacing, longest_stroke_seconds));
+		const double stroke = next_stroke_seconds(std::min(stroke_span, longest_stroke_seconds));
 		since_turn_ = 0.0;
 		// The stroke's size is set by the note, not followed between notes: a level that dips
 		// between them would turn the body where there is no note. The note's own level counts as

@@ -45,6 +45,10 @@ public:
 	// Notes are evenly spaced while the longest gap between them is at most this many times the shortest,
 	// each gap taken a display frame's jitter towards the other.
 	static constexpr double even_run_ratio = 1.8;
+	// Notes not heard are counted while fewer than this share of the gaps are long ones (an onset
+	// detector misses about a fifth of a fast run's notes; a run slowing to half its speed makes every
+	// gap long), judged over about 1 / long_gap_memory gaps.
+	static constexpr double rhythm_gap_share = 0.6, long_gap_memory = 0.1;
 	// How late a live note may be stamped: a display frame at 30 fps, and a little more.
 	static constexpr double frame_jitter_seconds = 0.04;
 	// A rhythm repeating every 1 to this many strokes is looked for; its period sets the stroke's length once
@@ -59,9 +63,11 @@ private:
 	};
 	State at(double elapsed) const;
 	void start_stroke(double to, double seconds);
-	// Takes the spacing of the stroke just ended (the notes' since the last turn); returns the next stroke's.
+	// Takes the span of the stroke just ended (the time since the last turn, or its notes' for a turn
+	// late for a note not heard); returns the next stroke's.
 	double next_stroke_seconds(double spacing);
-	// How many of an even run's notes a gap since the latest note stands for (1 outside a run).
+	// How many of an even run's notes a gap since the latest note stands for (1 outside a run, and for a
+	// pause as long as a stroke can be).
 	int note_slots(double gap) const;
 
 	double side_ = 1.0;												   // which way the next note sends the body
@@ -70,8 +76,10 @@ private:
 	int notes_since_turn_ = 0;										   // notes riding on the stroke, and the one now
 	double shortest_gap_ = longest_stroke_seconds, longest_gap_ = 0.0; // between this stroke's notes
 	int group_ = 1;													   // notes the latest stroke spanned
-	double note_spacing_ = 0.5;										   // between the notes, smoothed
-	bool late_turn_ = false;	  // the group's last note was not heard: the stroke turns on the note after
+	double note_spacing_ = 0.5; // between a run's notes, heard or not (each gap over the notes it stands for), smoothed
+	bool past_turn_ = false;	// the latest note came past the group's turn, after notes not heard
+	bool late_turn_ = false;	// the latest turn came so (two running are the rhythm, not notes missed)
+	double long_gap_share_ = 0.0; // of the run's recent gaps, those of two or more notes, smoothed
 	double stroke_seconds_ = 0.5; // the strokes' recent spacing, smoothed
 	// The spacings of the latest strokes, latest first; the guess of the next by tempo; how far that guess
 	// (first) and each period's have been off of late (smoothed).

@@ -2,7 +2,9 @@
 // stronger than the ones before marks a new phrase, the body settles into a new posture (a lean,
 // a turn, a head tilt), chosen from a seeded sequence so the same music gives the same postures.
 // While the music rests (MusicState::resting) the body relaxes to neutral, and a phrase that plays on
-// after the rest takes its posture up again; in a long silence the posture is let go.
+// after the rest takes its posture up again; in a long silence the posture is let go. A rest counts
+// from the sound, a phrase's silence from the slower envelope: music after a rest that the envelope
+// was silent for `silence_seconds` of is a new phrase, with a new posture.
 #pragma once
 
 #include "core/gestures/body_offsets.h"

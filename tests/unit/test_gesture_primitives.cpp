@@ -48,6 +48,18 @@ std::vector<BodyOffsets> run(const std::vector<features::Frame> &frames, const P
 	return out;
 }
 
+// When the music first rests (MusicState::resting) at or after `from` s; 1e9 if it does not.
+double first_rest(const std::vector<features::Frame> &frames, double from) {
+	gestures::MusicState music;
+	for (const features::Frame &frame : frames) {
+		music.update(frame, {}, 0.01);
+		if (frame.time >= from && music.resting()) {
+			return frame.time;
+		}
+	}
+	return 1e9;
+}
+
 // When the note pulse's spine pitch turns: where the body sets off the other way, whether from a
 // moving stroke or from rest at a stroke's end (seconds, the frames' times).
 std::vector<double> spine_turns(const std::vector<features::Frame> &frames, const std::vector<BodyOffsets> &poses) {
@@ -210,26 +222,12 @@ TEST_CASE("phrase shift: the posture relaxes while the music rests and comes bac
 	const auto frames = test::analyse(audio);
 	std::vector<bool> started;
 	const auto poses = run<gestures::PhraseShift>(frames, gestures::PhraseParameters{}, nullptr, &started);
-	gestures::MusicState music;
-	std::vector<bool> resting;
-	for (const features::Frame &frame : frames) {
-		music.update(frame, {}, 0.01);
-		resting.push_back(music.resting());
-	}
 	auto posture = [&](double t) {
 		const BodyOffsets &pose = poses[std::min(static_cast<size_t>(std::lround(t * 100.0)), poses.size() - 1)];
 		return (pose[Joint::Spine] + pose[Joint::Head]).length();
 	};
-	auto first_rest_after = [&](double t) {
-		for (size_t k = static_cast<size_t>(t * 100.0); k < resting.size(); ++k) {
-			if (resting[k]) {
-				return frames[k].time;
-			}
-		}
-		return 1e9;
-	};
 	const double back = played + rest, end = back + 4.0;
-	const double paused = first_rest_after(played - 0.2), stopped = first_rest_after(end - 0.2);
+	const double paused = first_rest(frames, played - 0.2), stopped = first_rest(frames, end - 0.2);
 	int phrases = 0;
 	for (size_t k = 0; k < started.size(); ++k) {
 		phrases += started[k] && frames[k].time > 1.0 ? 1 : 0;
@@ -285,18 +283,13 @@ TEST_CASE("the music rests after a beat and a half of silence") {
 	constexpr double bpm = 120.0, played = 6.0;
 	std::vector<float> audio = test::click_track(bpm, played);
 	audio.resize(audio.size() + static_cast<size_t>(3.0 * test::test_sample_rate), 0.0f);
-	gestures::MusicState music;
-	double rest = -1.0, last_click = 0.0;
-	for (const features::Frame &frame : test::analyse(audio)) {
-		music.update(frame, {}, 0.01);
+	const auto frames = test::analyse(audio);
+	double last_click = 0.0;
+	for (const features::Frame &frame : frames) {
 		last_click = frame[features::Channel::Onset] > 0.0f ? frame.time : last_click;
-		if (frame.time > 2.0 && frame.time < played + 0.1) {
-			CHECK_FALSE(music.resting()); // a beat's silence between clicks is no rest
-		}
-		if (rest < 0.0 && frame.time > played && music.resting()) {
-			rest = frame.time - last_click;
-		}
 	}
+	CHECK(first_rest(frames, 2.0) >= played + 0.1); // a beat's silence between clicks is no rest
+	const double rest = first_rest(frames, played) - last_click;
 	INFO("rests " << rest << " s after the last click");
 	CHECK(rest > 1.5 * 60.0 / bpm - 0.02);
 	CHECK(rest < 1.5 * 60.0 / bpm + 0.15);

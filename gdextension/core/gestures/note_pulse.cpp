@@ -70,6 +70,7 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 	const features::Frame &frame = music.frame();
 	const bool note = frame[Channel::Onset] > 0.0f;
 	// A chord's tones stamped a display frame apart are one note of the run.
+	bool past_turn = false; // this note came past the group's turn, after notes not heard
 	if (note && since_note_ > frame_jitter_seconds) {
 		// The notes not heard count, up to the group's turn: past it, the turn is late, not the group longer.
 		// A detector misses notes here and there; long gaps that come most of the time (a run slowing
@@ -77,7 +78,7 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		const int gap_slots = note_slots(since_note_);
 		long_gap_share_ += long_gap_memory * ((gap_slots > 1 ? 1.0 : 0.0) - long_gap_share_);
 		const int slots = long_gap_share_ < rhythm_gap_share ? gap_slots : 1;
-		past_turn_ = slots > 1 && notes_since_turn_ + slots > group_;
+		past_turn = slots > 1 && notes_since_turn_ + slots > group_;
 		notes_since_turn_ = std::max(notes_since_turn_ + 1, std::min(notes_since_turn_ + slots, group_));
 		const double slot_gap = std::min(since_note_ / slots, longest_stroke_seconds);
 		shortest_gap_ = std::min(shortest_gap_, slot_gap);
@@ -97,8 +98,8 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 				longest_gap_ - frame_jitter_seconds <= even_run_ratio * (shortest_gap_ + frame_jitter_seconds);
 		// A turn late for a note not heard says nothing of the tempo: the stroke spanned a group's notes.
 		// Late turns running are the rhythm (a dotted one in the run's time): they span what they took.
-		const bool missed = past_turn_ && !late_turn_;
-		late_turn_ = past_turn_;
+		const bool missed = past_turn && !late_turn_;
+		late_turn_ = past_turn;
 		const double stroke_span = missed ? notes_since_turn_ * note_spacing_ : since_turn_;
 		group_ = even ? notes_since_turn_ : 1;
 		notes_since_turn_ = 0;

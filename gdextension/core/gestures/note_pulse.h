@@ -77,8 +77,8 @@ private:
 	double shortest_gap_ = longest_stroke_seconds, longest_gap_ = 0.0; // between this stroke's notes
 	int group_ = 1;													   // notes the latest stroke spanned
 	double note_spacing_ = 0.5; // between a run's notes, heard or not (each gap over the notes it stands for), smoothed
-	bool past_turn_ = false;	// the latest note came past the group's turn, after notes not heard
-	bool late_turn_ = false;	// the latest turn came so (two running are the rhythm, not notes missed)
+	bool late_turn_ =
+			false; // the latest turn was on the note after a group's last, not heard (two running are the rhythm)
 	double long_gap_share_ = 0.0; // of the run's recent gaps, those of two or more notes, smoothed
 	double stroke_seconds_ = 0.5; // the strokes' recent spacing, smoothed
 	// The spacings of the latest strokes, latest first; the guess of the next by tempo; how far that guess

@@ -76,7 +76,7 @@ func _run(args: PackedStringArray) -> String:
 	var modifier := MusicGestureModifier3D.new()
 	modifier.profile = load(profile_path)
 	if options["--model"] != "none":
-		modifier.model = options["--model"]
+		modifier.set("model", options["--model"])  # any file's path, read now
 	skeleton.add_child(modifier)
 	root.add_child(skeleton)
 	var positions := PackedFloat32Array()

@@ -178,7 +178,7 @@ func _add_character(kind: String, model: String, preset: String) -> void:
 	var skeleton := Skeleton3D.new()
 	CadenzaHumanoid.build_skeleton(skeleton, 1.75)
 	var modifier := MusicGestureModifier3D.new()
-	modifier.model = model
+	modifier.set("model", model)
 	modifier.profile = load("res://addons/cadenza/presets/%s.tres" % preset)
 	skeleton.add_child(modifier)
 	root.add_child(skeleton)
@@ -229,7 +229,7 @@ func _change() -> void:
 		"model":  # in turn, so that every run that swaps a model meets the corrupt one first
 			var model: String = [_corrupt_model, MODEL, ""][_model_changes % 3]
 			_model_changes += 1
-			_modifier(_any_character()).model = model
+			_modifier(_any_character()).set("model", model)  # a path, read now: the corrupt one fails
 			detail = model if model else "none"
 		"profile":
 			var preset: String = PRESETS[_rng.randi_range(0, PRESETS.size() - 1)]

@@ -132,13 +132,14 @@ void keep(std::unique_ptr<MethodBinding> binding) {
 
 void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExtensionClassCreateInstance2 create,
 		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification,
-		GDExtensionClassValidateProperty validate) {
+		GDExtensionClassValidateProperty validate, GDExtensionClassSet set) {
 	GDExtensionClassCreationInfo5 info{};
 	info.is_abstract = kind == ClassKind::Abstract;
 	info.is_exposed = true;
 	info.is_runtime = !runs_in_editor;
 	info.notification_func = notification;
 	info.validate_property_func = validate;
+	info.set_func = set;
 	info.create_instance_func = create;
 	info.free_instance_func = free;
 	info.get_virtual_call_data_func = &get_virtual_call_data;

@@ -102,7 +102,7 @@ void register_group(ClassData &cls, const char *name, const char *prefix, bool s
 void register_signal(ClassData &cls, const char *name, const std::vector<PropertyInfo> &args);
 void register_class(ClassData &cls, ClassKind kind, bool runs_in_editor, GDExtensionClassCreateInstance2 create,
 		GDExtensionClassFreeInstance free, GDExtensionClassNotification2 notification,
-		GDExtensionClassValidateProperty validate);
+		GDExtensionClassValidateProperty validate, GDExtensionClassSet set);
 // Runs `validate` (a class's _validate_property) on a property the engine is about to list, and
 // hands back the usage, hint and hint string it leaves.
 GDExtensionBool validate_property(GDExtensionPropertyInfo *property, const void *instance,
@@ -294,6 +294,13 @@ private:
 		return detail::validate_property(property, instance,
 				[](const void *self, PropertyInfo &info) { static_cast<const T *>(self)->_validate_property(info); });
 	}
+	// For a class with `bool _set(const StringName &name, const Variant &value)`, which the engine
+	// asks before the registered properties: how a class reads properties saved in an older form.
+	static GDExtensionBool set(GDExtensionClassInstancePtr instance, GDExtensionConstStringNamePtr name,
+			GDExtensionConstVariantPtr value) {
+		return static_cast<T *>(instance)->_set(
+				*static_cast<const StringName *>(name), *static_cast<const Variant *>(value));
+	}
 };
 
 template <typename T> T *instance_of(GDExtensionObjectPtr object) {
@@ -380,8 +387,12 @@ template <typename T> void register_class(ClassKind kind, bool runs_in_editor) {
 	if constexpr (requires(const T &t, PropertyInfo &p) { t._validate_property(p); }) {
 		validate = &T::validate;
 	}
+	GDExtensionClassSet set = nullptr;
+	if constexpr (requires(T &t, const StringName &n, const Variant &v) { t._set(n, v); }) {
+		set = &T::set;
+	}
 	detail::register_class(cls, kind, runs_in_editor, kind == ClassKind::Abstract ? &T::create_none : &T::create,
-			&T::destroy, &T::notify, validate);
+			&T::destroy, &T::notify, validate, set);
 	ClassBinder<T> binder(cls);
 	T::bind_members(binder);
 }

@@ -51,7 +51,7 @@ PlayerState state_of(const gd::Node &node) {
 
 void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D> &b) {
 	using Self = MusicGestureModifier3D;
-	b.method("set_model", &Self::set_model, {"path"});
+	b.method("set_model", &Self::set_model, {"model"});
 	b.method("get_model", &Self::get_model);
 	b.method("set_source", &Self::set_source, {"source"});
 	b.method("get_source", &Self::get_source);
@@ -82,9 +82,12 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.property({"bus"}, "set_bus", "get_bus");
 	b.property({"midi_input"}, "set_midi_input", "is_midi_input_enabled");
 	b.group("Model");
-	b.property({"model", gd::PROPERTY_HINT_FILE, "*.onnx"}, "set_model", "get_model");
-	b.group("Mix");
-	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01"}, "set_expressiveness", "get_expressiveness");
+	b.property({"model", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_model", "get_model");
+	// Not in the inspector: one character's scale is Godot's own `influence`, the look is the
+	// profile's, so a slider reaches the motion through at most two multipliers. Scenes and
+	// scripts that set it keep working.
+	b.property({"expressiveness", gd::PROPERTY_HINT_RANGE, "0,2,0.01", gd::PROPERTY_USAGE_STORAGE},
+			"set_expressiveness", "get_expressiveness");
 	// Every gesture's slider lives in the profile, so characters can share and swap them as resources.
 	b.group("Gestures");
 	b.property({"profile", gd::PROPERTY_HINT_RESOURCE_TYPE}, "set_profile", "get_profile");
@@ -110,53 +113,82 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 			gd::SkeletonModifier3D::Virtuals::_process_modification_with_delta);
 }
 
-void MusicGestureModifier3D::set_model(const gd::String &path) {
-	model_path_ = path;
+void MusicGestureModifier3D::set_model(const gd::Ref<GestureModelResource> &model) {
+	model_ = model;
 	load_model();
 	update_configuration_warnings();
 }
 
-gd::String MusicGestureModifier3D::get_model() const {
-	return model_path_;
+gd::Ref<GestureModelResource> MusicGestureModifier3D::get_model() const {
+	return model_;
+}
+
+bool MusicGestureModifier3D::_set(const gd::StringName &name, const gd::Variant &value) {
+	static const gd::StringName model_property("model");
+	const GDExtensionVariantType type = value.get_type();
+	if (!(name == model_property) ||
+			(type != GDEXTENSION_VARIANT_TYPE_STRING && type != GDEXTENSION_VARIANT_TYPE_STRING_NAME)) {
+		return false;
+	}
+	const auto path = value.as<gd::String>();
+	if (path.length() == 0) {
+		set_model({});
+		return true;
+	}
+	std::string error;
+	gd::Ref<GestureModelResource> model = GestureModelResource::read(path, &error);
+	if (model.is_null()) {
+		model_ = {};
+		load_model();
+		refuse_model(error);
+		update_configuration_warnings();
+		return true;
+	}
+	model->take_over_path(path); // saved again, the scene refers to the file rather than embedding it
+	set_model(model);
+	return true;
 }
 
 std::unique_ptr<model::GestureModel> MusicGestureModifier3D::read_model(std::string *error) const {
-	const std::string path = model_path_.utf8();
-	// Through FileAccess, so res:// paths work in exported games too.
-	const gd::PackedByteArray bytes = gd::FileAccess::get_file_as_bytes(model_path_);
-	if (bytes.is_empty()) {
-		*error = "cannot read '" + path + "'";
+	const std::string name = model_->get_path().utf8();
+	const std::string &bytes = model_->bytes();
+	if (bytes.empty()) {
+		*error = "the GestureModel holds no model: load one from an .onnx file";
 		return nullptr;
 	}
-	auto model = model::GestureModel::load_memory(bytes.data(), static_cast<size_t>(bytes.size()), error);
+	auto model = model::GestureModel::load_memory(bytes.data(), bytes.size(), error);
 	if (!model) {
-		*error = "'" + path + "' " + *error;
+		*error = "'" + name + "' " + *error;
 		return nullptr;
 	}
 	if (model->info().frame_rate != frame_rate) {
-		*error = "'" + path + "' steps at " + std::to_string(model->info().frame_rate) +
+		*error = "'" + name + "' steps at " + std::to_string(model->info().frame_rate) +
 				 " frames/s; the feature engine runs at " + std::to_string(frame_rate);
 		return nullptr;
 	}
 	return model;
 }
 
+void MusicGestureModifier3D::refuse_model(const std::string &problem) {
+	model_problem_ = problem;
+	// Without onnxruntime no model loads: said once, not for every character (each one's
+	// configuration warning still says it).
+	static bool said_without_runtime = false; // main thread only
+	if (model::onnxruntime(nullptr) || !std::exchange(said_without_runtime, true)) {
+		GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + problem);
+	}
+}
+
 void MusicGestureModifier3D::load_model() {
 	stepper_.set_model(std::unique_ptr<model::ModelWorker>());
 	model_problem_.clear();
-	if (model_path_.length() == 0) {
+	if (model_.is_null()) {
 		return;
 	}
 	std::string error;
 	auto model = read_model(&error);
 	if (!model) {
-		model_problem_ = error;
-		// Without onnxruntime no model loads: said once, not for every character (each one's
-		// configuration warning still says it).
-		static bool said_without_runtime = false; // main thread only
-		if (model::onnxruntime(nullptr) || !std::exchange(said_without_runtime, true)) {
-			GD_ERROR("MusicGestureModifier3D: the model is not used, procedural gestures carry on: " + error);
-		}
+		refuse_model(error);
 		return;
 	}
 	if (writing_movie()) {
@@ -360,12 +392,29 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 			warnings.push_back("source must be an AudioStreamPlayer or AudioStreamPlayer3D.");
 		} else {
 			const PlayerState player = state_of(node);
+			if (player.stream.is_null()) {
+				warnings.push_back("The source player has no stream: give it a music file (or an AudioStreamMicrophone "
+								   "to follow live sound). Until it plays, the character only breathes.");
+			}
 			const bool microphone = player.stream.is_valid() && player.stream->is_class("AudioStreamMicrophone");
 			if (microphone && !gd::ProjectSettings::singleton().get_setting("audio/driver/enable_input").as<bool>()) {
 				warnings.push_back("The source plays a microphone, but audio input is off: turn on Project Settings > "
 								   "Audio > Driver > Enable Input.");
 			}
 		}
+	}
+	// Said when MIDI is all the character listens to. Only a running game opens the MIDI inputs (an
+	// editor holding a Windows MIDI device would keep the game from opening it), and only once they
+	// are open are the connected ones known.
+	const bool only_midi = midi_ && source_.is_empty() && !has_bus_;
+	if (only_midi && !gd::Engine::singleton().is_editor_hint()) {
+		open_midi_inputs_once();
+	}
+	if (only_midi && !gd::Engine::singleton().is_editor_hint() &&
+			gd::OS::singleton().get_connected_midi_inputs().is_empty()) {
+		warnings.push_back("midi_input is on, but no MIDI input is connected: plug the instrument in (USB, or a MIDI "
+						   "interface) before the game starts; Godot lists the inputs it finds when it opens them. "
+						   "Until then the character only breathes.");
 	}
 	return warnings;
 }

@@ -19,6 +19,7 @@
 #include "core/midi/symbolic_analyzer.h"
 #include "core/performance/performance_stepper.h"
 #include "nodes/gesture_bake.h"
+#include "nodes/gesture_model_resource.h"
 #include "nodes/gesture_profile.h"
 #include "nodes/live_analysis.h"
 #include "nodes/skeleton_retarget.h"
@@ -33,8 +34,8 @@ public:
 	static constexpr const char *class_name = "MusicGestureModifier3D";
 	static void bind_members(gd::ClassBinder<MusicGestureModifier3D> &b);
 
-	void set_model(const gd::String &path);
-	gd::String get_model() const;
+	void set_model(const gd::Ref<GestureModelResource> &model);
+	gd::Ref<GestureModelResource> get_model() const;
 	void set_source(const gd::NodePath &source);
 	gd::NodePath get_source() const;
 	void set_bus(const gd::StringName &bus);
@@ -75,6 +76,9 @@ public:
 	void _process_modification_with_delta(double delta);
 	// Hides `bus` while a source is set: only the source's own bus is listened to then.
 	void _validate_property(gd::PropertyInfo &property) const;
+	// `model` given as a file path, as scenes saved before it was a resource hold it (and scripts
+	// may set it): the file is read now, as a GestureModel of that path.
+	bool _set(const gd::StringName &name, const gd::Variant &value);
 
 	static constexpr int64_t frame_rate = 100; // feature frames per second
 
@@ -91,13 +95,14 @@ private:
 	void check_model();
 	gestures::GestureProfile effective_profile() const;
 	void bind_skeleton(const gd::Skeleton3D &skeleton);
-	// Reads and checks the model file; on failure says why once and leaves the gestures procedural.
+	// Makes the runtime model from `model_`; on failure says why once and leaves the gestures procedural.
 	void load_model();
+	void refuse_model(const std::string &problem);
 	std::unique_ptr<model::GestureModel> read_model(std::string *error) const;
 	// A started GestureBake, or null after saying what is wrong (`method` names the caller).
 	gd::Ref<GestureBake> make_bake(const gd::Ref<gd::RefCounted> &music, int64_t fps, const char *method) const;
 
-	gd::String model_path_;
+	gd::Ref<GestureModelResource> model_;
 	std::string model_problem_; // why the model is not used, for the configuration warning
 	gd::NodePath source_;
 	gd::StringName bus_; // listened to when source_ is empty

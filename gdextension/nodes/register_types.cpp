@@ -4,6 +4,7 @@
 #include "class_docs.gen.h"
 #include "nodes/cadenza_humanoid.h"
 #include "nodes/gesture_bake.h"
+#include "nodes/gesture_model_resource.h"
 #include "nodes/gesture_profile.h"
 #include "nodes/midi_sequence.h"
 #include "nodes/music_gesture_modifier_3d.h"
@@ -17,6 +18,9 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 		gd::detail::load_builtins();
 		gd::register_class<cadenza::CadenzaHumanoid>(gd::ClassKind::Abstract);
 		gd::register_class<cadenza::GestureProfile>();
+		gd::register_class<cadenza::GestureModelResource>();
+		gd::register_class<cadenza::GestureModelLoader>();
+		cadenza::GestureModelLoader::add();
 		gd::register_class<cadenza::GestureBake>();
 		gd::register_class<cadenza::MidiSequence>();
 		gd::register_class<cadenza::MusicGestureModifier3D>();
@@ -29,6 +33,7 @@ void initialize(void *, GDExtensionInitializationLevel level) {
 
 void deinitialize(void *, GDExtensionInitializationLevel level) {
 	if (level == GDEXTENSION_INITIALIZATION_SCENE) {
+		cadenza::GestureModelLoader::remove();
 		gd::unregister_classes();
 	}
 }

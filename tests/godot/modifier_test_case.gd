@@ -79,5 +79,10 @@ func _same_keys(first: Animation, second: Animation) -> bool:
 	return true
 
 
-func _test_model(name: String) -> String:
+func _test_model_path(name: String) -> String:
 	return ProjectSettings.globalize_path("res://").path_join("../tests/unit/data/models/" + name)
+
+
+## A test model as a GestureModel resource, loaded as a scene's ext_resource is.
+func _test_model(name: String) -> GestureModel:
+	return load(_test_model_path(name))

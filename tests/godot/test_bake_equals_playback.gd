@@ -36,8 +36,8 @@ class Cue:
 			player.seek(position - ahead)
 
 
-func _model() -> String:
-	return ProjectSettings.globalize_path("res://").path_join("../models/default.onnx")
+func _model() -> GestureModel:
+	return load("res://addons/cadenza/models/default.onnx")
 
 
 func test_a_bake_of_a_stream_is_its_live_playback_at_30_60_and_144_fps() -> void:
@@ -86,7 +86,9 @@ func _played_against(baked: Animation, fps: int) -> Dictionary:
 	var read_pose := func() -> Dictionary:
 		var pose := {}
 		for bone in tracks:
-			pose[bone] = [skeleton.get_bone_pose_rotation(bone), skeleton.get_bone_pose_position(bone)]
+			pose[bone] = [
+				skeleton.get_bone_pose_rotation(bone), skeleton.get_bone_pose_position(bone)
+			]
 		return pose
 	skeleton.skeleton_updated.connect(func(): latest[0] = read_pose.call())
 	# Another character listening to the player makes the stream's analysis, which every modifier
@@ -135,7 +137,11 @@ func _played_against(baked: Animation, fps: int) -> Dictionary:
 func _heard(skeleton: Skeleton3D, cue: Cue, seconds: float, fps: int) -> void:
 	cue.at = seconds
 	var until := Time.get_ticks_msec() + 500
-	while seconds == 0.0 and AudioServer.get_time_since_last_mix() > 0.004 and Time.get_ticks_msec() < until:
+	while (
+		seconds == 0.0
+		and AudioServer.get_time_since_last_mix() > 0.004
+		and Time.get_ticks_msec() < until
+	):
 		OS.delay_usec(100)
 	AudioServer.lock()  # no mix between the cue's seek and the modifier: the audio thread waits
 	skeleton.advance(1.0 / fps)  # the skeleton updates at the end of the frame: wait for it

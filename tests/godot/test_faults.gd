@@ -14,17 +14,18 @@ func _write(path: String, bytes: PackedByteArray) -> void:
 
 
 func test_a_model_file_rewritten_cut_short_or_deleted_while_loaded_changes_nothing() -> void:
-	var linear := FileAccess.get_file_as_bytes(_test_model("linear.onnx"))
+	var linear := FileAccess.get_file_as_bytes(_test_model_path("linear.onnx"))
 	_write(CHANGING_MODEL, linear)
 	var modifier := _rigged(_only({}))  # learned gestures only
 	var skeleton := modifier.get_parent() as Skeleton3D
-	modifier.model = CHANGING_MODEL
+	modifier.set("model", CHANGING_MODEL)
 	var other := _rigged(_only({}))
-	other.model = CHANGING_MODEL
+	other.set("model", CHANGING_MODEL)
 	var loaded: Animation = modifier.bake_animation(_clicks, 30)
 	assert_true(_motion(loaded, skeleton) > 0.01, "the model moves the body")
 	var changes := {
-		"rewritten with another model": FileAccess.get_file_as_bytes(_test_model("poisoned.onnx")),
+		"rewritten with another model":
+		FileAccess.get_file_as_bytes(_test_model_path("poisoned.onnx")),
 		"cut short": linear.slice(0, linear.size() / 2),
 	}
 	for change in changes:
@@ -36,24 +37,24 @@ func test_a_model_file_rewritten_cut_short_or_deleted_while_loaded_changes_nothi
 
 	# Set again, the file is read again: gone, it is refused once and the gestures go on without it.
 	expect_engine_error("the model is not used, procedural gestures carry on: cannot read")
-	modifier.model = CHANGING_MODEL
+	modifier.set("model", CHANGING_MODEL)
 	var warnings := modifier._get_configuration_warnings()
 	assert_true(warnings.size() == 2 and "cannot read" in warnings[0], str(warnings))
 	assert_almost_eq(_motion(modifier.bake_animation(_clicks, 30), skeleton), 0.0, 1e-9)
 	assert_true(_same_keys(other.bake_animation(_clicks, 30), loaded), "the other keeps its model")
 	_write(CHANGING_MODEL, linear.slice(0, linear.size() / 2))
 	expect_engine_error("not a model onnxruntime can run")
-	modifier.model = CHANGING_MODEL
+	modifier.set("model", CHANGING_MODEL)
 	assert_true("not a model onnxruntime can run" in modifier._get_configuration_warnings()[0])
 	_write(CHANGING_MODEL, linear)
-	modifier.model = CHANGING_MODEL
+	modifier.set("model", CHANGING_MODEL)
 	assert_eq(modifier._get_configuration_warnings().size(), 1, "whole again, it is used")
 	assert_true(_same_keys(modifier.bake_animation(_clicks, 30), loaded))
 	DirAccess.remove_absolute(CHANGING_MODEL)
 
 
 ## `count` characters on one skeleton each, each playing its own stream, all with `model`.
-func _performers(streams: Array, model: String) -> Array[MusicGestureModifier3D]:
+func _performers(streams: Array, model: GestureModel) -> Array[MusicGestureModifier3D]:
 	var modifiers: Array[MusicGestureModifier3D] = []
 	for stream in streams:
 		var modifier := _rigged(_only({"mix_learned": 1.0}))

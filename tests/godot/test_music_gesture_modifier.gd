@@ -289,7 +289,7 @@ func test_a_corrupt_model_is_reported_and_the_gestures_carry_on() -> void:
 	var skeleton := modifier.get_parent() as Skeleton3D
 	var reference := _motion(modifier.bake_animation(_clicks, 30), skeleton)
 	expect_engine_error("the model is not used, procedural gestures carry on")
-	modifier.model = path
+	modifier.set("model", path)  # as a scene saved with the path reads it
 	var warnings := modifier._get_configuration_warnings()
 	assert_true(warnings.size() == 2 and "The model is not used" in warnings[0], str(warnings))
 	assert_almost_eq(_motion(modifier.bake_animation(_clicks, 30), skeleton), reference, 1e-9)
@@ -299,7 +299,7 @@ func test_a_corrupt_model_is_reported_and_the_gestures_carry_on() -> void:
 func test_the_shipped_default_model_loads_and_moves_the_body() -> void:
 	var modifier := _rigged(_only({}))
 	var skeleton := modifier.get_parent() as Skeleton3D
-	modifier.model = ProjectSettings.globalize_path("res://").path_join("../models/default.onnx")
+	modifier.model = load("res://addons/cadenza/models/default.onnx")
 	assert_eq(modifier._get_configuration_warnings().size(), 1, "only the missing source")
 	assert_true(_motion(modifier.bake_animation(_clicks, 30), skeleton) > 0.01)
 
@@ -382,3 +382,44 @@ func test_bake_to_file_writes_whole_files_and_keeps_existing_ones() -> void:
 	)
 	for file in [path, stepped]:
 		DirAccess.remove_absolute(file)
+
+
+func test_a_scene_saved_with_the_model_as_a_path_loads_it_and_saves_it_as_a_resource() -> void:
+	# As scenes were saved before `model` was a GestureModel resource.
+	var fixture := ProjectSettings.globalize_path("res://").path_join(
+		"../tests/godot_fixtures/scenes/model_as_path.tscn"
+	)
+	var scene: Node = (load(fixture) as PackedScene).instantiate()
+	add_child_autofree(scene)
+	var modifier: MusicGestureModifier3D = scene.get_node("Gestures")
+	assert_true(modifier.model is GestureModel, "the path was read as a GestureModel")
+	assert_eq(modifier.model.resource_path, "res://addons/cadenza/models/default.onnx")
+	assert_eq(modifier.model.frame_rate, 100)
+	for warning in modifier._get_configuration_warnings():
+		assert_false("model" in warning, warning)
+	var packed := PackedScene.new()
+	assert_eq(packed.pack(scene), OK)
+	var saved := "user://cadenza_model_as_resource.tscn"
+	assert_eq(ResourceSaver.save(packed, saved), OK)
+	var text := FileAccess.get_file_as_string(saved)
+	DirAccess.remove_absolute(saved)
+	assert_true(
+		'[ext_resource type="GestureModel" path="res://addons/cadenza/models/default.onnx"' in text,
+		text
+	)
+	assert_false('model = "res://' in text, text)
+
+
+func test_the_loader_refuses_a_broken_model_file_as_godot_does() -> void:
+	var path := "user://cadenza_not_a_model.onnx"
+	var file := FileAccess.open(path, FileAccess.WRITE)
+	file.store_string("this is not an ONNX model")
+	file.close()
+	expect_engine_error(
+		"GestureModel: 'user://cadenza_not_a_model.onnx' not a model onnxruntime can run"
+	)
+	expect_engine_error("Error loading resource: 'user://cadenza_not_a_model.onnx'")
+	var loaded = ResourceLoader.load(path, "GestureModel", ResourceLoader.CACHE_MODE_IGNORE)
+	assert_null(loaded)
+	DirAccess.remove_absolute(path)
+	assert_has(ResourceLoader.get_recognized_extensions_for_type("GestureModel"), "onnx")

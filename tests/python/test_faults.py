@@ -43,7 +43,7 @@ func _initialize() -> void:
 		var modifier := MusicGestureModifier3D.new()
 		modifier.name = "Modifier"
 		if k < 2:
-			modifier.model = "res://addons/cadenza/models/default.onnx"
+			modifier.model = load("res://addons/cadenza/models/default.onnx")
 		skeleton.add_child(modifier)
 		modifier.source = modifier.get_path_to(player)
 		_skeletons.append(skeleton)

@@ -9,7 +9,7 @@ Godot copies onnxruntime through the [dependencies] section of cadenza.gdextensi
 opens it from its own folder (gdextension/core/model/onnxruntime_library.h), so the game needs no
 launcher and no LD_LIBRARY_PATH. The extension needs only glibc 2.28; the export template is
 Debian sid's (no registry has Godot's official templates), which needs sid's own libraries, so this
-export runs inside the toolchain root (see README.md).
+export runs inside the toolchain root (see docs/DEVELOPING.md).
 """
 
 import argparse

@@ -7,6 +7,7 @@
 		The joints are named, and parented, as in [SkeletonProfileHumanoid]. Distances are in metres; the character faces +Z with its left side at +X, and every joint's rest rotation is identity. This class only has static methods.
 	</description>
 	<tutorials>
+		<link title="Quick start on an imported humanoid">https://github.com/cadenza-godot/cadenza/blob/main/README.md#quick-start-on-an-imported-humanoid</link>
 	</tutorials>
 	<methods>
 		<method name="build_skeleton" qualifiers="static">

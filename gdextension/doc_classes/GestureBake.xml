@@ -15,6 +15,7 @@
 		[code]addons/cadenza/bake.gd[/code] does this and saves the result as a file.
 	</description>
 	<tutorials>
+		<link title="Bake an animation">https://github.com/cadenza-godot/cadenza/blob/main/README.md#bake-an-animation</link>
 	</tutorials>
 	<methods>
 		<method name="finish">

@@ -7,6 +7,7 @@
 		A GestureProfile holds the settings of every procedural gesture (head bob, sway, lift, pitch following, phrase postures, shrugs, breathing, the arc over a performance) and of how they are mixed. Assign one to a [MusicGestureModifier3D] to tune a character; the shipped presets are in [code]res://addons/cadenza/presets/[/code] and from [method preset]. Every value is kept within its range. The same parameters, with the same names, are what profile texts and [code]cadenza-cli gestures --profile[/code] use.
 	</description>
 	<tutorials>
+		<link title="Presets and tuning">https://github.com/cadenza-godot/cadenza/blob/main/README.md#presets-and-tuning</link>
 	</tutorials>
 	<methods>
 		<method name="get_parameter" qualifiers="const">

@@ -14,6 +14,8 @@
 		[/codeblock]
 	</description>
 	<tutorials>
+		<link title="Live MIDI and live audio">https://github.com/cadenza-godot/cadenza/blob/main/README.md#live-midi-and-live-audio</link>
+		<link title="Bake an animation">https://github.com/cadenza-godot/cadenza/blob/main/README.md#bake-an-animation</link>
 	</tutorials>
 	<methods>
 		<method name="analyze" qualifiers="const">

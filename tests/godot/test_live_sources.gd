@@ -156,9 +156,12 @@ func test_live_midi_notes_drive_the_gestures() -> void:
 	listener.midi_input = true
 	var listener_onsets := [0]
 	listener.onset.connect(func(_strength): listener_onsets[0] += 1)
-	assert_eq(
-		modifier._get_configuration_warnings(), PackedStringArray(), "MIDI counts as a source"
-	)
+	var warnings := modifier._get_configuration_warnings()
+	if OS.get_connected_midi_inputs().is_empty():  # MIDI counts as a source, but none is plugged in
+		assert_eq(warnings.size(), 1, str(warnings))
+		assert_true("no MIDI input is connected" in warnings[0], str(warnings))
+	else:
+		assert_eq(warnings, PackedStringArray(), "MIDI counts as a source")
 	var onsets := [0]
 	modifier.onset.connect(func(_strength): onsets[0] += 1)
 	var start := Time.get_ticks_msec()

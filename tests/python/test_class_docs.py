@@ -37,3 +37,19 @@ def test_every_entry_is_described():
             for entry in root.iter(kind):
                 text = entry.text if kind == "member" else entry.findtext("description")
                 assert text and text.strip(), f"{path.name}: {kind} {entry.get('name')} has no description"
+
+
+def test_every_class_has_an_icon():
+    """Each class the extension registers (one XML each, checked above against the live ClassDB)
+    has an [icons] entry in cadenza.gdextension naming an SVG that exists; the GDScript class has
+    its @icon."""
+    addon = REPO / "godot_project/addons/cadenza"
+    text = (addon / "cadenza.gdextension").read_text()
+    icons = dict(line.split(" = ", 1) for line in text.split("[icons]", 1)[1].split("[", 1)[0].strip().splitlines())
+    for path in DOCS.glob("*.xml"):
+        assert path.stem in icons, f"{path.stem} has no icon in cadenza.gdextension"
+        icon = addon / icons[path.stem].strip('"').removeprefix("res://addons/cadenza/")
+        assert icon.exists() and icon.read_text().startswith("<svg"), icon
+    player = (addon / "midi_file_player.gd").read_text()
+    assert player.startswith('@icon("res://addons/cadenza/icons/MidiFilePlayer.svg")'), "MidiFilePlayer's @icon"
+    assert (addon / "icons/MidiFilePlayer.svg").exists()

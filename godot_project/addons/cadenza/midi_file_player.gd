@@ -1,3 +1,4 @@
+@icon("res://addons/cadenza/icons/MidiFilePlayer.svg")
 class_name MidiFilePlayer
 extends Node
 ## Plays a MIDI file live: each of its events goes to Input.parse_input_event at its own time, as

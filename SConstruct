@@ -1,6 +1,6 @@
 # Cadenza's build: the GDExtension library, the engine-independent core, its command line and unit
-# tests, for Linux, Windows and macOS from this one machine, and the demo's music rendered from its
-# MIDI file.
+# tests, for Linux, Windows and macOS from this one machine, and the demo's and the addon example's
+# music rendered from their MIDI files.
 #
 #   scons                          Linux, debug variant (template_debug), CLI and unit tests
 #   scons target=template_release  release variant
@@ -11,7 +11,8 @@
 #
 # The engine's C interface header and API description are dumped from the Godot being built
 # against (GODOT or godot=PATH) into build/godot_api/, and the typed wrappers are generated from
-# them, so the extension always matches that engine. See README.md, "Why a binding of our own".
+# them, so the extension always matches that engine. See docs/DEVELOPING.md, "Why Cadenza
+# has its own binding and test runner".
 import os
 import re
 import subprocess
@@ -88,7 +89,7 @@ class_docs = env.Command(f"{gen_dir}/class_docs.gen.h", sorted(Glob("gdextension
 # Windows through MinGW-w64 against the UCRT, macOS as an arm64 and an x86_64 slice merged into a
 # universal binary. asan=yes, tsan=yes and fuzz=yes are native Linux builds (g++, clang: Zig has no
 # sanitizer runtime) on the same aubio sources and the same onnxruntime. tools/fetch_deps.py fetches the
-# pinned packages; see README.md, "How the portable build works".
+# pinned packages; see docs/DEVELOPING.md, "How the portable build works".
 
 sys.path.insert(0, str(Path("tools").resolve()))
 import fetch_deps  # noqa: E402
@@ -373,10 +374,15 @@ render_tests = tool_env.Program("build/tools/render_tests", tool_objects(["tools
 demo_music = tool_env.Command("godot_project/demo/music/traumerei.wav",
                               [render_tool, "godot_project/demo/music/traumerei.mid"],
                               "${SOURCES[0]} ${SOURCES[1]} --out $TARGET --quiet")
+# The addon example's music, the piece's opening: its upbeat and bars 1-8 (traumerei_opening.mid,
+# committed), rendered the same way; the addon package ships it (never committed: see ASSETS.md).
+example_music = tool_env.Command("godot_project/addons/cadenza/examples/music/traumerei_opening.wav",
+                                 [render_tool, "godot_project/addons/cadenza/examples/music/traumerei_opening.mid"],
+                                 "${SOURCES[0]} ${SOURCES[1]} --out $TARGET --quiet")
 
 if env["fuzz"]:
     Default([node for name, node in built.items() if name.startswith("fuzz_")], onnxruntime_copies)
 else:
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
     Default(library, onnxruntime_copies, extension_list, cli, benchmark_model, unit_tests, render_tool, render_tests,
-            demo_music, "compiledb")
+            demo_music, example_music, "compiledb")

@@ -3,7 +3,8 @@
 (tools/check_binaries.py) and writes build/package/cadenza-VERSION.zip in the Asset Library layout:
 
     addons/cadenza/   the .gdextension, plugin, presets, icons, bin/ (each platform's library and
-                      onnxruntime), models/default.onnx, README.md, LICENSE, ASSETS.md
+                      onnxruntime), models/default.onnx, examples/ (a scene that plays out of the
+                      box, with the music the build renders for it), README.md, LICENSE, ASSETS.md
 
 VERSION is plugin.cfg's `version`. The zip is written beside its final name and renamed into place
 only when complete and checked, so it is never half-written; the same sources give the same bytes.
@@ -25,6 +26,8 @@ GDEXTENSION = ADDON / "cadenza.gdextension"
 OUT = REPO / "build" / "package"
 # Beside the addon's own files: the project's licence and provenance record.
 FROM_REPOSITORY = {"LICENSE": REPO / "LICENSE", "ASSETS.md": REPO / "ASSETS.md"}
+# What the build makes into the addon besides the libraries (git-ignored, so only a build has them).
+GENERATED = [ADDON / "examples" / "music" / "traumerei_opening.wav"]
 # Editor state Godot writes into a project, never shipped.
 SKIPPED_SUFFIXES = {".import", ".tmp"}
 ZIP_TIME = (2020, 1, 1, 0, 0, 0)  # fixed, so the archive depends only on its contents
@@ -70,6 +73,10 @@ def build(builds):
                    *(str(f.relative_to(REPO)) for f in files)]
         if subprocess.run(command).returncode != 0:
             raise PackageError(f"the {platform} {target} build failed: {' '.join(command)}")
+    print("package: building the example's music", flush=True)
+    command = ["scons", "-C", str(REPO), "-Q", jobs, *(str(f.relative_to(REPO)) for f in GENERATED)]
+    if subprocess.run(command).returncode != 0:
+        raise PackageError(f"the example's music failed to render: {' '.join(command)}")
 
 
 def contents(builds):
@@ -85,7 +92,7 @@ def contents(builds):
         files[f"addons/cadenza/{relative.as_posix()}"] = path
     for name, source in FROM_REPOSITORY.items():
         files[f"addons/cadenza/{name}"] = source
-    missing = sorted(str(p.relative_to(REPO)) for p in shipped_binaries if not p.is_file())
+    missing = sorted(str(p.relative_to(REPO)) for p in [*shipped_binaries, *GENERATED] if not p.is_file())
     missing += sorted(str(p) for p in files.values() if not p.is_file())
     if missing:
         raise PackageError("missing from the build: " + ", ".join(missing))

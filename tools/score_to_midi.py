@@ -4,6 +4,7 @@ the format is described at the top of tools/scores/traumerei.txt).
 
     tools/cadenza exec python3 tools/score_to_midi.py   # tools/scores/traumerei.txt -> godot_project/demo/music/traumerei.mid
     tools/cadenza exec python3 tools/score_to_midi.py SCORE.txt --out OUT.mid
+    tools/cadenza exec python3 tools/score_to_midi.py --bars 9 --out OUT.mid   # the first 9 bars as played
 
 Track 0 holds the tempo map (with the ritardandi and fermatas as tempo changes), the metre and the
 key; every voice has a track and a MIDI channel of its own (Acoustic Grand Piano), with its notes,
@@ -239,11 +240,12 @@ def swell_at(score, at):
     return added
 
 
-def performance(score):
+def performance(score, bars=None):
     """(notes, bar occurrences): every struck note with its length (ties joined), and for each bar
-    as played, (bar, performance beat of its start)."""
+    as played, (bar, performance beat of its start). With `bars`, only the first that many bars as
+    played (the upbeat counts as one): an excerpt, a note tied past its end ending with it."""
     occurrences, clock = [], Fraction(0)
-    for bar in score.performance_order():
+    for bar in score.performance_order()[:bars]:
         occurrences.append((bar, clock))
         clock += score.bar_beats(bar)
     notes = []
@@ -362,9 +364,9 @@ def text(value):
     return value.encode("utf-8").decode("latin-1")
 
 
-def write_smf(score):
-    """The Standard MIDI File, type 1, as bytes."""
-    notes, occurrences = performance(score)
+def write_smf(score, bars=None):
+    """The Standard MIDI File, type 1, as bytes; of the first `bars` bars as played if given."""
+    notes, occurrences = performance(score, bars)
     changes = tempo_changes(score, occurrences)
     end = max(n.start + n.beats for n in notes)
     conductor = [(0, 0, mido.MetaMessage("track_name", name=text(score.title)))]
@@ -418,15 +420,18 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("score", nargs="?", type=Path, default=DEFAULT_SCORE)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    parser.add_argument("--bars", type=int, help="only the first BARS bars as played (the upbeat counts as one)")
     args = parser.parse_args(argv)
+    if args.bars is not None and args.bars < 1:
+        parser.error("--bars needs at least one bar")
     try:
         score = parse_score(args.score.read_text(encoding="utf-8"))
-        data = write_smf(score)
+        data = write_smf(score, args.bars)
     except (OSError, ScoreError) as error:
         print(f"score_to_midi: {args.score}: {error}", file=sys.stderr)
         return 1
     write_atomically(args.out, data)
-    notes, occurrences = performance(score)
+    notes, occurrences = performance(score, args.bars)
     seconds = seconds_at(tempo_changes(score, occurrences), max(n.start + n.beats for n in notes))
     print(f"score_to_midi: {len(occurrences)} bars, {len(notes)} notes, {seconds:.1f} s -> {args.out}")
     return 0

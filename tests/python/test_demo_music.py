@@ -19,6 +19,9 @@ import score_to_midi  # noqa: E402
 
 SCORE = REPO / "tools/scores/traumerei.txt"
 MIDI = REPO / "godot_project/demo/music/traumerei.mid"
+# The addon example's music: the upbeat and bars 1-8, the opening up to the repeat.
+EXCERPT = REPO / "godot_project/addons/cadenza/examples/music/traumerei_opening.mid"
+EXCERPT_BARS = 9
 RENDER = REPO / "build/tools/cadenza-render"
 # aubio flags an onset 40-50 ms after it (core/features/audio_analyzer.h), within a 10 ms frame.
 ONSET_LATENCY = (0.0, 0.1)
@@ -129,6 +132,22 @@ def test_the_committed_midi_is_what_the_script_writes(score, tmp_path):
     assert out.read_bytes() == score_to_midi.write_smf(score)
 
 
+def test_the_committed_excerpt_is_the_opening_as_the_script_writes_it(score, tmp_path):
+    out = tmp_path / "opening.mid"
+    assert score_to_midi.main([str(SCORE), "--bars", str(EXCERPT_BARS), "--out", str(out)]) == 0
+    assert out.read_bytes() == EXCERPT.read_bytes(), ("run tools/cadenza exec python3 tools/score_to_midi.py "
+                                                      f"--bars {EXCERPT_BARS} --out {EXCERPT.relative_to(REPO)}")
+    # The opening as the whole piece plays it, note for note, ending with bar 8.
+    whole, _ = score_to_midi.performance(score)
+    opening, occurrences = score_to_midi.performance(score, EXCERPT_BARS)
+    assert [bar for bar, _ in occurrences] == list(range(EXCERPT_BARS))
+    end = occurrences[-1][1] + score.bar_beats(occurrences[-1][0])
+    assert [(n.pitch, n.start) for n in opening] == [(n.pitch, n.start) for n in whole if n.start < end]
+    assert max(n.start + n.beats for n in opening) == end, "nothing sounds past the excerpt's end"
+    seconds = score_to_midi.seconds_at(score_to_midi.tempo_changes(score, occurrences), end)
+    assert 20 <= seconds <= 30, seconds
+
+
 def test_the_tempo_map_slows_for_the_ritardandi_and_fermatas(score):
     _, occurrences = score_to_midi.performance(score)
     changes = score_to_midi.tempo_changes(score, occurrences)
@@ -235,13 +254,14 @@ def test_a_failed_write_keeps_the_previous_file(tmp_path):
     assert out.read_bytes()[:4] == b"RIFF" and not blocked.exists()
 
 
-def test_build_renders_the_demo_music(score):
-    """`tools/cadenza build` renders the .wav; it is git-ignored, never committed."""
-    wav = REPO / "godot_project/demo/music/traumerei.wav"
+@pytest.mark.parametrize("midi, bars", [(MIDI, None), (EXCERPT, EXCERPT_BARS)], ids=["demo", "example"])
+def test_build_renders_the_music(score, midi, bars):
+    """`tools/cadenza build` renders each .wav beside its MIDI file; it is git-ignored, never committed."""
+    wav = midi.with_suffix(".wav")
     assert wav.exists(), "tools/cadenza build renders it"
     with wave.open(str(wav)) as w:
         seconds = w.getnframes() / w.getframerate()
-    notes, occurrences = score_to_midi.performance(score)
+    notes, occurrences = score_to_midi.performance(score, bars)
     end = score_to_midi.seconds_at(score_to_midi.tempo_changes(score, occurrences),
                                    max(n.start + n.beats for n in notes))
     assert seconds == pytest.approx(end + 2.0, abs=0.05)

@@ -1,10 +1,15 @@
 """tools/package.py: the zip tools/cadenza test made (build/package/cadenza-VERSION.zip), and how it
 is written. Catches a package missing a platform's library or onnxruntime, the model, a plugin
-file or the licence; one that carries editor leftovers or files outside addons/cadenza/; and a
-writer that leaves a half-written or unchecked zip where the finished one belongs."""
+file, the example scene or the music the build renders for it, or the licence; one that carries
+editor leftovers or files outside addons/cadenza/; and a writer that leaves a half-written or
+unchecked zip where the finished one belongs. (tests/python/test_example_scene.py plays the
+example from it.)"""
 
 import hashlib
+import io
+import re
 import sys
+import wave
 import zipfile
 from pathlib import Path
 
@@ -52,6 +57,29 @@ def test_the_package_holds_the_addon_model_and_licences_only(names):
     # The model itself, not the repository's link to it.
     model = names["addons/cadenza/models/default.onnx"]
     assert hashlib.sha256(model).digest() == hashlib.sha256((REPO / "models" / "default.onnx").read_bytes()).digest()
+
+
+def test_the_package_holds_the_example_and_everything_its_scene_loads(names):
+    examples = ADDON / "examples"
+    for path in sorted(p for p in examples.rglob("*") if p.is_file() and p.suffix not in package.SKIPPED_SUFFIXES):
+        assert names[f"addons/cadenza/{path.relative_to(ADDON).as_posix()}"] == path.read_bytes(), path
+    for name in ("example.tscn", "example.gd", "mannequin_body.gd", "mixamo_bone_map.tres"):
+        assert f"addons/cadenza/examples/{name}" in names, name
+    # The rendered music, which git does not hold: the piece's opening as a WAV.
+    with wave.open(io.BytesIO(names["addons/cadenza/examples/music/traumerei_opening.wav"])) as music:
+        assert 20 <= music.getnframes() / music.getframerate() <= 35
+    # Every resource the scene names is in the package: none from the demo or the repository.
+    scene = names["addons/cadenza/examples/example.tscn"].decode()
+    loaded = re.findall(r'^\[ext_resource [^\]]*path="res://([^"]+)"', scene, re.M)
+    assert len(loaded) >= 6 and all(path.startswith("addons/cadenza/") for path in loaded), loaded
+    assert [path for path in loaded if path not in names] == []
+
+
+def test_the_example_without_its_rendered_music_is_not_packaged(monkeypatch):
+    unrendered = ADDON / "examples" / "music" / "never_rendered.wav"
+    monkeypatch.setattr(package, "GENERATED", [*package.GENERATED, unrendered])
+    with pytest.raises(package.PackageError, match="missing from the build: .*never_rendered.wav"):
+        package.contents({})
 
 
 def small_contents(tmp_path):

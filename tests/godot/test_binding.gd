@@ -123,8 +123,15 @@ func test_property_list_has_range_hints_groups_and_subgroups():
 	assert_eq(expressiveness.hint, PROPERTY_HINT_RANGE)
 	assert_eq(expressiveness.hint_string, "0,2,0.01")
 	assert_ne(expressiveness.usage & PROPERTY_USAGE_STORAGE, 0, "saved in scenes")
-	assert_ne(expressiveness.usage & PROPERTY_USAGE_EDITOR, 0, "shown in the inspector")
-	assert_eq(_group_of(modifier, "expressiveness"), ["Mix", ""])
+	assert_eq(
+		expressiveness.usage & PROPERTY_USAGE_EDITOR,
+		0,
+		"not in the inspector: influence scales one character"
+	)
+	var model := _property(modifier, "model")
+	assert_eq(model.hint, PROPERTY_HINT_RESOURCE_TYPE)
+	assert_eq(model.hint_string, "GestureModel")
+	assert_eq(_group_of(modifier, "model"), ["Model", ""])
 	assert_eq(_group_of(modifier, "source"), ["Source", ""])
 	assert_eq(_group_of(modifier, "profile"), ["Gestures", ""])
 	var profile := GestureProfile.new()

@@ -418,7 +418,7 @@ func test_the_loader_refuses_a_broken_model_file_as_godot_does() -> void:
 	expect_engine_error(
 		"GestureModel: 'user://cadenza_not_a_model.onnx' not a model onnxruntime can run"
 	)
-	expect_engine_error("Error loading resource: 'user://cadenza_not_a_model.onnx'")
+	expect_engine_error("loading resource: ")  # Godot's own two lines: "Error ..." and "Failed ..."
 	var loaded = ResourceLoader.load(path, "GestureModel", ResourceLoader.CACHE_MODE_IGNORE)
 	assert_null(loaded)
 	DirAccess.remove_absolute(path)

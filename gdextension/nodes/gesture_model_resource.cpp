@@ -93,6 +93,11 @@ void GestureModelLoader::bind_members(gd::ClassBinder<GestureModelLoader> &b) {
 }
 
 void GestureModelLoader::add() {
+	// Only a host that is not Godot (tools/extension_host, listing what the library registers) has
+	// no ResourceLoader; there is nothing to load models for then.
+	if (!gd::ResourceLoader::singleton()) {
+		return;
+	}
 	registered_loader() = gd::create_ref<GestureModelLoader>();
 	gd::ResourceLoader::singleton().add_resource_format_loader(
 			gd::Ref<gd::ResourceFormatLoader>::share(registered_loader().ptr()), false);

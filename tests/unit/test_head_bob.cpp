@@ -14,13 +14,14 @@ using gestures::Joint;
 namespace {
 
 // Head pitch (head and neck together) per frame, with only the head bob.
-std::vector<float> nod_to(const std::vector<features::Frame> &frames, gestures::HeadBobParameters parameters = {}) {
+std::vector<float> nod_to(const std::vector<features::Frame> &frames, gestures::HeadBobParameters parameters = {},
+		gestures::DynamicsParameters dynamics = {}) {
 	gestures::MusicState music;
 	gestures::HeadBob bob;
 	std::vector<float> pitch;
 	const double dt = frames.size() > 1 ? frames[1].time - frames[0].time : 0.01;
 	for (const features::Frame &frame : frames) {
-		music.update(frame, {}, dt);
+		music.update(frame, dynamics, dt);
 		gestures::BodyOffsets out;
 		bob.step(music, parameters, dt, out);
 		pitch.push_back(out[Joint::Head].x + out[Joint::Neck].x);
@@ -75,8 +76,11 @@ TEST_CASE("the nod deepens with loudness and never exceeds its depth") {
 		}
 		return most;
 	};
-	const float quiet = peak(nod_to(test::analyse(test::click_track(120.0, 15.0, 0.05f))));
-	const float loud = peak(nod_to(test::analyse(test::click_track(120.0, 15.0))));
+	// In dBFS: relative dynamics (the default) lifts the quiet clicks to the loud ones' level.
+	gestures::DynamicsParameters absolute;
+	absolute.relative = 0.0f;
+	const float quiet = peak(nod_to(test::analyse(test::click_track(120.0, 15.0, 0.05f)), {}, absolute));
+	const float loud = peak(nod_to(test::analyse(test::click_track(120.0, 15.0)), {}, absolute));
 	CHECK(quiet > 0.0f);
 	CHECK(loud > 2.0f * quiet);
 	CHECK(loud <= 6.0f * std::numbers::pi_v<float> / 180.0f + 1e-6f);

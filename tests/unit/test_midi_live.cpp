@@ -1,6 +1,7 @@
 // Live MIDI input: raw messages to events, the sounding-note state with the sustain pedal, the
 // fixed-capacity queue, and the promise that nothing on the live path allocates.
 #include "allocation_counter.h"
+#include "core/gestures/gesture_engine.h"
 #include "core/midi/note_state.h"
 #include "core/midi/symbolic_analyzer.h"
 
@@ -158,10 +159,15 @@ TEST_CASE("a full live queue drops events and says how many") {
 	CHECK(analyzer->push(Event::note_on(0.02, 0, 60, 100)));
 }
 
-TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with or without a tempo map") {
+TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with or without a tempo map; nor the "
+		  "gestures' step, relative dynamics included") {
 	for (bool with_tempo_map : {false, true}) {
 		CAPTURE(with_tempo_map);
 		auto analyzer = std::make_unique<SymbolicAnalyzer>(at_rate(60));
+		// The gesture engine the frames drive: its MusicState keeps the level references
+		// (loudness_reference.h) that relative dynamics, the default, updates on every frame.
+		auto engine = std::make_unique<cadenza::gestures::GestureEngine>(60.0, cadenza::gestures::GestureProfile{});
+		REQUIRE(engine->profile().dynamics.relative == 1.0f);
 		if (with_tempo_map) {
 			analyzer->use_tempo_map(TempoMap(480, {{0, 500000}, {960, 400000}}, {{0, 3, 4}}));
 		}
@@ -176,7 +182,7 @@ TEST_CASE("nothing on the live path allocates: push, apply and next_frame, with 
 				analyzer->push(Event::note_off(time + 0.001, i % 16, note));
 			}
 			analyzer->apply(Event::note_on(time, 3, 50, 90));
-			analyzer->next_frame();
+			engine->step(analyzer->next_frame());
 		}
 		CHECK(cadenza::test::allocations() == before);
 	}

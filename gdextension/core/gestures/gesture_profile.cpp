@@ -31,6 +31,7 @@ const std::array fields = {
 		CADENZA_FIELD(mix, response_seconds, 0.05f, 2.0f, 0.0f, "s"),
 		CADENZA_FIELD(dynamics, quiet_db, -100.0f, -10.0f, 0.0f, "dB"),
 		CADENZA_FIELD(dynamics, loud_db, -60.0f, 0.0f, 0.0f, "dB"),
+		CADENZA_FIELD(dynamics, relative, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(head_bob, weight, 0.0f, 2.0f, 0.0f, ""),
 		CADENZA_FIELD(head_bob, depth_degrees, 0.0f, 20.0f, 0.0f, "°"),
 		CADENZA_FIELD(head_bob, lead_seconds, 0.0f, 0.1f, 0.0f, "s"),

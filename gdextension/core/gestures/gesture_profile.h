@@ -21,10 +21,13 @@ struct MixParameters {
 };
 
 // How loud is loud: the music's envelope in dBFS is mapped to a level of 0 at `quiet_db` and 1 at
-// `loud_db`, which scales every gesture's magnitude.
+// `loud_db`, which scales every gesture's magnitude. With `relative` 1 a quiet performance is first
+// lifted so that its own recent loud passages reach `loud_db` (and its softest notes' velocities a
+// forte's), so it moves as the same music played loud; 0 maps the dBFS and velocities as they are.
 struct DynamicsParameters {
 	float quiet_db = -50.0f;
 	float loud_db = -12.0f;
+	float relative = 1.0f; // 0 absolute .. 1 relative to the performance's own range (music_state.h)
 };
 
 // A nod into every beat, fastest `lead_seconds` before it, as players do; depth follows the

@@ -6,6 +6,7 @@
 #include "core/features/feature_schema.h"
 #include "core/gestures/damped_spring.h"
 #include "core/gestures/gesture_profile.h"
+#include "core/gestures/loudness_reference.h"
 
 #include <algorithm>
 #include <limits>
@@ -36,8 +37,16 @@ public:
 	// staccato chord every other beat, silent for 1.75 beats between, is one, and the nod and the sway
 	// take up the beat again at the next chord.
 	bool resting() const { return resting_; }
+	// Relative dynamics (DynamicsParameters::relative): the dB added to the envelope before it is
+	// mapped to a level, and the factor on onset strengths and beat accents. 0 dB and 1 until the
+	// performance has been heard for a while, and in absolute mode.
+	double lift_db() const { return lift_db_; }
+	double strength_factor() const { return strength_factor_; }
 
 private:
+	// Updates the references and the lifts from this frame, and lifts its onset strengths.
+	void follow_dynamics(const DynamicsParameters &dynamics, double dt);
+
 	features::Frame frame_{};
 	features::BeatClock clock_;
 	DampedSpring level_{0.3};
@@ -49,9 +58,14 @@ private:
 	double sound_seconds_ = 0.0;
 	bool resting_ = true;
 	bool played_ = false;
+	LoudnessReference envelope_reference_, strength_reference_;
+	double lift_db_ = 0.0, strength_lift_db_ = 0.0, strength_factor_ = 1.0;
+	double loud_reference_db_ = LoudnessReference::lowest_db; // the envelope's recent loud percentile
 };
 
-// Level of a linear envelope, 0 at or below `quiet_db`, 1 at or above `loud_db`, linear in dB between.
-double loudness_level(double envelope, const DynamicsParameters &dynamics);
+// Level of a linear envelope raised by `lift_db`, 0 at or below `quiet_db`, 1 at or above `loud_db`,
+// linear in dB between. 0 under LoudnessReference::lowest_db before the lift: no lift makes digital
+// silence sound.
+double loudness_level(double envelope, const DynamicsParameters &dynamics, double lift_db = 0.0);
 
 } // namespace cadenza::gestures

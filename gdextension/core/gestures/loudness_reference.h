@@ -1,0 +1,39 @@
+// A slow, causal reference of how loud a performance has recently been: a histogram of levels in dB
+// that forgets with a time constant of `memory_seconds`, so its percentiles describe the last tens
+// of seconds. MusicState uses two: one of the envelope, one of the onset strengths (a MIDI note's
+// velocity), and lifts a quiet performance so its own loud passages read as loud
+// (DynamicsParameters::relative).
+//
+// Real-time: fixed size; add(), forget() and percentile() never allocate, lock or do I/O.
+#pragma once
+
+#include <array>
+
+namespace cadenza::gestures {
+
+class LoudnessReference {
+public:
+	// Levels below this are not heard (digital silence, dither) and are not counted.
+	static constexpr double lowest_db = -100.0;
+	static constexpr double highest_db = 10.0;
+	static constexpr double memory_seconds = 30.0;
+
+	// Every count fades by exp(-dt / memory_seconds): call once a frame, whether or not it adds.
+	void forget(double dt);
+	// Counts `weight` (a frame's seconds, or 1 for an onset) at `db`; below lowest_db counts nothing.
+	void add(double db, double weight);
+	// The level in dB under which the fraction `p` (0..1) of the counted weight lies; lowest_db when
+	// nothing is counted.
+	double percentile(double p) const;
+	// The counted weight: seconds (or onsets) heard, faded by the memory.
+	double weight() const { return total_; }
+	void reset() { *this = LoudnessReference{}; }
+
+private:
+	static constexpr int bins_per_db = 2;
+	static constexpr int bin_count = static_cast<int>((highest_db - lowest_db) * bins_per_db);
+	std::array<float, bin_count> counts_{};
+	double total_ = 0.0;
+};
+
+} // namespace cadenza::gestures

@@ -77,6 +77,9 @@
 		<member name="dynamics_quiet_db" type="float" setter="set_parameter" getter="get_parameter" default="-50.0">
 			The envelope level, in dBFS, at and below which the music counts as quiet: gestures that follow loudness are still.
 		</member>
+		<member name="dynamics_relative" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
+			1: loudness is relative to the performance's own recent range (its loud passages over the last half minute or so), so a quiet recording, a quiet bus, a microphone at modest gain or a soft player on MIDI moves as the same music played loud; a quiet performance is lifted until its loud passages reach [member dynamics_loud_db] and its strongest notes a forte's velocity, never turned down. Silence, and a steady noise floor, are never lifted. 0: the envelope's dBFS and the notes' velocities are used as they are. Between: that share of the lift.
+		</member>
 		<member name="head_bob_accent_weight" type="float" setter="set_parameter" getter="get_parameter" default="0.5">
 			0: every beat gets the same nod; 1: the nod's depth is proportional to the beat's accent.
 		</member>

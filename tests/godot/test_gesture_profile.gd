@@ -16,7 +16,7 @@ func _parameters(profile: Resource) -> Dictionary:
 func test_properties_are_grouped_ranged_and_clamped() -> void:
 	var profile: Resource = GestureProfile.new()
 	var values := _parameters(profile)
-	assert_eq(values.size(), 47, "one property per core field")
+	assert_eq(values.size(), 48, "one property per core field")
 	assert_almost_eq(profile.head_bob_depth_degrees, 6.0, 1e-6)
 	var groups := []
 	for property in profile.get_property_list():

@@ -419,7 +419,61 @@ func test_the_loader_refuses_a_broken_model_file_as_godot_does() -> void:
 		"GestureModel: 'user://cadenza_not_a_model.onnx' not a model onnxruntime can run"
 	)
 	expect_engine_error("Error loading resource: 'user://cadenza_not_a_model.onnx'")
+	# Godot 4.6.3 also reports the failed load in its own words before the message above.
+	expect_engine_error("Failed loading resource: user://cadenza_not_a_model.onnx")
 	var loaded = ResourceLoader.load(path, "GestureModel", ResourceLoader.CACHE_MODE_IGNORE)
 	assert_null(loaded)
 	DirAccess.remove_absolute(path)
 	assert_has(ResourceLoader.get_recognized_extensions_for_type("GestureModel"), "onnx")
+
+
+## `wav` (16-bit) with every sample scaled by `gain`: the same music, quieter.
+func _scaled(wav: AudioStreamWAV, gain: float) -> AudioStreamWAV:
+	var data := wav.data.duplicate()
+	for i in range(0, data.size(), 2):
+		data.encode_s16(i, clampi(roundi(data.decode_s16(i) * gain), -32768, 32767))
+	var scaled := wav.duplicate() as AudioStreamWAV
+	scaled.data = data
+	return scaled
+
+
+## The clicks with a melody over them (0.2 full scale, a note every 0.4 s), swelling and fading over
+## 8 s phrases: music with dynamics (a steady level is not lifted, as a noise floor is not), whose
+## loud passages reach about -15 dBFS, so that 25 dB lower it is still above the feature analysis's
+## own gates (beats in an envelope under -60 dBFS are not music: audio_analyzer.cpp).
+func _band(seconds: float) -> AudioStreamWAV:
+	var wav := ClickTrack.make(BPM, seconds)
+	var data := wav.data.duplicate()
+	var notes := [60, 64, 67, 72, 67, 64, 62, 65, 69, 74, 69, 65]
+	var phase := 0.0
+	for i in range(data.size() / 2):
+		var t := float(i) / wav.mix_rate
+		var note: int = notes[int(t / 0.4) % notes.size()]
+		phase += 440.0 * pow(2.0, (note - 69) / 12.0) / wav.mix_rate
+		var swell := 0.55 + 0.45 * sin(TAU * t / 8.0)
+		var sample := swell * (data.decode_s16(i * 2) + 0.2 * sin(TAU * phase) * 32767.0)
+		data.encode_s16(i * 2, clampi(roundi(sample), -32768, 32767))
+	wav.data = data
+	return wav
+
+
+func test_level_invariance_the_same_music_25_db_lower_moves_alike() -> void:
+	# Relative dynamics (the default) follows the performance's own range: a quiet input moves as a
+	# loud one. Absolute dBFS (dynamics_relative 0), the behaviour before, barely moves at -25 dB.
+	var loud := _band(20.0)
+	var quiet := _scaled(loud, pow(10.0, -25.0 / 20.0))
+	var motion := {}
+	for relative in [1.0, 0.0]:
+		var profile := GestureProfile.new()
+		profile.dynamics_relative = relative
+		var modifier := _rigged(profile)
+		var skeleton := modifier.get_parent() as Skeleton3D
+		motion[relative] = [
+			_motion(modifier.bake_animation(loud, 30), skeleton),
+			_motion(modifier.bake_animation(quiet, 30), skeleton)
+		]
+	var relative: Array = motion[1.0]
+	var absolute: Array = motion[0.0]
+	assert_true(relative[0] > 0.1, str(motion))
+	assert_true(absf(relative[1] / relative[0] - 1.0) < 0.2, "relative within 20 %: " + str(motion))
+	assert_true(absolute[1] < 0.5 * absolute[0], "absolute much smaller: " + str(motion))

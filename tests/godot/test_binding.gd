@@ -128,11 +128,13 @@ func test_property_list_has_range_hints_groups_and_subgroups():
 	assert_eq(_group_of(modifier, "source"), ["Source", ""])
 	assert_eq(_group_of(modifier, "profile"), ["Gestures", ""])
 	var profile := GestureProfile.new()
-	assert_eq(_group_of(profile, "mix_head"), ["Mix", ""])
-	assert_eq(_group_of(profile, "breathing_depth_degrees"), ["Gestures", "Breathing"])
+	assert_eq(_group_of(profile, "energy"), ["Style", ""])
+	assert_eq(_group_of(profile, "mix_head"), ["Details", "Mix"])
+	assert_eq(_group_of(profile, "breathing_depth_degrees"), ["Details", "Breathing"])
 	assert_eq(
 		_property(profile, "breathing_breaths_per_minute").hint_string,
-		"4.000000,30.000000,0.001000,suffix:/min"
+		"4.000000,30.000000,0.001000",
+		"no suffix: the name says the unit"
 	)
 	assert_eq(_property(profile, "Breathing").hint_string, "breathing_", "subgroup prefix")
 

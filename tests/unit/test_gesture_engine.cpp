@@ -83,7 +83,8 @@ TEST_CASE("sway amplitude rises monotonically with loudness") {
 		previous = peak;
 	}
 	// The loudest reaches at least half the spine's share of the sway's tilt.
-	CHECK(previous > 0.5 * 0.4 * (1.0 - profile.sway.twist) * profile.sway.amplitude_degrees * std::numbers::pi / 180.0);
+	CHECK(previous >
+			0.5 * 0.4 * (1.0 - profile.sway.twist) * profile.sway.amplitude_degrees * std::numbers::pi / 180.0);
 }
 
 TEST_CASE("still moves less than normal, which moves less than exaggerated") {
@@ -304,7 +305,9 @@ TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region ma
 	CHECK(run(1.0f, 1.0f, 10 * gestures::learned_posture_seconds)[Joint::Head].length() < 1e-3f * 0.1f);
 }
 
-TEST_CASE("mix.procedural scales the procedural gestures") {
+// mix.procedural is no factor of its own any more (a gesture's size is its depth, its weight and the
+// energy): an old profile's value is folded into the gesture weights, which then scale as it did.
+TEST_CASE("an old profile's mix.procedural still scales the procedural gestures, through their weights") {
 	const auto frames = test::analyse(band(8.0));
 	GestureProfile half = *gestures::preset("normal"), none = half;
 	half.mix.procedural = 0.5f;
@@ -315,4 +318,7 @@ TEST_CASE("mix.procedural scales the procedural gestures") {
 	const double m_full = motion(perform(frames, full)), m_half = motion(perform(frames, half));
 	CHECK(m_half == doctest::Approx(0.5 * m_full).epsilon(0.1));
 	CHECK(motion(perform(frames, none)) == 0.0);
+	GestureEngine engine(100.0, half);
+	CHECK(engine.profile().mix.procedural == 1.0f);
+	CHECK(engine.profile().head_bob.weight == 0.5f);
 }

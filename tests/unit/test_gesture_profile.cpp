@@ -63,9 +63,10 @@ TEST_CASE("a broken profile text is refused with its line and reason") {
 		CHECK_FALSE(profile_from_text(text, &error));
 		return error;
 	};
-	CHECK(error_of("") == "line 0: empty profile: it needs at least \"version = 1\"");
-	CHECK(error_of("head_bob.weight = 1\n") == "line 1: a profile starts with \"version = 1\"");
-	CHECK(error_of("version = 2\n") == "line 1: profile version 2 is not supported (this is version 1)");
+	CHECK(error_of("") == "line 0: empty profile: it needs at least \"version = 2\"");
+	CHECK(error_of("head_bob.weight = 1\n") == "line 1: a profile starts with \"version = 2\"");
+	CHECK(error_of("version = 3\n") == "line 1: profile version 3 is not supported (this reads versions 1 to 2)");
+	CHECK(error_of("version = 1.5\n") == "line 1: profile version 1.5 is not supported (this reads versions 1 to 2)");
 	CHECK(error_of("version = 1\n\nhead_bob.wait = 1\n") == "line 3: unknown parameter \"head_bob.wait\"");
 	CHECK(error_of("version = 1\nsway.weight = much\n") == "line 2: \"much\" is not a number");
 	CHECK(error_of("version = 1\nsway.weight = nan\n") == "line 2: \"nan\" is not a number");
@@ -80,6 +81,34 @@ TEST_CASE("a text may leave fields out, comment and space freely") {
 	GestureProfile expected;
 	expected.sway.weight = 0.5f;
 	CHECK(*profile == expected);
+}
+
+TEST_CASE("a version 1 text still reads: its mix.procedural is folded into the gesture weights") {
+	std::string error;
+	const auto profile = profile_from_text("version = 1\nmix.procedural = 0.5\nhead_bob.weight = 1.5\n", &error);
+	REQUIRE(profile);
+	CHECK(profile->mix.procedural == 1.0f);
+	CHECK(profile->head_bob.weight == 0.75f);
+	CHECK(profile->pulse.weight == 0.5f);
+	CHECK(profile->phrase.weight == 0.5f);
+	CHECK(profile_to_text(*profile).find("procedural") == std::string::npos);
+	CHECK(profile_to_text(*profile).starts_with("# Cadenza gesture profile\nversion = 2\n"));
+}
+
+TEST_CASE("a text's style is applied as its macros apply it, and the details it names win") {
+	std::string error;
+	const auto profile = profile_from_text(
+			"version = 2\nhead_bob.weight = 1.1\nstyle.rhythm_versus_melody = 1\nstyle.calm_versus_restless = 0\n",
+			&error);
+	REQUIRE(profile);
+	GestureProfile expected;
+	set_rhythm_versus_melody(expected, 1.0f);
+	set_calm_versus_restless(expected, 0.0f);
+	expected.head_bob.weight = 1.1f;
+	CHECK(*profile == expected);
+	CHECK(profile->style.rhythm_versus_melody == 1.0f);
+	CHECK(profile->pitch_follow.weight > GestureProfile{}.pitch_follow.weight);
+	CHECK(profile->phrase.settle_seconds > GestureProfile{}.phrase.settle_seconds);
 }
 
 TEST_CASE("clamping brings any value into range and the sway onto a bar division") {

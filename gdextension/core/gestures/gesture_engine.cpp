@@ -155,7 +155,7 @@ void GestureEngine::mix(double arc) {
 			p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
 	BodyOffsets gestures;
 	for (size_t i = 0; i < parts_.size(); ++i) {
-		gestures.add(parts_[i], weights[i] * p.mix.procedural);
+		gestures.add(parts_[i], weights[i]);
 	}
 	gestures.add(learned_motion_, p.mix.learned);
 	// Indexed by body::Region.

@@ -6,9 +6,9 @@
 // steps. So the same music gives the same motion at 30, 60 or 144 fps, one feature frame behind
 // the features (10 ms at 100 frames/s).
 //
-// The mix: each primitive's offsets times its weight, all times mix.procedural, plus a learned
-// model's offsets (set_learned) times mix.learned; the sum times the region's mask and the global
-// expressiveness (and the performance arc); plus breathing, which only its own depth scales. The
+// The mix: each primitive's offsets times its weight, plus a learned model's offsets (set_learned)
+// times mix.learned; the sum times the region's mask and the global expressiveness (the designer's
+// energy) and the performance arc; plus breathing, which only its own depth scales. The
 // primitives see every profile value glide to a new setting through critical damping (over
 // mix.response_seconds), so dragging a slider never makes the body jump; each primitive keeps its
 // own output continuous in position and velocity when the features jump. A soft limit keeps every

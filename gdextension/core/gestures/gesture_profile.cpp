@@ -7,22 +7,28 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 namespace cadenza::gestures {
 
 namespace {
 
-constexpr int text_version = 1;
+constexpr int text_version = 2, oldest_text_version = 1;
 
-#define CADENZA_FIELD(section, name, minimum, maximum, step, unit)                                                     \
+#define CADENZA_FIELD_OF(section, name, minimum, maximum, step, unit, legacy)                                          \
 	ProfileField {                                                                                                     \
 		#section, #name, minimum, maximum, step, unit, [](GestureProfile &p) -> float & { return p.section.name; },    \
-				[](const GestureProfile &p) { return p.section.name; }                                                 \
+				[](const GestureProfile &p) { return p.section.name; }, legacy                                         \
 	}
+#define CADENZA_FIELD(section, name, minimum, maximum, step, unit)                                                     \
+	CADENZA_FIELD_OF(section, name, minimum, maximum, step, unit, false)
 
 const std::array fields = {
+		CADENZA_FIELD(style, rhythm_versus_melody, 0.0f, 1.0f, 0.0f, ""),
+		CADENZA_FIELD(style, calm_versus_restless, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, learned, 0.0f, 2.0f, 0.0f, ""),
-		CADENZA_FIELD(mix, procedural, 0.0f, 2.0f, 0.0f, ""),
+		CADENZA_FIELD_OF(mix, procedural, 0.0f, 2.0f, 0.0f, "", true),
 		CADENZA_FIELD(mix, expressiveness, 0.0f, 2.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, head, 0.0f, 1.0f, 0.0f, ""),
 		CADENZA_FIELD(mix, torso, 0.0f, 1.0f, 0.0f, ""),
@@ -71,6 +77,37 @@ const std::array fields = {
 };
 
 #undef CADENZA_FIELD
+#undef CADENZA_FIELD_OF
+
+// What rhythm_versus_melody writes: the beat's gestures' weight and the melody's, at 0, 0.5 and 1.
+// The melody's gestures move less and slower than the beat's, so they grow more than the beat's
+// shrink: the whole body's mean speed stays within a quarter of the default's on
+// tests/unit/test_designer_layer.cpp's song.
+constexpr float beat_weight_at[3] = {1.2f, 1.0f, 0.7f}, melody_weight_at[3] = {0.2f, 1.0f, 2.0f};
+// calm_versus_restless: how much slower its timings are at 0 (and quicker at 1) than the defaults.
+constexpr float calm_slowdown = 2.5f;
+
+constexpr std::array<std::string_view, 7> rhythm_fields = {"head_bob.weight", "pulse.weight", "sway.weight",
+		"shrug.weight", "pitch_follow.weight", "lift.weight", "phrase.weight"};
+constexpr std::array<std::string_view, 8> calm_fields = {"lift.response_seconds", "phrase.silence_seconds",
+		"phrase.onset_strength", "phrase.settle_seconds", "shrug.release_seconds", "sway.period_beats",
+		"sway.free_period_seconds", "breathing.breaths_per_minute"};
+
+// Through the middle value at 0.5: `at[0]` at 0, `at[2]` at 1, straight lines between.
+float through(const float (&at)[3], float x) {
+	return x < 0.5f ? at[0] + (at[1] - at[0]) * 2.0f * x : at[1] + (at[2] - at[1]) * (2.0f * x - 1.0f);
+}
+
+// What the macros write is rounded to hundredths, so the inspector and saved files show plain numbers.
+float hundredths(float value) {
+	return std::round(value * 100.0f) / 100.0f;
+}
+
+float &weight_of(GestureProfile &p, size_t index) {
+	float *weights[] = {&p.head_bob.weight, &p.pulse.weight, &p.sway.weight, &p.shrug.weight, &p.pitch_follow.weight,
+			&p.lift.weight, &p.phrase.weight};
+	return *weights[index];
+}
 
 std::string key_of(const ProfileField &field) {
 	return std::string(field.section) + "." + std::string(field.name);
@@ -82,9 +119,11 @@ std::string format_number(float value) {
 	return ec == std::errc() ? std::string(buffer, end) : std::string("0");
 }
 
+// Each preset sets the designer's controls first, then the details that make it itself.
 GestureProfile make_still() {
 	GestureProfile p;
 	p.mix.expressiveness = 0.35f;
+	set_calm_versus_restless(p, 0.2f); // slow to react, swaying over a bar
 	p.sway.weight = 0.5f;
 	p.phrase.weight = 0.4f;
 	p.shrug.weight = 0.3f;
@@ -108,14 +147,13 @@ GestureProfile make_exaggerated() {
 
 GestureProfile make_rhythmic() {
 	GestureProfile p;
+	set_rhythm_versus_melody(p, 0.2f);
+	set_calm_versus_restless(p, 0.8f); // the sway on every beat
 	p.head_bob.depth_degrees = 10.0f;
 	p.head_bob.accent_weight = 0.8f;
-	p.sway.period_beats = 1.0f;
 	p.sway.amplitude_degrees = 4.0f;
 	p.shrug.threshold = 0.4f;
 	p.shrug.lift_degrees = 5.0f;
-	p.lift.weight = 0.3f;
-	p.pitch_follow.weight = 0.5f;
 	return p;
 }
 
@@ -142,6 +180,14 @@ const ProfileField *find_profile_field(std::string_view key) {
 }
 
 void clamp_profile(GestureProfile &profile) {
+	float &procedural = profile.mix.procedural;
+	if (procedural != 1.0f) {
+		const float share = std::isfinite(procedural) ? std::clamp(procedural, 0.0f, 2.0f) : 1.0f;
+		for (size_t i = 0; i < rhythm_fields.size(); ++i) {
+			weight_of(profile, i) *= share;
+		}
+		procedural = 1.0f;
+	}
 	for (const ProfileField &field : fields) {
 		float &value = field.value(profile);
 		value = std::isfinite(value) ? std::clamp(value, field.minimum, field.maximum) : field.read(GestureProfile{});
@@ -154,10 +200,52 @@ void clamp_profile(GestureProfile &profile) {
 	period = period >= 3.0f ? 4.0f : period;
 }
 
+void set_rhythm_versus_melody(GestureProfile &profile, float value) {
+	value = std::isfinite(value) ? std::clamp(value, 0.0f, 1.0f) : 0.5f;
+	profile.style.rhythm_versus_melody = value;
+	const float beat = hundredths(through(beat_weight_at, value)),
+				melody = hundredths(through(melody_weight_at, value));
+	for (size_t i = 0; i < rhythm_fields.size(); ++i) {
+		weight_of(profile, i) = i < 4 ? beat : melody;
+	}
+	clamp_profile(profile);
+}
+
+void set_calm_versus_restless(GestureProfile &profile, float value) {
+	value = std::isfinite(value) ? std::clamp(value, 0.0f, 1.0f) : 0.5f;
+	profile.style.calm_versus_restless = value;
+	const GestureProfile defaults;
+	// `slower` times every reaction: calm_slowdown at 0, 1 at 0.5, 1 / calm_slowdown at 1.
+	const float slower = std::pow(calm_slowdown, 1.0f - 2.0f * value), gently = std::sqrt(slower);
+	profile.lift.response_seconds = hundredths(defaults.lift.response_seconds * gently);
+	profile.phrase.silence_seconds = hundredths(defaults.phrase.silence_seconds * slower);
+	profile.phrase.settle_seconds = hundredths(defaults.phrase.settle_seconds * slower);
+	const float onset_strength_at[3] = {1.0f, defaults.phrase.onset_strength, 0.8f};
+	profile.phrase.onset_strength = hundredths(through(onset_strength_at, value));
+	profile.shrug.release_seconds = hundredths(defaults.shrug.release_seconds * slower);
+	profile.sway.period_beats = value < 0.25f ? 4.0f : value <= 0.75f ? 2.0f : 1.0f;
+	profile.sway.free_period_seconds = hundredths(defaults.sway.free_period_seconds * slower);
+	profile.breathing.breaths_per_minute = std::round(defaults.breathing.breaths_per_minute / gently * 10.0f) / 10.0f;
+	clamp_profile(profile);
+}
+
+std::span<const std::string_view> macro_fields(std::string_view macro) {
+	if (macro == "rhythm_versus_melody") {
+		return rhythm_fields;
+	}
+	if (macro == "calm_versus_restless") {
+		return calm_fields;
+	}
+	return {};
+}
+
 std::string profile_to_text(const GestureProfile &profile) {
 	std::string text = "# Cadenza gesture profile\nversion = " + std::to_string(text_version) + "\n";
 	std::string_view section;
 	for (const ProfileField &field : fields) {
+		if (field.legacy) {
+			continue;
+		}
 		if (field.section != section) {
 			section = field.section;
 			text += "\n";
@@ -169,6 +257,7 @@ std::string profile_to_text(const GestureProfile &profile) {
 
 std::optional<GestureProfile> profile_from_text(std::string_view text, std::string *error) {
 	GestureProfile profile;
+	std::vector<std::pair<const ProfileField *, float>> named; // in the text's order
 	bool versioned = false;
 	int line_number = 0;
 	auto fail = [&](const std::string &why) {
@@ -197,9 +286,9 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 			return fail("\"" + std::string(value_text) + "\" is not a number");
 		}
 		if (key == "version") {
-			if (*value != static_cast<float>(text_version)) {
-				return fail("profile version " + std::string(value_text) + " is not supported (this is version " +
-							std::to_string(text_version) + ")");
+			if (*value != std::round(*value) || *value < oldest_text_version || *value > text_version) {
+				return fail("profile version " + std::string(value_text) + " is not supported (this reads versions " +
+							std::to_string(oldest_text_version) + " to " + std::to_string(text_version) + ")");
 			}
 			versioned = true;
 			continue;
@@ -215,10 +304,20 @@ std::optional<GestureProfile> profile_from_text(std::string_view text, std::stri
 			return fail(std::string(key) + " = " + std::string(value_text) + " is outside " +
 						format_number(field->minimum) + ".." + format_number(field->maximum));
 		}
-		field->value(profile) = *value;
+		named.emplace_back(field, *value);
 	}
 	if (!versioned) {
 		return fail("empty profile: it needs at least \"version = " + std::to_string(text_version) + "\"");
+	}
+	// The macros first, so the details the text names win over what they write.
+	for (const auto &[field, value] : named) {
+		if (field->section == "style") {
+			(field->name == "rhythm_versus_melody" ? set_rhythm_versus_melody : set_calm_versus_restless)(
+					profile, value);
+		}
+	}
+	for (const auto &[field, value] : named) {
+		field->value(profile) = value;
 	}
 	clamp_profile(profile);
 	return profile;

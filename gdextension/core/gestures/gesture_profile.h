@@ -1,6 +1,13 @@
 // Every parameter of the procedural gestures, in one structure: what the Godot layer exposes as a
 // Resource and what presets and profile files hold. `profile_fields()` lists each parameter once,
 // with its range, so the text format, presets and the editor all agree on names and limits.
+//
+// On top of them are the designer's controls, named for what a viewer sees: energy (how much the
+// whole body moves: mix.expressiveness), rhythm versus melody and calm versus restless. The last two
+// are macros: set_rhythm_versus_melody() and set_calm_versus_restless() write the detailed fields
+// they drive (macro_fields() lists them) and keep where they were set; a detailed field changed
+// afterwards changes only itself. tests/unit/test_designer_layer.cpp measures what each does to the
+// motion.
 #pragma once
 
 #include <optional>
@@ -10,10 +17,21 @@
 
 namespace cadenza::gestures {
 
-// How the gestures are mixed: the learned model's and the procedural gestures' shares, a global
-// factor, per-region masks, and how quickly changes of these (a slider dragged) are followed.
+// Where the two macros were last set (see set_rhythm_versus_melody, set_calm_versus_restless). The
+// engine reads the fields they wrote, never these.
+struct StyleParameters {
+	float rhythm_versus_melody = 0.5f; // 0: keeps the beat; 1: follows the melody and phrasing
+	float calm_versus_restless = 0.5f; // 0: slow, long-held postures; 1: quick, often changing
+};
+
+// How the gestures are mixed: the learned model's share, a global factor (the designer's energy),
+// per-region masks, and how quickly changes of these (a slider dragged) are followed. A gesture's
+// size is its depth times its weight and the expressiveness; only the region masks and the
+// performance arc, both 1 unless set, also scale it.
 struct MixParameters {
 	float learned = 0.3f; // the shipped model is not timed to the notes: it must not drown the gestures that are
+	// Profile text version 1's share of the procedural gestures, no longer a factor of its own: a
+	// value other than 1 is folded into the gesture weights (clamp_profile), which then hold it.
 	float procedural = 1.0f;
 	float expressiveness = 1.0f;
 	float head = 1.0f, torso = 1.0f, left_arm = 1.0f, right_arm = 1.0f;
@@ -106,6 +124,7 @@ struct ArcParameters {
 };
 
 struct GestureProfile {
+	StyleParameters style;
 	MixParameters mix;
 	DynamicsParameters dynamics;
 	HeadBobParameters head_bob;
@@ -127,17 +146,34 @@ struct ProfileField {
 	std::string_view unit;
 	float &(*value)(GestureProfile &);
 	float (*read)(const GestureProfile &);
+	bool legacy = false; // read from old texts, never written (mix.procedural)
 };
 
 std::span<const ProfileField> profile_fields();
 const ProfileField *find_profile_field(std::string_view key); // "section.name"
 
-// Brings every value into its field's range (and onto its step), so no setter can break the gestures.
+// Brings every value into its field's range (and onto its step), so no setter can break the gestures,
+// and folds a legacy mix.procedural into the gesture weights.
 void clamp_profile(GestureProfile &profile);
 
+// Moves rhythm_versus_melody to `value` (0 to 1) and writes the gesture weights it drives: the beat's
+// gestures (head bob, pulse, sway, shrug) and the melody's (pitch follow, lift, phrase postures) in
+// opposite directions, so that the whole body's motion stays about as large. At 0.5 every weight is 1.
+void set_rhythm_versus_melody(GestureProfile &profile, float value);
+// Moves calm_versus_restless to `value` (0 to 1) and writes the timings it drives: how soon and how
+// fast the body reacts (lift, phrase postures, shrugs), how often a posture changes, the sway's
+// period and the breathing rate. At 0.5 every timing is the default; at 0 they are 2.5 times slower
+// (the lift's and the breathing's about 1.6 times), at 1 as much quicker.
+void set_calm_versus_restless(GestureProfile &profile, float value);
+// The fields each macro writes, as "section.name" keys.
+std::span<const std::string_view> macro_fields(std::string_view macro); // "rhythm_versus_melody", ...
+
 // The text format: a version line, then one "section.name = value" per line; '#' starts a comment.
+// Version 2 (written) adds the style section and drops mix.procedural; version 1 texts still read.
 std::string profile_to_text(const GestureProfile &profile);
-// Fields a text leaves out keep their defaults. On error returns nothing and says which line and why.
+// A text's style values are applied first, as their macros do; then every detailed field it names
+// is set as written, and fields it leaves out keep what the macros gave them (the defaults, when it
+// names no style). On error returns nothing and says which line and why.
 std::optional<GestureProfile> profile_from_text(std::string_view text, std::string *error);
 
 // Presets modelled on the expressive intentions the thesis's dataset was recorded with, plus one for

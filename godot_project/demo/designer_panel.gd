@@ -1,18 +1,39 @@
 extends PanelContainer
 ## The designer's panel beside the stage: open a file, play/pause and seek, pick a preset, choose
-## where the gestures come from (learned, procedural or both), tune every GestureProfile setting
-## and the character's expressiveness, switch to the thesis view, and watch loudness, pitch and the
-## beat. The profile's sliders are made from its property list (groups, ranges, units), so they
-## always match the properties of the node the designer would set in the inspector.
+## where the gestures come from (learned, procedural or both), tune the GestureProfile (its Style
+## controls first, every detail below them) and the character's expressiveness, switch to the thesis
+## view, and watch loudness, pitch and the beat. The profile's controls are made from its property
+## list (groups, ranges, choices), so they always match what the designer sets in the inspector.
 
 const PRESETS := "res://addons/cadenza/presets/"
-# Where the gestures come from: [mix_learned, mix_procedural]. Both is the shipped blend, whose
-# learned share is low because the model's motion is not timed to the notes (training/README.md).
+# Where the gestures come from: [mix_learned, the procedural gestures on]. Both is the shipped
+# blend, whose learned share is low because the model's motion is not timed to the notes
+# (training/README.md). Learned only sets the gestures' weights to 0, and the panel keeps them for
+# when the procedural gestures come back.
 const SOURCES := {
-	"Learned + procedural": [0.3, 1.0],
-	"Learned only": [1.0, 0.0],
-	"Procedural only": [0.0, 1.0],
+	"Learned + procedural": [0.3, true],
+	"Learned only": [1.0, false],
+	"Procedural only": [0.0, true],
 }
+const GESTURE_WEIGHTS := [
+	"head_bob_weight",
+	"pulse_weight",
+	"sway_weight",
+	"shrug_weight",
+	"pitch_follow_weight",
+	"lift_weight",
+	"phrase_weight",
+]
+# A setting's unit, said by the end of its name: the row shows the name without it, the value
+# with it.
+const UNITS := [
+	["_degrees_per_octave", " °/octave"],
+	["_degrees", " °"],
+	["_seconds", " s"],
+	["_centimetres", " cm"],
+	["_db", " dB"],
+	["_per_minute", " /min"],
+]
 const LOUDNESS_FLOOR_DB := -60.0
 const PITCH_RANGE := [36.0, 96.0]  # MIDI notes the pitch meter spans (C2 to C7)
 const NOTE_NAMES := ["C", "C#", "D", "D#", "E", "F", "F#", "G", "G#", "A", "A#", "B"]
@@ -29,6 +50,11 @@ var pitch_meter := ProgressBar.new()
 var beat_light := ColorRect.new()
 ## The profile's sliders, by property name.
 var profile_sliders := {}
+## Every control of the profile (sliders, number fields, choices), by property name, in the panel's
+## order: the Style group's first.
+var profile_controls := {}
+## Shows the Details group's controls, folded at first as in the inspector.
+var details_toggle := CheckButton.new()
 
 var _stage: Node3D
 var _status := Label.new()
@@ -38,6 +64,8 @@ var _loudness_db := Label.new()
 var _open_dialog := FileDialog.new()
 var _presets := PackedStringArray()
 var _dragging := false
+var _details: Array[Control] = []
+var _kept_weights := {}  # the gestures' weights while Learned only has them at 0
 
 
 ## Builds the panel for `stage` (res://demo/stage.gd).
@@ -98,6 +126,7 @@ func _process(delta: float) -> void:
 func apply_preset(index: int) -> void:
 	preset_picker.select(index)
 	_stage.modifier.profile = load(PRESETS + _presets[index]).duplicate()
+	_kept_weights = {}
 	_refresh()
 
 
@@ -178,23 +207,48 @@ func _character() -> Control:
 
 
 func _choose_source(index: int) -> void:
-	var mix: Array = SOURCES.values()[index]
-	_stage.modifier.profile.mix_learned = mix[0]
-	_stage.modifier.profile.mix_procedural = mix[1]
+	var source: Array = SOURCES.values()[index]
+	var profile: Resource = _stage.modifier.profile
+	profile.mix_learned = source[0]
+	if source[1] and _procedural_off(profile):
+		for weight in GESTURE_WEIGHTS:
+			profile.set(weight, _kept_weights.get(weight, 1.0))
+	elif not source[1] and not _procedural_off(profile):
+		for weight in GESTURE_WEIGHTS:
+			_kept_weights[weight] = profile.get(weight)
+			profile.set(weight, 0.0)
 	_refresh()
 
 
-## One slider per range property of the profile, under its group and subgroup headings.
+static func _procedural_off(profile: Resource) -> bool:
+	for weight in GESTURE_WEIGHTS:
+		if profile.get(weight) > 0.0:
+			return false
+	return true
+
+
+## A control per property of the profile the inspector shows, under its group and subgroup
+## headings: a slider for a range, a number field for a whole number with no slider, a choice for
+## an enum. The Style group comes first; the Details group's show with the Details toggle.
 func _profile_sliders(parent: VBoxContainer) -> void:
 	var prefix := ""
 	var heading := ""
+	var group := ""
 	var grid: GridContainer
 	for property in _stage.modifier.profile.get_property_list():
+		if property.usage & PROPERTY_USAGE_GROUP:
+			group = property.name
 		if property.usage & (PROPERTY_USAGE_GROUP | PROPERTY_USAGE_SUBGROUP):
 			heading = property.name
 			prefix = property.hint_string
+			if property.name == "Details":
+				details_toggle.text = "Details"
+				details_toggle.toggled.connect(_show_details)
+				parent.add_child(details_toggle)
+				heading = ""
 			continue
-		if property.hint != PROPERTY_HINT_RANGE or not property.usage & PROPERTY_USAGE_EDITOR:
+		var shown: bool = (property.usage & PROPERTY_USAGE_EDITOR) != 0
+		if not shown or not property.hint in [PROPERTY_HINT_RANGE, PROPERTY_HINT_ENUM]:
 			continue
 		if heading != "":
 			var title := Label.new()
@@ -204,13 +258,53 @@ func _profile_sliders(parent: VBoxContainer) -> void:
 			grid = GridContainer.new()
 			grid.columns = 3
 			parent.add_child(grid)
+			if group == "Details":
+				_details.append_array([title, grid])
 			heading = ""
-		var slider := HSlider.new()
+		var name: String = property.name
 		var value := Label.new()
-		_range_slider(slider, property.hint_string, value)
-		slider.value_changed.connect(_set_profile.bind(property.name))
-		profile_sliders[property.name] = slider
-		_row(grid, property.name.trim_prefix(prefix).capitalize(), slider, value)
+		var control := _profile_control(property, value)
+		profile_controls[name] = control
+		var label := name.trim_prefix(prefix)
+		for unit in UNITS:
+			if label.ends_with(unit[0]):
+				label = label.trim_suffix(unit[0])
+				control.set_meta("unit", unit[1])
+		_row(grid, label.capitalize(), control, value)
+	_show_details(false)
+
+
+## The control for `property`, which sets it and shows its value in `value`.
+func _profile_control(property: Dictionary, value: Label) -> Control:
+	var name: String = property.name
+	if property.hint == PROPERTY_HINT_ENUM:
+		var choice := OptionButton.new()
+		for option in property.hint_string.split(","):
+			var parts: PackedStringArray = option.split(":")
+			choice.add_item(parts[0], int(parts[1]))
+		choice.item_selected.connect(
+			func(index: int) -> void: _set_profile(choice.get_item_id(index), name)
+		)
+		return choice
+	if "hide_slider" in property.hint_string:
+		var number := SpinBox.new()
+		var parts: PackedStringArray = property.hint_string.split(",")
+		number.min_value = float(parts[0])
+		number.max_value = float(parts[1])
+		number.step = float(parts[2])
+		number.value_changed.connect(_set_profile.bind(name))
+		return number
+	var slider := HSlider.new()
+	_range_slider(slider, property.hint_string, value)
+	slider.value_changed.connect(_set_profile.bind(name))
+	profile_sliders[name] = slider
+	return slider
+
+
+func _show_details(shown: bool) -> void:
+	details_toggle.set_pressed_no_signal(shown)
+	for control in _details:
+		control.visible = shown
 
 
 func _set_profile(value: float, property: String) -> void:
@@ -221,20 +315,25 @@ func _set_profile(value: float, property: String) -> void:
 ## Every control shows the profile as it is now, without setting anything back.
 func _refresh() -> void:
 	var profile: Resource = _stage.modifier.profile
-	for property in profile_sliders:
-		profile_sliders[property].set_value_no_signal(profile.get(property))
-		_show_value(profile_sliders[property])
-	var mix := [profile.mix_learned, profile.mix_procedural]
+	for property in profile_controls:
+		var control: Control = profile_controls[property]
+		if control is OptionButton:
+			var choice := control as OptionButton
+			choice.select(choice.get_item_index(profile.get(property)))
+		elif control is Range:
+			(control as Range).set_value_no_signal(profile.get(property))
+		if control is HSlider:
+			_show_value(control as HSlider)
+	var procedural := not _procedural_off(profile)
+	var learned: float = profile.mix_learned
 	var sources: Array = SOURCES.values()
-	var closest := 0
+	var closest := -1
 	for i in sources.size():
-		if _distance(sources[i], mix) < _distance(sources[closest], mix):
+		if sources[i][1] != procedural:
+			continue
+		if closest < 0 or absf(sources[i][0] - learned) < absf(sources[closest][0] - learned):
 			closest = i
-	source_picker.select(closest)
-
-
-static func _distance(a: Array, b: Array) -> float:
-	return absf(a[0] - b[0]) + absf(a[1] - b[1])
+	source_picker.select(maxi(closest, 0))
 
 
 static func _property_hint(object: Object, name: String) -> String:

@@ -110,21 +110,51 @@ func test_a_midi_file_opened_plays_live_note_by_note_and_sounds_the_tones() -> v
 	_stage.modifier.onset.disconnect(count_onset)
 
 
-func test_there_is_a_slider_for_every_profile_setting_with_its_range() -> void:
-	var sliders: Dictionary = _stage.panel.profile_sliders
-	var ranges := 0
+func test_there_is_a_control_for_every_profile_setting_the_inspector_shows() -> void:
+	var controls: Dictionary = _stage.panel.profile_controls
+	var shown := []
 	for property in ClassDB.class_get_property_list("GestureProfile", true):
-		if property.hint != PROPERTY_HINT_RANGE:
+		if not property.usage & PROPERTY_USAGE_EDITOR:
 			continue
-		ranges += 1
-		var slider: HSlider = sliders.get(property.name)
-		assert_not_null(slider, "a slider for " + property.name)
-		if slider:
-			var hint: PackedStringArray = property.hint_string.split(",")
-			assert_almost_eq(slider.min_value, float(hint[0]), 1e-6, property.name)
-			assert_almost_eq(slider.max_value, float(hint[1]), 1e-6, property.name)
-	assert_eq(sliders.size(), ranges)
-	assert_true(ranges >= 40, "%d settings" % ranges)
+		if not property.hint in [PROPERTY_HINT_RANGE, PROPERTY_HINT_ENUM]:
+			continue
+		shown.append(property.name)
+		var control: Control = controls.get(property.name)
+		assert_not_null(control, "a control for " + property.name)
+		var hint: PackedStringArray = property.hint_string.split(",")
+		if property.hint == PROPERTY_HINT_ENUM:
+			assert_true(control is OptionButton, property.name + " is a choice")
+			assert_eq((control as OptionButton).item_count, hint.size(), property.name)
+		elif "hide_slider" in hint:
+			assert_true(control is SpinBox, property.name + " is a number field")
+		else:
+			assert_true(control is HSlider, property.name + " is a slider")
+			assert_almost_eq((control as Range).min_value, float(hint[0]), 1e-6, property.name)
+			assert_almost_eq((control as Range).max_value, float(hint[1]), 1e-6, property.name)
+	assert_eq(controls.keys(), shown, "in the inspector's order")
+	assert_eq(
+		controls.keys().slice(0, 3),
+		["energy", "rhythm_versus_melody", "calm_versus_restless"],
+		"the designer's controls first"
+	)
+	assert_true(shown.size() >= 40, "%d settings" % shown.size())
+	assert_false(_stage.panel.details_toggle.button_pressed, "the details folded at first")
+	assert_false(controls["head_bob_weight"].is_visible_in_tree())
+	assert_true(controls["energy"].is_visible_in_tree())
+
+
+func test_a_style_control_moves_the_details_it_drives() -> void:
+	var sliders: Dictionary = _stage.panel.profile_sliders
+	sliders["rhythm_versus_melody"].value = 1.0
+	var profile: Resource = _stage.modifier.profile
+	assert_almost_eq(profile.pitch_follow_weight, 2.0, 1e-6)
+	assert_almost_eq(sliders["pitch_follow_weight"].value, 2.0, 1e-6, "the panel shows the change")
+	var period: OptionButton = _stage.panel.profile_controls["sway_period_beats"]
+	_stage.panel.profile_sliders["calm_versus_restless"].value = 0.0
+	assert_eq(period.get_item_text(period.selected), "4 Beats")
+	period.select(1)
+	period.item_selected.emit(1)
+	assert_eq(profile.sway_period_beats, 1)
 
 
 func test_a_slider_sets_the_characters_own_profile() -> void:
@@ -147,19 +177,27 @@ func test_the_preset_picker_applies_a_preset() -> void:
 	var depth: float = _stage.modifier.profile.head_bob_depth_degrees
 	assert_almost_eq(slider.value, depth, 1e-4)
 	var shown: String = slider.get_meta("value_label").text
-	assert_true(shown.begins_with(String.num(depth, 3) + " "), "shows %s (%s)" % [depth, shown])
+	assert_eq(shown, String.num(depth, 3) + " °", "the unit its name says, beside the value")
 
 
 func test_the_gesture_source_picker_sets_the_mix() -> void:
 	var picker: OptionButton = _stage.panel.source_picker
-	for i in picker.item_count:
+	var weights := {}
+	for weight in _stage.panel.GESTURE_WEIGHTS:
+		weights[weight] = _stage.modifier.profile.get(weight)
+	_stage.modifier.profile.head_bob_weight = 1.3  # tuned: the weights come back as they were
+	weights["head_bob_weight"] = 1.3
+	for i in [1, 0, 2, 1, 2]:
 		picker.select(i)
 		picker.item_selected.emit(i)
-		var mix := [_stage.modifier.profile.mix_learned, _stage.modifier.profile.mix_procedural]
+		var profile: Resource = _stage.modifier.profile
 		var text := picker.get_item_text(i)
 		var learned := (0.3 if "rocedural" in text else 1.0) if "Learned" in text else 0.0
-		assert_almost_eq(mix[0], learned, 1e-6, text)
-		assert_almost_eq(mix[1], 1.0 if "rocedural" in text else 0.0, 1e-6, text)
+		assert_almost_eq(profile.mix_learned, learned, 1e-6, text)
+		for weight in weights:
+			var expected: float = weights[weight] if "rocedural" in text else 0.0
+			assert_almost_eq(profile.get(weight), expected, 1e-6, "%s: %s" % [text, weight])
+		assert_eq(picker.selected, i, "the picker shows what the profile is")
 
 
 func test_the_thesis_view_puts_a_sphere_on_each_joint_and_a_stick_to_each_parent() -> void:

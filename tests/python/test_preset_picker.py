@@ -2,12 +2,15 @@
 scene whose modifier uses the shipped normal.tres itself, and a probe plugin works the inspector as
 a designer would. The picker must sit above the profile, say that the profile is a shared file,
 and give the character a copy of its own: one undoable step, saved inside the scene, the shipped
-preset files untouched."""
+preset files untouched. Undoing a Style macro moved in the inspector puts back every detail it
+wrote as it was (addons/cadenza/plugin.gd's undo hook)."""
 
 import json
 import os
 import shutil
 import subprocess
+
+import pytest
 
 from conftest import REPO
 
@@ -40,6 +43,8 @@ def test_the_preset_picker_gives_the_character_its_own_copy(tmp_path):
     assert report["file_unchanged"], "editing the copy leaves the shipped preset alone"
     assert report["undone"] == "res://addons/cadenza/presets/normal.tres", report
     assert report["redone"], report
+    assert report["macro_moved"] == pytest.approx([0.9, 0.76]), "the macro writes the beat's weights"
+    assert report["macro_undone"] == pytest.approx([0.5, 1.7]), "one undo puts back the weight as tuned"
     assert report["saved_embedded"] and not report["saved_refers_to_presets"], report
     assert {p.name: p.read_bytes() for p in (project / "addons" / "cadenza" / "presets").glob("*.tres")} == presets
     errors = [line for line in (run.stdout + run.stderr).splitlines() if line.startswith(("ERROR", "SCRIPT ERROR"))]

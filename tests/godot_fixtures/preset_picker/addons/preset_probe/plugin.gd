@@ -2,8 +2,9 @@
 extends EditorPlugin
 ## Opens stage.tscn, whose modifier's profile is the shipped normal.tres itself, selects the
 ## modifier and works its inspector as a designer would: finds the Preset picker above the profile
-## and its note that the profile is shared, chooses Exaggerated, edits the copy, undoes and redoes,
-## and saves the scene as a copy. Writes what it saw as JSON to $CADENZA_PROBE_OUT and quits.
+## and its note that the profile is shared, chooses Exaggerated, edits the copy, undoes and redoes;
+## then tunes a detail and moves a Style macro in the profile's inspector and undoes that; and
+## saves the scene as a copy. Writes what it saw as JSON to $CADENZA_PROBE_OUT and quits.
 
 const EXAGGERATED := "res://addons/cadenza/presets/exaggerated.tres"
 
@@ -60,6 +61,18 @@ func _probe() -> void:
 	report["undone"] = modifier.profile.resource_path
 	history.redo()
 	report["redone"] = modifier.profile == copy
+	# A detail tuned by hand, then a Style macro moved, in the profile's own inspector; one undo
+	# puts the macro back and the detail as tuned, not as the macro's old place would write it.
+	EditorInterface.edit_resource(copy)
+	await _wait(0.5)
+	_edit_property(inspector, "head_bob_weight", 1.7)
+	_edit_property(inspector, "rhythm_versus_melody", 0.9)
+	report["macro_moved"] = [copy.rhythm_versus_melody, copy.head_bob_weight]
+	var profile_history := editor_undo.get_history_undo_redo(
+		editor_undo.get_object_history_id(copy)
+	)
+	profile_history.undo()
+	report["macro_undone"] = [copy.rhythm_versus_melody, copy.head_bob_weight]
 	# Saved as the editor saves it (save_scene itself also renders a thumbnail, which headless cannot).
 	var scene := PackedScene.new()
 	scene.pack(EditorInterface.get_edited_scene_root())
@@ -68,6 +81,15 @@ func _probe() -> void:
 	report["saved_embedded"] = '[sub_resource type="GestureProfile"' in saved
 	report["saved_refers_to_presets"] = "presets/" in saved
 	_finish(report)
+
+
+## Sets `property` through its editor in the inspector, as a designer's drag or typing does.
+func _edit_property(inspector: EditorInspector, property: StringName, value: Variant) -> void:
+	for editor in inspector.find_children("*", "EditorProperty", true, false):
+		if editor.get_edited_property() == property and editor.get_edited_object() != null:
+			editor.emit_changed(property, value)
+			return
+	push_error("no editor for " + property)
 
 
 func _finish(report: Dictionary) -> void:

@@ -27,10 +27,11 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
   one event); BA is the mean over kinematic beats of exp(-d^2 / (2 * 3^2)), d the distance in frames
   to the nearest event. The same for as many uniformly random frames, 20 draws (a fixed seed): their
   mean and sd, and z = (BA - mean) / sd, how far the motion is from motion that ignores the music.
-- r(speed, density), r(speed, velocity): Pearson correlation over whole 1 s windows of the mean
-  joint speed with the number of merged onsets and with the mean velocity of those onsets (0 in a
-  window without one: silence is no velocity). r(density, velocity), the music's own correlation of
-  the two over the same windows, says how far one of those can stand in for the other.
+- r(speed, density): Pearson correlation over whole 1 s windows of the mean joint speed with the
+  number of merged onsets. r(speed, velocity): over the windows that have notes, of the mean joint
+  speed with the mean velocity of their onsets (a window without notes has no velocity: counting it
+  as 0 would let rests, still and silent, stand for soft playing). r(density, velocity), the
+  music's own correlation of the two over those windows, says how far one can stand in for the other.
 - frozen: the share of whole 2 s windows of the performance (those that start before its last
   onset: the silence after the last note rings out is rest, not a freeze) whose mean speed is
   under 0.1 x the median frame speed.
@@ -132,10 +133,11 @@ def coupling(positions, fps, onset_times, onset_velocities):
     mean_velocity = np.divide(velocity_sum, density, out=np.zeros(windows), where=density > 0)
     window_speed = window_means(speed, window)
     result["r_speed_density"] = pearson(window_speed, density)
-    result["r_speed_velocity"] = pearson(window_speed, mean_velocity)
-    # The music's own, over the same windows: where note rate and loudness go together (a silent
-    # window is 0 for both), either correlation helps the other.
-    result["r_density_velocity"] = pearson(density, mean_velocity)
+    with_notes = density > 0
+    result["r_speed_velocity"] = pearson(window_speed[with_notes], mean_velocity[with_notes])
+    # The music's own, over the same windows: where note rate and loudness go together, either
+    # correlation helps the other.
+    result["r_density_velocity"] = pearson(density[with_notes], mean_velocity[with_notes])
 
     frozen_windows = window_means(speed, int(round(FROZEN_WINDOW * fps)))
     frozen_windows = frozen_windows[: max(1, int(np.ceil(times[-1] / FROZEN_WINDOW)))]

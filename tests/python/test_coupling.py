@@ -84,10 +84,26 @@ def test_speed_that_follows_the_note_density_and_loudness_correlates_with_both()
     assert result["r_speed_density"] > 0.8 and result["r_speed_velocity"] > 0.8, result
     assert result["r_density_velocity"] > 0.8, result  # louder where busier, in this music
     softer_when_busier = coupling(positions, FPS, onsets, 1.0 - velocities)
-    # Its silent windows are 0 for both, the rest softer where busier.
     assert softer_when_busier["r_density_velocity"] < 0.0, softer_when_busier
     steady = coupling(nodding(t), FPS, onsets, velocities)
     assert abs(steady["r_speed_density"]) < 0.3, steady
+
+
+def test_rests_do_not_stand_for_soft_playing_in_the_velocity_figure():
+    # Notes every other second, of random loudness; the body moves the same in every second that
+    # has notes and rests in those without. Counting the rests as velocity 0 would give r near +0.9.
+    rng = np.random.default_rng(11)
+    seconds = 40
+    playing = np.arange(seconds) % 2 == 0
+    onsets = np.concatenate([s + np.arange(4) / 4 + 0.1 for s in range(seconds) if playing[s]])
+    velocities = np.repeat(rng.uniform(0.2, 1.0, playing.sum()), 4)
+    t = np.arange(int(seconds * FPS)) / FPS
+    amplitude = gaussian_smooth(np.repeat(playing, int(FPS)).astype(float), 3) * 0.01 + 1e-4
+    positions = nodding(t, amplitude=1.0)
+    rest = rest_positions().reshape(14, 3)
+    positions[:, 4:6, 2] = rest[4:6, 2] + amplitude[:, None] * np.cos(2 * np.pi * t * 2)[:, None]
+    result = coupling(positions, FPS, onsets, velocities)
+    assert abs(result["r_speed_velocity"]) < 0.4, result
 
 
 def test_a_pose_that_stops_is_counted_frozen():

@@ -19,6 +19,7 @@ from fetch_deps import fetch  # noqa: E402
 BIN = REPO / "godot_project" / "addons" / "cadenza" / "bin"
 HOST_SOURCE = REPO / "tools" / "extension_host" / "extension_host.c"
 OUT = REPO / "build" / "extension_host"
+USAGE_INTERNAL = 8  # PROPERTY_USAGE_INTERNAL
 TARGETS = {"linux": ("x86_64-linux-gnu.2.28", "extension_host", ["-ldl"]),
            "windows": ("x86_64-windows-gnu", "extension_host.exe", [])}
 
@@ -93,7 +94,9 @@ def test_the_linux_library_registers_the_documented_classes(hosts, target):
     for name, (_, methods, members, signals) in docs.items():
         own_methods = {method.split(".", 1)[1] for method, _ in found["methods"] if method.split(".", 1)[0] == name}
         assert methods <= own_methods, f"{name}: documented but not registered: {methods - own_methods}"
-        own_members = {p[0].split(".", 1)[1] for p in found["properties"] if p[0].split(".", 1)[0] == name}
+        # Godot's class reference leaves out internal properties (saved, never shown), as doctool does.
+        own_members = {p[0].split(".", 1)[1] for p in found["properties"]
+                       if p[0].split(".", 1)[0] == name and not int(p[-1].removeprefix("usage=")) & USAGE_INTERNAL}
         assert members == own_members, f"{name}: members differ: {members ^ own_members}"
         own_signals = {s.split(".", 1)[1] for s, _ in found["signals"] if s.split(".", 1)[0] == name}
         assert signals == own_signals, f"{name}: signals differ: {signals ^ own_signals}"

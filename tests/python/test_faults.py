@@ -267,9 +267,14 @@ def gestures(cli, wav, out):
                           text=True, timeout=120)
 
 
+# A nod is faster than this; the slower drift of posture, lift and breath (which, lifted by the
+# relative dynamics, can rival the nod on a click track's noise floor) is not what is asked about.
+NOD_FLOOR_HZ = 1.0
+
+
 def nods(cli, wav, out):
-    """The head's pitch once the beat clock has locked (from 4 s): its strongest rhythm in Hz and
-    its range in degrees."""
+    """The head's pitch once the beat clock has locked (from 4 s): its strongest rhythm in Hz above
+    NOD_FLOOR_HZ and its range in degrees."""
     proc = gestures(cli, wav, out)
     assert proc.returncode == 0, proc.stderr
     with open(out) as f:
@@ -278,7 +283,9 @@ def nods(cli, wav, out):
     assert np.all(np.isfinite(data))
     head = data[400:, header.index("Head_x")]
     spectrum = np.abs(np.fft.rfft(head - head.mean()))
-    return float(np.fft.rfftfreq(head.size, 0.01)[np.argmax(spectrum[1:]) + 1]), float(head.max() - head.min())
+    frequencies = np.fft.rfftfreq(head.size, 0.01)
+    fast = frequencies >= NOD_FLOOR_HZ
+    return float(frequencies[fast][np.argmax(spectrum[fast])]), float(head.max() - head.min())
 
 
 def test_audio_of_1_to_8_channels_at_8_to_192_khz_nods_on_the_beat_or_is_refused(cli, tmp_path):

@@ -165,16 +165,16 @@ static void classdb_register_extension_class_property(GDExtensionClassLibraryPtr
 		GDExtensionConstStringNamePtr class_name, const GDExtensionPropertyInfo *info,
 		GDExtensionConstStringNamePtr setter, GDExtensionConstStringNamePtr getter) {
 	(void)library;
-	printf("property %s.%s %d %s %s\n", text_of(class_name), text_of(info->name), (int)info->type, text_of(setter),
-			text_of(getter));
+	printf("property %s.%s %d %s %s usage=%u\n", text_of(class_name), text_of(info->name), (int)info->type,
+			text_of(setter), text_of(getter), (unsigned)info->usage);
 }
 
 static void classdb_register_extension_class_property_indexed(GDExtensionClassLibraryPtr library,
 		GDExtensionConstStringNamePtr class_name, const GDExtensionPropertyInfo *info,
 		GDExtensionConstStringNamePtr setter, GDExtensionConstStringNamePtr getter, GDExtensionInt index) {
 	(void)library;
-	printf("property %s.%s %d %s %s %lld\n", text_of(class_name), text_of(info->name), (int)info->type, text_of(setter),
-			text_of(getter), (long long)index);
+	printf("property %s.%s %d %s %s %lld usage=%u\n", text_of(class_name), text_of(info->name), (int)info->type,
+			text_of(setter), text_of(getter), (long long)index, (unsigned)info->usage);
 }
 
 static void classdb_register_extension_class_signal(GDExtensionClassLibraryPtr library,

@@ -206,6 +206,12 @@
 		<member name="shrug_weight" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			The shoulder shrugs' share of the mix.
 		</member>
+		<member name="style_calm_versus_restless" type="float" setter="set_parameter" getter="get_parameter" default="0.5">
+			Where [member calm_versus_restless] stood, as saved files keep it: setting this moves only the slider, not the fields the macro writes (a file holds those itself). Set [member calm_versus_restless] to move the macro. Not shown in the inspector.
+		</member>
+		<member name="style_rhythm_versus_melody" type="float" setter="set_parameter" getter="get_parameter" default="0.5">
+			Where [member rhythm_versus_melody] stood, as saved files keep it: setting this moves only the slider, not the fields the macro writes (a file holds those itself). Set [member rhythm_versus_melody] to move the macro. Not shown in the inspector.
+		</member>
 		<member name="sway_amplitude_degrees" type="float" setter="set_parameter" getter="get_parameter" default="1.0">
 			How far the torso sways to each side in loud music; quieter music sways less.
 		</member>

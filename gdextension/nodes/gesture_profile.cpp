@@ -82,8 +82,7 @@ void GestureProfile::bind_members(gd::ClassBinder<GestureProfile> &b) {
 
 	// The designer's controls first, named for what a viewer sees. The macros are shown, not saved:
 	// what they wrote is, with where they stood (style_*, below).
-	constexpr uint32_t shown = gd::PROPERTY_USAGE_EDITOR,
-					   saved = gd::PROPERTY_USAGE_STORAGE | gd::PROPERTY_USAGE_INTERNAL;
+	constexpr uint32_t shown = gd::PROPERTY_USAGE_EDITOR, saved = gd::PROPERTY_USAGE_STORAGE;
 	const int64_t expressiveness = index_of("mix.expressiveness");
 	b.group("Style");
 	b.indexed_property({"energy", gd::PROPERTY_HINT_RANGE,

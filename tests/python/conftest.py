@@ -2,6 +2,7 @@
 the demo's render."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -45,3 +46,19 @@ def render_demo(out, seconds, size, *options):
         pytest.fail(f"the render {list(options)} did not finish in 900 s:\n{stdout}{stderr}")
     assert process.returncode == 0, stdout + stderr
     return stdout
+
+
+def complaints(output):
+    """The lines of a Godot run that a user would see in red or yellow, and onnxruntime's "Schema
+    error" lines, which Debian's build printed on every model load."""
+    return [line for line in output.splitlines()
+            if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line) or "Schema error" in line]
+
+
+def godot_quietly(project, *args):
+    """Headless Godot on `project` (audio off), which must exit 0 and complain of nothing; its output."""
+    proc = subprocess.run([os.environ.get("GODOT", "godot"), "--headless", "--audio-driver", "Dummy",
+                           "--path", str(project), *args],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert proc.returncode == 0 and not complaints(proc.stdout), proc.stdout
+    return proc.stdout

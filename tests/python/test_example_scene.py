@@ -12,21 +12,19 @@ The addon comes from build/package/cadenza-VERSION.zip when that is newer than e
 (`tools/cadenza test` makes it before pytest), otherwise from the same files tools/package.py would
 put in it, with this machine's build only."""
 
-import os
 import re
 import shutil
-import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 import pytest
+from conftest import godot_quietly
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tools"))
 import package  # noqa: E402
 
-GODOT = os.environ.get("GODOT", "godot")
 EXAMPLE = "res://addons/cadenza/examples/example.tscn"
 HOST_BUILD = ("linux", "template_debug")
 CHARACTERS = ("Mannequin", "MixamoCharacter")
@@ -161,15 +159,6 @@ LINE = re.compile(r"^(\w+): ([0-9.]+) degrees a second over (\d+) frames, (\d+) 
                   r"body (\d+) vertices$", re.M)
 
 
-def godot(project, *args):
-    proc = subprocess.run([GODOT, "--headless", "--audio-driver", "Dummy", "--path", str(project), *args],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
-    complaints = [line for line in proc.stdout.splitlines()
-                  if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line) or "Schema error" in line]
-    assert proc.returncode == 0 and not complaints, proc.stdout
-    return proc.stdout
-
-
 def install_addon(folder):
     """The addon into `folder` as the package ships it; says where it came from."""
     builds = package.binaries_by_build()
@@ -199,7 +188,7 @@ def project(tmp_path_factory):
     (folder / ".godot").mkdir()
     (folder / ".godot" / "extension_list.cfg").write_text("res://addons/cadenza/cadenza.gdextension\n")
     (folder / "warnings.gd").write_text(WARNINGS)
-    warned = re.findall(r"^warning setting: (\S+)$", godot(folder, "-s", "res://warnings.gd"), re.M)
+    warned = re.findall(r"^warning setting: (\S+)$", godot_quietly(folder, "-s", "res://warnings.gd"), re.M)
     assert len(warned) > 10, "Godot's GDScript warnings are project settings"
     # Every such warning an error, so that a script of the example that Godot warns about fails to
     # load, which does print; and for the addon's scripts too, which Godot leaves out by default.
@@ -208,7 +197,7 @@ def project(tmp_path_factory):
         settings.write("".join(f"{name}=2\n" for name in warned))
     (folder / "measure.gd").write_text(MEASURE)
     (folder / "measure.tscn").write_text(SCENE)
-    godot(folder, "--import")
+    godot_quietly(folder, "--import")
     return folder
 
 
@@ -217,7 +206,7 @@ def speeds(project):
     """{mode: ({character: (degrees a second, frames, bones, in view, vertices)}, output)}."""
     runs = {}
     for mode in ("music", "silence", "no-source"):
-        out = godot(project, "--max-fps", "60", "res://measure.tscn", "--", f"--{mode}")
+        out = godot_quietly(project, "--max-fps", "60", "res://measure.tscn", "--", f"--{mode}")
         figures = {m[1]: (float(m[2]), *map(int, m.groups()[2:])) for m in LINE.finditer(out)}
         assert set(figures) == set(CHARACTERS), out
         runs[mode] = figures, out

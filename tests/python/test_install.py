@@ -11,7 +11,6 @@ exactly as it ships: a file left out of the zip or the export, a library that ne
 package lacks, or a model path that only works in this repository fails here."""
 
 import configparser
-import os
 import re
 import subprocess
 import zipfile
@@ -19,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import complaints, godot_quietly
 
 from training.wav import write_wav
 
 REPO = Path(__file__).resolve().parents[2]
-GODOT = os.environ.get("GODOT", "godot")
 SECONDS = 4.0
 
 MAIN = """extends Node3D
@@ -184,16 +183,6 @@ def write_clicks(path, bpm=120, seconds=SECONDS + 2, rate=44100):
     write_wav(path, np.where(since < 882, 0.6 * np.exp(-since / 176.4) * np.sin(since * 1.7), 0.0), rate)
 
 
-def godot(project, *args):
-    proc = subprocess.run([GODOT, "--headless", "--audio-driver", "Dummy", "--path", str(project), *args],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
-    # Nor onnxruntime's "Schema error" lines, which Debian's build printed on every model load.
-    complaints = [line for line in proc.stdout.splitlines()
-                  if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line) or "Schema error" in line]
-    assert proc.returncode == 0 and not complaints, proc.stdout
-    return proc.stdout
-
-
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
     # A folder outside the repository, as a user's own project is.
@@ -217,7 +206,7 @@ def project(tmp_path_factory):
     (folder / "humanoid.gd").write_text(HUMANOID)
     (folder / "exported.gd").write_text(EXPORTED_MAIN)
     (folder / "exported.tscn").write_text(EXPORTED_SCENE)
-    godot(folder, "--import")
+    godot_quietly(folder, "--import")
     return folder
 
 
@@ -233,8 +222,8 @@ def test_the_unzipped_addon_imports_without_a_complaint(project):
 
 
 def test_the_first_scene_moves_the_skeleton_to_the_music(project):
-    bones, with_music = travel(godot(project, "res://main.tscn"))
-    _, silent = travel(godot(project, "res://silent.tscn"))
+    bones, with_music = travel(godot_quietly(project, "res://main.tscn"))
+    _, silent = travel(godot_quietly(project, "res://silent.tscn"))
     print(f"{bones} bones travelled {with_music:.1f} degrees in {SECONDS} s with music, {silent:.1f} silent")
     assert bones >= 14
     assert with_music > 1.5 * silent and with_music > 10.0
@@ -245,7 +234,7 @@ def test_a_scene_using_the_model_depends_on_its_file(project):
     (project / "dependencies.gd").write_text(
         'extends SceneTree\n\n\nfunc _initialize() -> void:\n'
         '\tprint("dependencies: ", ResourceLoader.get_dependencies("res://exported.tscn"))\n\tquit()\n')
-    out = godot(project, "-s", "res://dependencies.gd")
+    out = godot_quietly(project, "-s", "res://dependencies.gd")
     assert re.search(r"dependencies: .*res://addons/cadenza/models/default\.onnx", out), out
 
 
@@ -257,7 +246,7 @@ def test_the_exported_game_finds_the_model_and_moves_with_it(project, tmp_path):
     try:
         game = tmp_path / "game" / "my-game.x86_64"
         game.parent.mkdir()
-        godot(project, "--export-release", "Linux", str(game))
+        godot_quietly(project, "--export-release", "Linux", str(game))
         assert (game.parent / "libcadenza.linux.template_release.x86_64.so").exists(), sorted(game.parent.iterdir())
         run = subprocess.run([str(game), "--headless", "--audio-driver", "Dummy"], stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True, timeout=120)
@@ -268,8 +257,7 @@ def test_the_exported_game_finds_the_model_and_moves_with_it(project, tmp_path):
         (project / "export_presets.cfg").unlink()
     found = re.search(r"model: (\w+), file: (\w+), learned changes the bones by ([0-9.]+) degrees", run.stdout)
     assert found, run.stdout
-    complaints = [line for line in run.stdout.splitlines() if re.match(r"\s*(SCRIPT )?(ERROR|WARNING)", line)]
     print(f"the learned part changes the bones by {found[3]} degrees on average")
     assert found[1] == "true" and found[2] == "true", run.stdout
     assert float(found[3]) > LEARNED_MARGIN_DEGREES, run.stdout
-    assert not complaints, run.stdout
+    assert not complaints(run.stdout), run.stdout

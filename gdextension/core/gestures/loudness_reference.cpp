@@ -6,11 +6,18 @@
 namespace cadenza::gestures {
 
 void LoudnessReference::forget(double dt) {
-	const auto keep = static_cast<float>(std::exp(-std::max(0.0, dt) / memory_seconds));
-	for (float &count : counts_) {
-		count *= keep;
+	growth_ *= std::exp(std::max(0.0, dt) / memory_seconds);
+	if (growth_ > renormalise_above) {
+		renormalise();
 	}
-	total_ *= keep;
+}
+
+void LoudnessReference::renormalise() {
+	for (float &count : counts_) {
+		count = static_cast<float>(count / growth_);
+	}
+	total_ /= growth_;
+	growth_ = 1.0;
 }
 
 void LoudnessReference::add(double db, double weight) {
@@ -18,8 +25,8 @@ void LoudnessReference::add(double db, double weight) {
 		return;
 	}
 	const int bin = std::min(bin_count - 1, static_cast<int>((db - lowest_db) * bins_per_db));
-	counts_[static_cast<size_t>(bin)] += static_cast<float>(weight);
-	total_ += weight;
+	counts_[static_cast<size_t>(bin)] += static_cast<float>(weight * growth_);
+	total_ += weight * growth_;
 }
 
 double LoudnessReference::percentile(double p) const {

@@ -19,6 +19,7 @@ public:
 	static constexpr double memory_seconds = 30.0;
 
 	// Every count fades by exp(-dt / memory_seconds): call once a frame, whether or not it adds.
+	// O(1): rather than fading every bin, new counts are weighted up by the fade so far.
 	void forget(double dt);
 	// Counts `weight` (a frame's seconds, or 1 for an onset) at `db`; below lowest_db counts nothing.
 	void add(double db, double weight);
@@ -26,14 +27,20 @@ public:
 	// nothing is counted.
 	double percentile(double p) const;
 	// The counted weight: seconds (or onsets) heard, faded by the memory.
-	double weight() const { return total_; }
+	double weight() const { return total_ / growth_; }
 	void reset() { *this = LoudnessReference{}; }
 
 private:
 	static constexpr int bins_per_db = 2;
 	static constexpr int bin_count = static_cast<int>((highest_db - lowest_db) * bins_per_db);
+	// Counts are kept times growth_ (exp(time / memory_seconds) since the last renormalise()):
+	// percentiles are ratios, so the common factor cancels.
+	static constexpr double renormalise_above = 1e20; // every ~23 minutes, far from float's range
+	void renormalise();
+
 	std::array<float, bin_count> counts_{};
 	double total_ = 0.0;
+	double growth_ = 1.0;
 };
 
 } // namespace cadenza::gestures

@@ -475,3 +475,15 @@ func test_level_invariance_the_same_music_25_db_lower_moves_alike() -> void:
 	assert_true(relative[0] > 0.1, str(motion))
 	assert_true(absf(relative[1] / relative[0] - 1.0) < 0.2, "relative within 20 %: " + str(motion))
 	assert_true(absolute[1] < 0.5 * absolute[0], "absolute much smaller: " + str(motion))
+
+
+func test_a_source_player_without_a_stream_is_warned_about_until_it_has_one() -> void:
+	var modifier := _rigged()
+	var player := AudioStreamPlayer.new()
+	modifier.get_parent().add_child(player)
+	modifier.source = modifier.get_path_to(player)
+	var warnings := modifier._get_configuration_warnings()
+	assert_eq(warnings.size(), 1, str(warnings))
+	assert_true("has no stream" in warnings[0], str(warnings))
+	player.stream = _clicks
+	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())

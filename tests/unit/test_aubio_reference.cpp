@@ -172,6 +172,7 @@ TEST_CASE("pitch: the two-FFT yinfast beside aubio_pitch \"yinfast\"") {
 			"yinfast", static_cast<uint_t>(4 * hop), static_cast<uint_t>(hop), static_cast<uint_t>(sr)));
 	REQUIRE(theirs);
 	aubio_pitch_set_unit(theirs.get(), "midi");
+	aubio_pitch_set_silence(theirs.get(), PitchYinFast::silence_db);
 	Owned<fvec_t, del_fvec> out(new_fvec(1));
 	PitchYinFast ours(hop, sr);
 	REQUIRE(ours.valid());
@@ -215,6 +216,7 @@ TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_on
 			new_aubio_tempo("default", w, static_cast<uint_t>(hop), static_cast<uint_t>(sr)));
 	REQUIRE((their_onsets && their_tempo));
 	aubio_tempo_set_silence(their_tempo.get(), TempoTracker::silence_db);
+	aubio_onset_set_silence(their_onsets.get(), OnsetTracker::silence_db);
 	Owned<fvec_t, del_fvec> out(new_fvec(1));
 	OnsetTracker onsets(hop, sr);
 	TempoTracker tempo(hop, sr);

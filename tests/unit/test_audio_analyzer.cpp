@@ -481,8 +481,10 @@ uint64_t fnv1a(const void *data, size_t n, uint64_t hash = 0xcbf29ce484222325u) 
 TEST_CASE("the features of real music are the recorded ones, to the bit") {
 	// The demo's Träumerei (rendered by tools/cadenza build) through analyse_offline(), as
 	// `cadenza-cli features` reads it. The digests are FNV-1a of the samples and of the frames'
-	// values in order, the bytes of the .npy's data that the CLI writes. Recorded with the CLI of
-	// 9a606cc, before the engine was split into its units (training/README.md says how to redo it).
+	// values in order, the bytes of the .npy's data that the CLI writes: any change to what the engine
+	// computes shows here, and is to be explained by a test of the property it changes (the quiet
+	// gates: test_loudness_not_count.cpp, tests/python/test_motion_follows_player.py). A failure
+	// prints the new digest.
 	constexpr const char *path = "godot_project/demo/music/traumerei.wav";
 	auto wav = WavSource::open(path);
 	REQUIRE_MESSAGE(wav, path << " is missing: tools/cadenza build renders it");
@@ -499,8 +501,8 @@ TEST_CASE("the features of real music are the recorded ones, to the bit") {
 		size_t frames;
 		uint64_t digest;
 	};
-	for (const Recorded &recorded : {Recorded{{wav->sample_rate(), 100, DeltaMode::Causal}, 11826, 0xdcd45ba40c0455a9u},
-				 Recorded{{wav->sample_rate(), 60, DeltaMode::Centred}, 7096, 0x35eb129ad7018820u}}) {
+	for (const Recorded &recorded : {Recorded{{wav->sample_rate(), 100, DeltaMode::Causal}, 11826, 0xc9bf6c5a576745e5u},
+				 Recorded{{wav->sample_rate(), 60, DeltaMode::Centred}, 7096, 0xae522be58e6383c2u}}) {
 		CAPTURE(recorded.settings.frame_rate);
 		const std::vector<Frame> frames = analyse_offline(recorded.settings, music, {4096});
 		uint64_t digest = 0xcbf29ce484222325u;

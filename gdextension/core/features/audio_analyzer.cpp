@@ -13,10 +13,12 @@ namespace {
 
 constexpr int input_block = AudioAnalyzer::offline_block; // input samples taken at a time, at most
 constexpr float voiced_confidence = 0.8f;				  // YIN confidence above which a pitch is trusted
-constexpr float voiced_rms = 0.003f;					  // about -50 dBFS: quieter than this is not a note
+constexpr float voiced_rms = 1e-4f;						  // -80 dBFS: quieter than this is not a note
 constexpr double envelope_attack_s = 0.05, envelope_release_s = 0.5;
 constexpr double note_density_window_s = 2.0;
-constexpr float beat_gate_rms = 0.001f; // -60 dBFS: beats in a quieter envelope are not music
+// -85 dBFS: beats in a quieter envelope are not music. Low enough that a quiet input (a -50 dBFS
+// render turned down 25 dB) keeps its beats; a steady noise floor above it has no beats to find.
+constexpr float beat_gate_rms = 5.6e-5f;
 
 // The analysis rate in whole Hz, as aubio's objects take it.
 int whole_hz(double rate) {

@@ -12,7 +12,6 @@ namespace cadenza::features {
 
 namespace {
 
-constexpr smpl_t onset_silence_db = -70.0f;	   // aubio_onset's default
 constexpr float strength_peak_decay = 0.9995f; // per hop: the strength scale forgets in ~20 s
 
 } // namespace
@@ -46,12 +45,11 @@ bool OnsetTracker::step(float hfc, const float *hop_samples) {
 	bool onset = false;
 	if (peak_ > 0.0f) {
 		const unsigned at = total_ + aubio_round(peak_ * hop);
-		if (!aubio_silence_detection(&samples, onset_silence_db) && last_ + minioi_ < at &&
-				!(last_ > 0 && delay_ > at)) {
+		if (!aubio_silence_detection(&samples, silence_db) && last_ + minioi_ < at && !(last_ > 0 && delay_ > at)) {
 			last_ = std::max(delay_, at);
 			onset = true;
 		}
-	} else if (total_ <= delay_ && !aubio_silence_detection(&samples, onset_silence_db) &&
+	} else if (total_ <= delay_ && !aubio_silence_detection(&samples, silence_db) &&
 			   (total_ == 0 || last_ + minioi_ < total_)) {
 		// Sound in the first hops, before an onset could be picked, is an onset where it begins.
 		onset = true;

@@ -1,6 +1,6 @@
 // The onset tracker: aubio_onset "default" (high-frequency content of log(1 + magnitude), peak
-// picking at threshold 0.058, 50 ms between onsets, -70 dB silence, onset times moved back by 4.3
-// hops) on a magnitude spectrum it is given, around aubio's own peak picker, so its onsets are
+// picking at threshold 0.058, 50 ms between onsets, silence at silence_db (below aubio's -70 dB), onset times moved
+// back by 4.3 hops) on a magnitude spectrum it is given, around aubio's own peak picker, so its onsets are
 // aubio_onset's to the bit on the same spectra (tests/unit/test_aubio_reference.cpp); and what
 // the frames report of them: each onset's strength scaled to 0..1 by a slowly forgetting peak,
 // the flags and strengths since the last frame, and the onsets of the last seconds.
@@ -21,6 +21,11 @@ public:
 	OnsetTracker(const OnsetTracker &) = delete;
 	OnsetTracker &operator=(const OnsetTracker &) = delete;
 	bool valid() const { return peaks_ != nullptr; }
+
+	// Hops quieter than this hold no onset. aubio_onset's default is -70 dB; the soft notes of a
+	// quiet input (a render at -50 dBFS turned down 25 dB, a microphone at modest gain) fall under
+	// it, and the motion must not depend on the level. Noise above it is left to the peak picker.
+	static constexpr float silence_db = -90.0f;
 
 	// One hop: `hfc` its detection function (aubio's "hfc" of the log magnitudes), `hop_samples`
 	// its audio (for the silence test). True when an onset is flagged.

@@ -12,7 +12,6 @@ namespace cadenza::features {
 namespace {
 
 constexpr smpl_t tolerance = 0.15f;
-constexpr smpl_t pitch_silence_db = -50.0f;
 
 // An aubio vector over `n` floats that stay where they are.
 fvec_t view(const float *data, int n) {
@@ -68,7 +67,7 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
 	const fvec_t hop_vector = view(hop_samples, hop_);
 	Pitch pitch;
-	pitch.midi = aubio_silence_detection(&hop_vector, pitch_silence_db) ? 0.0f : aubio_freqtomidi(hz);
+	pitch.midi = aubio_silence_detection(&hop_vector, silence_db) ? 0.0f : aubio_freqtomidi(hz);
 	pitch.confidence = 1.0f - yin[peak_];
 	return pitch;
 }

@@ -1,5 +1,5 @@
-// The pitch tracker: aubio's "yinfast" (aubio_pitch "yinfast", MIDI output, tolerance 0.15, -50 dB
-// silence) over the last four hops, with two FFTs a hop where aubio's takes three. YIN's
+// The pitch tracker: aubio's "yinfast" (aubio_pitch "yinfast", MIDI output, tolerance 0.15, silence
+// at silence_db) over the last four hops, with two FFTs a hop where aubio's takes three. YIN's
 // difference function needs r(tau), the correlation of the window's first half with the whole
 // window: the spectrum of the window is that of its first half plus (-1)^k times that of its
 // second half, each zero-padded, and the second half's is the first half's two hops later, so one
@@ -29,6 +29,10 @@ public:
 		float midi = 0.0f; // MIDI note number, 0 for none (silence, or no period found)
 		float confidence = 0.0f;
 	};
+
+	// Hops quieter than this have no pitch: aubio's default is -50 dB, which a quiet input's melody
+	// (a -50 dBFS render turned down 25 dB) falls under.
+	static constexpr float silence_db = -80.0f;
 
 	PitchYinFast(int hop, int sample_rate);
 	// False when aubio could not make its FFT.

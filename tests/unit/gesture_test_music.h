@@ -2,6 +2,7 @@
 #pragma once
 
 #include "core/features/audio_analyzer.h"
+#include "core/gestures/gesture_engine.h"
 
 #include <doctest/doctest.h>
 
@@ -58,6 +59,25 @@ inline std::vector<features::Frame> analyse(const std::vector<float> &audio, int
 	analyzer->push(audio.data(), static_cast<int64_t>(audio.size()), 1, keep);
 	analyzer->flush(keep);
 	return frames;
+}
+
+// Each frame's mean angular speed over every joint, radians per second, of the procedural gestures
+// stepping through `frames` at `fps`.
+inline std::vector<double> mean_joint_speeds(
+		const std::vector<features::Frame> &frames, const gestures::GestureProfile &profile, double fps = 100.0) {
+	gestures::GestureEngine engine(fps, profile);
+	std::vector<double> out;
+	gestures::BodyOffsets previous;
+	for (size_t k = 0; k < frames.size(); ++k) {
+		engine.step(frames[k]);
+		double sum = 0.0;
+		for (size_t j = 0; j < previous.rotation.size(); ++j) {
+			sum += (engine.offsets().rotation[j] - previous.rotation[j]).length() * fps;
+		}
+		out.push_back(k == 0 ? 0.0 : sum / static_cast<double>(previous.rotation.size()));
+		previous = engine.offsets();
+	}
+	return out;
 }
 
 } // namespace cadenza::test

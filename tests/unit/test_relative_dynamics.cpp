@@ -15,8 +15,6 @@
 
 using namespace cadenza;
 using features::Channel;
-using gestures::BodyOffsets;
-using gestures::GestureEngine;
 using gestures::GestureProfile;
 
 namespace {
@@ -31,21 +29,8 @@ GestureProfile dynamics(float relative) {
 	return profile;
 }
 
-// Each frame's mean angular speed over every joint, radians per second.
 std::vector<double> speeds(const std::vector<features::Frame> &frames, const GestureProfile &profile) {
-	GestureEngine engine(fps, profile);
-	std::vector<double> out;
-	BodyOffsets previous;
-	for (size_t k = 0; k < frames.size(); ++k) {
-		engine.step(frames[k]);
-		double sum = 0.0;
-		for (size_t j = 0; j < previous.rotation.size(); ++j) {
-			sum += (engine.offsets().rotation[j] - previous.rotation[j]).length() * fps;
-		}
-		out.push_back(k == 0 ? 0.0 : sum / static_cast<double>(previous.rotation.size()));
-		previous = engine.offsets();
-	}
-	return out;
+	return test::mean_joint_speeds(frames, profile, fps);
 }
 
 double mean(const std::vector<double> &values) {

@@ -39,9 +39,10 @@ struct MixParameters {
 };
 
 // How loud is loud: the music's envelope in dBFS is mapped to a level of 0 at `quiet_db` and 1 at
-// `loud_db`, which scales every gesture's magnitude. With `relative` 1 a quiet performance is first
-// lifted so that its own recent loud passages reach `loud_db` (and its softest notes' velocities a
-// forte's), so it moves as the same music played loud; 0 maps the dBFS and velocities as they are.
+// `loud_db`, which scales every gesture's magnitude. With `relative` 1 the envelope is first shifted
+// so that the performance's own recent loud passages read as `loud_db` (a quiet one lifted, a loud
+// one lowered) and a soft player's strongest velocities lifted to a forte's, so the same music
+// moves alike at any level and its dynamics show; 0 maps the dBFS and velocities as they are.
 struct DynamicsParameters {
 	float quiet_db = -50.0f;
 	float loud_db = -12.0f;

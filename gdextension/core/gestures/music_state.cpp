@@ -12,10 +12,12 @@ namespace {
 constexpr double rest_beats = 1.5, rest_seconds_without_beat = 1.0, rest_ends_after_seconds = 0.05;
 
 // Relative dynamics. The envelope's 90th percentile over the reference's memory is the
-// performance's own "loud"; a quiet performance is lifted so that it reaches loud_db. Only lifted:
-// a loud one keeps the designer's absolute mapping, and what reads as full size stays full size.
+// performance's own "loud": the envelope is shifted so that it reads as loud_db. A quiet performance
+// is lifted; a loud one (MIDI's velocities, a mastered recording) is lowered, or every note of it
+// would read as full size and its dynamics would not show.
 constexpr double loud_percentile = 0.9, quiet_percentile = 0.1;
-constexpr double max_lift_db = 60.0; // -72 dBFS forte still reaches loud_db; -100 dBFS is never heard
+constexpr double max_lift_db = 60.0;  // -72 dBFS forte still reaches loud_db; -100 dBFS is never heard
+constexpr double max_lower_db = 24.0; // a +12 dBFS forte (beyond full scale) still reaches loud_db
 // Evidence: the lift grows with the seconds heard, from the absolute mapping at the start...
 constexpr double evidence_seconds = 2.0;
 // ...and only for sound whose level varies as music does (notes, phrases, rests): a steady noise
@@ -60,7 +62,7 @@ void MusicState::follow_dynamics(const DynamicsParameters &dynamics, double dt) 
 	const double spread = loud - envelope_reference_.percentile(quiet_percentile);
 	const double evidence = std::min(1.0, envelope_reference_.weight() / evidence_seconds) *
 							std::clamp((spread - steady_spread_db) / (music_spread_db - steady_spread_db), 0.0, 1.0);
-	const double lift = std::clamp(dynamics.loud_db - loud, 0.0, max_lift_db);
+	const double lift = std::clamp(dynamics.loud_db - loud, -max_lower_db, max_lift_db);
 	lift_db_ += (relative * evidence * lift - lift_db_) * follow;
 
 	strength_reference_.forget(dt);

@@ -114,7 +114,8 @@ void NotePulse::step(const MusicState &music, const PulseParameters &parameters,
 		// well, so the first note after a rest, before the smoothed level has risen, moves the body
 		// at once.
 		const double level = std::max(music.level(), music.instant_level());
-		start_stroke(side_ * (0.5 + 0.5 * frame[Channel::OnsetStrength]) * level, stroke);
+		const double strength = frame[Channel::OnsetStrength];
+		start_stroke(side_ * (softest_stroke + (1.0 - softest_stroke) * strength) * level, stroke);
 	}
 	if (!music.playing() && to_ != 0.0) {
 		start_stroke(0.0, stroke_seconds_); // the music has stopped: back to the character's own pose

@@ -41,6 +41,10 @@ public:
 	void reset() { *this = NotePulse{}; }
 
 	static constexpr double shortest_stroke_seconds = 0.25, longest_stroke_seconds = 1.5;
+	// A note's stroke is this share of a full one at strength 0, growing with the note's strength
+	// to 1: loud notes move the body more than soft ones, whatever their number, and a soft one
+	// still turns it visibly.
+	static constexpr double softest_stroke = 0.3;
 	static constexpr double keep_group_seconds = 0.19, regroup_seconds = 0.35;
 	// Notes are evenly spaced while the longest gap between them is at most this many times the shortest,
 	// each gap taken a display frame's jitter towards the other.

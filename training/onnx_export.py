@@ -148,7 +148,7 @@ def metadata(checkpoint, licence=LICENCE):
     rest = (np.asarray(checkpoint["rest"], dtype=np.float64) + 1.0) / 2.0 * (high - low) + low
     architecture = ("LSTM(64) fed its previous position and velocity (Bogaers 2020), condition " + checkpoint["condition"]
                     if checkpoint["kind"] == ThesisLSTM.kind else
-                    f"GRU({checkpoint['hidden']}) on all {len(checkpoint['channels'])} channels with a learned output low-pass")
+                    f"GRU({checkpoint['hidden']}) on {len(checkpoint['channels'])} channels with a learned output low-pass")
     return {
         "cadenza.format": str(FORMAT),
         "cadenza.schema_version": str(checkpoint["feature_schema"]["schema_version"]),

@@ -53,8 +53,14 @@ IMPROVED = "cadenza-gru96"
 IMPROVED_HIDDEN = 96
 IMPROVED_NOISE = 0.05
 IMPROVED_CHANNELS = CONDITIONS["MFCC"]  # 16 MFCCs and their deltas: the spectrum's shape, where on the keyboard the notes are
+# The notes model: the cadenza-gru recipe on the channels the symbolic analysis of MIDI gives exactly
+# as the audio analysis does, so it moves on every input; no absolute level (rms, loudness,
+# envelope), so a quiet input moves it as a loud one.
+NOTES = "cadenza-gru96-notes"
+NOTE_CHANNELS = ["pitch", "voiced", "pitch_change", "onset", "onset_strength", "note_density", "beat", "beat_phase",
+                 "beat_accent"]
 POSITION_WEIGHT = 5.0  # the joint-distance term in metres, beside the scaled-unit terms
-MODELS = [*THESIS, IMPROVED]
+MODELS = [*THESIS, IMPROVED, NOTES]
 
 
 def load_set(dataset: Path):
@@ -82,6 +88,8 @@ def model_channels(name, features, channels=None):
     IMPROVED_CHANNELS."""
     if name in THESIS:
         return CONDITIONS[THESIS[name]]
+    if name == NOTES and channels is None:
+        return list(NOTE_CHANNELS)
     if channels == "all":
         return list(features)
     if isinstance(channels, str):
@@ -282,7 +290,7 @@ def train(name, data, epochs=None, seed=0, mirrored=False, posture_weight=4.0, p
             "fps": fps, "feature_schema": data["manifest"]["feature_schema"], "scaler": data["scaler"],
             "validation_seconds": held, "mirrored": mirrored, "seed": seed, "epochs": len(history), "best_epoch": best_epoch,
             "best_validation": best, "validation_mse": validation_mse, "validation_mse_rest_pose": still,
-            "posture_weight": posture_weight if name == IMPROVED else None,
+            "posture_weight": None if name in THESIS else posture_weight,
             "recipe": None if name in THESIS else {"position_loss": position_loss, "center": center, "rest_from": rest_from},
             "history": history, "train_seconds": round(time.perf_counter() - started, 1),
             "takes": data["manifest"]["takes"]}

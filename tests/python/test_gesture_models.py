@@ -211,7 +211,7 @@ def test_the_export_follows_the_format(checkpoints, tmp_path):
         assert rest == pytest.approx(0.5 * checkpoint["rest"].numpy(), abs=1e-5)  # metres, joint range -0.5..0.5
 
 
-@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96", 32),
+@pytest.mark.parametrize("file, name, channels", [("default.onnx", "cadenza-gru96-notes", 9),
                                                   ("thesis-lstm64-pbr.onnx", "thesis-lstm64-PBR", 3)])
 def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     import onnxruntime
@@ -226,6 +226,22 @@ def test_the_shipped_models_follow_the_format_and_run(file, name, channels):
     rest = np.array([float(v) for v in meta["cadenza.rest_pose"].split(",")])
     assert joints.shape == (2, 42) and np.isfinite(joints).all()
     assert np.abs(joints - rest).max() < 0.3  # near the rest pose, in metres
+
+
+def test_the_shipped_model_hears_what_midi_and_audio_both_give_and_no_absolute_level(tmp_path):
+    # The learned half moves on every input only if the symbolic analysis of MIDI fills every
+    # channel the model reads, and moves alike at any level only if none of them is a level in
+    # dBFS (rms, loudness, envelope; the spectra's MFCCs carry it too).
+    from training.engine_features import engine_features
+    from training.performances import PIECES, write_midi
+
+    channels = check_format(onnx.load(REPO / "models" / "default.onnx"))["cadenza.channels"].split(",")
+    midi = tmp_path / "chorale.mid"
+    write_midi(PIECES["chorale"](), midi)
+    _, schema = engine_features(midi, tmp_path / "chorale.npy", 100)
+    provided = {c["name"] for c in schema["channels"] if c["provided"]}
+    assert schema["source_kind"] == "midi" and set(channels) <= provided, set(channels) - provided
+    assert not {"rms", "loudness", "envelope"} & set(channels) and not any(c.startswith("mfcc") for c in channels)
 
 
 def test_the_exporter_refuses_a_model_not_at_100_frames_per_second(checkpoints, tmp_path):

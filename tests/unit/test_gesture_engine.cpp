@@ -267,16 +267,16 @@ TEST_CASE("beats and onsets are reported as events") {
 
 // A model's pose is taken as motion around the character's own: what it holds is posture and fades
 // out over learned_posture_seconds, what it changes joins the mix, smoothed and scaled by
-// mix.learned and the region masks. Mixing the raw offsets (the old way) fails the held-pose checks:
-// the shipped model held the shoulders about 15 degrees off in silence.
+// mix.learned and the region masks. Mixing the raw offsets would fail the held-pose checks: the
+// shipped model holds the shoulders about 15 degrees off in silence.
 TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region masks; a held pose fades out") {
 	BodyOffsets held, moved;
 	held[Joint::LeftShoulder] = {0.0f, 0.0f, 0.25f}; // the model's own posture, from its first frame
 	moved = held;
 	moved[Joint::Head] = {0.1f, 0.0f, 0.0f};
 	moved[Joint::LeftHand] = {0.0f, 0.05f, 0.0f};
-	// The engine after learned_posture_seconds of the held pose and then 0.3 s of the moved one, or
-	// ten times learned_posture_seconds of it.
+	// The engine after learned_posture_seconds of the held pose and then the smoothing's time of the
+	// moved one, or ten times learned_posture_seconds of it.
 	auto run = [&](float weight, float head_mask, double moved_seconds) {
 		GestureProfile p = only([](GestureProfile &) {});
 		p.mix.learned = weight;
@@ -293,14 +293,15 @@ TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region ma
 		}
 		return engine.offsets();
 	};
-	const BodyOffsets full = run(1.0f, 1.0f, 0.3);
+	const double smoothing = gestures::learned_smoothing_seconds;
+	const BodyOffsets full = run(1.0f, 1.0f, smoothing);
 	CHECK(full[Joint::Head].x > 0.07f); // most of the change, within the smoothing
 	CHECK(full[Joint::Head].x < 0.1f);
 	CHECK(full[Joint::LeftShoulder].length() < 1e-6f);
-	CHECK(run(0.5f, 1.0f, 0.3)[Joint::Head].x == doctest::Approx(0.5f * full[Joint::Head].x));
-	CHECK(run(1.0f, 0.0f, 0.3)[Joint::Head].x == 0.0f);
-	CHECK(run(1.0f, 0.0f, 0.3)[Joint::LeftHand].y == doctest::Approx(0.5f * full[Joint::Head].x));
-	CHECK(run(0.0f, 1.0f, 0.3)[Joint::Head].length() == 0.0f);
+	CHECK(run(0.5f, 1.0f, smoothing)[Joint::Head].x == doctest::Approx(0.5f * full[Joint::Head].x));
+	CHECK(run(1.0f, 0.0f, smoothing)[Joint::Head].x == 0.0f);
+	CHECK(run(1.0f, 0.0f, smoothing)[Joint::LeftHand].y == doctest::Approx(0.5f * full[Joint::Head].x));
+	CHECK(run(0.0f, 1.0f, smoothing)[Joint::Head].length() == 0.0f);
 	// Held for ten times learned_posture_seconds, the new pose is posture too: back to the character's.
 	CHECK(run(1.0f, 1.0f, 10 * gestures::learned_posture_seconds)[Joint::Head].length() < 1e-3f * 0.1f);
 }

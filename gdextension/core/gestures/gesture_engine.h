@@ -48,7 +48,7 @@ inline constexpr double max_acceleration = 1500.0; // rad/s^2
 inline constexpr double max_jerk = 2.5e5;		   // rad/s^3
 // How long a learned posture must be held to count as posture rather than motion.
 inline constexpr double learned_posture_seconds = 3.0;
-inline constexpr double learned_smoothing_seconds = 0.3;
+inline constexpr double learned_smoothing_seconds = 0.8;
 
 // What happened in the music on the latest step, for gameplay hooks.
 struct GestureEvents {

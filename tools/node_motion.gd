@@ -6,6 +6,7 @@ extends SceneTree
 ##
 ##   godot --headless --path godot_project -s ../tools/node_motion.gd -- MUSIC OUT [--fps N]
 ##         [--profile NAME] [--model PATH|none] [--path audio|file|live]
+##         [--dynamics relative|absolute]
 ##
 ## MUSIC: a .wav, .ogg or .mp3 file (path `audio`, the default for audio), or a .mid file played on
 ## path `file` (the default for MIDI) or `live`:
@@ -18,7 +19,8 @@ extends SceneTree
 ## OUT: float32 values, frames x 14 joints x 3 (metres, skeleton space, in
 ## CadenzaHumanoid.joint_names() order), written whole or not at all; frame k is at k / fps seconds,
 ## floor(length x fps) + 1 frames on every path. Defaults: 30 fps, the `normal` preset, the demo's
-## model (the shipped default). Exit code 0, or 2 with the reason.
+## model (the shipped default), the preset's dynamics (--dynamics absolute: the envelope's dBFS and
+## the velocities as they are, not the performance's own range). Exit code 0, or 2 with the reason.
 
 const PRESETS := "res://addons/cadenza/presets/%s.tres"
 const DEFAULT_MODEL := "res://addons/cadenza/models/default.onnx"
@@ -37,7 +39,13 @@ func _main() -> void:
 
 
 func _run(args: PackedStringArray) -> String:
-	var options := {"--fps": "30", "--profile": "normal", "--model": DEFAULT_MODEL, "--path": ""}
+	var options := {
+		"--fps": "30",
+		"--profile": "normal",
+		"--model": DEFAULT_MODEL,
+		"--path": "",
+		"--dynamics": ""
+	}
 	var paths: Array[String] = []
 	var i := 0
 	while i < args.size():
@@ -50,7 +58,7 @@ func _run(args: PackedStringArray) -> String:
 	if paths.size() != 2:
 		return (
 			"usage: -- MUSIC OUT [--fps N] [--profile NAME] [--model PATH|none]"
-			+ " [--path audio|file|live]"
+			+ " [--path audio|file|live] [--dynamics relative|absolute]"
 		)
 	var fps := int(options["--fps"])
 	if fps < 1 or fps > 1000:
@@ -71,10 +79,16 @@ func _run(args: PackedStringArray) -> String:
 	if not ResourceLoader.exists(profile_path):
 		return "no preset '%s' (%s)" % [options["--profile"], profile_path]
 
+	if options["--dynamics"] not in ["", "relative", "absolute"]:
+		return "--dynamics %s: expected relative or absolute" % options["--dynamics"]
+
 	var skeleton := Skeleton3D.new()
 	CadenzaHumanoid.build_skeleton(skeleton, 1.75)
 	var modifier := MusicGestureModifier3D.new()
-	modifier.profile = load(profile_path)
+	var profile: GestureProfile = load(profile_path).duplicate()
+	if options["--dynamics"] != "":
+		profile.dynamics_relative = 1.0 if options["--dynamics"] == "relative" else 0.0
+	modifier.profile = profile
 	if options["--model"] != "none":
 		modifier.set("model", options["--model"])  # any file's path, read now
 	skeleton.add_child(modifier)

@@ -32,6 +32,8 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
   speed with the mean velocity of their onsets (a window without notes has no velocity: counting it
   as 0 would let rests, still and silent, stand for soft playing). r(density, velocity), the
   music's own correlation of the two over those windows, says how far one can stand in for the other.
+  velocity sd: the sd of those windows' mean velocity (of 127); under VELOCITY_VARIES_SD (10) the
+  piece is played at about one dynamic, and r(speed, velocity) is not judged.
 - frozen: the share of whole 2 s windows of the performance (those that start before its last
   onset: the silence after the last note rings out is rest, not a freeze) whose mean speed is
   under 0.1 x the median frame speed.
@@ -60,6 +62,9 @@ CORRELATION_WINDOW = 1.0  # s
 FROZEN_WINDOW = 2.0  # s
 FROZEN_SHARE_OF_MEDIAN = 0.1
 EVENT_FRAME_RATE = 100  # the engine's analysis rate for the notes
+# r(speed, velocity) says something only where the loudness varies: the windows' mean velocity must
+# spread by at least this sd (of 127). Below it (a piece played at one dynamic) a low r is no fault.
+VELOCITY_VARIES_SD = 10.0
 
 
 def merge_onsets(times, velocities, within=MERGE_SECONDS):
@@ -138,6 +143,7 @@ def coupling(positions, fps, onset_times, onset_velocities):
     # The music's own, over the same windows: where note rate and loudness go together, either
     # correlation helps the other.
     result["r_density_velocity"] = pearson(density[with_notes], mean_velocity[with_notes])
+    result["velocity_sd"] = float(np.std(mean_velocity[with_notes]) * 127.0)
 
     frozen_windows = window_means(speed, int(round(FROZEN_WINDOW * fps)))
     frozen_windows = frozen_windows[: max(1, int(np.ceil(times[-1] / FROZEN_WINDOW)))]
@@ -168,16 +174,18 @@ def is_midi(music: Path) -> bool:
 
 
 def node_motion(music: Path, fps: int = 30, profile: str = "normal", model: str | None = None,
-                path: str | None = None):
+                path: str | None = None, dynamics: str | None = None):
     """(frames, 14, 3) joint positions the node makes for `music` on `path` (audio for a stream,
     file or live for a MIDI file; None: audio or file) with tools/node_motion.gd in the real Godot
-    ($GODOT, else godot on PATH); model None is the demo's default, "none" no model."""
+    ($GODOT, else godot on PATH); model None is the demo's default, "none" no model; dynamics
+    "relative" or "absolute" overrides the preset's."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "motion.f32"
         command = [os.environ.get("GODOT", "godot"), "--headless", "--audio-driver", "Dummy", "--path",
                    str(REPO / "godot_project"), "-s", str(REPO / "tools" / "node_motion.gd"), "--",
                    str(Path(music).resolve()), str(out), "--fps", str(fps), "--profile", profile]
         command += ["--path", path] if path else []
+        command += ["--dynamics", dynamics] if dynamics else []
         proc = subprocess.run(command + (["--model", model] if model else []), capture_output=True, text=True)
         errors = [line for line in (proc.stdout + proc.stderr).splitlines()
                   if line.startswith(("ERROR", "SCRIPT ERROR", "node_motion:"))]

@@ -2,17 +2,21 @@
 by, the node's motion as shipped and the procedural gestures alone, measured by training.coupling.
 
     python3 -m training.coupling_table [--out TABLE.md] [--work DIR] [--only NAME ...]
-                                       [--paths audio file live] [--profile NAME]
+                                       [--paths audio audio-25dB file live] [--profile NAME]
 
 The set is the demo's Träumerei (its committed MIDI file) and the generated performances of
 training.performances. On the audio path each is rendered by the build machine's renderer
 (`build/tools/cadenza-render`, FluidSynth with the FluidR3 soundfont) and the node bakes the audio;
-on the file path the node bakes the MIDI file; on the live path the file is played to the node
+on the audio-25dB path the same render 25 dB quieter (a quiet bus, a microphone at modest gain:
+the motion should not depend on the level); on the file path the node bakes the MIDI file; on the live path the file is played to the node
 through InputEventMIDI at its own times (tools/node_motion.gd, training.coupling's --path). Each with
 the shipped model and without it, measured against the notes of the MIDI file. Work files go to
 --work (default build/coupling). Prints the markdown table and writes it to --out when given. A row
-whose figures miss issue 13's targets (z >= 3, both correlations >= 0.3, no frozen window) is marked.
-Each row also gives the music's own r(density, velocity): where it is high, a motion that follows
+whose figures miss the targets (z >= 3, both correlations >= 0.3, no frozen window) is marked;
+r(speed, velocity) is judged only where the velocity varies (velocity sd >= 10 of 127, see
+training.coupling).
+**learned adds** is the mean distance of the 14 joints from the procedural gestures' alone (what
+the learned model changes). Each row also gives the music's own r(density, velocity): where it is high, a motion that follows
 only one of note rate and loudness meets both correlations.
 A second table gives the procedural gestures' size on each piece from audio and from MIDI
 (`cadenza-cli gestures --no-model`, the same engine at 100 frames/s; MIDI with --beats-from-onsets, as the node
@@ -27,17 +31,29 @@ from pathlib import Path
 
 import numpy as np
 
-from .coupling import PATHS, coupling, midi_onsets, node_motion
+from .coupling import VELOCITY_VARIES_SD, coupling, midi_onsets, node_motion
 from .engine_features import REPO, _run, default_cli, render_midi
 from .performances import PIECES, write_midi
+from .wav import read_wav, write_wav
 
 TRAUMEREI = REPO / "godot_project" / "demo" / "music" / "traumerei.mid"
-MOTIONS = (("node as shipped", None), ("procedural alone", "none"))
+PROCEDURAL = "procedural alone"
+MOTIONS = (("node as shipped", None), (PROCEDURAL, "none"))
+# The audio a second time, this much quieter: a quiet bus, a microphone at modest gain.
+QUIET_DB = -25.0
+QUIET_AUDIO = f"audio{QUIET_DB:+.0f}dB"
+TABLE_PATHS = ("audio", QUIET_AUDIO, "file", "live")
 
 
 def meets(result):
-    return (result["z"] >= 3.0 and result["r_speed_density"] >= 0.3 and result["r_speed_velocity"] >= 0.3
-            and result["frozen_share"] == 0.0)
+    velocity_met = result["r_speed_velocity"] >= 0.3 or result["velocity_sd"] < VELOCITY_VARIES_SD
+    return result["z"] >= 3.0 and result["r_speed_density"] >= 0.3 and velocity_met and result["frozen_share"] == 0.0
+
+
+def quieter(wav: Path, out: Path, db: float = QUIET_DB) -> Path:
+    samples, rate = read_wav(wav)
+    write_wav(out, samples * 10.0 ** (db / 20.0), rate)
+    return out
 
 
 def piece_midi(name: str, work: Path) -> Path:
@@ -66,7 +82,7 @@ def amplitudes(music: Path, profile: str, cli: Path, out: Path):
             "torso_tilt": spread("Spine_z", "Chest_z", "UpperChest_z"), "shoulder": spread("LeftShoulder_z")}
 
 
-def rows(names, work: Path, profile: str, paths=PATHS):
+def rows(names, work: Path, profile: str, paths=TABLE_PATHS):
     """(piece, path, motion, figures) for every piece, path and motion; the figures of the first row
     of a piece and source (audio, MIDI) also hold the gestures' amplitudes."""
     cli = default_cli()
@@ -76,14 +92,19 @@ def rows(names, work: Path, profile: str, paths=PATHS):
         sizes = {}
         for path in paths:
             music = midi
-            if path == "audio":
+            if path in ("audio", QUIET_AUDIO):
                 music = work / f"{name}.wav"
                 render_midi(midi, music)
-            source = "audio" if path == "audio" else "MIDI"
-            for label, model in MOTIONS:
-                positions = node_motion(music, 30, profile, model, path)
+            if path == QUIET_AUDIO:
+                music = quieter(music, work / f"{name}.quiet.wav")
+            source = "MIDI" if music.suffix == ".mid" else "audio"
+            motions = {label: node_motion(music, 30, profile, model, "audio" if source == "audio" else path)
+                       for label, model in MOTIONS}
+            for label, positions in motions.items():
                 result = coupling(positions, 30, *onsets)
                 result["seconds"] = len(positions) / 30
+                result["learned_mm"] = 1000.0 * float(np.linalg.norm(
+                    positions - motions[PROCEDURAL], axis=-1).mean())
                 if source not in sizes:
                     sizes[source] = result["size"] = amplitudes(music, profile, cli, work / f"{name}.{path}.gestures.csv")
                 yield name, path, label, result
@@ -91,15 +112,16 @@ def rows(names, work: Path, profile: str, paths=PATHS):
 
 def table(results):
     lines = ["| piece | path | motion | length | events | BA | random | z | r(speed, density) | r(speed, velocity) "
-             "| r(density, velocity) | frozen | mean speed | jerk | targets |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| r(density, velocity) | velocity sd | frozen | mean speed | jerk | learned adds | targets |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, path, label, r in results:
         lines.append(
             f"| {name} | {path} | {label} | {r['seconds']:.0f} s | {r['events']} | {r['ba']:.3f} "
             f"| {r['random_mean']:.3f} ± {r['random_sd']:.3f} | {r['z']:+.1f} | {r['r_speed_density']:+.2f} "
-            f"| {r['r_speed_velocity']:+.2f} | {r['r_density_velocity']:+.2f} | {r['frozen_share']:.0%} "
+            f"| {r['r_speed_velocity']:+.2f} | {r['r_density_velocity']:+.2f} | {r['velocity_sd']:.0f} "
+            f"| {r['frozen_share']:.0%} "
             f"| {r['mean_speed'] * 1000:.1f} mm/s "
-            f"| {r['jerk']:.1f} m/s³ | {'met' if meets(r) else '**missed**'} |")
+            f"| {r['jerk']:.1f} m/s³ | {r['learned_mm']:.1f} mm | {'met' if meets(r) else '**missed**'} |")
     lines += ["", "| piece | from | head nod | torso pitch | torso tilt | shoulder raise |", "|---|---|---|---|---|---|"]
     for name, path, _, r in results:
         if "size" in r:
@@ -115,16 +137,16 @@ def main(argv=None):
     parser.add_argument("--out", type=Path, help="also write the table here")
     parser.add_argument("--work", type=Path, default=REPO / "build" / "coupling", help="work files")
     parser.add_argument("--only", nargs="*", choices=names, help="these pieces (default: all)")
-    parser.add_argument("--paths", nargs="*", choices=PATHS, help="these paths (default: all)")
+    parser.add_argument("--paths", nargs="*", choices=TABLE_PATHS, help="these paths (default: all)")
     parser.add_argument("--profile", default="normal", help="the node's preset (default normal)")
     args = parser.parse_args(argv)
     args.work.mkdir(parents=True, exist_ok=True)
     results = []
     try:
-        for row in rows(args.only or names, args.work, args.profile, args.paths or PATHS):
+        for row in rows(args.only or names, args.work, args.profile, args.paths or TABLE_PATHS):
             results.append(row)
             name, path, label, r = row
-            print(f"{name:10} {path:5} {label:17} z {r['z']:+5.1f} r {r['r_speed_density']:+.2f} "
+            print(f"{name:10} {path:12} {label:17} z {r['z']:+5.1f} r {r['r_speed_density']:+.2f} "
                   f"{r['r_speed_velocity']:+.2f} frozen {r['frozen_share']:.0%} jerk {r['jerk']:.1f}", file=sys.stderr)
     except (OSError, ValueError, RuntimeError) as error:
         print(f"coupling_table: {error}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Audio to 16-bit PCM WAV: the one writer of the training scripts and the Python tests."""
+"""16-bit PCM WAV: the one reader and writer of the training scripts and the Python tests."""
 
 import wave
 
@@ -19,3 +19,12 @@ def write_wav(path, samples, sr: int) -> np.ndarray:
         w.writeframes(pcm.tobytes())
     decoded = pcm.astype(np.float64) / 32768.0
     return decoded[:, 0] if data.ndim == 1 else decoded
+
+
+def read_wav(path) -> tuple[np.ndarray, int]:
+    """(samples float64 in -1..1, frames x channels; sample rate) of a 16-bit PCM WAV."""
+    with wave.open(str(path), "rb") as w:
+        if w.getsampwidth() != 2:
+            raise ValueError(f"{path}: {8 * w.getsampwidth()}-bit samples; 16-bit PCM expected")
+        pcm = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").reshape(-1, w.getnchannels())
+        return pcm.astype(np.float64) / 32768.0, w.getframerate()

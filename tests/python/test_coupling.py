@@ -106,6 +106,23 @@ def test_rests_do_not_stand_for_soft_playing_in_the_velocity_figure():
     assert abs(result["r_speed_velocity"]) < 0.4, result
 
 
+def test_the_velocity_figure_is_judged_only_where_the_velocity_varies():
+    # A piece at one dynamic (every window's mean velocity within a few of 127) has nothing for the
+    # body's speed to follow: the table marks its low r(speed, velocity) as no fault; a piece whose
+    # loudness varies must reach 0.3.
+    from training.coupling_table import meets
+
+    t = np.arange(int(40 * FPS)) / FPS
+    positions = nodding(t)
+    onsets = np.arange(0.5, 39.5, 0.5)
+    steady = coupling(positions, FPS, onsets, 0.5 + 0.02 * np.sin(onsets))
+    varied = coupling(positions, FPS, onsets, 0.5 + 0.3 * np.sin(onsets))
+    assert steady["velocity_sd"] < 10 <= varied["velocity_sd"], (steady["velocity_sd"], varied["velocity_sd"])
+    for result in (steady, varied):
+        result.update(z=5.0, r_speed_density=0.5, r_speed_velocity=0.0, frozen_share=0.0)
+    assert meets(steady) and not meets(varied)
+
+
 def test_a_pose_that_stops_is_counted_frozen():
     t = np.arange(int(20 * FPS)) / FPS
     positions = nodding(t)

@@ -457,7 +457,8 @@ func _band(seconds: float) -> AudioStreamWAV:
 
 func test_level_invariance_the_same_music_25_db_lower_moves_alike() -> void:
 	# Relative dynamics (the default) follows the performance's own range: a quiet input moves as a
-	# loud one. Absolute dBFS (dynamics_relative 0), the behaviour before, barely moves at -25 dB.
+	# loud one. Absolute dBFS (dynamics_relative 0), what the test tells it from, barely moves at
+	# -25 dB.
 	var loud := _band(20.0)
 	var quiet := _scaled(loud, pow(10.0, -25.0 / 20.0))
 	var motion := {}

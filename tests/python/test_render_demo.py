@@ -77,11 +77,10 @@ def sound(path):
 
 def test_a_render_made_again_is_the_same_video(rendered, tmp_path):
     """Everything in the render runs on the frame clock and the mixed sound, so it can be made again
-    for a comparison: the same frames, sound and framing. It used to differ from run to run (PSNR
-    30-31 dB between two renders' stills), as the heard position took in the wall clock's time
-    since the last mix; and on a busy machine (1.6 of 255 apart), as the model's predictions
-    came late from its thread. The frames' own change from one to the next (the camera drifts,
-    the performers move) is what a frame off would show."""
+    for a comparison: the same frames, sound and framing. A heard position that took in the wall
+    clock's time since the last mix would put two renders' stills 30-31 dB PSNR apart, and model
+    predictions late from their thread on a busy machine 1.6 of 255. The frames' own change from
+    one to the next (the camera drifts, the performers move) is what a frame off would show."""
     out, _ = rendered
     render_demo(tmp_path, SECONDS, (WIDTH, HEIGHT))
     first, again = frames(out / "performance.mp4"), frames(tmp_path / "performance.mp4")

@@ -1,8 +1,7 @@
 """The quick part of training/validate_features.py, with loose bounds: the feature engine (through the
 features CLI) against librosa and mir_eval on synthetic material made in the test.
 
-Measured at 2b72d40 with the debug CLI when these bounds were set (quick material, 44.1 kHz,
-100 frames/s): MFCC matched to librosa's filter bank and DCT on the engine's framing: r = 1.0000 for
+What the bounds were set from, with the debug CLI (quick material, 44.1 kHz, 100 frames/s): MFCC matched to librosa's filter bank and DCT on the engine's framing: r = 1.0000 for
 every coefficient, max |diff| 7e-5; against librosa's standard MFCC, r = 0.963..0.998 for
 coefficients 1..12 and 0.995 for c0; RMS max relative difference 1.3e-7; pitch on the synthetic
 melody: 0% gross errors against pyin and against the notes, voicing agreement 0.92; FluidR3 alto sax:

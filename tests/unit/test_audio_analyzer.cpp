@@ -446,9 +446,9 @@ TEST_CASE("DC offset and hard clipping leave the features finite and the pitch f
 	}
 }
 
-TEST_CASE("analysers made and destroyed on several threads at once plan their FFTs one at a time") {
-	// FFTW's planner is not thread-safe; aubio's DCT plans with it too. Without one lock around all
-	// planning this crashed now and then (a new song analysed while the last one's analysis ends).
+TEST_CASE("analysers made and destroyed on several threads at once are all made") {
+	// A new song is analysed while the last one's analysis ends: making an analyser must be safe on
+	// any thread at once (its FFT set-up and aubio's DCT share no state that needs a lock).
 	std::vector<std::thread> threads;
 	std::atomic<int> made{0};
 	for (int t = 0; t < 4; ++t) {

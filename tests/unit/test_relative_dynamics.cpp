@@ -1,7 +1,7 @@
 // Level-relative dynamics (DynamicsParameters::relative, music_state.h): the same music at its level
 // and 25 dB lower, or played with half the velocity, moves the body alike; the absolute mapping does
-// not (it is the behaviour before, and what these tests fail on). Silence and a steady noise floor
-// are never lifted into loud music.
+// not (what these tests tell it from). Silence and a steady noise floor are never lifted into loud
+// music.
 #include "core/gestures/gesture_engine.h"
 #include "core/midi/symbolic_analyzer.h"
 #include "core/midi/tempo_map.h"

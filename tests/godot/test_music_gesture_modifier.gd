@@ -340,9 +340,26 @@ func test_changes_while_the_music_plays_cause_no_errors() -> void:
 	await get_tree().process_frame
 	third.free()  # freed while its analysis may still be running
 	second.free()
-	await get_tree().process_frame
+	# What is left still works: the first modifier goes on moving its skeleton to the music (one
+	# that stopped would leave every bone where it is, to the float).
+	first.profile = GestureProfile.preset("rhythmic")
+	player.play()  # from the start: the random seeks may have left it at the end
+	var poses: Array[Array] = []
+	var seen := func():
+		var pose := []
+		for bone in skeleton.get_bone_count():
+			pose.append(skeleton.get_bone_pose_rotation(bone))
+		poses.append(pose)
+	skeleton.skeleton_updated.connect(seen)
+	while player.get_playback_position() < 1.0:  # a second of music: its first beats
+		await get_tree().process_frame
+	skeleton.skeleton_updated.disconnect(seen)
 	player.stop()
-	assert_true(is_instance_valid(first))
+	var turned := 0.0
+	for i in range(1, poses.size()):
+		for bone in poses[i].size():
+			turned += (poses[i][bone] as Quaternion).angle_to(poses[i - 1][bone])
+	assert_true(turned > 0.01, "the bones turned %f rad over %d poses" % [turned, poses.size()])
 
 
 func test_bake_to_file_writes_whole_files_and_keeps_existing_ones() -> void:

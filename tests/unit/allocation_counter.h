@@ -7,6 +7,9 @@
 namespace cadenza::test {
 
 long allocations();
+// This thread's allocations only: for a path whose other threads allocate on their own (the model
+// worker's onnxruntime runs) while the path under test must not.
+long thread_allocations();
 
 // Whether allocations() sees the allocations of every library (glibc's malloc interposed, or the
 // sanitizer's hook), or only the program's own C++ ones (allocation_counter.cpp).

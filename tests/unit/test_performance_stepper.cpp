@@ -1,6 +1,7 @@
 // The performance stepper (core/performance/performance_stepper.h) on a click track analysed by the
 // real feature engine: where the music is decides the pose, seeks included; the learned part joins
 // learned_latency_frames after its frame, whether the model runs in step or on its worker.
+#include "allocation_counter.h"
 #include "core/performance/performance_stepper.h"
 #include "gesture_test_music.h"
 
@@ -210,4 +211,83 @@ TEST_CASE("other music starts a performance at its position, as after silence") 
 	PerformanceStepper on_other = stepper(false);
 	on_other.advance_to(1.0, other);
 	CHECK(s.pose().rotation == on_other.pose().rotation);
+}
+
+// The per-frame path, as the node runs it every display frame, allocates nothing: the gesture
+// engine's step with the learned offsets and a gliding profile, and the stepper's advance with no
+// model, with the model on its worker (whose onnxruntime runs allocate on their own thread, so this
+// thread's allocations are counted), through a seek, and on the own clock with live frames.
+namespace {
+
+constexpr double warm_up_seconds = 1.0; // a performance's first frames size nothing, but let it start
+
+class LiveFrames : public performance::FrameMaker {
+public:
+	explicit LiveFrames(const FrameList &frames) : frames_(frames) {}
+	features::Frame next_frame() override {
+		const features::Frame &frame = frames_.frame(next_ % frames_.ready());
+		++next_;
+		return frame;
+	}
+
+private:
+	const FrameList &frames_;
+	int64_t next_ = 0;
+};
+
+} // namespace
+
+TEST_CASE("the gesture engine's step allocates nothing, with learned offsets and a gliding profile") {
+	gestures::GestureEngine engine(100.0, gestures::GestureProfile{});
+	const FrameList &frames = clicks();
+	const auto exaggerated = gestures::preset("exaggerated");
+	REQUIRE(exaggerated);
+	gestures::BodyOffsets learned;
+	long allocated = 0;
+	for (int64_t k = 0; k < frames.ready(); ++k) {
+		if (k == frames.ready() / 4) {
+			engine.set_profile(*exaggerated); // the gestures glide to it over the next frames
+		}
+		learned[body::Joint::Head] = {0.01f * static_cast<float>(k % 7), 0.0f, 0.0f};
+		const long before = test::allocations();
+		engine.set_learned(learned);
+		engine.step(frames.frame(k));
+		allocated += test::allocations() - before;
+	}
+	CHECK(allocated == 0);
+}
+
+TEST_CASE("the stepper's advance allocates nothing on the caller's thread, with and without a model") {
+	for (const bool with_model : {false, true}) {
+		CAPTURE(with_model);
+		PerformanceStepper s = stepper(false);
+		if (with_model) {
+			s.set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		}
+		const int warm = static_cast<int>(warm_up_seconds * fps);
+		play(s, 0, warm);
+		long allocated = 0;
+		for (int n = warm + 1; n <= static_cast<int>(seconds * fps); ++n) {
+			const double t = n == warm + fps ? 0.5 : static_cast<double>(n) / fps; // one seek back
+			const long before = test::thread_allocations();
+			s.advance_to(t, clicks());
+			allocated += test::thread_allocations() - before;
+		}
+		CHECK(allocated == 0);
+	}
+}
+
+TEST_CASE("the stepper's own clock through live frames allocates nothing") {
+	PerformanceStepper s = stepper(false);
+	LiveFrames live(clicks());
+	const double display_frame = 1.0 / fps;
+	for (int n = 0; n < static_cast<int>(warm_up_seconds * fps); ++n) {
+		s.advance_by(display_frame, &live);
+	}
+	const long before = test::thread_allocations();
+	for (int n = 0; n < static_cast<int>(4.0 * fps); ++n) {
+		s.advance_by(display_frame, &live);
+		s.advance_by(display_frame, nullptr); // and through silence
+	}
+	CHECK(test::thread_allocations() == before);
 }

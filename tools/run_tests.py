@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
 """Builds Cadenza and runs every test level: C++ unit tests, GDScript tests inside headless Godot,
-and pytest. Prints each level's own report, then one total line `N passed, N failed`.
+and pytest, and the checks beside them (the Windows build, the package, the host checks, the soak,
+the fuzzers). Prints each level's own report, a line for the checks, then one total line of tests
+only, `N passed, N failed`.
 
-Run it through the entry point, which provisions the toolchain: `tools/cadenza test [--asan | --tsan]`.
+Run it through the entry point, which provisions the toolchain:
+`tools/cadenza test [--quick | --asan | --tsan]`. --quick leaves out the checks and the tests that
+need the package, the Windows build, Wine, a render or an export (pytest's `full` marker, see
+tests/python/conftest.py): the verdict on a change to the core or the gestures in minutes.
 """
 
 import argparse
@@ -23,6 +28,9 @@ GODOT = os.environ.get("GODOT", "godot")
 SLOWDOWN = {None: 1, "asan": 3, "tsan": 8}
 SUITE_SECONDS = 120  # a GDScript suite's limit in the plain build
 UNIT_SECONDS = 300  # the C++ unit tests' limit in the plain build
+# What a result counts as: tests (a property of the code, asserted) or checks (a build, a package,
+# a soak, a fuzzer's run), reported apart.
+TEST, CHECK = "test", "check"
 
 
 def run(title, command, env=None, timeout=None):
@@ -127,22 +135,26 @@ def main():
                             help="build and test with AddressSanitizer and UBSan")
     sanitizers.add_argument("--tsan", dest="sanitizer", action="store_const", const="tsan",
                             help="build and test with ThreadSanitizer")
+    parser.add_argument("--quick", action="store_true",
+                        help="no checks (Windows build, package, host, soak, fuzzing), no tests marked full")
     parser.add_argument("--fuzz-seconds", type=int, default=int(os.environ.get("CADENZA_FUZZ_SECONDS", "20")),
                         help="how long each libFuzzer target runs (default 20 s; 0 only replays known cases)")
     args = parser.parse_args()
 
     sanitizer = args.sanitizer
+    if args.quick and sanitizer:
+        parser.error("--quick runs the plain build only")
     results = []
-    if sanitizer != "tsan":  # what pytest checks (TSan runs no pytest)
+    if sanitizer != "tsan" and not args.quick:  # what pytest checks (TSan runs no pytest)
         # The Windows programs (run under Wine by tests/python/test_portable_programs.py), then the
         # addon package with every platform's libraries, its binaries checked (tools/package.py).
         # What ships is never sanitized: under ASan these are made plain first, and the sanitized
         # build below then puts its library in godot_project for the Godot tests.
         code, _ = run("Windows build", ["scons", f"-j{os.cpu_count() or 2}", "-Q", "platform=windows"])
-        results.append(("windows build", code, (1, 0) if code == 0 else (0, 1)))
+        results.append(("windows build", code, (1, 0) if code == 0 else (0, 1), CHECK))
         code, _ = run("package", [sys.executable, "tools/package.py"])
-        results.append(("package", code, (1, 0) if code == 0 else (0, 1)))
-        results.append(host_checks())
+        results.append(("package", code, (1, 0) if code == 0 else (0, 1), CHECK))
+        results.append((*host_checks(), CHECK))
 
     build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + ([f"{sanitizer}=yes"] if sanitizer else [])
     code, _ = run("build", build)
@@ -155,56 +167,61 @@ def main():
     scale = SLOWDOWN[sanitizer]
 
     code, out = run("C++ unit tests", [f"build/{variant}/unit_tests"], test_env, timeout=UNIT_SECONDS * scale)
-    results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
+    results.append(("unit", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out), TEST))
     # The build machine's MIDI renderer (FluidSynth), which is not part of what ships.
     code, out = run("MIDI renderer tests", ["build/tools/render_tests"])
-    results.append(("render", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out)))
+    results.append(("render", code, counts(r"test cases:\s*\d+\s*\|\s*(\d+) passed\s*\|\s*(\d+) failed", out), TEST))
 
     # The editor loading the extension must print no error or warning at all.
     code, out = run("import", [GODOT, "--headless", "--path", "godot_project", "--import"], test_env)
     complaints = [line for line in out.splitlines() if re.match(r"(SCRIPT )?(ERROR|WARNING):", line)]
     if code != 0 or complaints:
         print("import: the editor printed errors or warnings loading the project" if complaints else "")
-        results.append(("import", 1, (0, 1)))
+        results.append(("import", 1, (0, 1), CHECK))
 
     code, out = run("GDScript tests", [sys.executable, "tools/godot_tests.py", "--timeout", str(SUITE_SECONDS * scale),
                                        "tests/godot"], test_env)
-    results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out)))
+    results.append(("godot", code, counts(r"^(\d+) passed, (\d+) failed$", out), TEST))
 
-    # A minute of the soak: every kind of source at once, a random change every 1.5 s (each kind of
-    # change five times), on the build under test.
-    code, _ = run("soak", [sys.executable, "tools/soak.py", "--minutes", "1", "--period", "1.5"], test_env)
-    results.append(("soak", code, (1, 0) if code == 0 else (0, 1)))
+    if not args.quick:
+        # A minute of the soak: every kind of source at once, a random change every 1.5 s (each kind
+        # of change five times), on the build under test.
+        code, _ = run("soak", [sys.executable, "tools/soak.py", "--minutes", "1", "--period", "1.5"], test_env)
+        results.append(("soak", code, (1, 0) if code == 0 else (0, 1), CHECK))
 
     # pytest checks the programs, the package and the training code, most of them not the sanitized
     # build: ASan runs it (it preloads into everything cheaply), TSan does not (Python, torch and
     # Wine under it report their own threads, and it takes half an hour).
     if sanitizer != "tsan":
-        code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", "tests/python"], test_env)
+        selection = ["-m", "not full"] if args.quick else []
+        code, out = run("Python tests", [sys.executable, "-m", "pytest", "-q", *selection, "tests/python"], test_env)
         summary = out.strip().splitlines()[-1] if out.strip() else ""
         passed_match, failed_match = re.search(r"(\d+) passed", summary), re.search(r"(\d+) failed", summary)
         pytest_counts = (int(passed_match[1]) if passed_match else 0, int(failed_match[1]) if failed_match else 0)
-        results.append(("pytest", code, pytest_counts if passed_match or failed_match else None))
+        results.append(("pytest", code, pytest_counts if passed_match or failed_match else None, TEST))
 
-    if sanitizer != "tsan":  # the fuzzers are single-threaded, built with ASan: nothing for TSan to see
-        results.append(fuzz(args.fuzz_seconds))
+    # The fuzzers are single-threaded, built with ASan: nothing for TSan to see.
+    if sanitizer != "tsan" and not args.quick:
+        results.append((*fuzz(args.fuzz_seconds), CHECK))
 
     if sanitizer:
         # The sanitized library replaced the plain one in godot_project; put the plain one back.
         run("restore the plain build", ["scons", "-Q", f"-j{os.cpu_count() or 2}"])
 
-    passed = failed = 0
+    totals = {TEST: [0, 0], CHECK: [0, 0]}
     ok = True
-    for name, code, result in results:
+    for name, code, result, kind in results:
         if result is None:
             print(f"{name}: no summary found")
             result = (0, 1)
-        passed += result[0]
-        failed += result[1]
+        if code != 0 and result[1] == 0:
+            result = (result[0], 1)  # a runner failed without counting a failure (a crash): still one
+        totals[kind][0] += result[0]
+        totals[kind][1] += result[1]
         ok = ok and code == 0 and result[1] == 0
-    if not ok and failed == 0:
-        failed = 1  # a runner failed without counting a test (crash, no tests): still a failure
-    print(f"\n{passed} passed, {failed} failed")
+    checks = ", ".join(name for name, *_, kind in results if kind == CHECK)
+    print(f"\nchecks ({checks or 'none'}): {totals[CHECK][0]} passed, {totals[CHECK][1]} failed")
+    print(f"{totals[TEST][0]} passed, {totals[TEST][1]} failed")
     return 0 if ok else 1
 
 

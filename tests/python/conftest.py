@@ -13,6 +13,22 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 # The one `tools/cadenza test` builds; CADENZA_CLI overrides it.
 CLI = Path(os.environ.get("CADENZA_CLI", REPO / "build" / "template_debug" / "cadenza-cli"))
+# Modules that need what only the full run makes (the package with every platform's libraries,
+# the Windows build and Wine, the demo's render or export, the soak): `full`, which
+# `tools/cadenza test --quick` leaves out.
+FULL_MODULES = {"test_check_binaries", "test_demo_export", "test_example_scene", "test_extension_host",
+                "test_install", "test_package", "test_portable_programs", "test_render_compare",
+                "test_render_demo", "test_soak"}
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "full: needs the full run's package, Windows build, render or soak")
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if item.module.__name__.rsplit(".", 1)[-1] in FULL_MODULES:
+            item.add_marker(pytest.mark.full)
 
 
 @pytest.fixture(scope="session")

@@ -6,6 +6,7 @@ extends PanelContainer
 ## list (groups, ranges, choices), so they always match what the designer sets in the inspector.
 
 const PRESETS := "res://addons/cadenza/presets/"
+const MidiInputs := preload("midi_inputs.gd")
 # Where the gestures come from: [mix_learned, the procedural gestures on]. Both is the shipped
 # blend, whose learned share is low because the model's motion is not timed to the notes
 # (training/README.md). Learned only sets the gestures' weights to 0, and the panel keeps them for
@@ -55,6 +56,8 @@ var profile_sliders := {}
 var profile_controls := {}
 ## Shows the Details group's controls, folded at first as in the inspector.
 var details_toggle := CheckButton.new()
+## The connected MIDI instruments and the one heard (res://demo/midi_inputs.gd).
+var midi_inputs := MidiInputs.new()
 
 var _stage: Node3D
 var _status := Label.new()
@@ -84,9 +87,13 @@ func setup(stage: Node3D) -> void:
 	rows.add_child(_meters())
 	rows.add_child(_character())
 	var hint := Label.new()
-	hint.text = "Live: a MIDI keyboard, or keys A-L (W E T Y U O sharps), Z/X octave"
+	hint.text = "Live: a MIDI keyboard, or keys A-L (W E T Y U O sharps), Z/X octave; Ctrl+Q quits"
 	hint.autowrap_mode = TextServer.AUTOWRAP_WORD_SMART
 	rows.add_child(hint)
+	midi_inputs.own_notes = func() -> bool: return stage.midi_file.playing
+	if DisplayServer.get_name() != "headless":
+		midi_inputs.reopen_inputs = stage.reopen_midi_inputs
+	rows.add_child(midi_inputs)
 	var scroll := ScrollContainer.new()
 	scroll.size_flags_vertical = Control.SIZE_EXPAND_FILL
 	scroll.horizontal_scroll_mode = ScrollContainer.SCROLL_MODE_DISABLED

@@ -53,6 +53,14 @@ const KEY_NOTES := {
 	KEY_L: 74,
 }
 const KEY_VELOCITY := 100
+## Notes from the computer keys come from no MIDI input (InputEvent.DEVICE_ID_EMULATION).
+const COMPUTER_KEYS_DEVICE := -1
+## After this long without a live note the recording the notes paused plays on: the demo performs
+## the bundled piece whenever nobody plays.
+const IDLE_RESUME_SECONDS := 8.0
+## The window at most this share of the screen's usable area, for small laptop screens.
+const WINDOW_SCREEN_SHARE := 0.9
+const WINDOW_MIN_SIZE := Vector2i(960, 540)
 
 ## What the command line asked for (see the class description); tests set it before _ready.
 var options := parse_options(OS.get_cmdline_user_args())
@@ -69,6 +77,7 @@ var panel: PanelContainer
 var midi_file := MidiFilePlayer.new()
 
 var _tone_cache := {}
+var _resume_timer := Timer.new()
 var _framing: Node
 var _notes_playback: AudioStreamPlaybackPolyphonic
 
@@ -130,6 +139,11 @@ static func parse_options(args: PackedStringArray) -> Dictionary:
 
 func _ready() -> void:
 	get_tree().auto_accept_quit = false  # quit() first stops the sound
+	_fit_window()
+	_resume_timer.one_shot = true
+	_resume_timer.wait_time = IDLE_RESUME_SECONDS
+	_resume_timer.timeout.connect(_resume_after_playing)
+	add_child(_resume_timer)
 	# A copy: the sliders change this character's profile, not the shipped preset.
 	preset = modifier.profile.resource_path
 	modifier.profile = modifier.profile.duplicate()
@@ -172,6 +186,30 @@ func _ready() -> void:
 		panel = DesignerPanel.new()
 		layer.add_child(panel)
 		panel.setup(self)
+
+
+## Fits the window to a screen smaller than the project's size, centred; headless, nothing.
+func _fit_window() -> void:
+	if DisplayServer.get_name() == "headless":
+		return
+	var window := get_window()
+	if window.mode != Window.MODE_WINDOWED:
+		return
+	window.min_size = WINDOW_MIN_SIZE
+	var usable := DisplayServer.screen_get_usable_rect(window.current_screen)
+	if usable.size.x <= 0 or usable.size.y <= 0:
+		return
+	var most := Vector2i(Vector2(usable.size) * WINDOW_SCREEN_SHARE)
+	if window.size.x > most.x or window.size.y > most.y:
+		var scale := minf(float(most.x) / window.size.x, float(most.y) / window.size.y)
+		window.size = Vector2i(Vector2(window.size) * scale).max(WINDOW_MIN_SIZE)
+		window.position = usable.position + (usable.size - window.size) / 2
+
+
+## Closes and opens the MIDI inputs again, so an instrument plugged in after the start is found.
+func reopen_midi_inputs() -> void:
+	OS.close_midi_inputs()
+	OS.open_midi_inputs()
 
 
 ## Stops the sound, writes the framing if asked, and quits with `code`.
@@ -252,8 +290,15 @@ func is_playing() -> bool:
 	return music.playing or midi_file.playing
 
 
+## The recording the live notes paused plays on once nobody has played for IDLE_RESUME_SECONDS.
+func _resume_after_playing() -> void:
+	if music.stream_paused:
+		music.stream_paused = false
+
+
 ## Pauses the music, or resumes or starts it.
 func play_pause() -> void:
+	_resume_timer.stop()  # the player's own choice stands
 	if music.stream == null and midi_file.sequence.get_event_count() > 0:
 		if midi_file.playing:
 			midi_file.stop()
@@ -273,6 +318,7 @@ func play_pause() -> void:
 ## modifier by the same path as a real instrument.
 func note_on(pitch: int, velocity := KEY_VELOCITY) -> void:
 	var event := InputEventMIDI.new()
+	event.device = COMPUTER_KEYS_DEVICE
 	event.message = MIDI_MESSAGE_NOTE_ON
 	event.pitch = pitch
 	event.velocity = velocity
@@ -281,6 +327,7 @@ func note_on(pitch: int, velocity := KEY_VELOCITY) -> void:
 
 func note_off(pitch: int) -> void:
 	var event := InputEventMIDI.new()
+	event.device = COMPUTER_KEYS_DEVICE
 	event.message = MIDI_MESSAGE_NOTE_OFF
 	event.pitch = pitch
 	Input.parse_input_event(event)
@@ -293,6 +340,9 @@ func _input(event: InputEvent) -> void:
 	if midi and midi.message == MIDI_MESSAGE_NOTE_ON and midi.velocity > 0:
 		if music.playing:
 			music.stream_paused = true
+			_resume_timer.start()
+		elif not _resume_timer.is_stopped():
+			_resume_timer.start()  # still playing: the recording waits on
 		if not _notes.playing:  # started at the first note: a run without notes leaves no voice
 			_notes.play()
 			_notes_playback = _notes.get_stream_playback()
@@ -303,7 +353,9 @@ func _unhandled_key_input(event: InputEvent) -> void:
 	var key := event as InputEventKey
 	if key == null or key.echo:
 		return
-	if key.pressed and key.physical_keycode in [KEY_Z, KEY_X]:
+	if key.pressed and key.physical_keycode == KEY_Q and key.is_command_or_control_pressed():
+		quit()
+	elif key.pressed and key.physical_keycode in [KEY_Z, KEY_X]:
 		octave = clampi(octave + (1 if key.physical_keycode == KEY_X else -1), -3, 3)
 	elif KEY_NOTES.has(key.physical_keycode):
 		var pitch: int = KEY_NOTES[key.physical_keycode] + 12 * octave

@@ -90,6 +90,35 @@ func test_a_live_note_pauses_the_recording() -> void:
 	_press(KEY_H, false)
 
 
+func test_the_recording_plays_on_once_nobody_has_played_for_a_while() -> void:
+	_press(KEY_H, true)
+	await wait_frames(2)
+	_press(KEY_H, false)
+	assert_true(_stage.music.stream_paused)
+	var timer: Timer = _stage._resume_timer
+	assert_almost_eq(timer.time_left, Stage.IDLE_RESUME_SECONDS, 0.5, "waits for the player")
+	timer.timeout.emit()
+	assert_true(_stage.music.playing, "the bundled piece goes on when nobody plays")
+
+
+func test_a_pause_the_player_chose_is_kept_when_notes_stop() -> void:
+	_stage.play_pause()
+	_press(KEY_H, true)
+	await wait_frames(2)
+	_press(KEY_H, false)
+	assert_true(_stage._resume_timer.is_stopped(), "no resume after a pause the player chose")
+
+
+func test_the_panel_lists_the_midi_inputs_the_system_has() -> void:
+	var inputs: VBoxContainer = _stage.panel.midi_inputs
+	var connected := OS.get_connected_midi_inputs()
+	assert_eq(inputs.inputs, connected)
+	if connected.is_empty():
+		assert_eq(inputs.text(), inputs.NONE_CONNECTED)
+	else:
+		assert_eq(inputs.text().split("\n")[0], connected[0])
+
+
 func test_a_midi_file_opened_plays_live_note_by_note_and_sounds_the_tones() -> void:
 	var onsets := [0]
 	var count_onset := func(_strength): onsets[0] += 1

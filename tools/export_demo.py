@@ -1,15 +1,19 @@
 #!/usr/bin/env python3
-"""Exports the demo as a standalone Linux build in build/export/: the game (cadenza-demo.x86_64 and
-its .pck), the portable extension and onnxruntime's official library beside it. Run it through the
-entry point, which provisions the toolchain: `tools/cadenza export`.
+"""Exports the standalone demo for players' machines: the game, its .pck, the portable extension
+and onnxruntime's official library beside it, in a folder and a zip a musician downloads. Run it
+through the entry point, which provisions the toolchain: `tools/cadenza export`.
 
-    python3 tools/export_demo.py [--out DIR] [--debug]
+    python3 tools/export_demo.py [--platform linux|windows] [--out DIR] [--sid-template [--debug]]
+
+By default the game is Godot's own release template built from source for ordinary systems
+(tools/godot_template.py: glibc 2.28 on Linux, only Windows' DLLs on Windows), built on first use
+and cached; the zip is build/export/cadenza-demo-PLATFORM-x86_64.zip. --sid-template uses Debian
+sid's Linux template instead, which needs sid's own libraries and so runs only inside the toolchain
+root (quick: it is installed already), and allows --debug.
 
 Godot copies onnxruntime through the [dependencies] section of cadenza.gdextension; the extension
 opens it from its own folder (gdextension/core/model/onnxruntime_library.h), so the game needs no
-launcher and no LD_LIBRARY_PATH. The extension needs only glibc 2.28; the export template is
-Debian sid's (no registry has Godot's official templates), which needs sid's own libraries, so this
-export runs inside the toolchain root (see docs/DEVELOPING.md).
+launcher and no LD_LIBRARY_PATH.
 """
 
 import argparse
@@ -18,50 +22,168 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
+import zipfile
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import godot_template  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 PROJECT = REPO / "godot_project"
 BIN = PROJECT / "addons" / "cadenza" / "bin"
 GODOT = os.environ.get("GODOT", "godot")
-NAME = "cadenza-demo.x86_64"
+# Per platform: the export preset's name (export_presets.cfg), the game's file name, the
+# extension's and onnxruntime's, and Godot's names for the templates it looks for.
+PLATFORMS = {
+    "linux": {"preset": "Linux", "game": "cadenza-demo.x86_64", "extension": "libcadenza.linux.{target}.x86_64.so",
+              "onnxruntime": "libonnxruntime.so.1.23.2", "scons": [],
+              "templates": {"linux_release.x86_64": "linux_release.x86_64"}},
+    "windows": {"preset": "Windows", "game": "cadenza-demo.exe", "extension": "libcadenza.windows.{target}.x86_64.dll",
+                "onnxruntime": "onnxruntime.dll", "scons": ["platform=windows"],
+                "templates": {"windows_release_x86_64.exe": "windows_release_x86_64.exe",
+                              "windows_release_x86_64_console.exe": "windows_release_x86_64_console.exe"}},
+}
+ZIP_FOLDER = "cadenza-demo"
+# onnxruntime's official Windows build links Microsoft's C++ runtime, which is not part of Windows
+# and whose DLLs this project has no licence to redistribute: the player installs it once.
+WINDOWS_NOTE = """Cadenza demo for Windows
+
+Start cadenza-demo.exe. Plug in a MIDI keyboard or controller (before or after starting): the
+panel on the right lists the instruments it finds and marks the one it hears. Without one, the
+avatar performs the bundled piece, and the computer keys A to L play notes (Z and X change the
+octave). Ctrl+Q quits.
+
+If Windows says MSVCP140.dll or VCRUNTIME140.dll is missing, or the avatar plays without the
+learned gestures, install Microsoft's Visual C++ Redistributable (x64), free from Microsoft:
+    https://aka.ms/vs/17/release/vc_redist.x64.exe
+The learned-gesture runtime (onnxruntime) needs it; many Windows PCs have it already.
+
+Checking it works: cadenza-demo.console.exe --headless -- --self-test
+prints one line that ends in PASS or FAIL (why).
+"""
+LINUX_NOTE = """Cadenza demo for Linux (x86_64, any distribution with glibc 2.28 or later)
+
+Start ./cadenza-demo.x86_64 (from a file manager: mark it executable first). Plug in a MIDI
+keyboard or controller (before or after starting): the panel on the right lists the instruments
+it finds and marks the one it hears. Without one, the avatar performs the bundled piece, and the
+computer keys A to L play notes (Z and X change the octave). Ctrl+Q quits.
+
+It needs a graphics driver with Vulkan or OpenGL 3.3, and PulseAudio, PipeWire or ALSA for sound,
+as every Godot game does. Checking it works: ./cadenza-demo.x86_64 --headless -- --self-test
+prints one line that ends in PASS or FAIL (why).
+"""
 
 
-def template(debug):
-    """The export template Godot will use (tools/cadenza links Debian's where Godot looks)."""
-    version = re.match(r"\d+\.\d+(\.\d+)?\.[a-z]+",
-                       subprocess.check_output([GODOT, "--headless", "--version"], text=True).strip())[0]
+class ExportError(Exception):
+    pass
+
+
+def godot_version():
+    output = subprocess.check_output([GODOT, "--headless", "--version"], text=True).strip()
+    match = re.match(r"\d+\.\d+(\.\d+)?\.[a-z]+", output)
+    if not match:
+        raise ExportError(f"cannot read Godot's version from {output!r}")
+    return match[0]
+
+
+def sid_template(debug):
+    """Debian sid's template, where tools/cadenza links it for Godot."""
     name = "linux_debug.x86_64" if debug else "linux_release.x86_64"
-    return Path.home() / ".local/share/godot/export_templates" / version / name
+    path = Path.home() / ".local/share/godot/export_templates" / godot_version() / name
+    if not path.exists():
+        raise ExportError(f"no export template at {path} (tools/cadenza provision links Debian's)")
+    return path
+
+
+def portable_templates_home(platform, scratch):
+    """A data folder for Godot holding only the portable templates (built first if not cached), so
+    the export uses them and the shared Godot data folder is left alone."""
+    version = godot_version()
+    if version != godot_template.GODOT_VERSION:
+        raise ExportError(f"the templates are Godot {godot_template.GODOT_VERSION}'s; this Godot is {version}")
+    built = godot_template.templates([platform])[platform]
+    folder = scratch / "godot" / "export_templates" / version
+    folder.mkdir(parents=True)
+    for name, built_name in PLATFORMS[platform]["templates"].items():
+        source = built.parent / built_name
+        if not source.exists():
+            raise ExportError(f"the {platform} template build has no {built_name} in {built.parent}")
+        (folder / name).symlink_to(source)
+    return scratch
+
+
+def export(platform, out, debug=False, use_sid_template=False):
+    spec = PLATFORMS[platform]
+    target = "template_debug" if debug else "template_release"
+    extension = spec["extension"].format(target=target)
+    subprocess.run(["scons", "-C", str(REPO), "-Q", "-j2", f"target={target}", *spec["scons"],
+                    str(BIN.relative_to(REPO) / extension), str(BIN.relative_to(REPO) / spec["onnxruntime"]),
+                    "godot_project/.godot/extension_list.cfg"], check=True)
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory(prefix="cadenza-export.") as scratch:
+        if use_sid_template:
+            sid_template(debug)
+        else:
+            env["XDG_DATA_HOME"] = str(portable_templates_home(platform, Path(scratch)))
+        out.mkdir(parents=True, exist_ok=True)
+        for old in out.iterdir():
+            if old.is_file() or old.is_symlink():
+                old.unlink()
+        mode = "--export-debug" if debug else "--export-release"
+        proc = subprocess.run([GODOT, "--headless", "--path", str(PROJECT), mode, spec["preset"], str(out / spec["game"])],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    problems = [line for line in proc.stdout.splitlines() if re.match(r"(SCRIPT )?(ERROR|WARNING):", line)]
+    missing = [name for name in (spec["game"], extension, spec["onnxruntime"]) if not (out / name).exists()]
+    if proc.returncode != 0 or problems or missing:
+        sys.stdout.write(proc.stdout)
+        raise ExportError(f"the {platform} export failed (exit {proc.returncode}"
+                          + (f"; missing {', '.join(missing)}" if missing else "") + ")")
+    (out / "README.txt").write_text(WINDOWS_NOTE if platform == "windows" else LINUX_NOTE)
+    return out
+
+
+def write_zip(folder, path):
+    """The export as one zip with one top folder; executable bits kept for Linux."""
+    partial = path.with_name(path.name + ".partial")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
+        for file in sorted(folder.iterdir()):
+            if file.is_file():
+                info = zipfile.ZipInfo.from_file(file, f"{ZIP_FOLDER}/{file.name}")
+                info.compress_type = zipfile.ZIP_DEFLATED
+                with open(file, "rb") as data:
+                    archive.writestr(info, data.read())
+    os.replace(partial, path)
+    return path
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=REPO / "build" / "export", help="folder (default build/export)")
-    parser.add_argument("--debug", action="store_true", help="the debug variant and template instead of release")
+    parser.add_argument("--platform", choices=list(PLATFORMS), default="linux")
+    parser.add_argument("--out", type=Path, help="folder (default build/export/PLATFORM)")
+    parser.add_argument("--sid-template", action="store_true",
+                        help="Debian sid's Linux template (runs only inside the toolchain root)")
+    parser.add_argument("--debug", action="store_true", help="the debug variant (with --sid-template)")
     args = parser.parse_args(argv)
-    target = "template_debug" if args.debug else "template_release"
-    subprocess.run(["scons", "-C", str(REPO), "-Q", f"-j{os.cpu_count() or 2}", f"target={target}",
-                    str(BIN.relative_to(REPO) / f"libcadenza.linux.{target}.x86_64.so"),
-                    str(BIN.relative_to(REPO) / "libonnxruntime.so.1.23.2"),
-                    "godot_project/.godot/extension_list.cfg"], check=True)
-    godot_template = template(args.debug)
-    if not godot_template.exists():
-        sys.exit(f"export_demo: no export template at {godot_template} (tools/cadenza provision links Debian's)")
-
-    out = args.out.resolve()
-    shutil.rmtree(out, ignore_errors=True)
-    out.mkdir(parents=True)
-    mode = "--export-debug" if args.debug else "--export-release"
-    proc = subprocess.run([GODOT, "--headless", "--path", str(PROJECT), mode, "Linux", str(out / NAME)],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    problems = [line for line in proc.stdout.splitlines() if re.match(r"(SCRIPT )?(ERROR|WARNING):", line)]
-    if proc.returncode != 0 or problems or not (out / NAME).exists():
-        sys.stdout.write(proc.stdout)
-        sys.exit(f"export_demo: the export failed (exit {proc.returncode})")
-    size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
+    if args.sid_template and args.platform != "linux":
+        parser.error("--sid-template is Linux only: Debian has no Windows template")
+    if args.debug and not args.sid_template:
+        parser.error("the portable templates are release only; --debug needs --sid-template")
+    out = (args.out or REPO / "build" / "export" / args.platform).resolve()
+    try:
+        export(args.platform, out, args.debug, args.sid_template)
+    except (ExportError, godot_template.TemplateError) as error:
+        print(f"export_demo: {error}", file=sys.stderr)
+        return 1
+    except subprocess.CalledProcessError as error:
+        print(f"export_demo: {' '.join(map(str, error.cmd[:3]))} ... failed (exit {error.returncode})", file=sys.stderr)
+        return 1
+    size = sum(f.stat().st_size for f in out.iterdir() if f.is_file())
     print(f"export_demo: {out}, {size / 1e6:.0f} MB in all")
-    print(f"run it:  {out / NAME}   (options after --: --self-test, --music FILE, --no-ui)")
+    if not args.sid_template:
+        archive = write_zip(out, out.parent / f"cadenza-demo-{args.platform}-x86_64.zip")
+        print(f"export_demo: {archive}, {archive.stat().st_size / 1e6:.0f} MB")
+    print(f"run it:  {out / PLATFORMS[args.platform]['game']}   (options after --: --self-test, --music FILE, --no-ui)")
     return 0
 
 

@@ -1,9 +1,12 @@
 """The demo exported as a standalone Linux build (tools/export_demo.py, `tools/cadenza export`),
 run as a user would run it: its --self-test passes with the portable extension and the onnxruntime
-exported beside it, and fails when the pianist does not move or an error is printed."""
+exported beside it, and fails when the pianist does not move, an error is printed or the extension
+is missing. These use Debian sid's template (--sid-template), which the root has already; the
+portable templates take an hour to build, so `tools/cadenza check-demo` checks those on demand."""
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -23,7 +26,7 @@ ENGINE_PROBLEM = re.compile(r"^(SCRIPT )?(ERROR|WARNING): ", re.M)
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    proc = subprocess.run([sys.executable, str(REPO / "tools" / "export_demo.py"), "--out", str(OUT)],
+    proc = subprocess.run([sys.executable, str(REPO / "tools" / "export_demo.py"), "--sid-template", "--out", str(OUT)],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout
     # Started through a link elsewhere, as from a menu or ~/bin: the game still finds its folder.
@@ -76,3 +79,23 @@ def test_the_self_test_fails_when_an_error_is_printed(exported):
     assert code == 1
     assert len(verdicts) == 1 and verdicts[0].startswith(VERDICT + "FAIL ("), verdicts
     assert "ERROR: demo: cannot open /no/such/piece.wav: no such file" in verdicts[0]
+
+
+def test_the_self_test_says_so_when_the_extension_is_missing(exported, tmp_path):
+    exported, _ = exported
+    game = tmp_path / "game"
+    shutil.copytree(exported, game, symlinks=True)
+    (game / EXTENSION).unlink()
+    code, verdicts, out = self_test(game / GAME.name, "--self-test=2")
+    assert code == 1, out[-3000:]
+    assert len(verdicts) == 1 and verdicts[0].startswith(
+        VERDICT + "FAIL (the Cadenza extension did not load (no MusicGestureModifier3D class)"), verdicts
+
+
+def test_the_self_test_checks_the_live_midi_path(exported):
+    _, link = exported
+    code, verdicts, out = self_test(link, "--self-test=2")
+    assert code == 0, out[-3000:]
+    heard = re.search(r"(\d+) of (\d+) live MIDI notes heard", verdicts[0])
+    assert heard and int(heard[1]) * 2 >= int(heard[2]), verdicts
+    assert "MIDI inputs: " in verdicts[0] and "model cadenza-" in verdicts[0], verdicts

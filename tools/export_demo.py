@@ -88,7 +88,8 @@ def godot_version():
 
 
 def sid_template(debug):
-    """Debian sid's template, where tools/cadenza links it for Godot."""
+    """Debian sid's template, where tools/cadenza links it for Godot (under HOME, whatever
+    XDG_DATA_HOME says)."""
     name = "linux_debug.x86_64" if debug else "linux_release.x86_64"
     path = Path.home() / ".local/share/godot/export_templates" / godot_version() / name
     if not path.exists():
@@ -96,15 +97,20 @@ def sid_template(debug):
     return path
 
 
-def portable_templates_home(platform, scratch):
-    """A data folder for Godot holding only the portable templates (built first if not cached), so
-    the export uses them and the shared Godot data folder is left alone."""
+def templates_home(platform, scratch, use_sid_template, debug):
+    """A data folder for Godot holding only the templates this export is to use (the portable ones
+    built first if not cached), so Godot can take no other and the shared data folder is left
+    alone."""
     version = godot_version()
+    folder = scratch / "godot" / "export_templates" / version
+    folder.mkdir(parents=True)
+    if use_sid_template:
+        template = sid_template(debug)
+        (folder / template.name).symlink_to(template.resolve())
+        return scratch
     if version != godot_template.GODOT_VERSION:
         raise ExportError(f"the templates are Godot {godot_template.GODOT_VERSION}'s; this Godot is {version}")
     built = godot_template.templates([platform])[platform]
-    folder = scratch / "godot" / "export_templates" / version
-    folder.mkdir(parents=True)
     for name, built_name in PLATFORMS[platform]["templates"].items():
         source = built.parent / built_name
         if not source.exists():
@@ -122,10 +128,7 @@ def export(platform, out, debug=False, use_sid_template=False):
                     "godot_project/.godot/extension_list.cfg"], check=True)
     env = dict(os.environ)
     with tempfile.TemporaryDirectory(prefix="cadenza-export.") as scratch:
-        if use_sid_template:
-            sid_template(debug)
-        else:
-            env["XDG_DATA_HOME"] = str(portable_templates_home(platform, Path(scratch)))
+        env["XDG_DATA_HOME"] = str(templates_home(platform, Path(scratch), use_sid_template, debug))
         out.mkdir(parents=True, exist_ok=True)
         for old in out.iterdir():
             if old.is_file() or old.is_symlink():

@@ -23,6 +23,8 @@ const MIDI_HEARD_SHARE := 0.5
 # The demo's stage starts the test within this long, or the scene did not load.
 const START_SECONDS := 60.0
 const EXTENSION_CLASS := "MusicGestureModifier3D"
+# Named, not referenced: this autoload must compile without the extension to say it is missing.
+const HUMANOID_CLASS := "CadenzaHumanoid"
 const ErrorLog := preload("error_log.gd")
 
 var _log := ErrorLog.new()
@@ -43,14 +45,14 @@ func _init() -> void:
 	for arg in OS.get_cmdline_user_args():
 		if arg.begins_with("--self-test"):
 			_watch_errors()
+	# Without the extension the stage cannot load, and Godot exits before this node is ready: say
+	# so now (the exit code is Godot's 1 for a main scene that did not load).
+	if _watching and not ClassDB.class_exists(EXTENSION_CLASS):
+		_fail_early("the Cadenza extension did not load (no %s class)" % EXTENSION_CLASS)
 
 
 func _ready() -> void:
 	if not _watching:
-		return
-	# Without the extension the stage cannot load, so no test would ever start: say so here.
-	if not ClassDB.class_exists(EXTENSION_CLASS):
-		_fail_early("the Cadenza extension did not load (no %s class)" % EXTENSION_CLASS)
 		return
 	get_tree().create_timer(START_SECONDS).timeout.connect(
 		func():
@@ -64,7 +66,8 @@ func _fail_early(reason: String) -> void:
 	for error in _log.take():
 		problems.append(error.report)
 	print(VERDICT + "FAIL (%s)" % "; ".join(problems))
-	get_tree().quit(1)
+	if is_inside_tree():
+		get_tree().quit(1)
 
 
 ## Starts watching `stage`, whose pianist is seated already; the verdict comes after `seconds`.
@@ -73,7 +76,7 @@ func run(stage: Node3D, seconds: float) -> void:
 	_started = true
 	_stage = stage
 	var skeleton: Skeleton3D = stage.skeleton
-	for joint in CadenzaHumanoid.joint_names():
+	for joint in ClassDB.class_call_static(HUMANOID_CLASS, "joint_names"):
 		_seated[joint] = skeleton.get_bone_pose_rotation(skeleton.find_bone(joint))
 		_largest[joint] = 0.0
 	stage.modifier.beat.connect(func(_index, _strength): _beats += 1)

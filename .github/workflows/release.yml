@@ -2,6 +2,7 @@
 # command the test suite runs (tools/cadenza package, which tools/run_tests.py runs through
 # tools/package.py), and build/package/cadenza-VERSION.zip is attached to the tag's GitHub release,
 # with the version's CHANGELOG.md entry as its notes. The tag must match plugin.cfg's version.
+# The demo job then attaches the standalone demo's zips (cadenza-demo-PLATFORM-x86_64.zip).
 name: Release
 
 on:
@@ -62,3 +63,29 @@ jobs:
             gh release create "$GITHUB_REF_NAME" "$zip" --verify-tag \
               --title "Cadenza $VERSION" --notes-file "$RUNNER_TEMP/notes.md"
           fi
+
+  # The standalone demo for musicians: Godot's own templates built from source (about an hour of
+  # CPU per platform, so not in the test suite), exported, run through their self-tests on the
+  # runner's own system and under Wine (tools/cadenza check-demo), then attached to the release
+  # the package job made.
+  demo:
+    needs: package
+    runs-on: ubuntu-latest
+    timeout-minutes: 240
+    steps:
+      - name: Check out the tag
+        uses: actions/checkout@v4
+
+      - name: Install debootstrap and Debian's archive keyring
+        run: sudo apt-get update -q && sudo apt-get install -y -q debootstrap debian-archive-keyring
+
+      - name: Build, export and check the demo for Linux and Windows
+        run: sudo env CADENZA_MIRROR=http://deb.debian.org/debian CADENZA_NICE=0 tools/cadenza check-demo
+
+      - name: Attach the demo zips to the release
+        env:
+          GH_TOKEN: ${{ secrets.GITHUB_TOKEN }}
+        run: |
+          set -euo pipefail
+          gh release upload "$GITHUB_REF_NAME" build/export/cadenza-demo-linux-x86_64.zip \
+            build/export/cadenza-demo-windows-x86_64.zip --clobber

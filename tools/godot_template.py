@@ -94,6 +94,22 @@ OVERLAY_FILES = {
     "godot_core_mbedtls_platform.c": "thirdparty/mbedtls/library/godot_core_mbedtls_platform.c",
     "libogg_config_types.h": "thirdparty/libogg/ogg/config_types.h",
 }
+# Fixes to Godot's own code, each (file, text, replacement); the build stops if a text is not
+# there. Godot's ALSA MIDI driver calls libasound, which its build opens at run time, but only the
+# ALSA audio driver loads it: under any other audio driver (--headless's Dummy, for the
+# self-test) opening the MIDI inputs called a null function and crashed.
+PATCHES = (
+    ("drivers/alsamidi/midi_driver_alsamidi.cpp",
+     "Error MIDIDriverALSAMidi::open() {\n\tvoid **hints;\n",
+     "Error MIDIDriverALSAMidi::open() {\n\tvoid **hints;\n\n"
+     "#ifdef SOWRAP_ENABLED\n"
+     "\t// libasound is opened at run time, by the ALSA audio driver only: open it here too.\n"
+     "\tconst int quiet = 0;\n"
+     "\tif (initialize_asound(quiet)) {\n"
+     "\t\treturn ERR_CANT_OPEN;\n"
+     "\t}\n"
+     "#endif\n"),
+)
 # Stripped files the build reads but the profile does not use: written empty. The certificate
 # bundle feeds only TLS, which the template leaves out (builtin_certs=no keeps it out of the binary).
 EMPTY_FILES = ("thirdparty/certs/ca-bundle.crt",)
@@ -181,7 +197,7 @@ def build_hash(platform):
         digest.update(f"{name}:{source.sha256}:{source.layout}\n".encode())
     for name in sorted(OVERLAY_FILES):
         digest.update(name.encode() + (OVERLAY / name).read_bytes())
-    digest.update(repr((PROFILE, EMPTY_FILES, PLATFORMS[platform], fetch_deps.PACKAGES["zig"].sha256)).encode())
+    digest.update(repr((PROFILE, EMPTY_FILES, PATCHES, PLATFORMS[platform], fetch_deps.PACKAGES["zig"].sha256)).encode())
     digest.update(repr(sorted(wrappers_text(platform, "ZIG", "CACHE").items())).encode())
     return digest.hexdigest()[:16]
 
@@ -226,9 +242,19 @@ def prepare_tree(tree, archives):
     for name in EMPTY_FILES:
         (top / name).parent.mkdir(parents=True, exist_ok=True)
         (top / name).touch()
+    apply_patches(top)
     (top / ".cadenza-prepared").touch()
     os.rename(top, tree)
     shutil.rmtree(partial, ignore_errors=True)
+
+
+def apply_patches(top):
+    for name, text, replacement in PATCHES:
+        path = top / name
+        source = path.read_text()
+        if source.count(text) != 1:
+            raise TemplateError(f"cannot apply the fix to {name}: its text is not there once (another Godot?)")
+        path.write_text(source.replace(text, replacement))
 
 
 def wrappers_text(platform, zig, zig_cache):
@@ -295,7 +321,8 @@ WINDOWS_SYSTEM_DLLS = {
     "ws2_32.dll", "wsock32.dll", "xinput1_4.dll", "dbghelp.dll", "hid.dll", "ntdll.dll", "ksuser.dll",
     "wintrust.dll", "crypt32.dll", "secur32.dll", "mfplat.dll", "mfreadwrite.dll", "mfuuid.dll",
     "msvcrt.dll", "d3d11.dll", "d3d12.dll", "dxguid.dll", "cfgmgr32.dll", "powrprof.dll",
-    "api-ms-win-core-synch-l1-2-0.dll", "api-ms-win-core-path-l1-1-0.dll", "dcomp.dll", "dxcore.dll"}
+    "api-ms-win-core-synch-l1-2-0.dll", "api-ms-win-core-path-l1-1-0.dll", "dcomp.dll", "dxcore.dll",
+    "dsound.dll", "d3d9.dll", "shcore.dll", "user32.dll"}
 
 
 def build(platform, jobs, archives, root):

@@ -325,6 +325,12 @@ WINDOWS_SYSTEM_DLLS = {
     "dsound.dll", "d3d9.dll", "shcore.dll", "user32.dll"}
 
 
+def cached_template(root, platform):
+    """The platform's finished template for the current inputs, or None."""
+    done = root / "templates" / build_hash(platform) / PLATFORMS[platform]["template"]
+    return done if done.exists() else None
+
+
 def build(platform, jobs, archives, root):
     spec = PLATFORMS[platform]
     key = build_hash(platform)
@@ -376,6 +382,9 @@ def build(platform, jobs, archives, root):
 def templates(platforms, jobs=2):
     """{platform: path of its release template}, building what the cache lacks."""
     root = cache_dir()
+    cached = {platform: cached_template(root, platform) for platform in platforms}
+    if all(cached.values()):  # no lock needed: a finished template is never changed
+        return cached
     sources = root / "sources"
     sources.mkdir(parents=True, exist_ok=True)
     with open(root / "lock", "w") as lock:

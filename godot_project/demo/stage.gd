@@ -58,7 +58,8 @@ const COMPUTER_KEYS_DEVICE := -1
 ## After this long without a live note the recording the notes paused plays on: the demo performs
 ## the bundled piece whenever nobody plays.
 const IDLE_RESUME_SECONDS := 8.0
-## The window at most this share of the screen's usable area, for small laptop screens.
+## A window larger than the screen's usable area shrinks to this share of it (small laptop
+## screens), and no smaller than WINDOW_MIN_SIZE.
 const WINDOW_SCREEN_SHARE := 0.9
 const WINDOW_MIN_SIZE := Vector2i(960, 540)
 
@@ -188,22 +189,24 @@ func _ready() -> void:
 		panel.setup(self)
 
 
-## Fits the window to a screen smaller than the project's size, centred; headless, nothing.
+## Fits the window to a screen smaller than the project's size, centred. Headless, in a movie
+## (the render's frames keep their size) or where the window fits already, nothing changes.
 func _fit_window() -> void:
-	if DisplayServer.get_name() == "headless":
+	if DisplayServer.get_name() == "headless" or OS.has_feature("movie"):
 		return
 	var window := get_window()
 	if window.mode != Window.MODE_WINDOWED:
 		return
-	window.min_size = WINDOW_MIN_SIZE
 	var usable := DisplayServer.screen_get_usable_rect(window.current_screen)
 	if usable.size.x <= 0 or usable.size.y <= 0:
 		return
-	var most := Vector2i(Vector2(usable.size) * WINDOW_SCREEN_SHARE)
-	if window.size.x > most.x or window.size.y > most.y:
-		var scale := minf(float(most.x) / window.size.x, float(most.y) / window.size.y)
-		window.size = Vector2i(Vector2(window.size) * scale).max(WINDOW_MIN_SIZE)
-		window.position = usable.position + (usable.size - window.size) / 2
+	if window.size.x <= usable.size.x and window.size.y <= usable.size.y:
+		return
+	window.min_size = WINDOW_MIN_SIZE.min(usable.size)
+	var most := Vector2(usable.size) * WINDOW_SCREEN_SHARE
+	var scale := minf(most.x / window.size.x, most.y / window.size.y)
+	window.size = Vector2i(Vector2(window.size) * scale).max(window.min_size)
+	window.position = usable.position + (usable.size - window.size) / 2
 
 
 ## Closes and opens the MIDI inputs again, so an instrument plugged in after the start is found.

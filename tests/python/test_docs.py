@@ -235,3 +235,13 @@ def test_the_release_workflow_checks_the_tag(tmp_path, tag, accepted):
         assert (tmp_path / "env").read_text() == f"VERSION={plugin_version()}\n"
         notes = (tmp_path / "notes.md").read_text()
         assert "### Added" in notes and "## [" not in notes, notes
+
+
+def test_ci_runs_the_commands_the_readme_gives():
+    # CI must run what the README tells users: the developers' test command and the demo's
+    # self-test as a musician runs it. A README command CI does not run can break unseen.
+    ci = (REPO / ".ci" / "run").read_text()
+    readme = README.read_text(encoding="utf-8")
+    for command in ("tools/cadenza test", "./cadenza-demo.x86_64 --headless -- --self-test"):
+        assert command in readme, command
+        assert command in ci, f".ci/run does not run the README's {command!r}"

@@ -128,23 +128,15 @@ func _wait(seconds: float) -> void:
 		if _midi_clock >= 60.0 / MIDI_BPM:
 			_midi_clock -= 60.0 / MIDI_BPM
 			if _midi_note >= 0:
-				_midi(MIDI_MESSAGE_NOTE_OFF, _midi_note, 0)
+				MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_OFF, _midi_note)
 			_midi_note = 48 + _notes.randi_range(0, 24)
-			_midi(MIDI_MESSAGE_NOTE_ON, _midi_note, _notes.randi_range(60, 110))
+			MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, _midi_note, _notes.randi_range(60, 110))
 
 
 func _frame() -> float:
 	var before := Time.get_ticks_usec()
 	await process_frame
 	return (Time.get_ticks_usec() - before) / 1e6
-
-
-func _midi(message: MIDIMessage, pitch: int, velocity: int) -> void:
-	var event := InputEventMIDI.new()
-	event.message = message
-	event.pitch = pitch
-	event.velocity = velocity
-	Input.parse_input_event(event)
 
 
 func _looping(wav: AudioStreamWAV) -> AudioStreamWAV:

@@ -114,19 +114,11 @@ func _play_notes(seconds: float) -> void:
 	var period := 60.0 / MIDI_BPM
 	for index in MIDI_NOTES:
 		var pitch: int = MIDI_PITCHES[index % MIDI_PITCHES.size()]
-		_send(MIDI_MESSAGE_NOTE_ON, pitch, MIDI_VELOCITY)
+		MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, pitch, MIDI_VELOCITY)
 		await get_tree().create_timer(period * 0.5).timeout
-		_send(MIDI_MESSAGE_NOTE_OFF, pitch, 0)
+		MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_OFF, pitch)
 		await get_tree().create_timer(period * 0.5).timeout
 	_finish(seconds)
-
-
-func _send(message: int, pitch: int, velocity: int) -> void:
-	var event := InputEventMIDI.new()
-	event.message = message
-	event.pitch = pitch
-	event.velocity = velocity
-	Input.parse_input_event(event)
 
 
 func _finish(seconds: float) -> void:

@@ -320,20 +320,11 @@ func play_pause() -> void:
 ## A note played live, as a MIDI keyboard would send it: through Input, so it reaches the
 ## modifier by the same path as a real instrument.
 func note_on(pitch: int, velocity := KEY_VELOCITY) -> void:
-	var event := InputEventMIDI.new()
-	event.device = COMPUTER_KEYS_DEVICE
-	event.message = MIDI_MESSAGE_NOTE_ON
-	event.pitch = pitch
-	event.velocity = velocity
-	Input.parse_input_event(event)
+	MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, pitch, velocity, COMPUTER_KEYS_DEVICE)
 
 
 func note_off(pitch: int) -> void:
-	var event := InputEventMIDI.new()
-	event.device = COMPUTER_KEYS_DEVICE
-	event.message = MIDI_MESSAGE_NOTE_OFF
-	event.pitch = pitch
-	Input.parse_input_event(event)
+	MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_OFF, pitch, 0, COMPUTER_KEYS_DEVICE)
 
 
 func _input(event: InputEvent) -> void:

@@ -93,6 +93,17 @@ func _send(event: InputEventMIDI) -> void:
 	Input.parse_input_event(event)
 
 
+## One note message into Input as a MIDI driver sends it (a note off with velocity 0): the path an
+## instrument's notes take to every modifier with midi_input.
+static func send_note(message: MIDIMessage, pitch: int, velocity := 0, device := 0) -> void:
+	var event := InputEventMIDI.new()
+	event.device = device
+	event.message = message
+	event.pitch = pitch
+	event.velocity = velocity
+	Input.parse_input_event(event)
+
+
 static func _control(channel: int, controller: int, value: int) -> InputEventMIDI:
 	var event := InputEventMIDI.new()
 	event.message = MIDI_MESSAGE_CONTROL_CHANGE

@@ -1,81 +1,135 @@
 extends SceneTree
-## How much the modifier costs per frame for 1, 10 and 100 performers listening to one player:
-##   tools/cadenza build target=template_release
-##   tools/cadenza exec godot --headless --path godot_project -s ../tools/benchmark_performers.gd
+## What the modifier costs a game's frame for a crowd listening to one player:
+##   tools/cadenza exec python3 tools/benchmark_performers.py [--counts 1,10,100,1000] [--frames N]
+## (which runs this script on the release library), or, on whatever library the project's own
+## .gdextension gives Godot's build (the debug one for the editor's binary):
+##   tools/cadenza exec godot --headless --audio-driver Dummy --path godot_project \
+##       -s ../tools/benchmark_performers.gd -- [--counts 1,10,100] [--frames 600] [--kinds K,...]
 ## Prints figures; asserts nothing. Each performer is a CadenzaHumanoid skeleton in manual update
-## mode; a frame is one advance(1/60 s) of every skeleton. In the same run, the same skeletons with
-## Godot's own LookAtModifier3D on the head give the peer figure, and without any modifier the
-## baseline that both are measured above.
+## mode; a frame is one advance(1/60 s) of every skeleton, then one engine frame. In the same run,
+## the same skeletons with Godot's own LookAtModifier3D on the head give the peer figure, and
+## without any modifier the baseline every figure is measured above. Cadenza runs twice: with no
+## model, and with the shipped model on every performer.
 
 const ClickTrack := preload("../tests/godot/click_track.gd")
-const FRAMES := 600
-const COUNTS := [1, 10, 100]
+const MODEL := "res://addons/cadenza/models/default.onnx"
+const KINDS := ["bare", "look_at", "cadenza", "cadenza_model"]
+const WARMUP_FRAMES := 10  # bones bound, the analysis made, the model's batch joined
+
+var _frames := 600
+var _counts: Array[int] = [1, 10, 100]
+var _kinds: Array = KINDS
+
+
+func _parse(args: PackedStringArray) -> String:
+	var i := 0
+	while i < args.size():
+		if i + 1 >= args.size():
+			return "%s needs a value" % args[i]
+		if args[i] == "--frames":
+			_frames = int(args[i + 1])
+		elif args[i] == "--kinds":  # some of KINDS only, for a profile of one
+			_kinds = Array(args[i + 1].split(","))
+		elif args[i] == "--counts":
+			_counts.clear()
+			for count in args[i + 1].split(","):
+				_counts.append(int(count))
+		else:
+			return "unknown option %s" % args[i]
+		i += 2
+	return ""
 
 
 func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[Skeleton3D]:
+	var model: GestureModel = load(MODEL) if kind == "cadenza_model" else null
 	var skeletons: Array[Skeleton3D] = []
 	for i in count:
 		var skeleton := Skeleton3D.new()
 		CadenzaHumanoid.build_skeleton(skeleton, 1.75)
 		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-		if kind == "cadenza":
-			skeleton.add_child(MusicGestureModifier3D.new())
+		root.add_child(skeleton)
+		if kind.begins_with("cadenza"):
+			var modifier := MusicGestureModifier3D.new()
+			modifier.model = model
+			skeleton.add_child(modifier)
+			modifier.source = modifier.get_path_to(player)
 		elif kind == "look_at":
 			var look := LookAtModifier3D.new()
 			look.bone_name = "Head"
-			skeleton.add_child(look)
 			var target := Node3D.new()
 			target.position = Vector3(0.3, 1.7, 1.0)
+			skeleton.add_child(look)
 			skeleton.add_child(target)
-		root.add_child(skeleton)
-		if kind == "look_at":
-			var look: LookAtModifier3D = skeleton.get_child(0)
-			look.target_node = look.get_path_to(skeleton.get_child(1))
-		if kind == "cadenza":
-			var modifier: MusicGestureModifier3D = skeleton.get_child(0)
-			modifier.source = modifier.get_path_to(player)
+			look.target_node = look.get_path_to(target)
 		skeletons.append(skeleton)
 	return skeletons
 
 
 ## Microseconds per frame for every skeleton together.
 func _time(skeletons: Array[Skeleton3D]) -> float:
-	for frame in 10:  # warm up: bones bound, analysis made
+	for frame in WARMUP_FRAMES:
 		for skeleton in skeletons:
 			skeleton.advance(1.0 / 60.0)
 		await process_frame
 	var start := Time.get_ticks_usec()
-	for frame in FRAMES:
+	for frame in _frames:
 		for skeleton in skeletons:
 			skeleton.advance(1.0 / 60.0)
 		await process_frame
-	return float(Time.get_ticks_usec() - start) / FRAMES
+	return float(Time.get_ticks_usec() - start) / _frames
+
+
+## The library Godot loaded for this build of itself, as the project's .gdextension names it.
+func _library() -> String:
+	var config := ConfigFile.new()
+	config.load("res://addons/cadenza/cadenza.gdextension")
+	var tag := "debug" if OS.is_debug_build() else "release"
+	return config.get_value("libraries", "linux.%s.x86_64" % tag, "?")
 
 
 func _init() -> void:
+	var problem := _parse(OS.get_cmdline_user_args())
+	if not problem.is_empty():
+		printerr("benchmark_performers: " + problem)
+		quit(2)
+		return
 	# Headless, the engine sleeps this long every frame it does not draw; the figures need none.
 	OS.low_processor_usage_mode_sleep_usec = 0
 	var player := AudioStreamPlayer.new()
-	player.stream = ClickTrack.make(120.0, 60.0, 1)
+	player.stream = ClickTrack.make(120.0, 120.0, 1)
 	root.add_child.call_deferred(player)
 	await process_frame
 	player.play()
 	await create_timer(0.5).timeout  # the shared analysis gets ahead of the listener
-	print("performers  cadenza ms/frame  look-at ms/frame  bare ms/frame  cadenza/look-at")
-	for count in COUNTS:
-		var result := {}
-		for kind in ["bare", "look_at", "cadenza"]:
+	print("library: %s; %d frames a run" % [_library(), _frames])
+	print("ms a frame above bare skeletons; x: the ratio to LookAtModifier3D")
+	print("performers  bare skeletons  LookAtModifier3D  Cadenza, no model  Cadenza, shipped model")
+	for count in _counts:
+		var ms := {}
+		for kind in KINDS:
+			ms[kind] = NAN
+		for kind in _kinds:
 			var skeletons := _performers(count, kind, player)
 			await process_frame
-			result[kind] = await _time(skeletons)
+			ms[kind] = await _time(skeletons) / 1000.0
 			for skeleton in skeletons:
 				skeleton.free()
-		var cadenza: float = (result.cadenza - result.bare) / 1000.0
-		var look_at: float = (result.look_at - result.bare) / 1000.0
+			await process_frame  # the freed modifiers' model slots leave the batch
+		var look_at: float = maxf(ms.look_at - ms.bare, 1e-6)
+		var cadenza: float = ms.cadenza - ms.bare
+		var model: float = ms.cadenza_model - ms.bare
 		print(
 			(
-				"%10d  %16.3f  %16.3f  %13.3f  %15.1f"
-				% [count, cadenza, look_at, result.bare / 1000.0, cadenza / maxf(look_at, 1e-6)]
+				"%10d  %14.3f  %16.3f  %10.3f (x%4.1f)  %15.3f (x%4.1f)"
+				% [
+					count,
+					ms.bare,
+					look_at,
+					cadenza,
+					cadenza / look_at,
+					model,
+					model / look_at,
+				]
 			)
 		)
 	player.stop()  # a player freed while it plays leaves its playback to the audio server at exit

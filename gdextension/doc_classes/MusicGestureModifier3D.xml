@@ -22,6 +22,12 @@
 				The gestures this modifier makes to [param music], an [AudioStream] with a length or a [MidiSequence], as an [Animation] you can edit and play without Cadenza: a rotation track for every mapped bone and a position track for the hips, keyed [param fps] times a second from the bones' rests, as long as the music. A [MidiSequence]'s notes are read as a player's, beats from their timing ([method MidiSequence.analyze]'s frames): the motion is the motion the same file gives played live through [member midi_input]. Uses [member profile], [member expressiveness] and [member bone_map] as they are now. The same stream and settings bake the same keys. Track paths start from the skeleton's scene root.
 			</description>
 		</method>
+		<method name="get_lookup_counts" qualifiers="static">
+			<return type="Dictionary" />
+			<description>
+				Returns how many times, so far in this run, every MusicGestureModifier3D together has looked its [member source] up in the scene ([code]"scene"[/code]), taken a shared analysis or clock from Cadenza's registries ([code]"registry"[/code]) and asked a player for its state ([code]"player_queries"[/code]). For profiling a crowd: a frame of any number of characters listening to one player asks that player once and looks nothing up.
+			</description>
+		</method>
 		<method name="get_missing_bones" qualifiers="const">
 			<return type="PackedStringArray" />
 			<description>

@@ -145,7 +145,7 @@ void GestureProfile::set_parameter(int64_t index, double value) {
 	// No fold here: a file's weights after its mix_procedural line are scaled by it, as they played.
 	fields[static_cast<size_t>(index)].value(values_) = static_cast<float>(value);
 	gestures::clamp_profile(values_);
-	emit_changed();
+	changed();
 }
 
 double GestureProfile::get_parameter(int64_t index) const {
@@ -168,7 +168,7 @@ int64_t GestureProfile::get_integer_parameter(int64_t index) const {
 void GestureProfile::set_rhythm_versus_melody(double value) {
 	fold_procedural();
 	gestures::set_rhythm_versus_melody(values_, static_cast<float>(value));
-	emit_changed();
+	changed();
 }
 
 double GestureProfile::get_rhythm_versus_melody() const {
@@ -178,7 +178,7 @@ double GestureProfile::get_rhythm_versus_melody() const {
 void GestureProfile::set_calm_versus_restless(double value) {
 	fold_procedural();
 	gestures::set_calm_versus_restless(values_, static_cast<float>(value));
-	emit_changed();
+	changed();
 }
 
 double GestureProfile::get_calm_versus_restless() const {
@@ -187,12 +187,17 @@ double GestureProfile::get_calm_versus_restless() const {
 
 void GestureProfile::set_procedural_share(double value) {
 	pending_procedural_ = std::isfinite(value) ? std::clamp(static_cast<float>(value), 0.0f, 2.0f) : 1.0f;
-	emit_changed();
+	changed();
 }
 
 double GestureProfile::get_procedural_share() const {
 	fold_procedural();
 	return 1.0; // whatever was set is in the weights now
+}
+
+void GestureProfile::changed() {
+	++revision_;
+	emit_changed();
 }
 
 void GestureProfile::fold_procedural() const {
@@ -246,7 +251,7 @@ void GestureProfile::set_values(const gestures::GestureProfile &values) {
 	values_ = values;
 	pending_procedural_ = 1.0f;
 	gestures::clamp_profile(values_);
-	emit_changed();
+	changed();
 }
 
 } // namespace cadenza

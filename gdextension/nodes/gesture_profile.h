@@ -45,13 +45,17 @@ public:
 
 	const gestures::GestureProfile &values() const;
 	void set_values(const gestures::GestureProfile &values);
+	// Counts the changes: a character takes the values again only when it has moved on.
+	uint64_t revision() const { return revision_; }
 
 private:
 	void fold_procedural() const;
+	void changed(); // a new revision, and the resource's `changed` signal
 
 	// Mutable so that reading folds a pending mix_procedural in (see set_procedural_share).
 	mutable gestures::GestureProfile values_;
 	mutable float pending_procedural_ = 1.0f;
+	uint64_t revision_ = 0;
 };
 
 } // namespace cadenza

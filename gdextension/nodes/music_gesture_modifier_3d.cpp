@@ -5,27 +5,17 @@
 #include "nodes/feature_dictionary.h"
 #include "nodes/heard_clock.h"
 #include "nodes/midi_sequence.h"
+#include "nodes/player_clock.h"
+#include "nodes/shared_registry.h"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <utility>
 
 namespace cadenza {
 
 namespace {
-
-// What the modifier needs of a player, 2D-less or 3D.
-struct PlayerState {
-	bool playing = false;
-	gd::Ref<gd::AudioStream> stream;
-	double position = 0.0;
-	gd::StringName bus;
-
-	// A stream with a length is analysed ahead; anything else (a microphone, a generator) is
-	// captured from the player's bus as it plays.
-	bool plays_stream() const { return playing && stream.is_valid() && stream->get_length() > 0.0; }
-	bool plays_live() const { return playing && stream.is_valid() && !plays_stream(); }
-};
 
 // Every modifier with midi_input hears every MIDI input, so they are opened once per process (a
 // second open restarts the driver's input thread, which ALSA reports as an error).
@@ -37,15 +27,18 @@ void open_midi_inputs_once() {
 	}
 }
 
-PlayerState state_of(const gd::Node &node) {
-	PlayerState state;
+// The stream a player plays, for the configuration warnings.
+gd::Ref<gd::AudioStream> stream_of(const gd::Node &node) {
 	if (auto player = object_cast<gd::AudioStreamPlayer>(node)) {
-		state = {player.is_playing(), player.get_stream(), player.get_playback_position(), player.get_bus()};
-	} else if (auto player3d = object_cast<gd::AudioStreamPlayer3D>(node)) {
-		state = {player3d.is_playing(), player3d.get_stream(), player3d.get_playback_position(), player3d.get_bus()};
+		return player.get_stream();
 	}
-	return state;
+	if (auto player3d = object_cast<gd::AudioStreamPlayer3D>(node)) {
+		return player3d.get_stream();
+	}
+	return {};
 }
+
+std::atomic<int64_t> source_lookups{0};
 
 } // namespace
 
@@ -71,6 +64,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_features", &Self::get_features);
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
+	b.method("get_lookup_counts", &Self::get_lookup_counts);
 	b.method("bake_animation", &Self::bake_animation, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	b.method("start_bake", &Self::start_bake, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
@@ -201,6 +195,7 @@ void MusicGestureModifier3D::load_model() {
 void MusicGestureModifier3D::set_source(const gd::NodePath &source) {
 	const bool had_source = !source_.is_empty();
 	source_ = source;
+	source_stale_ = true;
 	if (had_source != !source_.is_empty()) {
 		notify_property_list_changed(); // bus shows or hides
 	}
@@ -260,6 +255,7 @@ void MusicGestureModifier3D::_input(const gd::Ref<gd::InputEvent> &event) {
 
 void MusicGestureModifier3D::set_profile(const gd::Ref<GestureProfile> &profile) {
 	profile_ = profile;
+	profile_stale_ = true;
 }
 
 gd::Ref<GestureProfile> MusicGestureModifier3D::get_profile() const {
@@ -268,6 +264,7 @@ gd::Ref<GestureProfile> MusicGestureModifier3D::get_profile() const {
 
 void MusicGestureModifier3D::set_expressiveness(double value) {
 	expressiveness_ = std::clamp(value, 0.0, 2.0);
+	profile_stale_ = true;
 }
 
 double MusicGestureModifier3D::get_expressiveness() const {
@@ -336,6 +333,7 @@ gd::Node MusicGestureModifier3D::source_player() const {
 	if (source_.is_empty()) {
 		return gd::Node();
 	}
+	source_lookups.fetch_add(1, std::memory_order_relaxed);
 	return get_node_or_null(source_);
 }
 
@@ -347,6 +345,9 @@ void MusicGestureModifier3D::_notification(int what) {
 	if (what == gd::Node::NOTIFICATION_PARENTED || what == gd::Node::NOTIFICATION_UNPARENTED) {
 		retarget_.unbind();
 		update_configuration_warnings();
+	}
+	if (what == gd::Node::NOTIFICATION_ENTER_TREE || what == gd::Node::NOTIFICATION_EXIT_TREE) {
+		source_stale_ = true; // the source path may lead elsewhere from here
 	}
 }
 
@@ -391,12 +392,12 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 		} else if (!object_cast<gd::AudioStreamPlayer>(node) && !object_cast<gd::AudioStreamPlayer3D>(node)) {
 			warnings.push_back("source must be an AudioStreamPlayer or AudioStreamPlayer3D.");
 		} else {
-			const PlayerState player = state_of(node);
-			if (player.stream.is_null()) {
+			const gd::Ref<gd::AudioStream> stream = stream_of(node);
+			if (stream.is_null()) {
 				warnings.push_back("The source player has no stream: give it a music file (or an AudioStreamMicrophone "
 								   "to follow live sound). Until it plays, the character only breathes.");
 			}
-			const bool microphone = player.stream.is_valid() && player.stream->is_class("AudioStreamMicrophone");
+			const bool microphone = stream.is_valid() && stream->is_class("AudioStreamMicrophone");
 			if (microphone && !gd::ProjectSettings::singleton().get_setting("audio/driver/enable_input").as<bool>()) {
 				warnings.push_back("The source plays a microphone, but audio input is off: turn on Project Settings > "
 								   "Audio > Driver > Enable Input.");
@@ -511,6 +512,51 @@ const LiveAnalysis *MusicGestureModifier3D::listen_live(const gd::StringName *bu
 	return live_.get();
 }
 
+void MusicGestureModifier3D::follow_profile() {
+	const uint64_t revision = profile_.is_valid() ? profile_->revision() : 0;
+	if (profile_stale_ || revision != profile_revision_) {
+		stepper_.set_profile(effective_profile());
+		profile_revision_ = revision;
+		profile_stale_ = false;
+	}
+}
+
+PlayerClock *MusicGestureModifier3D::source_clock() {
+	// Looked up when the source is set, when the modifier enters or leaves the tree, when the player
+	// found comes back into the tree (it may be elsewhere now) or is freed; while it finds none,
+	// again every source_retry_frames (a player added later).
+	if (player_clock_) {
+		const bool present = player_clock_->present();
+		if (present && !source_stale_) {
+			return player_clock_.get();
+		}
+		if (!present && player_clock_->alive()) {
+			source_stale_ = true;
+			return nullptr;
+		}
+	}
+	const int64_t frame = gd::Engine::singleton().get_process_frames();
+	if (!source_stale_ && !player_clock_ && frame - source_looked_up_ < source_retry_frames) {
+		return nullptr;
+	}
+	source_stale_ = false;
+	source_looked_up_ = frame;
+	player_clock_.reset();
+	const gd::Node node = source_player();
+	if (node && (object_cast<gd::AudioStreamPlayer>(node) || object_cast<gd::AudioStreamPlayer3D>(node))) {
+		player_clock_ = PlayerClock::shared(node);
+	}
+	return player_clock_.get();
+}
+
+gd::Dictionary MusicGestureModifier3D::get_lookup_counts() {
+	gd::Dictionary counts;
+	counts.set(gd::Variant(gd::String("scene")), gd::Variant(source_lookups.load(std::memory_order_relaxed)));
+	counts.set(gd::Variant(gd::String("registry")), gd::Variant(shared_registry_lookups()));
+	counts.set(gd::Variant(gd::String("player_queries")), gd::Variant(PlayerClock::queries()));
+	return counts;
+}
+
 void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	gd::Skeleton3D skeleton = get_skeleton();
 	if (!skeleton || (!editor_preview_ && gd::Engine::singleton().is_editor_hint())) {
@@ -519,26 +565,26 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	if (!retarget_.bound_to(skeleton)) {
 		bind_skeleton(skeleton);
 	}
-	stepper_.set_profile(effective_profile());
+	follow_profile();
 
-	const PlayerState player = state_of(source_player());
+	static const PlayerState no_player;
+	PlayerClock *clock = source_clock();
+	const PlayerState &player = clock ? clock->now() : no_player;
 	const gd::StringName *live_bus =
 			player.plays_live() ? &player.bus : (source_.is_empty() && has_bus_ ? &bus_ : nullptr);
 	Signals signals(this);
 	int64_t stepped = 0; // frames of music with a position
 	if (player.plays_stream()) {
 		live_.reset();
-		if (!analysis_ || analysis_->stream() != player.stream.ptr()) {
+		if (!analysis_ || analysis_->stream() != player.stream.ptr()) { // a new stream: a registry look-up
 			analysis_ = StreamAnalysis::shared(
 					player.stream, frame_rate, static_cast<double>(gd::AudioServer::singleton().get_mix_rate()));
 			if (writing_movie()) {
 				analysis_->wait(); // every frame there before the first is drawn
 			}
 		}
-		// What the listener hears now: the last mix, plus the time since, minus the output latency.
-		const double heard = player.position + past_last_mix();
 		stepper_.set_length(analysis_->length_seconds());
-		stepped = stepper_.advance_to(heard, *analysis_, &signals);
+		stepped = stepper_.advance_to(player.heard_seconds, *analysis_, &signals);
 	} else if (const LiveAnalysis *live = listen_live(live_bus)) {
 		stepper_.set_length(0.0);
 		stepped = stepper_.advance_to(live->heard_seconds(), *live, &signals);

@@ -4,7 +4,8 @@
 //
 // Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
 // is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
-// to the position the listener hears. A player of a stream without a length (a microphone, a
+// to the position the listener hears. A crowd listening to one player shares its analysis and its
+// clock (PlayerClock: the player asked once a frame), and no frame looks anything up in the scene. A player of a stream without a length (a microphone, a
 // generator) is captured live from its bus, as is `bus` itself when no source is set (LiveAnalysis).
 // With midi_input, notes played live on a MIDI instrument
 // (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
@@ -22,6 +23,7 @@
 #include "nodes/gesture_model_resource.h"
 #include "nodes/gesture_profile.h"
 #include "nodes/live_analysis.h"
+#include "nodes/player_clock.h"
 #include "nodes/skeleton_retarget.h"
 #include "nodes/stream_analysis.h"
 
@@ -61,6 +63,9 @@ public:
 	gd::Dictionary get_gesture_weights() const;
 	// Back to the start of a performance: gestures at rest, bones looked up again.
 	void reset();
+	// How many scene look-ups of sources, shared-registry look-ups and queries of players every
+	// modifier has made so far: what a frame of a crowd costs the engine, for tests and profiling.
+	static gd::Dictionary get_lookup_counts();
 	// The gestures this modifier would make to `music` (an AudioStream with a length, or a
 	// MidiSequence: its notes as a player's, beats from their timing), as an Animation with a
 	// rotation track per mapped bone (and the Hips position) keyed `fps` times a second, from the
@@ -83,8 +88,15 @@ public:
 	static constexpr int64_t frame_rate = 100; // feature frames per second
 
 private:
-	// The player `source` names, or a null handle.
+	// The player `source` names, or a null handle: a scene look-up.
 	gd::Node source_player() const;
+	// The clock of the player `source` names, looked up again only when that may have changed; null
+	// without one.
+	PlayerClock *source_clock();
+	// The profile's values to the stepper, when the profile or its values changed since.
+	void follow_profile();
+	// While the source finds no player, it is looked for again this often (a player added later).
+	static constexpr int64_t source_retry_frames = 30;
 	// The live analysis of `bus` (null: none), made when the bus changes; null in the editor and
 	// when the bus cannot be listened to (said once).
 	const LiveAnalysis *listen_live(const gd::StringName *bus);
@@ -109,6 +121,11 @@ private:
 	bool has_bus_ = false;
 	std::unique_ptr<midi::SymbolicAnalyzer> midi_; // while midi_input is on
 	gd::Ref<GestureProfile> profile_;
+	bool profile_stale_ = true;		// the stepper's profile is not profile_'s values now
+	uint64_t profile_revision_ = 0; // of profile_'s values the stepper has
+	std::shared_ptr<PlayerClock> player_clock_;
+	bool source_stale_ = true;		   // source_ must be looked up again
+	int64_t source_looked_up_ = -1000; // the process frame of the last look-up
 	double expressiveness_ = 1.0;
 	bool editor_preview_ = true;
 	gd::Ref<gd::BoneMap> bone_map_;

@@ -3,11 +3,16 @@
 // user starts listening to something new, never per frame.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 
 namespace cadenza {
+
+// Look-ups so far through every registry, for the tests that a frame makes none.
+int64_t shared_registry_lookups();
+void count_shared_registry_lookup();
 
 template <typename Key, typename T> class SharedRegistry {
 public:
@@ -15,6 +20,7 @@ public:
 	// (kept unless null; one found unusable stays with those holding it, and is no longer shared).
 	template <typename Usable, typename Make> std::shared_ptr<T> get(const Key &key, Usable &&usable, Make &&make) {
 		const std::lock_guard lock(mutex_);
+		count_shared_registry_lookup();
 		std::erase_if(objects_, [](const auto &entry) { return entry.second.expired(); });
 		if (const auto found = objects_.find(key); found != objects_.end()) {
 			if (auto existing = found->second.lock(); existing && usable(*existing)) {

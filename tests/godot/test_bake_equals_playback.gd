@@ -8,6 +8,9 @@ extends "modifier_test_case.gd"
 ## worker live, in step in the bake, the same whenever the worker is not late (a stream's frames go
 ## to it 32 frames ahead). Measured: 0 deg and 0 m apart at every frame at all three rates (the
 ## quaternions equal); the tolerances leave room for a prediction a loaded machine makes late.
+##
+## A crowd is the same: each of its performers (different profiles, rigs and models) moves live as
+## its own bake, so a performer in a crowd moves as it does alone, whatever the crowd shares.
 
 const RATES := [30, 60, 144]
 const PLAYED_SECONDS := 4.0
@@ -59,38 +62,111 @@ func test_a_bake_of_a_stream_is_its_live_playback_at_30_60_and_144_fps() -> void
 		assert_true(apart.motion > 1.0, "the keys compared move (%.1f deg)" % apart.motion)
 
 
+func test_each_of_a_crowd_moves_as_its_own_bake() -> void:
+	const FPS := 60
+	const CROWD := 60  # listeners beside the four compared, all on the one player
+	var performers: Array[MusicGestureModifier3D] = []
+	for setup in [
+		["normal", true, 1.75, false],
+		["exaggerated", false, 1.75, false],
+		["rhythmic", true, 1.5, true],
+		["still", false, 1.9, true],
+	]:
+		var skeleton := _humanoid_of(setup[2], setup[3])
+		var modifier := MusicGestureModifier3D.new()
+		modifier.profile = GestureProfile.preset(setup[0])
+		modifier.model = _model() if setup[1] else null
+		if setup[3]:
+			modifier.bone_map = _renamed_bone_map()
+		skeleton.add_child(modifier)
+		performers.append(modifier)
+	var bakes: Array[Animation] = []
+	for performer in performers:
+		var baker: MusicGestureModifier3D = performer.duplicate()
+		var rig: Skeleton3D = performer.get_parent().duplicate()
+		for child in rig.get_children():
+			rig.remove_child(child)
+			child.free()
+		rig.add_child(baker)
+		add_child_autofree(rig)
+		bakes.append(baker.bake_animation(_clicks, FPS))
+		assert_not_null(bakes[-1])
+	var others: Array[MusicGestureModifier3D] = []
+	for i in CROWD:
+		var listener := MusicGestureModifier3D.new()
+		listener.model = _model() if i % 2 == 0 else null
+		var skeleton := _humanoid()
+		skeleton.add_child(listener)
+		others.append(listener)
+	var results := await _crowd_played_against(performers + others, bakes, FPS)
+	for k in bakes.size():
+		var apart: Dictionary = results[k]
+		print(
+			(
+				"performer %d of a crowd of %d vs its bake: %.6f deg, %.7f m apart at worst"
+				% [k, performers.size() + CROWD, apart.degrees, apart.metres]
+			)
+		)
+		assert_eq(apart.frames, int(PLAYED_SECONDS * FPS) + 1, "a pose every frame")
+		assert_true(apart.degrees <= TOLERANCE_DEGREES, "performer %d: %f deg" % [k, apart.degrees])
+		assert_true(apart.metres <= TOLERANCE_METRES, "performer %d: %.7f m" % [k, apart.metres])
+		assert_true(apart.motion > 0.5, "performer %d moves (%.1f deg)" % [k, apart.motion])
+
+
+## A humanoid of `height`; with `renamed`, every bone called rig_NAME (a bone map finds them).
+func _humanoid_of(height: float, renamed: bool) -> Skeleton3D:
+	var skeleton := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(skeleton, height)
+	if renamed:
+		for bone in skeleton.get_bone_count():
+			skeleton.set_bone_name(bone, "rig_" + skeleton.get_bone_name(bone))
+	return skeleton
+
+
+func _renamed_bone_map() -> BoneMap:
+	var bone_map := BoneMap.new()
+	bone_map.profile = SkeletonProfileHumanoid.new()
+	for name in CadenzaHumanoid.joint_names():
+		bone_map.set_skeleton_bone_name(name, "rig_" + name)
+	return bone_map
+
+
 ## Plays the clicks live, frame n heard at n / fps s, and compares each frame's pose with key n.
 func _played_against(baked: Animation, fps: int) -> Dictionary:
 	var skeleton := _humanoid()
-	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-	var player := AudioStreamPlayer.new()
-	player.stream = _clicks
-	skeleton.add_child(player)
-	var cue := Cue.new()
-	cue.player = player
-	skeleton.add_child(cue)  # before the modifier: modifiers run in child order
 	var modifier := MusicGestureModifier3D.new()
 	modifier.model = _model()
 	skeleton.add_child(modifier)
-	add_child_autofree(skeleton)
-	modifier.source = modifier.get_path_to(player)
+	var results := await _crowd_played_against([modifier], [baked], fps)
+	return results[0]
 
-	var tracks := {}  # bone -> [rotation track, position track]
-	for t in baked.get_track_count():
-		var bone := skeleton.find_bone(str(baked.track_get_path(t)).get_slice(":", 1))
-		if not tracks.has(bone):
-			tracks[bone] = [-1, -1]
-		tracks[bone][0 if baked.track_get_type(t) == Animation.TYPE_ROTATION_3D else 1] = t
-	var poses: Array[Dictionary] = []
-	var latest := [{}]  # the frame's modified pose; the skeleton signals none when the pose is its rest
-	var read_pose := func() -> Dictionary:
-		var pose := {}
-		for bone in tracks:
-			pose[bone] = [
-				skeleton.get_bone_pose_rotation(bone), skeleton.get_bone_pose_position(bone)
-			]
-		return pose
-	skeleton.skeleton_updated.connect(func(): latest[0] = read_pose.call())
+
+## Plays the clicks live to every modifier (each the child of its own skeleton, not yet in the
+## tree), frame n heard at n / fps s by all of them, and compares the first bakes.size() modifiers'
+## pose each frame with key n of their bake.
+func _crowd_played_against(
+	modifiers: Array[MusicGestureModifier3D], bakes: Array[Animation], fps: int
+) -> Array[Dictionary]:
+	var stage := Node3D.new()
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	stage.add_child(player)
+	var skeletons: Array[Skeleton3D] = []
+	for modifier in modifiers:
+		var skeleton: Skeleton3D = modifier.get_parent()
+		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+		stage.add_child(skeleton)
+		skeletons.append(skeleton)
+	var cue := Cue.new()
+	cue.player = player
+	skeletons[0].add_child(cue)
+	skeletons[0].move_child(cue, 0)  # before the first modifier: modifiers run in child order
+	add_child_autofree(stage)
+	for modifier in modifiers:
+		modifier.source = modifier.get_path_to(player)
+	var recorders: Array[Dictionary] = []
+	for k in bakes.size():
+		recorders.append(_recorder(skeletons[k], bakes[k]))
 	# Another character listening to the player makes the stream's analysis, which every modifier
 	# of the stream shares: ready before the first frame compared, as a bake's is.
 	var listener := _rigged()
@@ -100,17 +176,51 @@ func _played_against(baked: Animation, fps: int) -> Dictionary:
 		await get_tree().process_frame
 		OS.delay_msec(10)
 	listener.get_parent().queue_free()
-	var result := {"degrees": 0.0, "metres": 0.0, "frames": 0, "motion": 0.0}
 	var started := Time.get_ticks_usec()
 	for n in int(PLAYED_SECONDS * fps) + 1:
-		latest[0] = {}
-		await _heard(skeleton, cue, float(n) / fps, fps)
-		poses.append(latest[0] if not latest[0].is_empty() else read_pose.call())
+		for recorder in recorders:
+			recorder.latest[0] = {}
+		await _heard(skeletons, cue, float(n) / fps, fps)
+		for recorder in recorders:
+			var latest: Dictionary = recorder.latest[0]
+			recorder.poses.append(latest if not latest.is_empty() else recorder.read.call())
 		# Frames at the game's pace, as the model's worker meets them in a game.
 		OS.delay_usec(maxi(0, started + int((n + 1) * 1e6 / fps) - Time.get_ticks_usec()))
 	player.stop()
-	result.frames = poses.size()
-	var head := skeleton.find_bone("Head")
+	var results: Array[Dictionary] = []
+	for k in bakes.size():
+		results.append(_apart(recorders[k], bakes[k], skeletons[k]))
+	return results
+
+
+## What records a skeleton's pose every frame it updates, for the bones `baked` has tracks of.
+func _recorder(skeleton: Skeleton3D, baked: Animation) -> Dictionary:
+	var tracks := {}  # bone -> [rotation track, position track]
+	for t in baked.get_track_count():
+		var bone := skeleton.find_bone(str(baked.track_get_path(t)).get_slice(":", 1))
+		if not tracks.has(bone):
+			tracks[bone] = [-1, -1]
+		tracks[bone][0 if baked.track_get_type(t) == Animation.TYPE_ROTATION_3D else 1] = t
+	# latest: the frame's modified pose; the skeleton signals none when the pose is its rest.
+	var recorder := {"tracks": tracks, "poses": [], "latest": [{}]}
+	recorder.read = func() -> Dictionary:
+		var pose := {}
+		for bone in tracks:
+			pose[bone] = [
+				skeleton.get_bone_pose_rotation(bone), skeleton.get_bone_pose_position(bone)
+			]
+		return pose
+	skeleton.skeleton_updated.connect(func(): recorder.latest[0] = recorder.read.call())
+	return recorder
+
+
+## How far a recorded performance is from its bake: worst angle and distance over the frames,
+## and the range of the head's nod in the bake (that the keys compared move).
+func _apart(recorder: Dictionary, baked: Animation, skeleton: Skeleton3D) -> Dictionary:
+	var tracks: Dictionary = recorder.tracks
+	var poses: Array = recorder.poses
+	var result := {"degrees": 0.0, "metres": 0.0, "frames": poses.size(), "motion": 0.0}
+	var head := maxi(skeleton.find_bone("Head"), skeleton.find_bone("rig_Head"))
 	var lowest := INF
 	var highest := -INF
 	for n in poses.size():
@@ -134,7 +244,7 @@ func _played_against(baked: Animation, fps: int) -> Dictionary:
 
 ## One display frame whose modifiers hear `seconds`. At 0 s, no seek can take back the time since
 ## the last mix: the frame waits for a mix, so that the position heard is within a feature frame.
-func _heard(skeleton: Skeleton3D, cue: Cue, seconds: float, fps: int) -> void:
+func _heard(skeletons: Array[Skeleton3D], cue: Cue, seconds: float, fps: int) -> void:
 	cue.at = seconds
 	var until := Time.get_ticks_msec() + 500
 	while (
@@ -144,6 +254,7 @@ func _heard(skeleton: Skeleton3D, cue: Cue, seconds: float, fps: int) -> void:
 	):
 		OS.delay_usec(100)
 	AudioServer.lock()  # no mix between the cue's seek and the modifier: the audio thread waits
-	skeleton.advance(1.0 / fps)  # the skeleton updates at the end of the frame: wait for it
+	for skeleton in skeletons:
+		skeleton.advance(1.0 / fps)  # a skeleton updates at the end of the frame: wait for it
 	await get_tree().process_frame
 	AudioServer.unlock()

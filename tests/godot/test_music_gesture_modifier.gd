@@ -225,6 +225,56 @@ func test_gesture_weights_read_what_the_gestures_use_as_they_glide() -> void:
 	assert_eq(modifier.features, modifier.get_features())
 
 
+func test_a_crowd_frame_asks_its_player_once_and_looks_nothing_up() -> void:
+	# Counted, not timed: a frame of 1, 10 or 100 characters on one player (half with the model)
+	# makes the same calls into the scene and the registries, none, and asks the player once.
+	var player := AudioStreamPlayer.new()
+	player.stream = _clicks
+	add_child_autofree(player)
+	player.play()
+	for count in [1, 10, 100]:
+		var skeletons: Array[Skeleton3D] = []
+		for i in count:
+			var modifier := _rigged()
+			modifier.model = _model() if i % 2 == 0 else null
+			modifier.source = modifier.get_path_to(player)
+			skeletons.append(modifier.get_parent())
+		await wait_frames(3)  # sources looked up, the analysis and the model's batch joined
+		var before: Dictionary = MusicGestureModifier3D.get_lookup_counts()
+		const FRAMES := 10
+		await wait_frames(FRAMES)
+		var after: Dictionary = MusicGestureModifier3D.get_lookup_counts()
+		assert_eq(after.scene - before.scene, 0, "scene look-ups of %d characters" % count)
+		assert_eq(after.registry - before.registry, 0, "registry look-ups of %d" % count)
+		assert_eq(
+			after.player_queries - before.player_queries,
+			FRAMES,
+			"the player asked once a frame for %d characters" % count
+		)
+		for skeleton in skeletons:
+			skeleton.free()
+	# And the source is looked up again when it may lead elsewhere: set anew, or its player gone.
+	var modifier := _rigged()
+	modifier.source = modifier.get_path_to(player)
+	await wait_frames(2)
+	var counted: int = MusicGestureModifier3D.get_lookup_counts().scene
+	modifier.source = modifier.source
+	await wait_frames(2)
+	assert_eq(MusicGestureModifier3D.get_lookup_counts().scene, counted + 1, "set anew")
+	var moved := player.get_parent()
+	moved.remove_child(player)
+	await wait_frames(1)
+	moved.add_child(player)
+	await wait_frames(2)
+	assert_true(
+		MusicGestureModifier3D.get_lookup_counts().scene > counted + 1, "its player left the tree"
+	)
+
+
+func _model() -> GestureModel:
+	return load("res://addons/cadenza/models/default.onnx")
+
+
 func test_the_debug_group_shows_state_without_storing_it() -> void:
 	var modifier := _rigged()
 	var in_debug := {}

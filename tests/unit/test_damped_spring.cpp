@@ -50,3 +50,27 @@ TEST_CASE("zero response follows the target at once") {
 	CHECK(spring.step(2.5, 0.01) == 2.5);
 	CHECK(spring.step(-1.0, 0.01) == -1.0);
 }
+
+TEST_CASE("a new response time, or another step, is followed at once") {
+	// The decay is kept between steps of one length: a changed response or step must not reuse it.
+	DampedSpring kept(0.2), fresh(0.2);
+	kept.step(1.0, 0.01);
+	kept.set_response(0.5);
+	kept.step(1.0, 0.01);
+	kept.step(1.0, 0.03);
+	DampedSpring reference(0.2);
+	reference.step(1.0, 0.01);
+	// The same state, stepped by a spring that never kept a decay.
+	fresh.step(1.0, 0.01);
+	CHECK(fresh.value() == reference.value());
+	const double value = reference.value(), velocity = reference.velocity();
+	const double omega = 4.0 / 0.5;
+	double x = value, v = velocity;
+	for (const double dt : {0.01, 0.03}) {
+		const double offset = x - 1.0, slope = v + omega * offset, decay = std::exp(-omega * dt);
+		x = 1.0 + (offset + slope * dt) * decay;
+		v = (v - slope * omega * dt) * decay;
+	}
+	CHECK(kept.value() == doctest::Approx(x).epsilon(1e-12));
+	CHECK(kept.velocity() == doctest::Approx(v).epsilon(1e-12));
+}

@@ -14,7 +14,13 @@ public:
 	// quarter of it); 0 follows the target at once.
 	explicit DampedSpring(double response_seconds = 0.1) { set_response(response_seconds); }
 
-	void set_response(double response_seconds) { omega_ = response_seconds > 0.0 ? 4.0 / response_seconds : 0.0; }
+	void set_response(double response_seconds) {
+		const double omega = response_seconds > 0.0 ? 4.0 / response_seconds : 0.0;
+		if (omega != omega_) {
+			omega_ = omega;
+			decay_dt_ = -1.0;
+		}
+	}
 	void reset(double value) {
 		value_ = value;
 		velocity_ = 0.0;
@@ -30,7 +36,11 @@ public:
 		}
 		const double offset = value_ - target;
 		const double slope = velocity_ + omega_ * offset;
-		const double decay = std::exp(-omega_ * dt);
+		if (dt != decay_dt_) { // a step's decay, computed once for the fixed feature step
+			decay_ = std::exp(-omega_ * dt);
+			decay_dt_ = dt;
+		}
+		const double decay = decay_;
 		value_ = target + (offset + slope * dt) * decay;
 		velocity_ = (velocity_ - slope * omega_ * dt) * decay;
 		return value_;
@@ -43,6 +53,8 @@ private:
 	double omega_ = 0.0;
 	double value_ = 0.0;
 	double velocity_ = 0.0;
+	double decay_dt_ = -1.0; // the step decay_ was computed for; negative: none yet
+	double decay_ = 1.0;
 };
 
 } // namespace cadenza::gestures

@@ -51,8 +51,12 @@ GestureEngine::GestureEngine(double frame_rate, const GestureProfile &profile) :
 }
 
 void GestureEngine::set_profile(const GestureProfile &profile) {
-	target_ = profile;
-	clamp_profile(target_);
+	GestureProfile clamped = profile;
+	clamp_profile(clamped);
+	if (!(clamped == target_)) {
+		target_ = clamped;
+		gliding_ = true;
+	}
 }
 
 void GestureEngine::reset() {
@@ -66,11 +70,7 @@ void GestureEngine::reset() {
 	shrug_.reset();
 	breathing_.reset();
 	arc_.reset();
-	profile_ = target_;
-	const auto fields = profile_fields();
-	for (size_t i = 0; i < fields.size(); ++i) {
-		glides_[i].reset(fields[i].read(target_));
-	}
+	settle_glides();
 	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
 	previous_ = current_ = learned_ = learned_posture_ = learned_motion_ = {};
 	learned_heard_ = false;
@@ -83,13 +83,32 @@ void GestureEngine::reset() {
 	events_ = {};
 }
 
-void GestureEngine::glide(double dt) {
+void GestureEngine::settle_glides() {
+	profile_ = target_;
 	const auto fields = profile_fields();
 	for (size_t i = 0; i < fields.size(); ++i) {
+		glides_[i].reset(fields[i].read(target_));
+	}
+	gliding_ = false;
+}
+
+void GestureEngine::glide(double dt) {
+	if (!gliding_) {
+		return; // every value is its target's: a spring at rest on its target stays there
+	}
+	const auto fields = profile_fields();
+	bool settled = true;
+	for (size_t i = 0; i < fields.size(); ++i) {
+		const double target = fields[i].read(target_);
 		glides_[i].set_response(target_.mix.response_seconds);
-		fields[i].value(profile_) = static_cast<float>(glides_[i].step(fields[i].read(target_), dt));
+		fields[i].value(profile_) = static_cast<float>(glides_[i].step(target, dt));
+		settled = settled && std::abs(glides_[i].value() - target) < glide_settled &&
+				  std::abs(glides_[i].velocity()) < glide_settled;
 	}
 	clamp_profile(profile_); // a glide may overshoot a range's end by a hair
+	if (settled) {
+		settle_glides(); // nearer than a float can tell: the values are their targets
+	}
 }
 
 void GestureEngine::set_learned(const BodyOffsets &learned) {
@@ -100,12 +119,8 @@ void GestureEngine::set_learned(const BodyOffsets &learned) {
 	}
 }
 
-void GestureEngine::step(const features::Frame &frame) {
-	using features::Channel;
-	const double dt = 1.0 / frame_rate_;
-	// Over the model's first seconds the posture is the mean of all it has given, so a model that
-	// settles into its pose over a few frames is not taken as moving away from it.
-	learned_seconds_ += learned_heard_ ? dt : 0.0;
+void GestureEngine::follow_learned(double dt) {
+	learned_seconds_ += dt;
 	const double memory = std::clamp(learned_seconds_, dt, learned_posture_seconds);
 	const auto follow = static_cast<float>(1.0 - std::exp(-dt / memory));
 	BodyOffsets towards = learned_;
@@ -116,6 +131,16 @@ void GestureEngine::step(const features::Frame &frame) {
 		DampedSpring *spring = &learned_smoothing_[3 * j];
 		learned_motion_.rotation[j] = {static_cast<float>(spring[0].step(motion.x, dt)),
 				static_cast<float>(spring[1].step(motion.y, dt)), static_cast<float>(spring[2].step(motion.z, dt))};
+	}
+}
+
+void GestureEngine::step(const features::Frame &frame) {
+	using features::Channel;
+	const double dt = 1.0 / frame_rate_;
+	// Over the model's first seconds the posture is the mean of all it has given, so a model that
+	// settles into its pose over a few frames is not taken as moving away from it.
+	if (learned_heard_) { // before, every learned value is 0 and stays so
+		follow_learned(dt);
 	}
 	previous_ = current_;
 	const double before = music_.time();

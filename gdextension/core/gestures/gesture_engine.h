@@ -95,12 +95,19 @@ public:
 private:
 	enum Part { HeadBobPart, PulsePart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };
 	void glide(double dt);
+	// Every glide at rest on its target, profile_ the target.
+	void settle_glides();
+	// The learned offsets' posture and smoothed motion, a step on.
+	void follow_learned(double dt);
 	void mix(double arc);
+	// A glide this near its target, and this slow, is there: far under a float's resolution.
+	static constexpr double glide_settled = 1e-9;
 
 	double frame_rate_;
 	GestureProfile target_;			   // as set
 	GestureProfile profile_;		   // what the gestures use now: every value gliding toward target_
 	std::vector<DampedSpring> glides_; // one per profile field
+	bool gliding_ = false;			   // some value of profile_ is on its way to target_
 	double performance_length_ = 0.0;
 
 	MusicState music_;

@@ -4,7 +4,9 @@
 // velocity), and lifts a quiet performance so its own loud passages read as loud
 // (DynamicsParameters::relative).
 //
-// Real-time: fixed size; add(), forget() and percentile() never allocate, lock or do I/O.
+// Real-time: fixed size; add(), forget() and percentile() never allocate, lock or do I/O. The bins
+// are kept as a Fenwick tree, so a percentile is a walk of log2(bins) nodes rather than of every
+// bin: every performer asks for three each feature frame.
 #pragma once
 
 #include <array>
@@ -37,10 +39,16 @@ private:
 	// percentiles are ratios, so the common factor cancels.
 	static constexpr double renormalise_above = 1e20; // every ~23 minutes, far from float's range
 	void renormalise();
+	double count(int bin) const; // of one bin, from the tree
+	// A bin's count, taken from its node by subtraction, may keep a rounding error this size of the
+	// whole: under it, the bin is empty.
+	static constexpr double empty_fraction = 1e-12;
 
-	std::array<float, bin_count> counts_{};
+	// Fenwick node k (1-based) holds the counts of bins (k - lowbit(k), k]; bin i is node i + 1.
+	std::array<double, bin_count + 1> tree_{};
 	double total_ = 0.0;
 	double growth_ = 1.0;
+	double forget_dt_ = -1.0, forget_factor_ = 1.0; // forget()'s fade for the step it was last given
 };
 
 } // namespace cadenza::gestures

@@ -4,19 +4,24 @@ extends SceneTree
 ## (which runs this script on the release library), or, on whatever library the project's own
 ## .gdextension gives Godot's build (the debug one for the editor's binary):
 ##   tools/cadenza exec godot --headless --audio-driver Dummy --path godot_project \
-##       -s ../tools/benchmark_performers.gd -- [--counts 1,10,100] [--frames 600] [--kinds K,...]
+##       -s ../tools/benchmark_performers.gd -- [--counts 1,10,100] [--frames 600] [--repeats 3]
+##       [--kinds K,...]
 ## Prints figures; asserts nothing. Each performer is a CadenzaHumanoid skeleton in manual update
 ## mode; a frame is one advance(1/60 s) of every skeleton, then one engine frame. In the same run,
 ## the same skeletons with Godot's own LookAtModifier3D on the head give the peer figure, and
 ## without any modifier the baseline every figure is measured above. Cadenza runs twice: with no
-## model, and with the shipped model on every performer.
+## model, and with the shipped model on every performer. Each kind runs --repeats times, taking
+## turns with the others, and the least time of its runs is its figure (a shared machine only ever
+## adds time).
 
 const ClickTrack := preload("../tests/godot/click_track.gd")
 const MODEL := "res://addons/cadenza/models/default.onnx"
 const KINDS := ["bare", "look_at", "cadenza", "cadenza_model"]
-const WARMUP_FRAMES := 10  # bones bound, the analysis made, the model's batch joined
+const WARMUP_FRAMES := 10  # bones bound, the model's batch joined
+const ANALYSIS_SECONDS := 4.0
 
 var _frames := 600
+var _repeats := 3
 var _counts: Array[int] = [1, 10, 100]
 var _kinds: Array = KINDS
 
@@ -28,6 +33,8 @@ func _parse(args: PackedStringArray) -> String:
 			return "%s needs a value" % args[i]
 		if args[i] == "--frames":
 			_frames = int(args[i + 1])
+		elif args[i] == "--repeats":
+			_repeats = int(args[i + 1])
 		elif args[i] == "--kinds":  # some of KINDS only, for a profile of one
 			_kinds = Array(args[i + 1].split(","))
 		elif args[i] == "--counts":
@@ -96,25 +103,34 @@ func _init() -> void:
 	# Headless, the engine sleeps this long every frame it does not draw; the figures need none.
 	OS.low_processor_usage_mode_sleep_usec = 0
 	var player := AudioStreamPlayer.new()
-	player.stream = ClickTrack.make(120.0, 120.0, 1)
+	player.stream = ClickTrack.make(120.0, 600.0, 1)  # longer than every run together
 	root.add_child.call_deferred(player)
 	await process_frame
 	player.play()
-	await create_timer(0.5).timeout  # the shared analysis gets ahead of the listener
-	print("library: %s; %d frames a run" % [_library(), _frames])
+	# The stream is analysed once, ahead, on a thread of its own (about 1.5 s of CPU for these ten
+	# minutes): done before any run, so that no run shares the machine with it.
+	var listener := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(listener, 1.75)
+	var modifier := MusicGestureModifier3D.new()
+	listener.add_child(modifier)
+	root.add_child(listener)
+	modifier.source = modifier.get_path_to(player)
+	await create_timer(ANALYSIS_SECONDS).timeout
+	print("library: %s; the least of %d runs of %d frames" % [_library(), _repeats, _frames])
 	print("ms a frame above bare skeletons; x: the ratio to LookAtModifier3D")
 	print("performers  bare skeletons  LookAtModifier3D  Cadenza, no model  Cadenza, shipped model")
 	for count in _counts:
 		var ms := {}
 		for kind in KINDS:
-			ms[kind] = NAN
-		for kind in _kinds:
-			var skeletons := _performers(count, kind, player)
-			await process_frame
-			ms[kind] = await _time(skeletons) / 1000.0
-			for skeleton in skeletons:
-				skeleton.free()
-			await process_frame  # the freed modifiers' model slots leave the batch
+			ms[kind] = NAN if not kind in _kinds else INF
+		for repeat in _repeats:  # the runs take turns; the least of each is its figure
+			for kind in _kinds:
+				var skeletons := _performers(count, kind, player)
+				await process_frame
+				ms[kind] = minf(ms[kind], await _time(skeletons) / 1000.0)
+				for skeleton in skeletons:
+					skeleton.free()
+				await process_frame  # the freed modifiers' model slots leave the batch
 		var look_at: float = maxf(ms.look_at - ms.bare, 1e-6)
 		var cadenza: float = ms.cadenza - ms.bare
 		var model: float = ms.cadenza_model - ms.bare
@@ -132,6 +148,7 @@ func _init() -> void:
 				]
 			)
 		)
+	listener.free()
 	player.stop()  # a player freed while it plays leaves its playback to the audio server at exit
 	await create_timer(0.2).timeout
 	player.free()

@@ -2,7 +2,7 @@
 """The crowd benchmark (tools/benchmark_performers.gd) on Cadenza's release library.
 
     tools/cadenza exec python3 tools/benchmark_performers.py [--counts 1,10,100,1000] [--frames 600]
-        [--kinds bare,look_at,cadenza,cadenza_model] [--target template_debug]
+        [--repeats 3] [--kinds bare,look_at,cadenza,cadenza_model] [--target template_debug]
 
 Godot's editor binary loads an extension's debug library; what a shipped game runs is the release
 one. This builds the release library, makes a scratch project under build/benchmark/ whose
@@ -62,6 +62,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--counts", default="1,10,100,1000")
     parser.add_argument("--frames", default="600")
+    parser.add_argument("--repeats", default="3")
     parser.add_argument("--kinds", default="bare,look_at,cadenza,cadenza_model",
                         help="which runs: bare, look_at, cadenza, cadenza_model (a profile of one)")
     parser.add_argument("--target", choices=("template_release", "template_debug"), default="template_release",
@@ -73,7 +74,7 @@ def main() -> int:
     make_project(library)
     script = os.path.relpath(REPO / "tools" / "benchmark_performers.gd", PROJECT)
     command = [os.environ.get("GODOT", "godot"), "--headless", "--audio-driver", "Dummy", "--path", str(PROJECT),
-               "-s", script, "--", "--counts", args.counts, "--frames", args.frames, "--kinds", args.kinds]
+               "-s", script, "--", "--counts", args.counts, "--frames", args.frames, "--repeats", args.repeats, "--kinds", args.kinds]
     return subprocess.run(command).returncode
 
 

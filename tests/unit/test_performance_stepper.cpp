@@ -158,6 +158,62 @@ TEST_CASE("the model on its worker gives the poses of the model in step, at 30, 
 	}
 }
 
+TEST_CASE("a crowd of one music, started on one frame, steps the model once and each moves as alone") {
+	// Three profiles on one worker's batch, with a fourth that starts later (another performance):
+	// every pose is its in-step twin's, and the batch steps one stream for the three, two with the
+	// fourth.
+	const std::vector<gestures::GestureProfile> profiles = {
+			gestures::GestureProfile{}, *gestures::preset("exaggerated"), *gestures::preset("rhythmic")};
+	std::vector<PerformanceStepper> crowd, twins;
+	for (const auto &profile : profiles) {
+		crowd.emplace_back(100, profile);
+		crowd.back().set_length(seconds);
+		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		twins.emplace_back(100, profile);
+		twins.back().set_length(seconds);
+		twins.back().set_model(shipped_model());
+	}
+	PerformanceStepper late(100), late_twin(100);
+	late.set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+	late_twin.set_model(shipped_model());
+	float apart = 0.0f, moved = 0.0f;
+	int streams_alone = 0, streams_with_late = 0;
+	for (int n = 0; n <= 3 * fps; ++n) {
+		const double t = static_cast<double>(n) / fps;
+		for (size_t k = 0; k < crowd.size(); ++k) {
+			crowd[k].advance_to(t, clicks());
+			twins[k].advance_to(t, clicks());
+			for (size_t j = 0; j < body::joint_count; ++j) {
+				apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
+				moved = std::max(moved, crowd[k].pose().rotation[j].length());
+			}
+		}
+		if (n == fps) {
+			streams_alone = crowd[0].model_streams();
+		}
+		if (n >= fps) { // from a second in: its own performance, on its own frame
+			late.advance_to(t + 0.5, clicks());
+			late_twin.advance_to(t + 0.5, clicks());
+			for (size_t j = 0; j < body::joint_count; ++j) {
+				apart = std::max(apart, (late.pose().rotation[j] - late_twin.pose().rotation[j]).length());
+			}
+		}
+		if (n == 2 * fps) {
+			streams_with_late = crowd[0].model_streams();
+		}
+		std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
+	}
+	MESSAGE("a crowd of 3 on one music: " << streams_alone << " stream(s), " << streams_with_late
+										  << " with a performance started later; poses " << apart << " rad apart");
+	CHECK(streams_alone == 1);
+	CHECK(streams_with_late == 2);
+	CHECK(apart == 0.0f);
+	CHECK(moved > 0.01f);
+	for (const auto &performer : crowd) {
+		CHECK(performer.late_predictions() == 0);
+	}
+}
+
 TEST_CASE("past a finished source's end the music is silence; where a source has no frames yet it waits") {
 	PerformanceStepper s = stepper(false);
 	s.advance_to(seconds + 1.0, clicks());

@@ -1,11 +1,27 @@
 #include "core/model/model_worker.h"
 
 #include <algorithm>
+#include <chrono>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 namespace cadenza::model {
+
+// A shared stream's predictions are kept this many frames back, for its characters behind the one
+// that stepped it: each is pushed frames at its own pace, up to `capacity` ahead of what it took,
+// and one that joins starts at the stream's first frame. One further behind goes on alone, afresh.
+constexpr int64_t stream_history = ModelWorker::capacity;
+
+struct ModelWorker::Stream {
+	StreamKey key;
+	int character = 0;	 // its recurrent state, in the batch's GestureModel
+	int64_t stepped = 0; // frames of it stepped so far
+	int users = 0;
+	uint64_t stepped_in_round = 0; // the round that steps it, while it is being stepped
+	// Frame k of the stream at k % made.size(): stream_history of them when shared, else the latest.
+	std::vector<Prediction> made = std::vector<Prediction>(1);
+};
 
 class ModelWorker::Batch {
 public:
@@ -26,25 +42,33 @@ public:
 
 	void add(Slot *slot) {
 		const std::lock_guard lock(slots_mutex_);
-		if (free_characters_.empty()) {
-			free_characters_.push_back(model_->characters());
-			model_->set_characters(model_->characters() + 1);
-		}
-		slot->character = free_characters_.back();
-		free_characters_.pop_back();
-		model_->reset(slot->character);
 		slots_.push_back(slot);
+		// A stream for every character: however they group, there is a free one for each that joins.
+		if (streams_.size() < slots_.size()) {
+			auto stream = std::make_unique<Stream>();
+			stream->character = static_cast<int>(streams_.size());
+			if (stream->character >= model_->characters()) { // room made ahead: each resize copies every state
+				model_->set_characters(std::max(stream->character + 1, 2 * model_->characters()));
+			}
+			free_streams_.push_back(stream.get());
+			streams_.push_back(std::move(stream));
+		}
 		// A round's lists hold every slot at most once: sized here, never grown by a round.
 		jobs_.resize(slots_.size());
-		stepped_.reserve(slots_.size());
+		waiting_.resize(slots_.size());
+		stepping_.reserve(slots_.size());
 		characters_.reserve(slots_.size());
 		frames_.reserve(slots_.size());
+		free_streams_.reserve(streams_.size());
 	}
 
 	void remove(Slot *slot) {
 		const std::lock_guard lock(slots_mutex_); // waits for a round that may be stepping it
-		slots_.erase(std::find(slots_.begin(), slots_.end(), slot));
-		free_characters_.push_back(slot->character);
+		const size_t i = static_cast<size_t>(std::find(slots_.begin(), slots_.end(), slot) - slots_.begin());
+		leave(slot);
+		slots_.erase(slots_.begin() + static_cast<std::ptrdiff_t>(i));
+		jobs_.erase(jobs_.begin() + static_cast<std::ptrdiff_t>(i));
+		waiting_.erase(waiting_.begin() + static_cast<std::ptrdiff_t>(i));
 	}
 
 	int size() {
@@ -52,39 +76,116 @@ public:
 		return static_cast<int>(slots_.size());
 	}
 
+	// Streams stepped now, for the tests that a crowd of one music is stepped once.
+	int streams_in_use() {
+		const std::lock_guard lock(slots_mutex_);
+		return static_cast<int>(streams_.size() - free_streams_.size());
+	}
+
 private:
-	// Steps every character with a queued frame in one run; false if none had one.
+	void leave(Slot *slot) {
+		Stream *stream = std::exchange(slot->stream, nullptr);
+		if (stream && --stream->users == 0) {
+			free_streams_.push_back(stream);
+		}
+	}
+
+	// `slot` starts on the stream `key` names at its first frame: one already stepped from there if
+	// it still holds that frame's prediction, else a stream of its own.
+	void join(Slot *slot, const StreamKey &key) {
+		leave(slot);
+		Stream *joined = nullptr;
+		for (const auto &stream : streams_) {
+			if (key.music && stream->users > 0 && stream->key == key && stream->stepped <= stream_history) {
+				joined = stream.get();
+				break;
+			}
+		}
+		if (!joined) {
+			joined = free_streams_.back();
+			free_streams_.pop_back();
+			joined->key = key;
+			joined->stepped = 0;
+			// Made at a performance's start, on this thread: never on the per-frame path.
+			joined->made.resize(key.music ? stream_history : 1);
+			model_->reset(joined->character);
+		}
+		++joined->users;
+		slot->stream = joined;
+		slot->position = 0;
+	}
+
+	// The prediction of frame `position` of `stream`, if it is still kept.
+	static const Prediction *kept(const Stream &stream, int64_t position) {
+		const auto history = static_cast<int64_t>(stream.made.size());
+		if (position >= stream.stepped || position < stream.stepped - history) {
+			return nullptr;
+		}
+		return &stream.made[static_cast<size_t>(position % history)];
+	}
+
+	void deliver(Slot &slot, const Prediction &prediction) {
+		slot.predictions.push(prediction); // room for it: push() counts what is not taken
+		++slot.position;
+		const std::string &failure = model_->failure(slot.stream->character);
+		if (!failure.empty() && !slot.failed.load(std::memory_order_relaxed)) {
+			slot.failure = failure;
+			slot.failed.store(true, std::memory_order_release);
+		}
+	}
+
+	// Takes a frame from every slot that has none waiting, gives each the prediction of its
+	// stream's frame (kept, or stepped now: each stream once, all in one run); false if no slot
+	// had a frame.
 	bool round() {
 		const std::lock_guard lock(slots_mutex_);
-		stepped_.clear();
+		++rounds_;
+		stepping_.clear();
 		characters_.clear();
 		frames_.clear();
+		bool any = false;
 		for (size_t i = 0; i < slots_.size(); ++i) {
 			Slot *slot = slots_[i];
 			if (!slot->jobs.pop(jobs_[i])) {
 				continue;
 			}
-			if (jobs_[i].reset_first) {
-				model_->reset(slot->character);
+			any = true;
+			if (jobs_[i].reset_first || !slot->stream) {
+				join(slot, jobs_[i].reset_first ? jobs_[i].stream : StreamKey{});
 			}
-			stepped_.push_back(slot);
-			characters_.push_back(slot->character);
-			frames_.push_back(&jobs_[i].frame);
+			Stream &stream = *slot->stream;
+			if (const Prediction *prediction = kept(stream, slot->position)) {
+				deliver(*slot, *prediction);
+				continue;
+			}
+			if (slot->position < stream.stepped) { // fell behind what the stream keeps: on its own now
+				join(slot, {});
+			}
+			waiting_[i] = true; // for the run below
+			if (slot->stream->stepped_in_round != rounds_) {
+				slot->stream->stepped_in_round = rounds_;
+				stepping_.push_back(slot->stream);
+				characters_.push_back(slot->stream->character);
+				frames_.push_back(&jobs_[i].frame);
+			}
 		}
-		if (stepped_.empty()) {
-			return false;
+		if (stepping_.empty()) {
+			return any;
 		}
 		model_->step(characters_, frames_);
-		for (size_t k = 0; k < stepped_.size(); ++k) {
-			Slot &slot = *stepped_[k];
-			prediction_.frame_index = frames_[k]->index;
-			prediction_.joints = model_->joints(slot.character);
-			prediction_.offsets = learned_offsets(model_->info(), prediction_.joints);
-			slot.predictions.push(prediction_); // room for it: push() counts what is not taken
-			const std::string &failure = model_->failure(slot.character);
-			if (!failure.empty() && !slot.failed.load(std::memory_order_relaxed)) {
-				slot.failure = failure;
-				slot.failed.store(true, std::memory_order_release);
+		for (size_t k = 0; k < stepping_.size(); ++k) {
+			Stream &stream = *stepping_[k];
+			Prediction &made =
+					stream.made[static_cast<size_t>(stream.stepped % static_cast<int64_t>(stream.made.size()))];
+			made.frame_index = frames_[k]->index;
+			made.joints = model_->joints(stream.character);
+			made.offsets = learned_offsets(model_->info(), made.joints);
+			++stream.stepped;
+		}
+		for (size_t i = 0; i < slots_.size(); ++i) {
+			if (waiting_[i]) { // its stream was stepped to its frame just now
+				waiting_[i] = false;
+				deliver(*slots_[i], *kept(*slots_[i]->stream, slots_[i]->position));
 			}
 		}
 		return true;
@@ -99,18 +200,38 @@ private:
 				return;
 			}
 			pushes_.wait(seen, std::memory_order_acquire);
+			gather();
 		}
 	}
+
+	// A display frame pushes every character's frames one after another: they are let gather
+	// (until none came for gather_quiet, at most gather_longest) so that one round steps them
+	// together, rather than each push waking a round over every character (a crowd's frame
+	// would cost rounds times characters).
+	void gather() {
+		const auto until = std::chrono::steady_clock::now() + gather_longest;
+		while (!stopping_.load(std::memory_order_acquire) && std::chrono::steady_clock::now() < until) {
+			const uint32_t before = pushes_.load(std::memory_order_acquire);
+			std::this_thread::sleep_for(gather_quiet);
+			if (pushes_.load(std::memory_order_acquire) == before) {
+				return;
+			}
+		}
+	}
+	static constexpr auto gather_quiet = std::chrono::microseconds(100);
+	static constexpr auto gather_longest = std::chrono::milliseconds(2);
 
 	std::unique_ptr<GestureModel> model_;
 	std::mutex slots_mutex_; // held by a round and by add/remove; never by push, take or reset
 	std::vector<Slot *> slots_;
-	std::vector<int> free_characters_{0}; // a new model has one character
-	std::vector<Job> jobs_;				  // a round's frames, one per slot
-	std::vector<Slot *> stepped_;
+	std::vector<std::unique_ptr<Stream>> streams_; // one per slot; those in use have users
+	std::vector<Stream *> free_streams_;
+	std::vector<Job> jobs_;		// a round's frames, one per slot
+	std::vector<char> waiting_; // per slot, within a round: its frame waits for its stream's run
+	uint64_t rounds_ = 0;
+	std::vector<Stream *> stepping_; // the streams this round's run steps, with their characters and frames
 	std::vector<int> characters_;
 	std::vector<const features::Frame *> frames_;
-	Prediction prediction_;			  // the one being made
 	std::atomic<uint32_t> pushes_{0}; // what the thread sleeps on
 	std::atomic<bool> stopping_{false};
 	std::thread thread_;
@@ -157,12 +278,16 @@ int ModelWorker::batch_size() const {
 	return batch_->size();
 }
 
+int ModelWorker::streams() const {
+	return batch_->streams_in_use();
+}
+
 bool ModelWorker::push(const features::Frame &frame) {
 	if (pushed_ - popped_ >= capacity) {
 		return false; // the jobs and predictions waiting would not fit the rings
 	}
 	const bool reset_first = slot_->reset_requested.exchange(false, std::memory_order_acq_rel);
-	if (!slot_->jobs.push({frame, reset_first})) {
+	if (!slot_->jobs.push({frame, reset_first, slot_->reset_stream})) {
 		if (reset_first) {
 			slot_->reset_requested.store(true, std::memory_order_release);
 		}
@@ -194,7 +319,8 @@ bool ModelWorker::take(int64_t index, Prediction *prediction) {
 	return taken;
 }
 
-void ModelWorker::reset() {
+void ModelWorker::reset(const StreamKey &stream) {
+	slot_->reset_stream = stream;
 	slot_->reset_requested.store(true, std::memory_order_release);
 	stale_ = pushed_ - popped_;
 	holding_ = false;

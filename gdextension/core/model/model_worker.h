@@ -5,6 +5,11 @@
 // character and its predictions come back, in order, through another: pushing, taking and
 // resetting neither lock nor allocate. Characters join and leave while the others run; only
 // that, off the per-frame path, takes the lock a round holds.
+//
+// Characters fed the same frames from the same start (a crowd listening to one music, their
+// performances started on one frame) would make the same predictions: each reset names its
+// stream (the music's frames and the first of them), and the characters of one stream share one
+// recurrent state, stepped once for all of them, each given the prediction as its own.
 #pragma once
 
 #include "core/model/gesture_model.h"
@@ -16,6 +21,14 @@
 #include <string>
 
 namespace cadenza::model {
+
+// Names the frames a character is fed: those of the music `music` names (a FrameSource's serial)
+// from frame `first` on.
+struct StreamKey {
+	uint64_t music = 0; // 0: frames of this character's own
+	int64_t first = 0;
+	bool operator==(const StreamKey &) const = default;
+};
 
 struct Prediction {
 	int64_t frame_index = -1; // of the features it answers
@@ -44,8 +57,10 @@ public:
 	// are taken in the order of their frames, so take the indices in increasing order.
 	bool take(int64_t index, Prediction *prediction);
 	// This character starts a new performance before the next frame queued after this call; what
-	// was predicted from the frames before it is never taken.
-	void reset();
+	// was predicted from the frames before it is never taken. `stream`: the frames it will be fed
+	// from then on, the same for every character reset with the same stream, which share one run of
+	// the model; none: its own.
+	void reset(const StreamKey &stream = {});
 	// True once the model has failed for this character (see GestureModel::step for what it then
 	// predicts); the reason is failure().
 	bool failed() const { return slot_->failed.load(std::memory_order_acquire); }
@@ -53,6 +68,9 @@ public:
 	const std::string &failure() const { return slot_->failure; }
 	// How many characters share this one's run, this one included. Not for the per-frame path.
 	int batch_size() const;
+	// How many streams this character's batch steps now (characters fed alike share one). Not for
+	// the per-frame path.
+	int streams() const;
 
 	static constexpr size_t capacity = 64;
 
@@ -60,12 +78,17 @@ public:
 	struct Job {
 		features::Frame frame;
 		bool reset_first = false;
+		StreamKey stream; // with reset_first
 	};
+	struct Stream; // frames a group of characters is fed, and their one recurrent state (model_worker.cpp)
 	struct Slot {
-		int character = 0; // in the batch's GestureModel
 		realtime::SpscRing<Job, capacity> jobs;
 		realtime::SpscRing<Prediction, capacity> predictions; // never full: push() keeps count
 		std::atomic<bool> reset_requested{false};
+		StreamKey reset_stream; // written before reset_requested, read by the push that takes it
+		// The thread's side: the stream this character is in, the next frame of it, a job waiting.
+		Stream *stream = nullptr;
+		int64_t position = 0;
 		std::atomic<bool> failed{false};
 		std::string failure; // written by the thread once, before failed
 	};

@@ -14,13 +14,22 @@ namespace cadenza::performance {
 
 class FrameSource {
 public:
+	FrameSource();
 	virtual ~FrameSource() = default;
+	FrameSource(const FrameSource &) = delete;
+	FrameSource &operator=(const FrameSource &) = delete;
+	// Names these frames and no others, ever (never 0): for what is shared between the performances
+	// that step on the same frames (model::StreamKey).
+	uint64_t serial() const { return serial_; }
 	// Frames made so far; frame(i) may be read for oldest() <= i < ready(), from any thread.
 	virtual int64_t ready() const = 0;
 	virtual int64_t oldest() const = 0;
 	virtual const features::Frame &frame(int64_t i) const = 0;
 	// No frame will follow the ready ones (a stream analysed to its end).
 	virtual bool finished() const = 0;
+
+private:
+	uint64_t serial_;
 };
 
 // Frames made beforehand, all ready.

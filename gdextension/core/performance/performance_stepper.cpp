@@ -1,9 +1,15 @@
 #include "core/performance/performance_stepper.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace cadenza::performance {
+
+FrameSource::FrameSource() {
+	static std::atomic<uint64_t> made{0};
+	serial_ = made.fetch_add(1, std::memory_order_relaxed) + 1;
+}
 
 namespace {
 
@@ -58,7 +64,8 @@ void PerformanceStepper::start(int64_t first, int64_t heard, int64_t model_first
 		in_step_->reset();
 	}
 	if (worker_) {
-		worker_->reset();
+		// Performances of the same frames from the same one make the same predictions: one run.
+		worker_->reset({source_ ? source_->serial() : 0, model_first});
 	}
 }
 

@@ -110,6 +110,9 @@ public:
 	bool caught_up() const { return next_ > target_; }
 	// Steps whose prediction was not there in time (the node's worker only).
 	int64_t late_predictions() const { return late_; }
+	// How many streams the worker's batch steps (performances of the same frames from the same one
+	// share one); 0 without a worker. Not for the per-frame path.
+	int model_streams() const { return worker_ ? worker_->streams() : 0; }
 
 private:
 	int64_t advance(double seconds, const FrameSource *source, FrameMaker *maker, EventListener *listener);

@@ -5,7 +5,7 @@ extends SceneTree
 ## .gdextension gives Godot's build (the debug one for the editor's binary):
 ##   tools/cadenza exec godot --headless --audio-driver Dummy --path godot_project \
 ##       -s ../tools/benchmark_performers.gd -- [--counts 1,10,100] [--frames 600] [--repeats 3]
-##       [--kinds K,...]
+##       [--kinds K,...] [--bake MUSIC.wav]
 ## Prints figures; asserts nothing. Each performer is a CadenzaHumanoid skeleton in manual update
 ## mode; a frame is one advance(1/60 s) of every skeleton, then one engine frame. In the same run,
 ## the same skeletons with Godot's own LookAtModifier3D on the head give the peer figure, and
@@ -19,11 +19,42 @@ const MODEL := "res://addons/cadenza/models/default.onnx"
 const KINDS := ["bare", "look_at", "cadenza", "cadenza_model"]
 const WARMUP_FRAMES := 10  # bones bound, the model's batch joined
 const ANALYSIS_SECONDS := 4.0
+const BAKE_FPS := 30
 
 var _frames := 600
 var _repeats := 3
+var _bake_music := ""
 var _counts: Array[int] = [1, 10, 100]
 var _kinds: Array = KINDS
+
+
+## The bake of a piece (--bake FILE.wav) at BAKE_FPS, without and with the model: the least wall
+## time of the repeats, and how many times real time that is.
+func _bake_figures() -> void:
+	var music := AudioStreamWAV.load_from_file(_bake_music)
+	if music == null:
+		printerr("benchmark_performers: cannot read %s" % _bake_music)
+		return
+	var rig := Skeleton3D.new()
+	CadenzaHumanoid.build_skeleton(rig, 1.75)
+	var baker := MusicGestureModifier3D.new()
+	rig.add_child(baker)
+	root.add_child(rig)
+	print("bake of %.1f s of music at %d fps  wall s  x real time" % [music.get_length(), BAKE_FPS])
+	for with_model in [false, true]:
+		baker.model = load(MODEL) if with_model else null
+		var least := INF
+		for repeat in _repeats:
+			var start := Time.get_ticks_usec()
+			baker.bake_animation(music, BAKE_FPS)
+			least = minf(least, (Time.get_ticks_usec() - start) / 1e6)
+		print(
+			(
+				"%-36s  %6.3f  %12.0f"
+				% ["shipped model" if with_model else "no model", least, music.get_length() / least]
+			)
+		)
+	rig.free()
 
 
 func _parse(args: PackedStringArray) -> String:
@@ -33,6 +64,8 @@ func _parse(args: PackedStringArray) -> String:
 			return "%s needs a value" % args[i]
 		if args[i] == "--frames":
 			_frames = int(args[i + 1])
+		elif args[i] == "--bake":
+			_bake_music = args[i + 1]
 		elif args[i] == "--repeats":
 			_repeats = int(args[i + 1])
 		elif args[i] == "--kinds":  # some of KINDS only, for a profile of one
@@ -148,6 +181,8 @@ func _init() -> void:
 				]
 			)
 		)
+	if not _bake_music.is_empty():
+		_bake_figures()
 	listener.free()
 	player.stop()  # a player freed while it plays leaves its playback to the audio server at exit
 	await create_timer(0.2).timeout

@@ -178,10 +178,13 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model once and 
 	late_twin.set_model(shipped_model());
 	float apart = 0.0f, moved = 0.0f;
 	int streams_alone = 0, streams_with_late = 0;
+	long allocated = 0; // by this thread, in the crowd's advances after their first
 	for (int n = 0; n <= 3 * fps; ++n) {
 		const double t = static_cast<double>(n) / fps;
 		for (size_t k = 0; k < crowd.size(); ++k) {
+			const long before = test::thread_allocations();
 			crowd[k].advance_to(t, clicks());
+			allocated += n > 0 ? test::thread_allocations() - before : 0;
 			twins[k].advance_to(t, clicks());
 			for (size_t j = 0; j < body::joint_count; ++j) {
 				apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
@@ -207,6 +210,7 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model once and 
 										  << " with a performance started later; poses " << apart << " rad apart");
 	CHECK(streams_alone == 1);
 	CHECK(streams_with_late == 2);
+	CHECK(allocated == 0);
 	CHECK(apart == 0.0f);
 	CHECK(moved > 0.01f);
 	for (const auto &performer : crowd) {

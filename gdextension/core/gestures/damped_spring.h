@@ -4,7 +4,9 @@
 // does: the motion does not depend on the frame rate.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 
 namespace cadenza::gestures {
 
@@ -55,6 +57,44 @@ private:
 	double velocity_ = 0.0;
 	double decay_dt_ = -1.0; // the step decay_ was computed for; negative: none yet
 	double decay_ = 1.0;
+};
+
+// `N` springs of one response, each with its own target: DampedSpring's motion, the decay kept once
+// for all of them (a character's learned smoothing has 42).
+template <size_t N> class DampedSprings {
+public:
+	explicit DampedSprings(double response_seconds) : omega_(response_seconds > 0.0 ? 4.0 / response_seconds : 0.0) {}
+
+	void reset() {
+		values_.fill(0.0);
+		velocities_.fill(0.0);
+	}
+
+	// Steps spring `i` towards `target`, as DampedSpring::step.
+	double step(size_t i, double target, double dt) {
+		if (dt <= 0.0) {
+			return values_[i];
+		}
+		if (omega_ == 0.0) {
+			velocities_[i] = (target - values_[i]) / dt;
+			values_[i] = target;
+			return target;
+		}
+		if (dt != decay_dt_) {
+			decay_ = std::exp(-omega_ * dt);
+			decay_dt_ = dt;
+		}
+		const double offset = values_[i] - target;
+		const double slope = velocities_[i] + omega_ * offset;
+		values_[i] = target + (offset + slope * dt) * decay_;
+		velocities_[i] = (velocities_[i] - slope * omega_ * dt) * decay_;
+		return values_[i];
+	}
+
+private:
+	double omega_;
+	double decay_dt_ = -1.0, decay_ = 1.0;
+	std::array<double, N> values_{}, velocities_{};
 };
 
 } // namespace cadenza::gestures

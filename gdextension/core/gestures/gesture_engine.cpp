@@ -75,9 +75,7 @@ void GestureEngine::reset() {
 	previous_ = current_ = learned_ = learned_posture_ = learned_motion_ = {};
 	learned_heard_ = false;
 	learned_seconds_ = 0.0;
-	for (DampedSpring &spring : learned_smoothing_) {
-		spring = DampedSpring(learned_smoothing_seconds);
-	}
+	learned_smoothing_.reset();
 	previous_time_ = 0.0;
 	stepped_ = false;
 	events_ = {};
@@ -128,9 +126,9 @@ void GestureEngine::follow_learned(double dt) {
 	learned_posture_.add(towards, follow);
 	for (size_t j = 0; j < learned_motion_.rotation.size(); ++j) {
 		const Vec3 motion = learned_.rotation[j] - learned_posture_.rotation[j];
-		DampedSpring *spring = &learned_smoothing_[3 * j];
-		learned_motion_.rotation[j] = {static_cast<float>(spring[0].step(motion.x, dt)),
-				static_cast<float>(spring[1].step(motion.y, dt)), static_cast<float>(spring[2].step(motion.z, dt))};
+		learned_motion_.rotation[j] = {static_cast<float>(learned_smoothing_.step(3 * j, motion.x, dt)),
+				static_cast<float>(learned_smoothing_.step(3 * j + 1, motion.y, dt)),
+				static_cast<float>(learned_smoothing_.step(3 * j + 2, motion.z, dt))};
 	}
 }
 
@@ -149,18 +147,25 @@ void GestureEngine::step(const features::Frame &frame) {
 	previous_time_ = stepped_ ? before : music_.time(); // the first step has none before it
 	stepped_ = true;
 
-	for (BodyOffsets &part : parts_) {
-		part.clear();
-	}
-	head_bob_.step(music_, profile_.head_bob, dt, parts_[HeadBobPart]);
-	pulse_.step(music_, profile_.pulse, dt, parts_[PulsePart]);
-	sway_.step(music_, profile_.sway, dt, parts_[SwayPart]);
-	lift_.step(music_, profile_.lift, dt, parts_[LiftPart]);
-	pitch_follow_.step(music_, profile_.pitch_follow, dt, parts_[PitchPart]);
-	phrase_.step(music_, profile_.phrase, dt, parts_[PhrasePart]);
-	shrug_.step(music_, profile_.shrug, dt, parts_[ShrugPart]);
-	arc_scale_.set_response(std::max(0.5f, profile_.mix.response_seconds));
-	mix(arc_scale_.step(arc_.step(music_, profile_.arc, performance_length_), dt));
+	// Each primitive's offsets times its weight, summed as they are made: on the stack, not kept
+	// (a crowd's characters each touch less memory a step).
+	const GestureProfile &p = profile_;
+	BodyOffsets gestures;
+	const auto add = [&](auto &primitive, const auto &parameters) {
+		BodyOffsets part;
+		primitive.step(music_, parameters, dt, part);
+		gestures.add(part, parameters.weight);
+	};
+	add(head_bob_, p.head_bob);
+	add(pulse_, p.pulse);
+	add(sway_, p.sway);
+	add(lift_, p.lift);
+	add(pitch_follow_, p.pitch_follow);
+	add(phrase_, p.phrase);
+	add(shrug_, p.shrug);
+	gestures.add(learned_motion_, p.mix.learned);
+	arc_scale_.set_response(std::max(0.5f, p.mix.response_seconds));
+	mix(gestures, arc_scale_.step(arc_.step(music_, p.arc, performance_length_), dt));
 	Breathing::apply(breathing_.step(profile_.breathing, dt), current_);
 	for (size_t j = 0; j < current_.rotation.size(); ++j) {
 		current_.rotation[j] = soft_limit(current_.rotation[j], joint_limit(static_cast<Joint>(j)));
@@ -174,15 +179,8 @@ void GestureEngine::step(const features::Frame &frame) {
 	events_.phrase_started = phrase_.started();
 }
 
-void GestureEngine::mix(double arc) {
+void GestureEngine::mix(const BodyOffsets &gestures, double arc) {
 	const GestureProfile &p = profile_;
-	const std::array<float, PartCount> weights = {p.head_bob.weight, p.pulse.weight, p.sway.weight, p.lift.weight,
-			p.pitch_follow.weight, p.phrase.weight, p.shrug.weight};
-	BodyOffsets gestures;
-	for (size_t i = 0; i < parts_.size(); ++i) {
-		gestures.add(parts_[i], weights[i]);
-	}
-	gestures.add(learned_motion_, p.mix.learned);
 	// Indexed by body::Region.
 	const std::array<float, 4> masks = {p.mix.torso, p.mix.head, p.mix.left_arm, p.mix.right_arm};
 	const auto overall = static_cast<float>(p.mix.expressiveness * arc);

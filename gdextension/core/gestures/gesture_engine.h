@@ -93,13 +93,13 @@ public:
 	const GestureEvents &events() const { return events_; }
 
 private:
-	enum Part { HeadBobPart, PulsePart, SwayPart, LiftPart, PitchPart, PhrasePart, ShrugPart, PartCount };
 	void glide(double dt);
 	// Every glide at rest on its target, profile_ the target.
 	void settle_glides();
 	// The learned offsets' posture and smoothed motion, a step on.
 	void follow_learned(double dt);
-	void mix(double arc);
+	// The weighted gestures, learned motion included, masked by region and scaled: current_.
+	void mix(const BodyOffsets &gestures, double arc);
 	// A glide this near its target, and this slow, is there: far under a float's resolution.
 	static constexpr double glide_settled = 1e-9;
 
@@ -122,10 +122,9 @@ private:
 	PerformanceArc arc_;
 	DampedSpring arc_scale_;
 
-	std::array<BodyOffsets, PartCount> parts_{}; // each primitive's own offsets, this step
 	BodyOffsets learned_;
-	BodyOffsets learned_posture_;										// the running mean of learned_
-	std::array<DampedSpring, 3 * body::joint_count> learned_smoothing_; // per rotation component
+	BodyOffsets learned_posture_;														// the running mean of learned_
+	DampedSprings<3 * body::joint_count> learned_smoothing_{learned_smoothing_seconds}; // per rotation component
 	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
 	bool learned_heard_ = false;
 	double learned_seconds_ = 0.0; // since the first learned offsets

@@ -134,7 +134,10 @@ PLATFORMS = {
     },
     "windows": {
         "zig_target": "x86_64-windows-gnu",
-        "scons": ["platform=windows", "use_mingw=yes", "use_llvm=yes", "d3d12=no", "lto=none"],
+        # mbedTLS requires its platform layer under MinGW (check_config.h); nothing core compiles of
+        # it prints, so its platform.c stays out.
+        "scons": ["platform=windows", "use_mingw=yes", "use_llvm=yes", "d3d12=no", "lto=none",
+                  "cppdefines=MBEDTLS_PLATFORM_C"],
         "built": "bin/godot.windows.template_release.x86_64.llvm.exe",
         "template": "windows_release_x86_64.exe",
         # The console wrapper Godot exports beside the game, for output in a terminal.

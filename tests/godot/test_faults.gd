@@ -67,12 +67,16 @@ func _performers(streams: Array, model: GestureModel) -> Array[MusicGestureModif
 	return modifiers
 
 
-## The largest turn of any bone from its rest, in radians.
+## The largest turn of any bone from its rest, in radians. From the turn's vector part, not
+## Quaternion.angle_to: its arc cosine of a float dot product reads every turn under about 7e-4 rad
+## as 0 or 7e-4, and the learned turns measured here are that small.
 func _turn(skeleton: Skeleton3D) -> float:
 	var largest := 0.0
 	for bone in skeleton.get_bone_count():
 		var rest := skeleton.get_bone_rest(bone).basis.get_rotation_quaternion()
-		largest = maxf(largest, rest.angle_to(skeleton.get_bone_pose_rotation(bone)))
+		var turn := rest.inverse() * skeleton.get_bone_pose_rotation(bone)
+		var half_sine := Vector3(turn.x, turn.y, turn.z).length()
+		largest = maxf(largest, 2.0 * asin(minf(1.0, half_sine)))
 	return largest
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "build" / "export"
+OUT = REPO / "build" / "demo-export-test"  # its own: tools/cadenza export writes build/export/PLATFORM
 GAME = OUT / "cadenza-demo.x86_64"
 EXTENSION = "libcadenza.linux.template_release.x86_64.so"
 ONNXRUNTIME = "libonnxruntime.so.1.23.2"

@@ -101,16 +101,15 @@ private:
 TEST_CASE("the analysis window's spectrum is aubio's phase vocoder's, to the bit, hop by hop") {
 	AnalysisWindow window(music().rate);
 	Hops hops(window.hop());
-	std::vector<float> ours(static_cast<size_t>(window.bins()));
 	int same = 0;
 	const int n = hops.count();
 	for (int i = 0; i < n; ++i) {
 		const fvec_t h = hops.hop(i);
 		window.add(h.data, window.hop());
 		window.next_hop();
-		window.magnitudes(ours.data());
+		const float *ours = window.magnitudes();
 		const cvec_t *theirs = hops.aubio_spectrum(i);
-		same += same_bits(ours.data(), theirs->norm, window.bins());
+		same += same_bits(ours, theirs->norm, window.bins());
 	}
 	CHECK(n > 3000);
 	CHECK(same == n);
@@ -221,16 +220,14 @@ TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_on
 	OnsetTracker onsets(hop, sr);
 	TempoTracker tempo(hop, sr);
 	SpectralShape novelty(window.bins());
-	std::vector<float> spectrum(static_cast<size_t>(window.bins()));
 	int onset_flags = 0, onset_same = 0, descriptor_same = 0, beat_flags = 0, beat_same = 0, bpm_same = 0,
 		confidence_same = 0, n = hops.count();
 	for (int i = 0; i < n; ++i) {
 		const fvec_t h = hops.hop(i);
 		window.add(h.data, hop);
 		window.next_hop();
-		window.magnitudes(spectrum.data());
 		float hfc = 0.0f, flux = 0.0f;
-		novelty.hfc_and_flux(spectrum.data(), hfc, flux);
+		novelty.hfc_and_flux(window.magnitudes(), hfc, flux);
 		const bool onset = onsets.step(hfc, h.data);
 		const bool beat = tempo.step(flux, h.data);
 

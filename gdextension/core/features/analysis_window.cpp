@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 
 namespace cadenza::features {
 
@@ -31,7 +30,8 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		hop_samples_(static_cast<size_t>(hop_), 0.0f),
 		hann_(hann(2 * hop_)),
 		ring_(static_cast<size_t>(4 * hop_), 0.0f),
-		fft_(2 * hop_) {}
+		fft_(2 * hop_),
+		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
@@ -44,18 +44,26 @@ void AnalysisWindow::add(const float *x, int n) {
 	analysed_ += n;
 }
 
-void AnalysisWindow::magnitudes(float *out) {
+const float *AnalysisWindow::magnitudes() {
+	if (magnitudes_at_ == analysed_) {
+		return magnitudes_.data();
+	}
+	magnitudes_at_ = analysed_;
 	const float *last = ring_.data() + ring_pos_;
-	float *windowed = fft_.samples();
+	float *x = fft_.data();
 	const int size = window();
 	for (int i = 0; i < size; ++i) {
-		windowed[i] = last[i] * hann_[static_cast<size_t>(i)];
+		x[i] = last[i] * hann_[static_cast<size_t>(i)];
 	}
 	fft_.forward();
-	const std::complex<float> *x = fft_.spectrum();
-	for (int k = 0; k < bins(); ++k) {
-		out[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
+	// aubio_fft_get_norm's sqrt(re^2 + im^2) in RealFft's layout; the first and last bins are real.
+	float *out = magnitudes_.data();
+	out[0] = std::sqrt(x[0] * x[0]);
+	for (int k = 1; k < hop_; ++k) {
+		out[k] = std::sqrt(x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1]);
 	}
+	out[hop_] = std::sqrt(x[1] * x[1]);
+	return out;
 }
 
 double AnalysisWindow::energy() const {

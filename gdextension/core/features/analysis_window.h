@@ -36,8 +36,9 @@ public:
 	void next_hop() { hop_fill_ = 0; }
 	int64_t analysed() const { return analysed_; } // samples added so far
 
-	// The magnitude spectrum of the Hann-windowed last window() samples, bins() values into `out`.
-	void magnitudes(float *out);
+	// The magnitude spectrum of the Hann-windowed last window() samples, bins() values, valid until
+	// the next add(). Computed once for each window: a frame whose instant ends a hop gets the hop's.
+	const float *magnitudes();
 	// The energy of the last window() samples.
 	double energy() const;
 
@@ -51,6 +52,8 @@ private:
 	std::vector<float> ring_;
 	int ring_pos_ = 0;
 	RealFft fft_;
+	std::vector<float> magnitudes_;
+	int64_t magnitudes_at_ = -1; // analysed() when magnitudes_ were computed, -1 for never
 };
 
 } // namespace cadenza::features

@@ -56,9 +56,7 @@ AudioAnalyzer::AudioAnalyzer(const AudioAnalyzerSettings &settings) :
 		tempo_(window_.hop(), whole_hz(input_.rate())),
 		mfcc_(window_.window(), whole_hz(input_.rate())),
 		frame_shape_(window_.bins()),
-		block_(input_block, 0.0f),
-		hop_spectrum_(static_cast<size_t>(window_.bins()), 0.0f),
-		frame_spectrum_(static_cast<size_t>(window_.bins()), 0.0f) {}
+		block_(input_block, 0.0f) {}
 
 bool AudioAnalyzer::valid() const {
 	return window_.valid() && pitch_tracker_.valid() && onsets_.valid() && tempo_.valid() && mfcc_.valid();
@@ -91,9 +89,8 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 }
 
 void AudioAnalyzer::analyse_hop(PitchYinFast::Pitch pitch) {
-	window_.magnitudes(hop_spectrum_.data());
 	float hfc = 0.0f, flux = 0.0f;
-	hop_shape_.hfc_and_flux(hop_spectrum_.data(), hfc, flux);
+	hop_shape_.hfc_and_flux(window_.magnitudes(), hfc, flux);
 	onsets_.step(hfc, window_.hop_samples());
 	if (tempo_.step(flux, window_.hop_samples())) {
 		beat_accent_ = onsets_.accent_at(tempo_.last_beat_sample(), input_.rate());
@@ -111,15 +108,15 @@ void AudioAnalyzer::compute_frame() {
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
-	window_.magnitudes(frame_spectrum_.data());
+	const float *spectrum = window_.magnitudes();
 	const double energy = window_.energy();
 	float cepstrum[mfcc_count];
-	mfcc_.compute(frame_spectrum_.data(), cepstrum);
+	mfcc_.compute(spectrum, cepstrum);
 	for (int i = 0; i < mfcc_count; ++i) {
 		f[mfcc(i)] = finite_or(cepstrum[i], 0.0f);
 	}
 	float centroid = 0.0f, flux = 0.0f;
-	frame_shape_.centroid_and_flux(frame_spectrum_.data(), centroid, flux);
+	frame_shape_.centroid_and_flux(spectrum, centroid, flux);
 	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(centroid * sr / window_.window()), 0.0f);
 	f[Channel::SpectralFlux] = finite_or(flux, 0.0f);
 

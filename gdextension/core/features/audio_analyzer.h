@@ -143,8 +143,7 @@ private:
 	TempoTracker tempo_;
 	Mfcc mfcc_;
 	SpectralShape frame_shape_;
-	std::vector<float> block_;						   // the input in progress at the analysis rate
-	std::vector<float> hop_spectrum_, frame_spectrum_; // magnitudes
+	std::vector<float> block_; // the input in progress at the analysis rate
 
 	int64_t samples_ = 0;	 // mono samples consumed at the input sample rate
 	int64_t next_frame_ = 0; // index of the next frame to compute

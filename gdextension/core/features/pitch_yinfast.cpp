@@ -24,7 +24,7 @@ PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 		hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(4 * hop) {
 	window_.assign(static_cast<size_t>(size_), 0.0f);
 	for (auto &h : halves_) {
-		h.assign(static_cast<size_t>(fft_.bins()), {});
+		h.assign(static_cast<size_t>(size_), 0.0f);
 	}
 	running_.assign(static_cast<size_t>(half_), 0.0f);
 	yin_.assign(static_cast<size_t>(half_), 0.0f);
@@ -36,12 +36,12 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 	std::copy_n(hop_samples, hop_, x + size_ - hop_);
 
 	// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
-	float *padded = fft_.samples();
+	float *padded = fft_.data();
 	std::copy_n(x + half_, half_, padded);
 	std::fill(padded + half_, padded + size_, 0.0f);
 	fft_.forward();
 	newest_ = (newest_ + 1) % 3;
-	std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
+	std::copy_n(fft_.data(), size_, halves_[newest_].data());
 	correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
 
 	// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
@@ -52,7 +52,7 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 		head += x[j] * x[j];
 	}
 	smpl_t *yin = yin_.data(), *running = running_.data();
-	const smpl_t *correlation = fft_.samples(); // r(tau)
+	const smpl_t *correlation = fft_.data(); // r(tau)
 	constexpr smpl_t scale = 2.0f;
 	smpl_t moving = head, sum = 0.0f;
 	yin[0] = (head + moving) - scale * correlation[0];
@@ -72,20 +72,27 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 	return pitch;
 }
 
-// r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
-void PitchYinFast::correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
-	std::complex<float> *p = fft_.spectrum();
+// r(tau) into fft_.data(): the inverse FFT of conj(F1) (F1 + (-1)^k F2), in RealFft's layout. Its
+// imaginary parts are negated, which changes no bit of the products: conj(F1) (F1 + s F2) has
+// real part ar xr + ai xi and, negated, imaginary part ar (-xi) - (-ai) xr.
+void PitchYinFast::correlate(const float *f1, const float *f2) {
+	float *p = fft_.data();
+	// The first and last bins, real: their sign is + (k = 0 and k = size / 2 are even).
+	for (const int at : {0, 1}) {
+		p[at] = f1[at] * (f1[at] + f2[at]) + 0.0f;
+	}
 	auto term = [&](int k, float sign) {
-		const float ar = f1[k].real(), ai = f1[k].imag();
-		const float xr = ar + sign * f2[k].real(), xi = ai + sign * f2[k].imag();
-		p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
+		const float ar = f1[2 * k], ai = f1[2 * k + 1]; // ai, xi: minus the imaginary parts
+		const float xr = ar + sign * f2[2 * k], xi = ai + sign * f2[2 * k + 1];
+		p[2 * k] = ar * xr + ai * xi;
+		p[2 * k + 1] = ar * xi - ai * xr;
 	};
-	const int bins = fft_.bins(); // odd: the last bin, the Nyquist, is even
-	for (int k = 0; k + 1 < bins; k += 2) {
+	const int half = size_ / 2; // even
+	term(1, -1.0f);
+	for (int k = 2; k < half; k += 2) {
 		term(k, 1.0f);
 		term(k + 1, -1.0f);
 	}
-	term(bins - 1, 1.0f);
 	fft_.inverse();
 }
 

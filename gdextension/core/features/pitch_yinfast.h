@@ -18,7 +18,6 @@
 
 #include "core/features/real_fft.h"
 
-#include <complex>
 #include <vector>
 
 namespace cadenza::features {
@@ -43,13 +42,13 @@ public:
 	Pitch push(const float *hop_samples);
 
 private:
-	void correlate(const std::complex<float> *f1, const std::complex<float> *f2);
+	void correlate(const float *f1, const float *f2);
 	float dip(float *yin);
 
 	int hop_, size_, half_, rate_;
 	RealFft fft_;
 	std::vector<float> window_;
-	std::vector<std::complex<float>> halves_[3]; // spectra of the last three newest halves, ring
+	std::vector<float> halves_[3]; // spectra of the last three newest halves (RealFft's layout), ring
 	int newest_ = 0;
 	std::vector<float> running_; // running sums of the difference function
 	std::vector<float> yin_;	 // the difference function, then its normalisation

@@ -1,40 +1,43 @@
 // Real FFTs of one size (a power of two) through aubio's FFT, which is Ooura's in this build, the
-// same on every platform. Its tables are made in the constructor, so forward() and inverse()
-// neither allocate nor lock, and no state is shared between instances or threads.
+// same on every platform. Ooura's routine is called directly, in place and in its own packed
+// layout: aubio_fft_do_complex and aubio_fft_rdo_complex wrap the same call in two copies and a
+// reordering each, which cost as much as a third of the transform at the engine's sizes. The values
+// are aubio's to the bit: the same routine on the same numbers, the layout only moves them (and
+// negates the imaginary parts, which is exact).
+//
+// Its tables are made in the constructor, so forward() and inverse() neither allocate nor lock,
+// and no state is shared between instances or threads.
 #pragma once
 
-#include <complex>
 #include <vector>
-
-struct _aubio_fft_t;
 
 namespace cadenza::features {
 
 class RealFft {
 public:
-	// Allocates; not for the audio thread. valid() is false if aubio could not (a size that is no
-	// power of two, or no memory).
+	// Allocates; not for the audio thread. valid() is false for a size that is no power of two.
 	explicit RealFft(int size);
-	~RealFft();
-	RealFft(const RealFft &) = delete;
-	RealFft &operator=(const RealFft &) = delete;
 
-	bool valid() const { return fft_ != nullptr; }
+	bool valid() const { return !data_.empty(); }
 	int size() const { return size_; }
 	int bins() const { return size_ / 2 + 1; }
-	float *samples() { return samples_.data(); }				 // size() values, forward()'s input, inverse()'s output
-	std::complex<float> *spectrum() { return spectrum_.data(); } // bins() values
-	// samples() to spectrum(), unnormalised (FFTW's sign convention); samples() keeps its values.
+
+	// size() values, transformed in place. As a spectrum (Ooura's layout), for 0 < k < size() / 2:
+	// data()[2k] is Re X[k] and data()[2k + 1] is -Im X[k] (X with FFTW's sign convention); data()[0]
+	// is X[0] and data()[1] is X[size() / 2], both real.
+	float *data() { return data_.data(); }
+	const float *data() const { return data_.data(); }
+	// The signal in data() to its spectrum, unnormalised.
 	void forward();
-	// spectrum() to samples(), normalised (the signal itself); spectrum() keeps its values.
+	// The spectrum in data() to its signal, normalised (the signal itself).
 	void inverse();
 
 private:
 	int size_;
-	_aubio_fft_t *fft_ = nullptr;
-	std::vector<float> samples_;
-	std::vector<float> packed_; // aubio's layout: r0, r1, ..., r(n/2), i(n/2-1), ..., i1
-	std::vector<std::complex<float>> spectrum_;
+	std::vector<float> data_;
+	// Ooura's work area and its tables of twiddle factors, filled by the first transform.
+	std::vector<int> ip_;
+	std::vector<float> w_;
 };
 
 } // namespace cadenza::features

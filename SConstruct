@@ -162,6 +162,50 @@ aubio_fixes = {
         "bt->phout->data[i] += bt->dfrev->data[i + (uint_t) ROUND (bp * k)];",
         "if (i + (uint_t) ROUND (bp * k) < winlen) bt->phout->data[i] += bt->dfrev->data[i + (uint_t) ROUND (bp * k)];",
     )],
+    # Speed, not a fix: the beat tracker's autocorrelation (1024 lags of 1024 hops every 3 s, a
+    # tenth of the feature engine's time) sums each lag in one chain of dependent additions. Eight
+    # lags at a time in two vectors, each lane summing its lag in aubio's order from the same first
+    # term, give every lag's value to the bit with eight chains in flight.
+    "mathutils.c": [(
+        """  for (i = 0; i < length; i++) {
+    tmp = 0.;
+    for (j = i; j < length; j++) {
+      tmp += data[j - i] * data[j];
+    }
+    acf[i] = tmp / (smpl_t) (length - i);
+  }""",
+        """  typedef smpl_t lags4 __attribute__((vector_size(4 * sizeof(smpl_t))));
+  for (i = 0; i + 8 <= length; i += 8) {
+    /* lane m of low sums lag i + 3 - m, of high lag i + 7 - m: both read data[j - lag] in order */
+    smpl_t head[8] = { 0. };
+    uint_t k;
+    lags4 low, high, x, y;
+    for (k = 0; k < 8; k++) {
+      for (j = i + k; j < i + 7; j++) {
+        head[k] += data[j - (i + k)] * data[j];
+      }
+    }
+    low = (lags4) { head[3], head[2], head[1], head[0] };
+    high = (lags4) { head[7], head[6], head[5], head[4] };
+    for (j = i + 7; j < length; j++) {
+      memcpy(&x, data + j - i - 3, sizeof x);
+      memcpy(&y, data + j - i - 7, sizeof y);
+      low += x * data[j];
+      high += y * data[j];
+    }
+    for (k = 0; k < 4; k++) {
+      acf[i + 3 - k] = low[k] / (smpl_t) (length - (i + 3 - k));
+      acf[i + 7 - k] = high[k] / (smpl_t) (length - (i + 7 - k));
+    }
+  }
+  for (; i < length; i++) {
+    tmp = 0.;
+    for (j = i; j < length; j++) {
+      tmp += data[j - i] * data[j];
+    }
+    acf[i] = tmp / (smpl_t) (length - i);
+  }""",
+    )],
 }
 
 

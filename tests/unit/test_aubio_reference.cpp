@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -255,4 +256,32 @@ TEST_CASE("onsets and beats: the trackers on the analysis window beside aubio_on
 	CHECK(beat_same == n);
 	CHECK(bpm_same == n);
 	CHECK(confidence_same == n);
+}
+
+TEST_CASE("aubio_autocorr, built eight lags at a time (SConstruct's aubio_fixes), is aubio's loop to the bit") {
+	// aubio 0.4.9's own loop, as published.
+	auto published = [](const std::vector<float> &data, std::vector<float> &acf) {
+		const auto length = static_cast<unsigned>(data.size());
+		for (unsigned i = 0; i < length; i++) {
+			float tmp = 0.0f;
+			for (unsigned j = i; j < length; j++) {
+				tmp += data[j - i] * data[j];
+			}
+			acf[i] = tmp / static_cast<float>(length - i);
+		}
+	};
+	std::mt19937 random(27);
+	std::uniform_real_distribution<float> value(-1.0f, 1.0f);
+	// The beat tracker's length, and lengths that leave 1..7 lags past the last eight.
+	for (const unsigned length : {1024u, 1u, 7u, 9u, 63u, 100u, 517u}) {
+		Owned<fvec_t, del_fvec> input(new_fvec(length)), output(new_fvec(length));
+		std::vector<float> data(length), theirs(length);
+		for (float &x : data) {
+			x = value(random);
+		}
+		std::copy(data.begin(), data.end(), input->data);
+		aubio_autocorr(input.get(), output.get());
+		published(data, theirs);
+		CHECK_MESSAGE(same_bits(output->data, theirs.data(), static_cast<int>(length)), "length " << length);
+	}
 }

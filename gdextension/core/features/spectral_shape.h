@@ -12,7 +12,8 @@ namespace cadenza::features {
 
 class SpectralShape {
 public:
-	explicit SpectralShape(int bins) : previous_(static_cast<size_t>(bins), 0.0f) {}
+	explicit SpectralShape(int bins) :
+			previous_(static_cast<size_t>(bins), 0.0f), logs_(static_cast<size_t>(bins), 0.0f) {}
 
 	// A frame's: aubio_specdesc "centroid" (cvec_centroid: the magnitude-weighted mean bin, 0 for
 	// silence) and "specflux" (the summed rises of the magnitudes since the previous spectrum's).
@@ -23,6 +24,7 @@ public:
 
 private:
 	std::vector<float> previous_;
+	std::vector<float> logs_; // hfc_and_flux()'s log(1 + magnitude), computed four at a time
 };
 
 } // namespace cadenza::features

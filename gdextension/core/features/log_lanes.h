@@ -1,0 +1,43 @@
+// The natural logarithm of four floats at a time (lanes.h), for the onset tracker's 257 logarithms
+// a hop: the C library's logf in a loop was a tenth of the feature engine's time. The arithmetic
+// is that of the logf the engine's Linux build links (the Zig toolchain's, musl's logf.c, itself
+// FreeBSD's e_logf.c): the argument reduced to [sqrt(2) / 2, sqrt(2)] by its exponent, then a
+// degree-8 polynomial in s = f / (2 + f), lane by lane in the same order, without contraction into
+// fused multiply-adds. So the values are that logf's to the bit, which aubio's cvec_logmag calls;
+// tests/unit/test_log_lanes.cpp checks every float in [1, 2) and samples up to the largest.
+#pragma once
+
+#include "core/features/lanes.h"
+
+namespace cadenza::features::lanes {
+
+// log(x) for x >= 1 (the domain of log(1 + magnitude)), +infinity and NaN passed through.
+inline Floats log_from_one(Floats x) {
+#ifdef __clang__
+#pragma clang fp contract(off)
+#endif
+	using Bits = uint32_t __attribute__((vector_size(16))); // wraps where Mask's int32 would overflow
+	constexpr float ln2_hi = 6.9313812256e-01f, ln2_lo = 9.0580006145e-06f;
+	constexpr float lg1 = 0xaaaaaa.0p-24f, lg2 = 0xccce13.0p-25f, lg3 = 0x91e9ee.0p-25f, lg4 = 0xf89e26.0p-26f;
+	constexpr uint32_t one_bits = 0x3f800000, sqrt_half_bits = 0x3f3504f3;
+	constexpr int32_t infinity_bits = 0x7f800000;
+	const Mask x_bits = bits(x);
+	// x = 2^k (1 + f) with 1 + f in [sqrt(2) / 2, sqrt(2)].
+	Bits ix = __builtin_bit_cast(Bits, x_bits) + (one_bits - sqrt_half_bits);
+	const Bits exponent = ix >> 23;
+	const Mask k = __builtin_bit_cast(Mask, exponent) - 0x7f;
+	ix = (ix & 0x007fffffu) + sqrt_half_bits;
+	const Floats f = __builtin_bit_cast(Floats, ix) - 1.0f;
+	const Floats s = f / (2.0f + f);
+	const Floats z = s * s;
+	const Floats w = z * z;
+	const Floats t1 = w * (lg2 + w * lg4);
+	const Floats t2 = z * (lg1 + w * lg3);
+	const Floats r = t2 + t1;
+	const Floats hfsq = 0.5f * f * f;
+	const Floats dk = __builtin_convertvector(k, Floats);
+	const Floats log = s * (hfsq + r) + dk * ln2_lo - hfsq + f + dk * ln2_hi;
+	return select(x_bits >= infinity_bits, x, log);
+}
+
+} // namespace cadenza::features::lanes

@@ -209,6 +209,64 @@ aubio_fixes = {
 }
 
 
+# Ooura's real FFT four transforms at a time, made from aubio's spectral/ooura_fft8g.c at build
+# time (the fetched sources stay as published and none of Ooura's code is kept here): the routines
+# of aubio_ooura_rdft with their data in vectors of four lanes (one transform in each), the twiddle
+# factors scalars as they are. Every lane then computes exactly what the scalar code computes on
+# its transform, to the bit, for about the cost of one (gdextension/core/features/real_fft.h).
+# The tables must have been made by a call of aubio_ooura_rdft with the same ip and w.
+OOURA_LANES_ROUTINES = ["aubio_ooura_rdft", "bitrv2", "cftfsub", "cftbsub", "cft1st", "cftmdl", "rftfsub", "rftbsub"]
+OOURA_LANES_TABLES = """    nw = ip[0];
+    if (n > (nw << 2)) {
+        nw = n >> 2;
+        makewt(nw, ip, w);
+    }
+    nc = ip[1];
+    if (n > (nc << 2)) {
+        nc = n >> 2;
+        makect(nc, ip, w + nw);
+    }
+"""
+
+
+def ooura_lanes_text(text):
+    routines = []
+    for name in OOURA_LANES_ROUTINES:
+        match = re.search(rf"^void {name}\([^;]*?\)\n{{.*?^}}\n", text, re.M | re.S)  # a definition
+        if not match:
+            raise UserError(f"aubio's ooura_fft8g.c has no {name}() to make its four-lane copy from")
+        routines.append(match.group(0))
+    body = "\n\n".join(routines)
+    if body.count(OOURA_LANES_TABLES) != 1:
+        raise UserError("aubio's aubio_ooura_rdft does not make its tables as its four-lane copy expects")
+    body = body.replace(OOURA_LANES_TABLES, "    nw = ip[0];\n    nc = ip[1];\n")
+
+    def declaration(match):
+        # Twiddle factors (w...) stay scalars; the data become lanes.
+        indent, names = match.group(1), [n.strip() for n in match.group(2).split(",")]
+        scalars, lanes = [n for n in names if n.startswith("w")], [n for n in names if not n.startswith("w")]
+        lines = [f"{indent}smpl_t {', '.join(scalars)};"] if scalars else []
+        return "\n".join(lines + ([f"{indent}ooura_lanes {', '.join(lanes)};"] if lanes else []))
+
+    body = re.sub(r"^( +)smpl_t ([a-z0-9_, \n]+);", declaration, body, flags=re.M)
+    body = body.replace("smpl_t *a", "ooura_lanes *a")
+    body = re.sub(rf"\b({'|'.join(OOURA_LANES_ROUTINES)})\b", r"\1_lanes", body)
+    body = re.sub(r"\baubio_ooura_rdft_lanes\b", "ooura_rdft_lanes", body)
+    body = re.sub(r"^void ", "static void ", body, flags=re.M)
+    # File-scope prototypes first, so that the routines' own block-scope ones name these statics.
+    prototypes = "".join(f"{header};\n" for header in re.findall(r"^static void .*\)$", body, flags=re.M))
+    return ('#include "aubio_priv.h"\n\n'
+            "typedef smpl_t ooura_lanes __attribute__((vector_size(4 * sizeof(smpl_t))));\n\n"
+            + prototypes + "\n" + body
+            + "\n/* a: n groups of four floats, group j holding element j of each of the four transforms */\n"
+            "void aubio_ooura_rdft_lanes(int n, int isgn, smpl_t *a, int *ip, smpl_t *w)\n"
+            "{\n    ooura_rdft_lanes(n, isgn, (ooura_lanes *) a, ip, w);\n}\n")
+
+
+def make_ooura_lanes(target, source, env):
+    Path(str(target[0])).write_text(ooura_lanes_text(Path(str(source[0])).read_text()))
+
+
 def fix_aubio_source(target, source, env):
     text = Path(str(source[0])).read_text()
     for old, new in aubio_fixes[env["AUBIO_FILE"]]:
@@ -329,6 +387,10 @@ def build_slice(slice_env, out):
 
     aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", aubio_source(p))
                      for p in aubio_sources]
+    ooura_lanes = aubio_env.Command(f"{out}/aubio_fixed/spectral/ooura_lanes.c",
+                                    str(aubio_src / "spectral" / "ooura_fft8g.c"), make_ooura_lanes)
+    aubio_env.Depends(ooura_lanes, "#SConstruct")  # its text is made by this file's code
+    aubio_objects.append(aubio_env.Object(f"{out}/aubio/spectral/ooura_lanes.o", ooura_lanes))
     aubio_env.Depends(aubio_objects, config)
     aubio = aubio_env.StaticLibrary(f"{out}/aubio", aubio_objects)
 

@@ -62,15 +62,27 @@ void AudioAnalyzer::analyse_offline(
 			block->input_end = input_end;
 			block->last = last;
 			block->pitches.clear();
-			for (int i = 0; i < block->count;) {
-				const int n = std::min(block->count - i, hop - hop_fill);
-				std::copy_n(block->samples.data() + i, n, pitch_hop.data() + hop_fill);
+			const float *x = block->samples.data();
+			int left = block->count;
+			if (hop_fill > 0) { // the hop in progress first
+				const int n = std::min(left, hop - hop_fill);
+				std::copy_n(x, n, pitch_hop.data() + hop_fill);
 				hop_fill += n;
-				i += n;
+				x += n;
+				left -= n;
 				if (hop_fill == hop) {
 					block->pitches.push_back(pitch_tracker_.push(pitch_hop.data()));
 					hop_fill = 0;
 				}
+			}
+			if (hop_fill == 0) {
+				// The block's whole hops together, so that the tracker transforms them four at a time.
+				const int whole = left / hop;
+				const size_t before = block->pitches.size();
+				block->pitches.resize(before + static_cast<size_t>(whole));
+				pitch_tracker_.push_hops(x, whole, block->pitches.data() + before);
+				hop_fill = left - whole * hop;
+				std::copy_n(x + whole * hop, hop_fill, pitch_hop.data());
 			}
 			ring.filled();
 		}

@@ -22,37 +22,86 @@ fvec_t view(const float *data, int n) {
 
 PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 		hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(4 * hop) {
-	window_.assign(static_cast<size_t>(size_), 0.0f);
-	for (auto &h : halves_) {
-		h.assign(static_cast<size_t>(size_), 0.0f);
+	history_.assign(static_cast<size_t>(hop_) * (3 + max_group), 0.0f);
+	for (auto &spectrum : spectra_) {
+		spectrum.assign(static_cast<size_t>(size_), 0.0f);
 	}
+	lane_.assign(static_cast<size_t>(size_), 0.0f);
 	running_.assign(static_cast<size_t>(half_), 0.0f);
 	yin_.assign(static_cast<size_t>(half_), 0.0f);
 }
 
 PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
-	smpl_t *x = window_.data();
-	std::copy(x + hop_, x + size_, x);
-	std::copy_n(hop_samples, hop_, x + size_ - hop_);
+	Pitch pitch;
+	push_hops(hop_samples, 1, &pitch);
+	return pitch;
+}
 
-	// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
-	float *padded = fft_.data();
-	std::copy_n(x + half_, half_, padded);
-	std::fill(padded + half_, padded + size_, 0.0f);
-	fft_.forward();
-	newest_ = (newest_ + 1) % 3;
-	std::copy_n(fft_.data(), size_, halves_[newest_].data());
-	correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
+void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
+	float *x = history_.data(); // window i of the group starts at x + i * hop_
+	while (count > 0) {
+		const int group = std::min(count, max_group);
+		std::copy_n(hops, group * hop_, x + 3 * hop_);
+		// Each window's newest half, zero-padded, transformed; the one two hops before is its first
+		// half's. Then r(tau) from the two, transformed back.
+		if (group == max_group) {
+			lanes::Floats *batch = fft_.batch();
+			for (int j = 0; j < half_; ++j) {
+				for (int i = 0; i < group; ++i) {
+					batch[j][i] = x[i * hop_ + half_ + j];
+				}
+			}
+			std::fill(batch + half_, batch + size_, lanes::Floats{});
+			fft_.forward_batch();
+			for (int i = 0; i < group; ++i) {
+				keep_spectrum(hops_ + i, reinterpret_cast<const float *>(batch) + i, lanes::width);
+			}
+			for (int i = 0; i < group; ++i) {
+				correlate(hops_ + i, reinterpret_cast<float *>(batch) + i, lanes::width);
+			}
+			fft_.inverse_batch();
+			for (int i = 0; i < group; ++i) {
+				for (int j = 0; j < half_; ++j) {
+					lane_[static_cast<size_t>(j)] = batch[j][i];
+				}
+				out[i] = pitch_of(x + i * hop_, lane_.data());
+			}
+		} else {
+			for (int i = 0; i < group; ++i) {
+				float *padded = fft_.data();
+				std::copy_n(x + i * hop_ + half_, half_, padded);
+				std::fill(padded + half_, padded + size_, 0.0f);
+				fft_.forward();
+				keep_spectrum(hops_ + i, padded, 1);
+				correlate(hops_ + i, padded, 1);
+				fft_.inverse();
+				out[i] = pitch_of(x + i * hop_, padded);
+			}
+		}
+		std::copy(x + group * hop_, x + (group + 3) * hop_, x); // the last three hops stay
+		hops_ += group;
+		hops += group * hop_;
+		out += group;
+		count -= group;
+	}
+}
 
-	// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
-	// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two
-	// sums' chains of additions then overlap.
+void PitchYinFast::keep_spectrum(int64_t hop, const float *half, int stride) {
+	float *kept = spectra_[hop % spectra_kept].data();
+	for (int j = 0; j < size_; ++j) {
+		kept[j] = half[j * stride];
+	}
+}
+
+// YIN's difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
+// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two sums'
+// chains of additions then overlap. Then the period, and the silence test on the newest hop.
+PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, const float *correlation) {
 	smpl_t head = 0.0f;
 	for (int j = 0; j < half_; ++j) {
 		head += x[j] * x[j];
 	}
 	smpl_t *yin = yin_.data(), *running = running_.data();
-	const smpl_t *correlation = fft_.data(); // r(tau)
 	constexpr smpl_t scale = 2.0f;
 	smpl_t moving = head, sum = 0.0f;
 	yin[0] = (head + moving) - scale * correlation[0];
@@ -65,27 +114,29 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 
 	const smpl_t period = dip(yin);
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
-	const fvec_t hop_vector = view(hop_samples, hop_);
+	const fvec_t hop_vector = view(x + size_ - hop_, hop_);
 	Pitch pitch;
 	pitch.midi = aubio_silence_detection(&hop_vector, silence_db) ? 0.0f : aubio_freqtomidi(hz);
 	pitch.confidence = 1.0f - yin[peak_];
 	return pitch;
 }
 
-// r(tau) into fft_.data(): the inverse FFT of conj(F1) (F1 + (-1)^k F2), in RealFft's layout. Its
-// imaginary parts are negated, which changes no bit of the products: conj(F1) (F1 + s F2) has
-// real part ar xr + ai xi and, negated, imaginary part ar (-xi) - (-ai) xr.
-void PitchYinFast::correlate(const float *f1, const float *f2) {
-	float *p = fft_.data();
+// r(tau) for window `hop`: the inverse FFT of conj(F1) (F1 + (-1)^k F2), F2 its newest half's
+// spectrum and F1 that of two hops before, in RealFft's layout. Its imaginary parts are negated,
+// which changes no bit of the products: conj(F1) (F1 + s F2) has real part ar xr + ai xi and,
+// negated, imaginary part ar (-xi) - (-ai) xr.
+void PitchYinFast::correlate(int64_t hop, float *out, int stride) {
+	const float *f1 = spectra_[(hop + spectra_kept - 2) % spectra_kept].data();
+	const float *f2 = spectra_[hop % spectra_kept].data();
 	// The first and last bins, real: their sign is + (k = 0 and k = size / 2 are even).
 	for (const int at : {0, 1}) {
-		p[at] = f1[at] * (f1[at] + f2[at]) + 0.0f;
+		out[at * stride] = f1[at] * (f1[at] + f2[at]) + 0.0f;
 	}
 	auto term = [&](int k, float sign) {
 		const float ar = f1[2 * k], ai = f1[2 * k + 1]; // ai, xi: minus the imaginary parts
 		const float xr = ar + sign * f2[2 * k], xi = ai + sign * f2[2 * k + 1];
-		p[2 * k] = ar * xr + ai * xi;
-		p[2 * k + 1] = ar * xi - ai * xr;
+		out[2 * k * stride] = ar * xr + ai * xi;
+		out[(2 * k + 1) * stride] = ar * xi - ai * xr;
 	};
 	const int half = size_ / 2; // even
 	term(1, -1.0f);
@@ -93,7 +144,6 @@ void PitchYinFast::correlate(const float *f1, const float *f2) {
 		term(k, 1.0f);
 		term(k + 1, -1.0f);
 	}
-	fft_.inverse();
 }
 
 // The cumulative mean normalised difference, in place, from the running sums of the difference;

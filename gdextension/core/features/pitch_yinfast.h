@@ -18,6 +18,7 @@
 
 #include "core/features/real_fft.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace cadenza::features {
@@ -40,16 +41,32 @@ public:
 
 	// Takes the newest hop (hop() samples).
 	Pitch push(const float *hop_samples);
+	// Takes `count` consecutive hops (count * hop() samples) into `out`, as `count` calls of push()
+	// would, to the bit; four at a time through RealFft's batches (for the offline analysis).
+	void push_hops(const float *hops, int count, Pitch *out);
+
+	static constexpr int max_group = lanes::width; // hops that share one batch of transforms
 
 private:
-	void correlate(const float *f1, const float *f2);
+	// The spectrum of the newest half of window `hop` (the newest hop's number) into the ring, from
+	// `half` (RealFft's layout, `stride` floats apart).
+	void keep_spectrum(int64_t hop, const float *half, int stride);
+	// r(tau) into `out` (`stride` floats apart, RealFft's layout) before its inverse FFT, for `hop`.
+	void correlate(int64_t hop, float *out, int stride);
+	// YIN on the window `x` (size_ samples, the newest hop last) with its r(tau) `correlation`.
+	Pitch pitch_of(const float *x, const float *correlation);
 	float dip(float *yin);
 
 	int hop_, size_, half_, rate_;
 	RealFft fft_;
-	std::vector<float> window_;
-	std::vector<float> halves_[3]; // spectra of the last three newest halves (RealFft's layout), ring
-	int newest_ = 0;
+	// The last three hops, then the hops taken in (up to max_group): each window contiguous.
+	std::vector<float> history_;
+	// The spectra of the last newest halves, by hop number: the one two hops before a window's is
+	// its first half's.
+	static constexpr int spectra_kept = 8; // >= max_group + 2, a power of two
+	std::vector<float> spectra_[spectra_kept];
+	int64_t hops_ = 0;			 // hops taken so far
+	std::vector<float> lane_;	 // one lane of a batch, gathered
 	std::vector<float> running_; // running sums of the difference function
 	std::vector<float> yin_;	 // the difference function, then its normalisation
 	int peak_ = 0;

@@ -5,9 +5,16 @@
 // are aubio's to the bit: the same routine on the same numbers, the layout only moves them (and
 // negates the imaginary parts, which is exact).
 //
-// Its tables are made in the constructor, so forward() and inverse() neither allocate nor lock,
-// and no state is shared between instances or threads.
+// Four transforms at a time (forward_batch(), inverse_batch()), for analyses that have several
+// windows in hand: the same routines made at build time with their data in vectors of four lanes
+// (SConstruct's ooura_lanes_text), so each lane's values are forward()'s or inverse()'s on it, to
+// the bit, for about the cost of one transform.
+//
+// Its tables are made in the constructor, so no transform allocates or locks, and no state is
+// shared between instances or threads.
 #pragma once
+
+#include "core/features/lanes.h"
 
 #include <vector>
 
@@ -32,12 +39,19 @@ public:
 	// The spectrum in data() to its signal, normalised (the signal itself).
 	void inverse();
 
+	// Four transforms, lane by lane: batch()[j][t] is data()[j] of transform t (size() values).
+	lanes::Floats *batch() { return batch_.data(); }
+	const lanes::Floats *batch() const { return batch_.data(); }
+	void forward_batch();
+	void inverse_batch();
+
 private:
 	int size_;
 	std::vector<float> data_;
 	// Ooura's work area and its tables of twiddle factors, filled by the first transform.
 	std::vector<int> ip_;
 	std::vector<float> w_;
+	std::vector<lanes::Floats> batch_;
 };
 
 } // namespace cadenza::features

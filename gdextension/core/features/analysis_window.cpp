@@ -31,7 +31,9 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		hann_(hann(2 * hop_)),
 		ring_(static_cast<size_t>(4 * hop_), 0.0f),
 		fft_(2 * hop_),
-		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f) {}
+		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
+		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
+		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
@@ -46,9 +48,13 @@ void AnalysisWindow::add(const float *x, int n) {
 
 const float *AnalysisWindow::magnitudes() {
 	if (magnitudes_at_ == analysed_) {
-		return magnitudes_.data();
+		return current_;
 	}
 	magnitudes_at_ = analysed_;
+	current_ = ahead(analysed_);
+	if (current_) {
+		return current_;
+	}
 	const float *last = ring_.data() + ring_pos_;
 	float *x = fft_.data();
 	const int size = window();
@@ -56,14 +62,85 @@ const float *AnalysisWindow::magnitudes() {
 		x[i] = last[i] * hann_[static_cast<size_t>(i)];
 	}
 	fft_.forward();
-	// aubio_fft_get_norm's sqrt(re^2 + im^2) in RealFft's layout; the first and last bins are real.
-	float *out = magnitudes_.data();
-	out[0] = std::sqrt(x[0] * x[0]);
+	magnitudes_of(x, 1, magnitudes_.data());
+	current_ = magnitudes_.data();
+	return current_;
+}
+
+// aubio_fft_get_norm's sqrt(re^2 + im^2) of a spectrum in RealFft's layout, its values `stride`
+// floats apart; the first and last bins are real.
+void AnalysisWindow::magnitudes_of(const float *x, int stride, float *out) const {
+	auto at = [&](int j) { return x[j * stride]; };
+	out[0] = std::sqrt(at(0) * at(0));
 	for (int k = 1; k < hop_; ++k) {
-		out[k] = std::sqrt(x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1]);
+		out[k] = std::sqrt(at(2 * k) * at(2 * k) + at(2 * k + 1) * at(2 * k + 1));
 	}
-	out[hop_] = std::sqrt(x[1] * x[1]);
-	return out;
+	out[hop_] = std::sqrt(at(1) * at(1));
+}
+
+void AnalysisWindow::look_ahead(const float *x, int count, const int64_t *ends, int n) {
+	(void)count; // the caller's promise: no end past analysed() + count
+	ahead_samples_ = x;
+	ahead_base_ = analysed_;
+	std::copy_n(ring_.data() + ring_pos_, window(), ahead_before_.data());
+	ahead_ends_ = ends;
+	ahead_count_ = n;
+	ahead_next_ = 0;
+	batch_first_ = -1;
+	batch_size_ = 0;
+}
+
+void AnalysisWindow::end_look_ahead() {
+	ahead_samples_ = nullptr;
+	ahead_ends_ = nullptr;
+	ahead_count_ = ahead_next_ = 0;
+	batch_first_ = -1;
+	batch_size_ = 0;
+	magnitudes_at_ = -1; // current_ may point into the batch
+}
+
+const float *AnalysisWindow::ahead(int64_t end) {
+	while (ahead_next_ < ahead_count_ && ahead_ends_[ahead_next_] < end) {
+		++ahead_next_;
+	}
+	if (ahead_next_ == ahead_count_ || ahead_ends_[ahead_next_] != end) {
+		return nullptr;
+	}
+	if (ahead_next_ < batch_first_ || ahead_next_ >= batch_first_ + batch_size_) {
+		transform_ahead(ahead_next_);
+	}
+	return batch_spectra_.data() + static_cast<size_t>(ahead_next_ - batch_first_) * static_cast<size_t>(bins());
+}
+
+void AnalysisWindow::transform_ahead(int first) {
+	batch_first_ = first;
+	batch_size_ = std::min(lanes::width, ahead_count_ - first);
+	lanes::Floats *batch = fft_.batch();
+	const int size = window();
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		if (lane >= batch_size_) {
+			for (int i = 0; i < size; ++i) {
+				batch[i][lane] = 0.0f;
+			}
+			continue;
+		}
+		// The window ending at `end`: what was before the block, then the block.
+		const int64_t start = ahead_ends_[first + lane] - size;
+		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
+		const float *old = ahead_before_.data() + (size - before);
+		const float *x = ahead_samples_ + (start + before - ahead_base_);
+		for (int i = 0; i < before; ++i) {
+			batch[i][lane] = old[i] * hann_[static_cast<size_t>(i)];
+		}
+		for (int i = before; i < size; ++i) {
+			batch[i][lane] = x[i - before] * hann_[static_cast<size_t>(i)];
+		}
+	}
+	fft_.forward_batch();
+	for (int lane = 0; lane < batch_size_; ++lane) {
+		magnitudes_of(reinterpret_cast<const float *>(batch) + lane, lanes::width,
+				batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins()));
+	}
 }
 
 double AnalysisWindow::energy() const {

@@ -5,6 +5,10 @@
 // tempo, one a frame the MFCC and spectral shape, where aubio_onset, aubio_tempo and a frame's
 // aubio_pvoc would each compute their own.
 //
+// Offline, the block about to be added is known: look_ahead() is told where in it spectra will be
+// asked for (each hop's end, each frame's instant), and magnitudes() then transforms those windows
+// four at a time (RealFft's batches), with the same values to the bit.
+//
 // The hop is the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every sample rate
 // gets the time resolution aubio's trackers are tuned for.
 //
@@ -42,6 +46,12 @@ public:
 	// The energy of the last window() samples.
 	double energy() const;
 
+	// Offline: the next add()s will bring the `count` samples `x`, and magnitudes() will be asked
+	// at the `n` positions `ends` (analysed() values, rising, none past analysed() + count). Both
+	// arrays must stay until end_look_ahead(), which must come before anything else is added.
+	void look_ahead(const float *x, int count, const int64_t *ends, int n);
+	void end_look_ahead();
+
 private:
 	int hop_;
 	int hop_fill_ = 0;
@@ -53,7 +63,22 @@ private:
 	int ring_pos_ = 0;
 	RealFft fft_;
 	std::vector<float> magnitudes_;
-	int64_t magnitudes_at_ = -1; // analysed() when magnitudes_ were computed, -1 for never
+	const float *current_ = nullptr; // the spectrum magnitudes() returned last
+	int64_t magnitudes_at_ = -1;	 // analysed() when it was computed, -1 for never
+
+	// The spectrum at `end` if look_ahead() announced it (computing its batch if need be), else null.
+	const float *ahead(int64_t end);
+	void transform_ahead(int first); // the announced windows first.. (up to four) in one batch
+	void magnitudes_of(const float *spectrum, int stride, float *out) const;
+
+	// What look_ahead() announced: the block, the window() samples before it, the positions.
+	const float *ahead_samples_ = nullptr;
+	int64_t ahead_base_ = 0; // analysed() at look_ahead()
+	std::vector<float> ahead_before_;
+	const int64_t *ahead_ends_ = nullptr;
+	int ahead_count_ = 0, ahead_next_ = 0;
+	int batch_first_ = -1, batch_size_ = 0; // the announced positions transformed in batch_spectra_
+	std::vector<float> batch_spectra_;		// lanes::width spectra of bins() magnitudes
 };
 
 } // namespace cadenza::features

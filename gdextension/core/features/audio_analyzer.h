@@ -126,6 +126,10 @@ private:
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
+	// Offline: into `ends`, where the window's spectrum will be asked for while the next `count`
+	// analysis-rate samples are added, the input then reaching `input_end` sample frames: the hops'
+	// ends and the frames' instants, rising, each once.
+	void spectra_due(int count, int64_t input_end, std::vector<int64_t> &ends) const;
 	// The hop just completed, with its pitch as the pitch tracker found it.
 	void analyse_hop(PitchYinFast::Pitch pitch);
 	void compute_frame();

@@ -93,11 +93,17 @@ void AudioAnalyzer::analyse_offline(
 		const int64_t end = frame_end(next_frame_);
 		return end <= input_end && end >> stages == window_.analysed();
 	};
+	// The spectra a block will need, announced to the window so that it transforms them in batches.
+	std::vector<int64_t> ends;
+	ends.reserve(static_cast<size_t>(
+			offline_block / hop + 2 + offline_block * settings_.frame_rate / settings_.sample_rate + 2));
 	try {
 		for (bool last = false; !last;) {
 			const AnalysedBlock &block = ring.to_take();
 			last = block.last;
 			const float *x = block.samples.data();
+			spectra_due(block.count, block.input_end, ends);
+			window_.look_ahead(x, block.count, ends.data(), static_cast<int>(ends.size()));
 			size_t pitch = 0;
 			for (int left = block.count;;) {
 				while (frame_at(block.input_end)) {
@@ -119,16 +125,37 @@ void AudioAnalyzer::analyse_offline(
 					window_.next_hop();
 				}
 			}
+			window_.end_look_ahead();
 			samples_ = block.input_end;
 			ring.taken();
 		}
 	} catch (...) {
+		window_.end_look_ahead();
 		ring.abandon();
 		reader.join();
 		throw;
 	}
 	reader.join();
 	flush(on_frame);
+}
+
+void AudioAnalyzer::spectra_due(int count, int64_t input_end, std::vector<int64_t> &ends) const {
+	ends.clear();
+	const int64_t from = window_.analysed(), to = from + count;
+	for (int64_t end = from + (window_.hop() - window_.hop_fill()); end <= to; end += window_.hop()) {
+		ends.push_back(end);
+	}
+	for (int64_t k = next_frame_; frame_end(k) <= input_end; ++k) {
+		const int64_t end = frame_end(k) >> input_.halvings();
+		if (end > to) {
+			break;
+		}
+		if (end >= from) {
+			ends.push_back(end);
+		}
+	}
+	std::sort(ends.begin(), ends.end());
+	ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
 }
 
 } // namespace cadenza::features

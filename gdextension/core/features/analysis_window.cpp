@@ -33,6 +33,7 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		fft_(2 * hop_),
 		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
 		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
+		staged_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
 		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
@@ -62,20 +63,19 @@ const float *AnalysisWindow::magnitudes() {
 		x[i] = last[i] * hann_[static_cast<size_t>(i)];
 	}
 	fft_.forward();
-	magnitudes_of(x, 1, magnitudes_.data());
+	magnitudes_of(x, magnitudes_.data());
 	current_ = magnitudes_.data();
 	return current_;
 }
 
-// aubio_fft_get_norm's sqrt(re^2 + im^2) of a spectrum in RealFft's layout, its values `stride`
-// floats apart; the first and last bins are real.
-void AnalysisWindow::magnitudes_of(const float *x, int stride, float *out) const {
-	auto at = [&](int j) { return x[j * stride]; };
-	out[0] = std::sqrt(at(0) * at(0));
+// aubio_fft_get_norm's sqrt(re^2 + im^2) of a spectrum in RealFft's layout; the first and last
+// bins are real.
+void AnalysisWindow::magnitudes_of(const float *x, float *out) const {
+	out[0] = std::sqrt(x[0] * x[0]);
 	for (int k = 1; k < hop_; ++k) {
-		out[k] = std::sqrt(at(2 * k) * at(2 * k) + at(2 * k + 1) * at(2 * k + 1));
+		out[k] = std::sqrt(x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1]);
 	}
-	out[hop_] = std::sqrt(at(1) * at(1));
+	out[hop_] = std::sqrt(x[1] * x[1]);
 }
 
 void AnalysisWindow::look_ahead(const float *x, int count, const int64_t *ends, int n) {
@@ -115,32 +115,47 @@ const float *AnalysisWindow::ahead(int64_t end) {
 void AnalysisWindow::transform_ahead(int first) {
 	batch_first_ = first;
 	batch_size_ = std::min(lanes::width, ahead_count_ - first);
-	lanes::Floats *batch = fft_.batch();
 	const int size = window();
+	// Each lane's window, Hann-windowed, staged contiguously: what was before the block, then the
+	// block (a lane past the announced ones transforms zeros).
 	for (int lane = 0; lane < lanes::width; ++lane) {
+		float *staged = staged_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
 		if (lane >= batch_size_) {
-			for (int i = 0; i < size; ++i) {
-				batch[i][lane] = 0.0f;
-			}
+			std::fill_n(staged, size, 0.0f);
 			continue;
 		}
-		// The window ending at `end`: what was before the block, then the block.
 		const int64_t start = ahead_ends_[first + lane] - size;
 		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
 		const float *old = ahead_before_.data() + (size - before);
 		const float *x = ahead_samples_ + (start + before - ahead_base_);
 		for (int i = 0; i < before; ++i) {
-			batch[i][lane] = old[i] * hann_[static_cast<size_t>(i)];
+			staged[i] = old[i] * hann_[static_cast<size_t>(i)];
 		}
 		for (int i = before; i < size; ++i) {
-			batch[i][lane] = x[i - before] * hann_[static_cast<size_t>(i)];
+			staged[i] = x[i - before] * hann_[static_cast<size_t>(i)];
 		}
 	}
-	fft_.forward_batch();
-	for (int lane = 0; lane < batch_size_; ++lane) {
-		magnitudes_of(reinterpret_cast<const float *>(batch) + lane, lanes::width,
-				batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins()));
+	lanes::Floats *batch = fft_.batch();
+	const float *s0 = staged_.data(), *s1 = s0 + size, *s2 = s1 + size, *s3 = s2 + size;
+	for (int i = 0; i < size; ++i) {
+		batch[i] = lanes::Floats{s0[i], s1[i], s2[i], s3[i]};
 	}
+	fft_.forward_batch();
+	// The magnitudes of the four lanes at once: the same sqrt(re^2 + im^2) in each.
+	float *out[lanes::width];
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		out[lane] = batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins());
+	}
+	auto put = [&](int k, lanes::Floats magnitude) {
+		for (int lane = 0; lane < lanes::width; ++lane) {
+			out[lane][k] = magnitude[lane];
+		}
+	};
+	put(0, lanes::sqrt(batch[0] * batch[0]));
+	for (int k = 1; k < hop_; ++k) {
+		put(k, lanes::sqrt(batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1]));
+	}
+	put(hop_, lanes::sqrt(batch[1] * batch[1]));
 }
 
 double AnalysisWindow::energy() const {

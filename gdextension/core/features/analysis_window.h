@@ -69,12 +69,13 @@ private:
 	// The spectrum at `end` if look_ahead() announced it (computing its batch if need be), else null.
 	const float *ahead(int64_t end);
 	void transform_ahead(int first); // the announced windows first.. (up to four) in one batch
-	void magnitudes_of(const float *spectrum, int stride, float *out) const;
+	void magnitudes_of(const float *spectrum, float *out) const;
 
 	// What look_ahead() announced: the block, the window() samples before it, the positions.
 	const float *ahead_samples_ = nullptr;
 	int64_t ahead_base_ = 0; // analysed() at look_ahead()
 	std::vector<float> ahead_before_;
+	std::vector<float> staged_; // transform_ahead()'s windowed samples, lanes::width windows
 	const int64_t *ahead_ends_ = nullptr;
 	int ahead_count_ = 0, ahead_next_ = 0;
 	int batch_first_ = -1, batch_size_ = 0; // the announced positions transformed in batch_spectra_

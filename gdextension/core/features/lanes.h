@@ -3,6 +3,7 @@
 // selects (they might trap). Lane by lane the arithmetic is the scalar code's, to the bit.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -37,6 +38,15 @@ inline Floats floats(Mask m) {
 // Lane by lane: `if_true` where `mask`, else `if_false`.
 inline Floats select(Mask mask, Floats if_true, Floats if_false) {
 	return floats((mask & bits(if_true)) | (~mask & bits(if_false)));
+}
+
+// Lane by lane the correctly rounded square root, as std::sqrt gives it.
+inline Floats sqrt(Floats x) {
+#ifdef __clang__
+	return __builtin_elementwise_sqrt(x);
+#else
+	return Floats{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
+#endif
 }
 
 } // namespace cadenza::features::lanes

@@ -26,7 +26,8 @@ PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 	for (auto &spectrum : spectra_) {
 		spectrum.assign(static_cast<size_t>(size_), 0.0f);
 	}
-	lane_.assign(static_cast<size_t>(size_), 0.0f);
+	yin_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
+	running_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
 	running_.assign(static_cast<size_t>(half_), 0.0f);
 	yin_.assign(static_cast<size_t>(half_), 0.0f);
 }
@@ -46,25 +47,24 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 		// half's. Then r(tau) from the two, transformed back.
 		if (group == max_group) {
 			lanes::Floats *batch = fft_.batch();
+			const float *newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
 			for (int j = 0; j < half_; ++j) {
-				for (int i = 0; i < group; ++i) {
-					batch[j][i] = x[i * hop_ + half_ + j];
-				}
+				batch[j] = lanes::Floats{newest[0][j], newest[1][j], newest[2][j], newest[3][j]};
 			}
 			std::fill(batch + half_, batch + size_, lanes::Floats{});
 			fft_.forward_batch();
 			for (int i = 0; i < group; ++i) {
 				keep_spectrum(hops_ + i, reinterpret_cast<const float *>(batch) + i, lanes::width);
 			}
-			for (int i = 0; i < group; ++i) {
-				correlate(hops_ + i, reinterpret_cast<float *>(batch) + i, lanes::width);
-			}
+			correlate_batch(hops_);
 			fft_.inverse_batch();
+			difference_batch(x);
 			for (int i = 0; i < group; ++i) {
-				for (int j = 0; j < half_; ++j) {
-					lane_[static_cast<size_t>(j)] = batch[j][i];
+				for (int tau = 0; tau < half_; ++tau) {
+					yin_[static_cast<size_t>(tau)] = yin_batch_[static_cast<size_t>(tau)][i];
+					running_[static_cast<size_t>(tau)] = running_batch_[static_cast<size_t>(tau)][i];
 				}
-				out[i] = pitch_of(x + i * hop_, lane_.data());
+				out[i] = pitch_of(x + i * hop_);
 			}
 		} else {
 			for (int i = 0; i < group; ++i) {
@@ -73,9 +73,10 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 				std::fill(padded + half_, padded + size_, 0.0f);
 				fft_.forward();
 				keep_spectrum(hops_ + i, padded, 1);
-				correlate(hops_ + i, padded, 1);
+				correlate(hops_ + i, padded);
 				fft_.inverse();
-				out[i] = pitch_of(x + i * hop_, padded);
+				difference(x + i * hop_, padded);
+				out[i] = pitch_of(x + i * hop_);
 			}
 		}
 		std::copy(x + group * hop_, x + (group + 3) * hop_, x); // the last three hops stay
@@ -93,10 +94,37 @@ void PitchYinFast::keep_spectrum(int64_t hop, const float *half, int stride) {
 	}
 }
 
+// correlate() for the four windows of a batch, hops `first`.. on, lane by lane in the batch, in
+// place: the same arithmetic in each lane.
+void PitchYinFast::correlate_batch(int64_t first) {
+	const float *f1[lanes::width];
+	for (int i = 0; i < lanes::width; ++i) {
+		f1[i] = spectra_[(first + i + spectra_kept - 2) % spectra_kept].data();
+	}
+	auto before = [&](int j) { return lanes::Floats{f1[0][j], f1[1][j], f1[2][j], f1[3][j]}; };
+	lanes::Floats *p = fft_.batch();
+	for (const int at : {0, 1}) {
+		const lanes::Floats a = before(at);
+		p[at] = a * (a + p[at]) + 0.0f;
+	}
+	auto term = [&](int k, float sign) {
+		const lanes::Floats ar = before(2 * k), ai = before(2 * k + 1);
+		const lanes::Floats xr = ar + sign * p[2 * k], xi = ai + sign * p[2 * k + 1];
+		p[2 * k] = ar * xr + ai * xi;
+		p[2 * k + 1] = ar * xi - ai * xr;
+	};
+	const int half = size_ / 2;
+	term(1, -1.0f);
+	for (int k = 2; k < half; k += 2) {
+		term(k, 1.0f);
+		term(k + 1, -1.0f);
+	}
+}
+
 // YIN's difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
 // for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two sums'
-// chains of additions then overlap. Then the period, and the silence test on the newest hop.
-PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, const float *correlation) {
+// chains of additions then overlap.
+void PitchYinFast::difference(const float *x, const float *correlation) {
 	smpl_t head = 0.0f;
 	for (int j = 0; j < half_; ++j) {
 		head += x[j] * x[j];
@@ -111,7 +139,37 @@ PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, const float *correlat
 		sum += yin[tau];
 		running[tau] = sum;
 	}
+}
 
+// difference() for the four windows of a batch (window i at x + i * hop_), their r(tau) in
+// fft_.batch(), lane by lane: the same chains of additions, four in flight.
+void PitchYinFast::difference_batch(const float *x) {
+	using lanes::Floats;
+	const float *w[] = {x, x + hop_, x + 2 * hop_, x + 3 * hop_};
+	auto at = [&](int j) { return Floats{w[0][j], w[1][j], w[2][j], w[3][j]}; };
+	Floats head{};
+	for (int j = 0; j < half_; ++j) {
+		const Floats v = at(j);
+		head += v * v;
+	}
+	Floats *yin = yin_batch_.data(), *running = running_batch_.data();
+	const Floats *correlation = fft_.batch();
+	constexpr smpl_t scale = 2.0f;
+	Floats moving = head, sum{};
+	yin[0] = (head + moving) - scale * correlation[0];
+	for (int tau = 1; tau < half_; ++tau) {
+		const Floats out = at(tau - 1), in = at(tau + half_ - 1);
+		moving = moving - out * out + in * in;
+		yin[tau] = (head + moving) - scale * correlation[tau];
+		sum += yin[tau];
+		running[tau] = sum;
+	}
+}
+
+// The period of window `x` from difference()'s yin_ and running_, and the silence test on its
+// newest hop.
+PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x) {
+	smpl_t *yin = yin_.data();
 	const smpl_t period = dip(yin);
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
 	const fvec_t hop_vector = view(x + size_ - hop_, hop_);
@@ -125,18 +183,18 @@ PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, const float *correlat
 // spectrum and F1 that of two hops before, in RealFft's layout. Its imaginary parts are negated,
 // which changes no bit of the products: conj(F1) (F1 + s F2) has real part ar xr + ai xi and,
 // negated, imaginary part ar (-xi) - (-ai) xr.
-void PitchYinFast::correlate(int64_t hop, float *out, int stride) {
+void PitchYinFast::correlate(int64_t hop, float *out) {
 	const float *f1 = spectra_[(hop + spectra_kept - 2) % spectra_kept].data();
 	const float *f2 = spectra_[hop % spectra_kept].data();
 	// The first and last bins, real: their sign is + (k = 0 and k = size / 2 are even).
 	for (const int at : {0, 1}) {
-		out[at * stride] = f1[at] * (f1[at] + f2[at]) + 0.0f;
+		out[at] = f1[at] * (f1[at] + f2[at]) + 0.0f;
 	}
 	auto term = [&](int k, float sign) {
 		const float ar = f1[2 * k], ai = f1[2 * k + 1]; // ai, xi: minus the imaginary parts
 		const float xr = ar + sign * f2[2 * k], xi = ai + sign * f2[2 * k + 1];
-		out[2 * k * stride] = ar * xr + ai * xi;
-		out[(2 * k + 1) * stride] = ar * xi - ai * xr;
+		out[2 * k] = ar * xr + ai * xi;
+		out[2 * k + 1] = ar * xi - ai * xr;
 	};
 	const int half = size_ / 2; // even
 	term(1, -1.0f);

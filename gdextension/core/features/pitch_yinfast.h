@@ -51,10 +51,17 @@ private:
 	// The spectrum of the newest half of window `hop` (the newest hop's number) into the ring, from
 	// `half` (RealFft's layout, `stride` floats apart).
 	void keep_spectrum(int64_t hop, const float *half, int stride);
-	// r(tau) into `out` (`stride` floats apart, RealFft's layout) before its inverse FFT, for `hop`.
-	void correlate(int64_t hop, float *out, int stride);
-	// YIN on the window `x` (size_ samples, the newest hop last) with its r(tau) `correlation`.
-	Pitch pitch_of(const float *x, const float *correlation);
+	// r(tau) of window `hop` into `out` (RealFft's layout), before its inverse FFT.
+	void correlate(int64_t hop, float *out);
+	// The same for the four windows from hop `first` on, in fft_.batch() in place.
+	void correlate_batch(int64_t first);
+	// YIN's difference function of the window `x` (size_ samples, the newest hop last) from its
+	// r(tau) `correlation`, into yin_ and running_; difference_batch() of a batch's four windows
+	// into yin_batch_ and running_batch_.
+	void difference(const float *x, const float *correlation);
+	void difference_batch(const float *x);
+	// The pitch of the window `x` from its difference function.
+	Pitch pitch_of(const float *x);
 	float dip(float *yin);
 
 	int hop_, size_, half_, rate_;
@@ -65,10 +72,10 @@ private:
 	// its first half's.
 	static constexpr int spectra_kept = 8; // >= max_group + 2, a power of two
 	std::vector<float> spectra_[spectra_kept];
-	int64_t hops_ = 0;			 // hops taken so far
-	std::vector<float> lane_;	 // one lane of a batch, gathered
-	std::vector<float> running_; // running sums of the difference function
-	std::vector<float> yin_;	 // the difference function, then its normalisation
+	int64_t hops_ = 0;									   // hops taken so far
+	std::vector<float> running_;						   // running sums of the difference function
+	std::vector<float> yin_;							   // the difference function, then its normalisation
+	std::vector<lanes::Floats> yin_batch_, running_batch_; // the same for a batch, lane by lane
 	int peak_ = 0;
 };
 

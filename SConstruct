@@ -405,6 +405,8 @@ def build_slice(slice_env, out):
                                            LINKFLAGS=slice_env["LINKFLAGS"] + library_link_flags),
         "cadenza-cli": slice_env.Program(f"{out}/cadenza-cli", objects(sorted(Glob("gdextension/cli/*.cpp"))), LIBS=libs),
         "benchmark-model": slice_env.Program(f"{out}/benchmark-model", objects(["tools/benchmark_model.cpp"]), LIBS=libs),
+        "benchmark-features": slice_env.Program(f"{out}/benchmark-features", objects(["tools/benchmark_features.cpp"]),
+                                                LIBS=libs),
         "unit_tests": slice_env.Program(f"{out}/unit_tests", objects(sorted(Glob("tests/unit/*.cpp"))), LIBS=libs),
     }
     if env["fuzz"]:
@@ -438,6 +440,7 @@ library = env.InstallAs(f"{bin_dir}/{library_name}", built["library"])
 onnxruntime_copies = [env.InstallAs(f"{folder}/{platform['onnxruntime']}", built_onnxruntime)
                       for folder in (bin_dir, build_dir)]
 cli, benchmark_model, unit_tests = built["cadenza-cli"], built["benchmark-model"], built["unit_tests"]
+benchmark_features = built["benchmark-features"]
 # A program built on its own (tools/cadenza test builds two for the host checks) brings its onnxruntime.
 env.Requires([cli, benchmark_model, unit_tests], onnxruntime_copies[1])
 
@@ -490,5 +493,5 @@ if env["fuzz"]:
     Default([node for name, node in built.items() if name.startswith("fuzz_")], onnxruntime_copies)
 else:
     env.Alias("compiledb", env.CompilationDatabase("compile_commands.json"))
-    Default(library, onnxruntime_copies, extension_list, cli, benchmark_model, unit_tests, render_tool, render_tests,
-            demo_music, example_music, "compiledb")
+    Default(library, onnxruntime_copies, extension_list, cli, benchmark_model, benchmark_features, unit_tests, render_tool,
+            render_tests, demo_music, example_music, "compiledb")

@@ -2,7 +2,7 @@
 """Benchmarks Cadenza's feature engine against the thesis's librosa pipeline on the same audio.
 
     tools/cadenza exec python3 training/benchmark_features.py [--minutes 10] [--out build/benchmark]
-        [--baseline-cli PATH]
+        [--baseline-cli PATH] [--no-librosa]
 
 Prints figures; it is not a test and asserts nothing. In one run, on one synthesised piece of music:
 
@@ -12,12 +12,20 @@ Prints figures; it is not a test and asserts nothing. In one run, on one synthes
     the best of --repeats runs. From that: cost per 10 ms frame (us), offline real-time factor (by wall
     clock: the CLI analyses a file on two threads; and by CPU time), and the share of one core a live
     stream at the file's rate (48 kHz by default) takes: CPU seconds per second of audio. With
-    --baseline-cli, another build (say, main's) is timed the same way, the two taking turns.
+    --baseline-cli, another build (say, main's, or the engine before a change) is timed the same way,
+    the builds taking turns.
+  - with `benchmark-features` (built beside the CLI), timed the same way, taking turns with the CLI:
+    aubio's own objects on the same audio (the engine's input stage, then aubio_onset, aubio_tempo,
+    aubio_pitch "yinfast" per hop and aubio_pvoc + aubio_mfcc + centroid + specflux per frame, the
+    analyses the engine's units reproduce) on one thread; and the engine as a live stream runs it,
+    push() 512 sample frames at a time, for the live stream's share of a core (the CLI's offline
+    analysis transforms four windows at a time, a live stream one). CPU times add up both of the
+    CLI's threads, so each is what one core spends on the audio.
   - the thesis's pipeline, librosa: load (resampled to 22050 Hz, librosa.load's default), MFCC x16 with
     40 mel bands, their delta, RMS, beat_track, and pitch with pyin (and, as the cheap alternative, yin),
     all at 100 frames/s. pyin is slow, so the librosa side runs on the first --librosa-seconds (60 by
     default) and is scaled linearly to the whole length; the output says so. numba-compiled parts are
-    warmed up on 2 s of audio first, which is not timed.
+    warmed up on 2 s of audio first, which is not timed. --no-librosa leaves it out.
 """
 
 from __future__ import annotations
@@ -73,18 +81,26 @@ def excerpt(src: Path, dst: Path, seconds: float) -> None:
         w.writeframes(frames)
 
 
-def timed_cli(cli: Path, wav: Path, out: Path) -> tuple[float, float]:
-    """(wall s, CPU s of the child) of one `cadenza-cli features` run."""
+def run_command(program: tuple[Path, str], wav: Path, out: Path) -> list[str]:
+    """The command that analyses `wav`: (a CLI, "features") or (benchmark-features, "aubio" or "live")."""
+    path, mode = program
+    if mode == "features":
+        return [str(path), "features", str(wav), "--out", str(out), "--quiet"]
+    return [str(path), mode, str(wav)]
+
+
+def timed_cli(cli: tuple[Path, str], wav: Path, out: Path) -> tuple[float, float]:
+    """(wall s, CPU s of the child) of one run of `cli` on `wav`."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([str(cli), "features", str(wav), "--out", str(out), "--quiet"], check=True)
+    subprocess.run(run_command(cli, wav, out), check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return wall, cpu
 
 
-def bench_engines(clis: list[Path], long_wav: Path, short_wav: Path, work: Path, repeats: int) -> list[dict]:
+def bench_engines(clis: list[tuple[Path, str]], long_wav: Path, short_wav: Path, work: Path, repeats: int) -> list[dict]:
     """Times each CLI on both files, the CLIs taking turns, so that a busy machine slows them alike."""
     runs = [{"long": [], "short": []} for _ in clis]
     for cli in clis:
@@ -99,7 +115,7 @@ def bench_engines(clis: list[Path], long_wav: Path, short_wav: Path, work: Path,
     engines = []
     for cli, r in zip(clis, runs):
         best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in r.items()}
-        engines.append({"cli": str(cli), "runs": r, "wall": best["long"][0] - best["short"][0],
+        engines.append({"cli": " ".join(map(str, cli)), "runs": r, "wall": best["long"][0] - best["short"][0],
                         "cpu": best["long"][1] - best["short"][1], "short_wall": best["short"][0],
                         "long_wall": best["long"][0]})
     return engines
@@ -144,6 +160,9 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--baseline-cli", type=Path,
                         help="another build's CLI (say, main's) to time alongside, taking turns with --cli")
+    parser.add_argument("--helper", type=Path, default=REPO / "build" / "template_release" / "benchmark-features",
+                        help="the program that runs aubio's own objects and the live engine (none: left out)")
+    parser.add_argument("--no-librosa", action="store_true", help="leave the librosa pipeline out")
     parser.add_argument("--out", type=Path, default=REPO / "build" / "benchmark")
     args = parser.parse_args(argv)
     if not args.cli.exists():
@@ -160,17 +179,23 @@ def main(argv=None) -> int:
     excerpt(long_wav, short_wav, 1.0)
     print(f"  audio ready ({time.perf_counter() - t0:.1f} s)")
 
-    clis = [args.cli] + ([args.baseline_cli] if args.baseline_cli else [])
-    print(f"  C++ engine: {', '.join(map(str, clis))} ({args.repeats} runs each of {args.minutes:g} min and of 1 s)")
+    helped = args.helper.exists()
+    if not helped:
+        print(f"  (no {args.helper}: aubio's own objects and the live engine left out)")
+    clis = [(args.cli, "features")] + ([(args.baseline_cli, "features")] if args.baseline_cli else []) + \
+        ([(args.helper, "live"), (args.helper, "aubio")] if helped else [])
+    print(f"  timing: {', '.join(' '.join(map(str, c)) for c in clis)} ({args.repeats} runs each of "
+          f"{args.minutes:g} min and of 1 s)")
     engines = bench_engines(clis, long_wav, short_wav, out, args.repeats)
     engine = engines[0]
+    baseline = engines[1] if args.baseline_cli else None
+    live, aubio = (engines[-2], engines[-1]) if helped else (None, None)
     analysed = total - 1.0
-    lib_seconds = min(args.librosa_seconds, total)
-    print(f"  librosa pipeline on the first {lib_seconds:g} s, resampled to {args.librosa_sr} Hz")
-    lib = bench_librosa(long_wav, lib_seconds, args.librosa_sr, 100)
-    scale = total / lib["seconds"]
-
-    import librosa
+    lib = None
+    if not args.no_librosa:
+        lib_seconds = min(args.librosa_seconds, total)
+        print(f"  librosa pipeline on the first {lib_seconds:g} s, resampled to {args.librosa_sr} Hz")
+        lib = bench_librosa(long_wav, lib_seconds, args.librosa_sr, 100)
 
     rows = []
 
@@ -181,17 +206,24 @@ def main(argv=None) -> int:
 
     row("Cadenza engine, C++ (every feature)", engine["wall"], engine["cpu"], analysed,
         f"{args.minutes:g} min minus 1 s run")
-    if args.baseline_cli:
-        row("  baseline build of the engine", engines[1]["wall"], engines[1]["cpu"], analysed,
-            str(args.baseline_cli))
-    steps = lib["steps"]
-    for name, s in steps.items():
-        row(f"  librosa {name}", s["wall"] * scale, s["cpu"] * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
-    base = [k for k in steps if k not in ("pyin", "yin")]
-    for tracker in ("pyin", "yin"):
-        keys = base + [tracker]
-        row(f"thesis pipeline, librosa, with {tracker}", sum(steps[k]["wall"] for k in keys) * scale,
-            sum(steps[k]["cpu"] for k in keys) * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
+    if baseline:
+        row("  baseline build of the engine", baseline["wall"], baseline["cpu"], analysed, str(args.baseline_cli))
+    if live:
+        row("  the engine live (push, 512 frames a call)", live["wall"], live["cpu"], analysed, "one thread")
+        row("aubio's own objects, one thread", aubio["wall"], aubio["cpu"], analysed, "the same analyses")
+    thesis = None
+    if lib:
+        scale = total / lib["seconds"]
+        steps = lib["steps"]
+        for name, s in steps.items():
+            row(f"  librosa {name}", s["wall"] * scale, s["cpu"] * scale, total,
+                f"x{scale:.1f} from {lib['seconds']:.0f} s")
+        base = [k for k in steps if k not in ("pyin", "yin")]
+        for tracker in ("pyin", "yin"):
+            keys = base + [tracker]
+            row(f"thesis pipeline, librosa, with {tracker}", sum(steps[k]["wall"] for k in keys) * scale,
+                sum(steps[k]["cpu"] for k in keys) * scale, total, f"x{scale:.1f} from {lib['seconds']:.0f} s")
+        thesis = rows[-2]
 
     print()
     print(f"{'':44s} {'audio s':>8s} {'wall s':>9s} {'CPU s':>9s} {'x real time':>12s} {'us/10 ms':>10s} "
@@ -200,24 +232,35 @@ def main(argv=None) -> int:
         print(f"{r['name']:44s} {r['audio_seconds']:8.0f} {r['wall']:9.3f} {r['cpu']:9.3f} {r['x_real_time']:12.1f} "
               f"{r['us_per_10ms']:10.1f} {100 * r['core_share']:9.3f}%  {r['note']}")
     e = rows[0]
-    thesis = rows[-2]
     print()
-    print(f"C++ engine: {e['us_per_10ms']:.1f} us of CPU per 10 ms frame, {e['x_real_time']:.0f}x real time offline "
-          f"by wall clock ({analysed / e['cpu']:.0f}x by CPU time), {100 * e['core_share']:.3f}% of one core for a "
-          f"live {args.sr} Hz stream (targets: >= 1000x, < 1%)")
-    print(f"the thesis pipeline (pyin) takes {thesis['wall']:.0f} s for {total:.0f} s of audio "
-          f"({thesis['x_real_time']:.2f}x real time); the engine is {thesis['wall'] / e['wall']:.0f}x faster")
+    print(f"C++ engine: {e['us_per_10ms']:.1f} us of CPU per 10 ms frame offline, {e['x_real_time']:.0f}x real time "
+          f"by wall clock ({analysed / e['cpu']:.0f}x by CPU time)")
+    if live:
+        print(f"live, a {args.sr} Hz stream takes {100 * live['cpu'] / analysed:.3f}% of one core "
+              f"({1e6 * live['cpu'] / (analysed * 100):.1f} us per 10 ms frame; target < 1%)")
+    # The same measure for each: CPU seconds one core spends on the whole length of audio.
+    per_core = [("the engine", engine)] + ([("the baseline build", baseline)] if baseline else []) + \
+        ([("the engine live", live), ("aubio's own objects", aubio)] if live else [])
+    print(f"CPU seconds for {args.minutes:g} min of {args.sr} Hz audio, one core: " +
+          ", ".join(f"{name} {run['cpu'] * total / analysed:.3f} s" for name, run in per_core))
+    if thesis:
+        print(f"the thesis pipeline (pyin) takes {thesis['wall']:.0f} s for {total:.0f} s of audio "
+              f"({thesis['x_real_time']:.2f}x real time); the engine is {thesis['wall'] / e['wall']:.0f}x faster")
     for run in engines:
         walls = [w for w, _ in run["runs"]["long"]]
         cpus = [c for _, c in run["runs"]["long"]]
-        print(f"engine runs of {run['cli']}: {args.minutes:g} min {min(walls):.3f}-{max(walls):.3f} s wall, "
+        print(f"runs of {run['cli']}: {args.minutes:g} min {min(walls):.3f}-{max(walls):.3f} s wall, "
               f"{min(cpus):.3f}-{max(cpus):.3f} s CPU; 1 s best {run['short_wall']:.3f} s wall")
     print("CLI time includes decoding the WAV and writing the .npy; offline, the CLI analyses on two threads")
+    versions = f"numpy {np.__version__}"
+    if lib:
+        import librosa
+
+        versions += f", librosa {librosa.__version__}"
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; Python "
-          f"{platform.python_version()}, numpy {np.__version__}, librosa {librosa.__version__}")
+          f"{platform.python_version()}, {versions}")
     report = {"cli": str(args.cli), "minutes": args.minutes, "sr": args.sr, "librosa": lib, "engine": engine,
-              "baseline": engines[1] if args.baseline_cli else None,
-              "rows": rows, "cpus": os.cpu_count(), "librosa_version": librosa.__version__}
+              "baseline": baseline, "live": live, "aubio": aubio, "rows": rows, "cpus": os.cpu_count(), "versions": versions}
     (out / "benchmark.json").write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {out / 'benchmark.json'}")
     return 0

@@ -33,6 +33,7 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		fft_(2 * hop_),
 		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
 		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
+		raw_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
 		staged_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
 		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
@@ -40,9 +41,14 @@ void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
 	hop_fill_ += n;
 	const int size = window();
-	for (int i = 0; i < n; ++i) {
-		ring_[static_cast<size_t>(ring_pos_)] = ring_[static_cast<size_t>(ring_pos_ + size)] = x[i];
-		ring_pos_ = ring_pos_ + 1 == size ? 0 : ring_pos_ + 1;
+	for (int left = n; left > 0;) {
+		// Up to the ring's end, into both copies.
+		const int chunk = std::min(left, size - ring_pos_);
+		std::copy_n(x, chunk, ring_.data() + ring_pos_);
+		std::copy_n(x, chunk, ring_.data() + ring_pos_ + size);
+		ring_pos_ = ring_pos_ + chunk == size ? 0 : ring_pos_ + chunk;
+		x += chunk;
+		left -= chunk;
 	}
 	analysed_ += n;
 }
@@ -54,6 +60,8 @@ const float *AnalysisWindow::magnitudes() {
 	magnitudes_at_ = analysed_;
 	current_ = ahead(analysed_);
 	if (current_) {
+		energy_at_ = analysed_;
+		energy_ = batch_energy_[ahead_next_ - batch_first_];
 		return current_;
 	}
 	const float *last = ring_.data() + ring_pos_;
@@ -97,6 +105,7 @@ void AnalysisWindow::end_look_ahead() {
 	batch_first_ = -1;
 	batch_size_ = 0;
 	magnitudes_at_ = -1; // current_ may point into the batch
+	energy_at_ = -1;
 }
 
 const float *AnalysisWindow::ahead(int64_t end) {
@@ -122,18 +131,28 @@ void AnalysisWindow::transform_ahead(int first) {
 		float *staged = staged_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
 		if (lane >= batch_size_) {
 			std::fill_n(staged, size, 0.0f);
+			std::fill_n(raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size), size, 0.0f);
 			continue;
 		}
 		const int64_t start = ahead_ends_[first + lane] - size;
 		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
-		const float *old = ahead_before_.data() + (size - before);
-		const float *x = ahead_samples_ + (start + before - ahead_base_);
-		for (int i = 0; i < before; ++i) {
-			staged[i] = old[i] * hann_[static_cast<size_t>(i)];
+		float *raw = raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
+		std::copy_n(ahead_before_.data() + (size - before), before, raw);
+		std::copy_n(ahead_samples_ + (start + before - ahead_base_), size - before, raw + before);
+		for (int i = 0; i < size; ++i) {
+			staged[i] = raw[i] * hann_[static_cast<size_t>(i)];
 		}
-		for (int i = before; i < size; ++i) {
-			staged[i] = x[i - before] * hann_[static_cast<size_t>(i)];
-		}
+	}
+	// energy()'s sums of the four windows, each in its order, four chains in flight.
+	using Doubles = double __attribute__((vector_size(4 * sizeof(double))));
+	Doubles energy{};
+	const float *r0 = raw_.data(), *r1 = r0 + size, *r2 = r1 + size, *r3 = r2 + size;
+	for (int i = 0; i < size; ++i) {
+		const Doubles x = __builtin_convertvector((lanes::Floats{r0[i], r1[i], r2[i], r3[i]}), Doubles);
+		energy += x * x;
+	}
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		batch_energy_[lane] = energy[lane];
 	}
 	lanes::Floats *batch = fft_.batch();
 	const float *s0 = staged_.data(), *s1 = s0 + size, *s2 = s1 + size, *s3 = s2 + size;
@@ -159,6 +178,9 @@ void AnalysisWindow::transform_ahead(int first) {
 }
 
 double AnalysisWindow::energy() const {
+	if (energy_at_ == analysed_) {
+		return energy_; // summed with the window's batch
+	}
 	double sum = 0.0;
 	const float *last = ring_.data() + ring_pos_;
 	const int size = window();

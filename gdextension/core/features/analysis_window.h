@@ -75,7 +75,10 @@ private:
 	const float *ahead_samples_ = nullptr;
 	int64_t ahead_base_ = 0; // analysed() at look_ahead()
 	std::vector<float> ahead_before_;
-	std::vector<float> staged_; // transform_ahead()'s windowed samples, lanes::width windows
+	std::vector<float> raw_, staged_; // transform_ahead()'s windows, as they are and Hann-windowed
+	double batch_energy_[lanes::width] = {};
+	double energy_ = 0.0;	 // the energy of the window at energy_at_, summed with its batch
+	int64_t energy_at_ = -1; // -1: none
 	const int64_t *ahead_ends_ = nullptr;
 	int ahead_count_ = 0, ahead_next_ = 0;
 	int batch_first_ = -1, batch_size_ = 0; // the announced positions transformed in batch_spectra_

@@ -1,5 +1,7 @@
 #include "core/features/mfcc.h"
 
+#include "core/features/log_lanes.h"
+
 #include <aubio/aubio.h>
 
 #include <algorithm>
@@ -58,6 +60,20 @@ void Mfcc::sparse_bands(const float *const *rows, int bins) {
 	}
 }
 
+// fvec_log10 in place, to the bit: aubio's SAFE_LOG10, log10f of the energy raised to at least
+// VERY_SMALL_NUMBER (compared in double, as aubio's macro does), four bands at a time.
+void Mfcc::log10_of_energies() {
+	static_assert(bands % lanes::width == 0);
+	constexpr double very_small_number = 2.e-42; // aubio_priv.h's
+	float *e = energies_.data();
+	for (int b = 0; b < bands; ++b) {
+		e[b] = static_cast<double>(e[b]) < very_small_number ? static_cast<float>(very_small_number) : e[b];
+	}
+	for (int b = 0; b < bands; b += lanes::width) {
+		lanes::store(e + b, lanes::log10_positive(lanes::load(e + b)));
+	}
+}
+
 void Mfcc::compute(const float *spectrum, float *out) {
 	for (int b = 0; b < bands; ++b) {
 		const float *norm = spectrum + band_first_[static_cast<size_t>(b)];
@@ -67,8 +83,7 @@ void Mfcc::compute(const float *spectrum, float *out) {
 		}
 		energies_[static_cast<size_t>(b)] = sum;
 	}
-	fvec_t energies{bands, energies_.data()};
-	fvec_log10(&energies);
+	log10_of_energies();
 	for (int k = 0; k < mfcc_count; ++k) {
 		const float *row = dct_matrix_.data() + static_cast<size_t>(k) * bands;
 		float sum = 0.0f;

@@ -28,6 +28,7 @@ public:
 
 private:
 	void sparse_bands(const float *const *rows, int bins);
+	void log10_of_energies();
 
 	std::vector<unsigned> band_first_;	// first bin of each band, then its weights in weights_
 	std::vector<unsigned> band_offset_; // bands + 1 offsets into weights_

@@ -43,6 +43,9 @@ bool TempoTracker::step(float flux, const float *hop_samples) {
 		const fvec_t window{window_, frames};
 		fvec_t candidates{step_, candidates_.data()};
 		aubio_beattracking_do(beats_, &window, &candidates);
+		// aubio_beattracking_get_confidence sums the tracker's autocorrelation each time it is asked
+		// (every frame), but only aubio_beattracking_do changes it.
+		confidence_ = std::clamp(finite_or(aubio_beattracking_get_confidence(beats_), 0.0f), 0.0f, 1.0f);
 		std::copy(frames + step_, frames + window_, frames);
 		std::fill(frames + window_ - step_, frames + window_, 0.0f);
 		block_ = -1;
@@ -75,10 +78,6 @@ bool TempoTracker::step(float flux, const float *hop_samples) {
 
 float TempoTracker::bpm() const {
 	return std::max(0.0f, finite_or(aubio_beattracking_get_bpm(beats_), 0.0f));
-}
-
-float TempoTracker::confidence() const {
-	return std::clamp(finite_or(aubio_beattracking_get_confidence(beats_), 0.0f), 0.0f, 1.0f);
 }
 
 } // namespace cadenza::features

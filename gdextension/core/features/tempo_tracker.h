@@ -34,8 +34,9 @@ public:
 
 	// Where the latest beat step() reported fell, in samples; -1 before the first.
 	int64_t last_beat_sample() const { return last_beat_sample_; }
-	float bpm() const;		  // aubio_tempo_get_bpm, 0 for none
-	float confidence() const; // aubio_tempo_get_confidence, bounded to 0..1 (aubio's passes 1 at times)
+	float bpm() const; // aubio_tempo_get_bpm, 0 for none
+	// aubio_tempo_get_confidence, bounded to 0..1 (aubio's passes 1 at times).
+	float confidence() const { return confidence_; }
 	// For the frames: a beat since the last take_frame().
 	bool beat_since_frame() const { return beat_since_frame_; }
 	void take_frame() { beat_since_frame_ = false; }
@@ -49,6 +50,7 @@ private:
 	int block_ = 0;
 	unsigned total_ = 0, last_ = 0;	   // aubio_tempo's sample counts, 32 bits as aubio's
 	float value_ = 0.0f, peak_ = 0.0f; // the peak picker's input and output
+	float confidence_ = 0.0f;		   // of the beat tracker's last run (none before the first)
 	int64_t last_beat_sample_ = -1;
 	bool beat_since_frame_ = false;
 };

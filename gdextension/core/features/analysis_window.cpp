@@ -35,6 +35,7 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
 		raw_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
 		staged_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
+		batch_magnitudes_(static_cast<size_t>(hop_), lanes::Floats{}),
 		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
@@ -144,37 +145,35 @@ void AnalysisWindow::transform_ahead(int first) {
 		}
 	}
 	// energy()'s sums of the four windows, each in its order, four chains in flight.
+	lanes::Floats *batch = fft_.batch(); // the raw windows first, interleaved
+	const float *const raw[] = {raw_.data(), raw_.data() + size, raw_.data() + 2 * size, raw_.data() + 3 * size};
+	lanes::interleave(raw, size, batch);
 	using Doubles = double __attribute__((vector_size(4 * sizeof(double))));
 	Doubles energy{};
-	const float *r0 = raw_.data(), *r1 = r0 + size, *r2 = r1 + size, *r3 = r2 + size;
 	for (int i = 0; i < size; ++i) {
-		const Doubles x = __builtin_convertvector((lanes::Floats{r0[i], r1[i], r2[i], r3[i]}), Doubles);
+		const Doubles x = __builtin_convertvector(batch[i], Doubles);
 		energy += x * x;
 	}
 	for (int lane = 0; lane < lanes::width; ++lane) {
 		batch_energy_[lane] = energy[lane];
 	}
-	lanes::Floats *batch = fft_.batch();
-	const float *s0 = staged_.data(), *s1 = s0 + size, *s2 = s1 + size, *s3 = s2 + size;
-	for (int i = 0; i < size; ++i) {
-		batch[i] = lanes::Floats{s0[i], s1[i], s2[i], s3[i]};
-	}
+	const float *const staged[] = {
+			staged_.data(), staged_.data() + size, staged_.data() + 2 * size, staged_.data() + 3 * size};
+	lanes::interleave(staged, size, batch);
 	fft_.forward_batch();
 	// The magnitudes of the four lanes at once: the same sqrt(re^2 + im^2) in each.
-	float *out[lanes::width];
-	for (int lane = 0; lane < lanes::width; ++lane) {
-		out[lane] = batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins());
-	}
-	auto put = [&](int k, lanes::Floats magnitude) {
-		for (int lane = 0; lane < lanes::width; ++lane) {
-			out[lane][k] = magnitude[lane];
-		}
-	};
-	put(0, lanes::sqrt(batch[0] * batch[0]));
+	float *const out[lanes::width] = {batch_spectra_.data(), batch_spectra_.data() + bins(),
+			batch_spectra_.data() + 2 * bins(), batch_spectra_.data() + 3 * bins()};
+	lanes::Floats *magnitudes = batch_magnitudes_.data();
+	magnitudes[0] = lanes::sqrt(batch[0] * batch[0]);
 	for (int k = 1; k < hop_; ++k) {
-		put(k, lanes::sqrt(batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1]));
+		magnitudes[k] = lanes::sqrt(batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1]);
 	}
-	put(hop_, lanes::sqrt(batch[1] * batch[1]));
+	const lanes::Floats last = lanes::sqrt(batch[1] * batch[1]);
+	lanes::deinterleave(magnitudes, hop_, out);
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		out[lane][hop_] = last[lane];
+	}
 }
 
 double AnalysisWindow::energy() const {

@@ -75,7 +75,8 @@ private:
 	const float *ahead_samples_ = nullptr;
 	int64_t ahead_base_ = 0; // analysed() at look_ahead()
 	std::vector<float> ahead_before_;
-	std::vector<float> raw_, staged_; // transform_ahead()'s windows, as they are and Hann-windowed
+	std::vector<float> raw_, staged_;			  // transform_ahead()'s windows, as they are and Hann-windowed
+	std::vector<lanes::Floats> batch_magnitudes_; // their magnitudes but the last, interleaved
 	double batch_energy_[lanes::width] = {};
 	double energy_ = 0.0;	 // the energy of the window at energy_at_, summed with its batch
 	int64_t energy_at_ = -1; // -1: none

@@ -28,8 +28,10 @@ PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 	}
 	yin_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
 	running_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
-	running_.assign(static_cast<size_t>(half_), 0.0f);
-	yin_.assign(static_cast<size_t>(half_), 0.0f);
+	running_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
+	yin_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
+	spectra_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
+	windows_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
 }
 
 PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
@@ -47,24 +49,18 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 		// half's. Then r(tau) from the two, transformed back.
 		if (group == max_group) {
 			lanes::Floats *batch = fft_.batch();
-			const float *newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
-			for (int j = 0; j < half_; ++j) {
-				batch[j] = lanes::Floats{newest[0][j], newest[1][j], newest[2][j], newest[3][j]};
-			}
+			const float *const newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
+			lanes::interleave(newest, half_, batch);
 			std::fill(batch + half_, batch + size_, lanes::Floats{});
 			fft_.forward_batch();
-			for (int i = 0; i < group; ++i) {
-				keep_spectrum(hops_ + i, reinterpret_cast<const float *>(batch) + i, lanes::width);
-			}
+			float *const kept[] = {
+					spectrum_of(hops_), spectrum_of(hops_ + 1), spectrum_of(hops_ + 2), spectrum_of(hops_ + 3)};
+			lanes::deinterleave(batch, size_, kept);
 			correlate_batch(hops_);
 			fft_.inverse_batch();
 			difference_batch(x);
 			for (int i = 0; i < group; ++i) {
-				for (int tau = 0; tau < half_; ++tau) {
-					yin_[static_cast<size_t>(tau)] = yin_batch_[static_cast<size_t>(tau)][i];
-					running_[static_cast<size_t>(tau)] = running_batch_[static_cast<size_t>(tau)][i];
-				}
-				out[i] = pitch_of(x + i * hop_);
+				out[i] = pitch_of(x + i * hop_, i);
 			}
 		} else {
 			for (int i = 0; i < group; ++i) {
@@ -72,11 +68,11 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 				std::copy_n(x + i * hop_ + half_, half_, padded);
 				std::fill(padded + half_, padded + size_, 0.0f);
 				fft_.forward();
-				keep_spectrum(hops_ + i, padded, 1);
+				std::copy_n(padded, size_, spectrum_of(hops_ + i));
 				correlate(hops_ + i, padded);
 				fft_.inverse();
 				difference(x + i * hop_, padded);
-				out[i] = pitch_of(x + i * hop_);
+				out[i] = pitch_of(x + i * hop_, 0);
 			}
 		}
 		std::copy(x + group * hop_, x + (group + 3) * hop_, x); // the last three hops stay
@@ -87,21 +83,13 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 	}
 }
 
-void PitchYinFast::keep_spectrum(int64_t hop, const float *half, int stride) {
-	float *kept = spectra_[hop % spectra_kept].data();
-	for (int j = 0; j < size_; ++j) {
-		kept[j] = half[j * stride];
-	}
-}
-
 // correlate() for the four windows of a batch, hops `first`.. on, lane by lane in the batch, in
 // place: the same arithmetic in each lane.
 void PitchYinFast::correlate_batch(int64_t first) {
-	const float *f1[lanes::width];
-	for (int i = 0; i < lanes::width; ++i) {
-		f1[i] = spectra_[(first + i + spectra_kept - 2) % spectra_kept].data();
-	}
-	auto before = [&](int j) { return lanes::Floats{f1[0][j], f1[1][j], f1[2][j], f1[3][j]}; };
+	const float *const f1[] = {
+			spectrum_of(first - 2), spectrum_of(first - 1), spectrum_of(first), spectrum_of(first + 1)};
+	lanes::interleave(f1, size_, spectra_batch_.data());
+	auto before = [&](int j) { return spectra_batch_[static_cast<size_t>(j)]; };
 	lanes::Floats *p = fft_.batch();
 	for (const int at : {0, 1}) {
 		const lanes::Floats a = before(at);
@@ -145,8 +133,9 @@ void PitchYinFast::difference(const float *x, const float *correlation) {
 // fft_.batch(), lane by lane: the same chains of additions, four in flight.
 void PitchYinFast::difference_batch(const float *x) {
 	using lanes::Floats;
-	const float *w[] = {x, x + hop_, x + 2 * hop_, x + 3 * hop_};
-	auto at = [&](int j) { return Floats{w[0][j], w[1][j], w[2][j], w[3][j]}; };
+	const float *const windows[] = {x, x + hop_, x + 2 * hop_, x + 3 * hop_};
+	lanes::interleave(windows, size_, windows_batch_.data());
+	auto at = [&](int j) { return windows_batch_[static_cast<size_t>(j)]; };
 	Floats head{};
 	for (int j = 0; j < half_; ++j) {
 		const Floats v = at(j);
@@ -164,13 +153,18 @@ void PitchYinFast::difference_batch(const float *x) {
 		sum += yin[tau];
 		running[tau] = sum;
 	}
+	float *const yins[] = {yin_.data(), yin_.data() + half_, yin_.data() + 2 * half_, yin_.data() + 3 * half_};
+	float *const runnings[] = {
+			running_.data(), running_.data() + half_, running_.data() + 2 * half_, running_.data() + 3 * half_};
+	lanes::deinterleave(yin, half_, yins);
+	lanes::deinterleave(running, half_, runnings);
 }
 
-// The period of window `x` from difference()'s yin_ and running_, and the silence test on its
-// newest hop.
-PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x) {
-	smpl_t *yin = yin_.data();
-	const smpl_t period = dip(yin);
+// The period of window `x` from the difference function in `lane` of yin_ and running_, and the
+// silence test on its newest hop.
+PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, int lane) {
+	smpl_t *yin = yin_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_);
+	const smpl_t period = dip(yin, running_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_));
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
 	const fvec_t hop_vector = view(x + size_ - hop_, hop_);
 	Pitch pitch;
@@ -184,8 +178,8 @@ PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x) {
 // which changes no bit of the products: conj(F1) (F1 + s F2) has real part ar xr + ai xi and,
 // negated, imaginary part ar (-xi) - (-ai) xr.
 void PitchYinFast::correlate(int64_t hop, float *out) {
-	const float *f1 = spectra_[(hop + spectra_kept - 2) % spectra_kept].data();
-	const float *f2 = spectra_[hop % spectra_kept].data();
+	const float *f1 = spectrum_of(hop - 2);
+	const float *f2 = spectrum_of(hop);
 	// The first and last bins, real: their sign is + (k = 0 and k = size / 2 are even).
 	for (const int at : {0, 1}) {
 		out[at] = f1[at] * (f1[at] + f2[at]) + 0.0f;
@@ -208,8 +202,7 @@ void PitchYinFast::correlate(int64_t hop, float *out) {
 // the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
 // for none). aubio normalises as it searches; normalising first gives the same values and the
 // same dip.
-float PitchYinFast::dip(float *yin) {
-	const smpl_t *running = running_.data();
+float PitchYinFast::dip(float *yin, const float *running) {
 	yin[0] = 1.0f;
 	// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
 	using namespace lanes;

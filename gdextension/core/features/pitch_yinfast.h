@@ -48,21 +48,20 @@ public:
 	static constexpr int max_group = lanes::width; // hops that share one batch of transforms
 
 private:
-	// The spectrum of the newest half of window `hop` (the newest hop's number) into the ring, from
-	// `half` (RealFft's layout, `stride` floats apart).
-	void keep_spectrum(int64_t hop, const float *half, int stride);
+	// The kept spectrum of the newest half of window `hop` (the newest hop's number; RealFft's layout).
+	float *spectrum_of(int64_t hop) { return spectra_[(hop + spectra_kept) % spectra_kept].data(); }
 	// r(tau) of window `hop` into `out` (RealFft's layout), before its inverse FFT.
 	void correlate(int64_t hop, float *out);
 	// The same for the four windows from hop `first` on, in fft_.batch() in place.
 	void correlate_batch(int64_t first);
 	// YIN's difference function of the window `x` (size_ samples, the newest hop last) from its
-	// r(tau) `correlation`, into yin_ and running_; difference_batch() of a batch's four windows
-	// into yin_batch_ and running_batch_.
+	// r(tau) `correlation`, into lane 0 of yin_ and running_; difference_batch() of a batch's four
+	// windows into their lanes.
 	void difference(const float *x, const float *correlation);
 	void difference_batch(const float *x);
-	// The pitch of the window `x` from its difference function.
-	Pitch pitch_of(const float *x);
-	float dip(float *yin);
+	// The pitch of the window `x` from its difference function in `lane`.
+	Pitch pitch_of(const float *x, int lane);
+	float dip(float *yin, const float *running);
 
 	int hop_, size_, half_, rate_;
 	RealFft fft_;
@@ -72,10 +71,13 @@ private:
 	// its first half's.
 	static constexpr int spectra_kept = 8; // >= max_group + 2, a power of two
 	std::vector<float> spectra_[spectra_kept];
-	int64_t hops_ = 0;									   // hops taken so far
-	std::vector<float> running_;						   // running sums of the difference function
-	std::vector<float> yin_;							   // the difference function, then its normalisation
-	std::vector<lanes::Floats> yin_batch_, running_batch_; // the same for a batch, lane by lane
+	int64_t hops_ = 0; // hops taken so far
+	// For each of max_group lanes, half_ values: running sums of the difference function, and the
+	// function itself, then its normalisation.
+	std::vector<float> running_, yin_;
+	std::vector<lanes::Floats> yin_batch_, running_batch_; // the same for a batch, interleaved
+	std::vector<lanes::Floats> spectra_batch_;			   // the kept spectra a batch reads, interleaved
+	std::vector<lanes::Floats> windows_batch_;			   // a batch's four windows, interleaved
 	int peak_ = 0;
 };
 

@@ -2,12 +2,14 @@
 // the demo's Träumerei (godot_project/demo/music/traumerei.wav, which tools/cadenza build renders),
 // through the engine's input stage to its analysis rate (22.05 kHz), hop by hop. Where a unit's
 // comments say it gives aubio's values to the bit, the test asserts exactly that; where it
-// computes differently (the pitch tracker's FFTs), the measured difference is the bound.
+// computes differently (the pitch tracker's FFTs), the measured difference is the bound. The
+// offline analysis's batches (four transforms at a time) are checked here too.
 #include "core/features/analysis_window.h"
 #include "core/features/input_stage.h"
 #include "core/features/mfcc.h"
 #include "core/features/onset_tracker.h"
 #include "core/features/pitch_yinfast.h"
+#include "core/features/real_fft.h"
 #include "core/features/spectral_shape.h"
 #include "core/features/tempo_tracker.h"
 #include "core/features/wav_source.h"
@@ -114,6 +116,77 @@ TEST_CASE("the analysis window's spectrum is aubio's phase vocoder's, to the bit
 	}
 	CHECK(n > 3000);
 	CHECK(same == n);
+}
+
+TEST_CASE("the analysis window's spectra transformed four at a time (offline) are aubio's, to the bit") {
+	// Blocks of 2048 samples (the CLI's at 44.1 and 48 kHz), each hop's end announced, as
+	// analyse_offline() does; the hops then end inside blocks and on their edges.
+	AnalysisWindow window(music().rate);
+	Hops hops(window.hop());
+	const int hop = window.hop(), n = hops.count(), block = 2048;
+	std::vector<int64_t> ends;
+	int same = 0, compared = 0;
+	for (int first = 0; first + block / hop <= n; first += block / hop) {
+		const float *x = music().samples.data() + static_cast<size_t>(first) * static_cast<size_t>(hop);
+		ends.clear();
+		for (int i = 1; i <= block / hop; ++i) {
+			ends.push_back(window.analysed() + static_cast<int64_t>(i) * hop);
+		}
+		window.look_ahead(x, block, ends.data(), static_cast<int>(ends.size()));
+		for (int i = 0; i < block / hop; ++i) {
+			window.add(x + static_cast<size_t>(i) * static_cast<size_t>(hop), hop);
+			window.next_hop();
+			const float *ours = window.magnitudes();
+			same += same_bits(ours, hops.aubio_spectrum(first + i)->norm, window.bins());
+			++compared;
+		}
+		window.end_look_ahead();
+	}
+	CHECK(compared > 3000);
+	CHECK(same == compared);
+}
+
+TEST_CASE("Ooura's FFT four transforms at a time is Ooura's one at a time, to the bit") {
+	std::mt19937 random(4);
+	std::uniform_real_distribution<float> value(-1.0f, 1.0f);
+	for (const int size : {256, 512, 1024, 2048}) {
+		RealFft one(size), four(size);
+		REQUIRE((one.valid() && four.valid()));
+		std::vector<float> signals(static_cast<size_t>(4 * size));
+		for (float &x : signals) {
+			x = value(random);
+		}
+		for (int j = 0; j < size; ++j) {
+			for (int t = 0; t < 4; ++t) {
+				four.batch()[j][t] = signals[static_cast<size_t>(t * size + j)];
+			}
+		}
+		four.forward_batch();
+		int forward_same = 0, inverse_same = 0;
+		std::vector<std::vector<float>> spectra(4);
+		for (int t = 0; t < 4; ++t) {
+			std::copy_n(signals.data() + static_cast<size_t>(t) * static_cast<size_t>(size), size, one.data());
+			one.forward();
+			spectra[static_cast<size_t>(t)].assign(one.data(), one.data() + size);
+			bool same_lane = true;
+			for (int j = 0; j < size; ++j) {
+				same_lane = same_lane && same_bits(four.batch()[j][t], one.data()[j]);
+			}
+			forward_same += same_lane;
+		}
+		four.inverse_batch();
+		for (int t = 0; t < 4; ++t) {
+			std::copy(spectra[static_cast<size_t>(t)].begin(), spectra[static_cast<size_t>(t)].end(), one.data());
+			one.inverse();
+			bool same_lane = true;
+			for (int j = 0; j < size; ++j) {
+				same_lane = same_lane && same_bits(four.batch()[j][t], one.data()[j]);
+			}
+			inverse_same += same_lane;
+		}
+		CHECK_MESSAGE(forward_same == 4, "size " << size);
+		CHECK_MESSAGE(inverse_same == 4, "size " << size);
+	}
 }
 
 TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, to the bit") {

@@ -45,34 +45,11 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 	while (count > 0) {
 		const int group = std::min(count, max_group);
 		std::copy_n(hops, group * hop_, x + 3 * hop_);
-		// Each window's newest half, zero-padded, transformed; the one two hops before is its first
-		// half's. Then r(tau) from the two, transformed back.
 		if (group == max_group) {
-			lanes::Floats *batch = fft_.batch();
-			const float *const newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
-			lanes::interleave(newest, half_, batch);
-			std::fill(batch + half_, batch + size_, lanes::Floats{});
-			fft_.forward_batch();
-			float *const kept[] = {
-					spectrum_of(hops_), spectrum_of(hops_ + 1), spectrum_of(hops_ + 2), spectrum_of(hops_ + 3)};
-			lanes::deinterleave(batch, size_, kept);
-			correlate_batch(hops_);
-			fft_.inverse_batch();
-			difference_batch(x);
-			for (int i = 0; i < group; ++i) {
-				out[i] = pitch_of(x + i * hop_, i);
-			}
+			track_batch(x, out);
 		} else {
 			for (int i = 0; i < group; ++i) {
-				float *padded = fft_.data();
-				std::copy_n(x + i * hop_ + half_, half_, padded);
-				std::fill(padded + half_, padded + size_, 0.0f);
-				fft_.forward();
-				std::copy_n(padded, size_, spectrum_of(hops_ + i));
-				correlate(hops_ + i, padded);
-				fft_.inverse();
-				difference(x + i * hop_, padded);
-				out[i] = pitch_of(x + i * hop_, 0);
+				out[i] = track_one(x + i * hop_, hops_ + i);
 			}
 		}
 		std::copy(x + group * hop_, x + (group + 3) * hop_, x); // the last three hops stay
@@ -80,6 +57,37 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 		hops += group * hop_;
 		out += group;
 		count -= group;
+	}
+}
+
+// Each window's newest half, zero-padded, transformed; the one two hops before is its first
+// half's. Then r(tau) from the two, transformed back, and YIN on it.
+PitchYinFast::Pitch PitchYinFast::track_one(const float *x, int64_t hop) {
+	float *padded = fft_.data();
+	std::copy_n(x + half_, half_, padded);
+	std::fill(padded + half_, padded + size_, 0.0f);
+	fft_.forward();
+	std::copy_n(padded, size_, spectrum_of(hop));
+	correlate(hop, padded);
+	fft_.inverse();
+	difference(x, padded);
+	return pitch_of(x, 0);
+}
+
+// track_one() for the four windows from x (hops hops_..), their transforms in one batch.
+void PitchYinFast::track_batch(const float *x, Pitch *out) {
+	lanes::Floats *batch = fft_.batch();
+	const float *const newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
+	lanes::interleave(newest, half_, batch);
+	std::fill(batch + half_, batch + size_, lanes::Floats{});
+	fft_.forward_batch();
+	float *const kept[] = {spectrum_of(hops_), spectrum_of(hops_ + 1), spectrum_of(hops_ + 2), spectrum_of(hops_ + 3)};
+	lanes::deinterleave(batch, size_, kept);
+	correlate_batch(hops_);
+	fft_.inverse_batch();
+	difference_batch(x);
+	for (int i = 0; i < max_group; ++i) {
+		out[i] = pitch_of(x + i * hop_, i);
 	}
 }
 

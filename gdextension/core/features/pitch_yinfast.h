@@ -48,6 +48,10 @@ public:
 	static constexpr int max_group = lanes::width; // hops that share one batch of transforms
 
 private:
+	// The pitch of the window `x` (size_ samples, the newest hop last), hop number `hop`; of the
+	// four windows from `x` (hops hops_..) into `out`, transformed in one batch.
+	Pitch track_one(const float *x, int64_t hop);
+	void track_batch(const float *x, Pitch *out);
 	// The kept spectrum of the newest half of window `hop` (the newest hop's number; RealFft's layout).
 	float *spectrum_of(int64_t hop) { return spectra_[(hop + spectra_kept) % spectra_kept].data(); }
 	// r(tau) of window `hop` into `out` (RealFft's layout), before its inverse FFT.

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 
 namespace cadenza::features {
 
@@ -31,34 +30,156 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		hop_samples_(static_cast<size_t>(hop_), 0.0f),
 		hann_(hann(2 * hop_)),
 		ring_(static_cast<size_t>(4 * hop_), 0.0f),
-		fft_(2 * hop_) {}
+		fft_(2 * hop_),
+		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
+		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
+		raw_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
+		staged_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
+		batch_magnitudes_(static_cast<size_t>(hop_), lanes::Floats{}),
+		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
 	hop_fill_ += n;
 	const int size = window();
-	for (int i = 0; i < n; ++i) {
-		ring_[static_cast<size_t>(ring_pos_)] = ring_[static_cast<size_t>(ring_pos_ + size)] = x[i];
-		ring_pos_ = ring_pos_ + 1 == size ? 0 : ring_pos_ + 1;
+	for (int left = n; left > 0;) {
+		// Up to the ring's end, into both copies.
+		const int chunk = std::min(left, size - ring_pos_);
+		std::copy_n(x, chunk, ring_.data() + ring_pos_);
+		std::copy_n(x, chunk, ring_.data() + ring_pos_ + size);
+		ring_pos_ = ring_pos_ + chunk == size ? 0 : ring_pos_ + chunk;
+		x += chunk;
+		left -= chunk;
 	}
 	analysed_ += n;
 }
 
-void AnalysisWindow::magnitudes(float *out) {
+const float *AnalysisWindow::magnitudes() {
+	if (magnitudes_at_ == analysed_) {
+		return current_;
+	}
+	magnitudes_at_ = analysed_;
+	current_ = ahead(analysed_);
+	if (current_) {
+		energy_at_ = analysed_;
+		energy_ = batch_energy_[ahead_next_ - batch_first_];
+		return current_;
+	}
 	const float *last = ring_.data() + ring_pos_;
-	float *windowed = fft_.samples();
+	float *x = fft_.data();
 	const int size = window();
 	for (int i = 0; i < size; ++i) {
-		windowed[i] = last[i] * hann_[static_cast<size_t>(i)];
+		x[i] = last[i] * hann_[static_cast<size_t>(i)];
 	}
 	fft_.forward();
-	const std::complex<float> *x = fft_.spectrum();
-	for (int k = 0; k < bins(); ++k) {
-		out[k] = std::sqrt(x[k].real() * x[k].real() + x[k].imag() * x[k].imag());
+	magnitudes_of(x, magnitudes_.data());
+	current_ = magnitudes_.data();
+	return current_;
+}
+
+// aubio_fft_get_norm's sqrt(re^2 + im^2) of a spectrum in RealFft's layout; the first and last
+// bins are real.
+void AnalysisWindow::magnitudes_of(const float *x, float *out) const {
+	out[0] = std::sqrt(x[0] * x[0]);
+	for (int k = 1; k < hop_; ++k) {
+		out[k] = std::sqrt(x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1]);
+	}
+	out[hop_] = std::sqrt(x[1] * x[1]);
+}
+
+void AnalysisWindow::look_ahead(const float *x, int count, const int64_t *ends, int n) {
+	(void)count; // the caller's promise: no end past analysed() + count
+	ahead_samples_ = x;
+	ahead_base_ = analysed_;
+	std::copy_n(ring_.data() + ring_pos_, window(), ahead_before_.data());
+	ahead_ends_ = ends;
+	ahead_count_ = n;
+	ahead_next_ = 0;
+	batch_first_ = -1;
+	batch_size_ = 0;
+}
+
+void AnalysisWindow::end_look_ahead() {
+	ahead_samples_ = nullptr;
+	ahead_ends_ = nullptr;
+	ahead_count_ = ahead_next_ = 0;
+	batch_first_ = -1;
+	batch_size_ = 0;
+	magnitudes_at_ = -1; // current_ may point into the batch
+	energy_at_ = -1;
+}
+
+const float *AnalysisWindow::ahead(int64_t end) {
+	while (ahead_next_ < ahead_count_ && ahead_ends_[ahead_next_] < end) {
+		++ahead_next_;
+	}
+	if (ahead_next_ == ahead_count_ || ahead_ends_[ahead_next_] != end) {
+		return nullptr;
+	}
+	if (ahead_next_ < batch_first_ || ahead_next_ >= batch_first_ + batch_size_) {
+		transform_ahead(ahead_next_);
+	}
+	return batch_spectra_.data() + static_cast<size_t>(ahead_next_ - batch_first_) * static_cast<size_t>(bins());
+}
+
+void AnalysisWindow::transform_ahead(int first) {
+	batch_first_ = first;
+	batch_size_ = std::min(lanes::width, ahead_count_ - first);
+	const int size = window();
+	// Each lane's window, Hann-windowed, staged contiguously: what was before the block, then the
+	// block (a lane past the announced ones transforms zeros).
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		float *staged = staged_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
+		if (lane >= batch_size_) {
+			std::fill_n(staged, size, 0.0f);
+			std::fill_n(raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size), size, 0.0f);
+			continue;
+		}
+		const int64_t start = ahead_ends_[first + lane] - size;
+		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
+		float *raw = raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
+		std::copy_n(ahead_before_.data() + (size - before), before, raw);
+		std::copy_n(ahead_samples_ + (start + before - ahead_base_), size - before, raw + before);
+		for (int i = 0; i < size; ++i) {
+			staged[i] = raw[i] * hann_[static_cast<size_t>(i)];
+		}
+	}
+	// energy()'s sums of the four windows, each in its order, four chains in flight.
+	lanes::Floats *batch = fft_.batch(); // the raw windows first, interleaved
+	const float *const raw[] = {raw_.data(), raw_.data() + size, raw_.data() + 2 * size, raw_.data() + 3 * size};
+	lanes::interleave(raw, size, batch);
+	using Doubles = double __attribute__((vector_size(4 * sizeof(double))));
+	Doubles energy{};
+	for (int i = 0; i < size; ++i) {
+		const Doubles x = __builtin_convertvector(batch[i], Doubles);
+		energy += x * x;
+	}
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		batch_energy_[lane] = energy[lane];
+	}
+	const float *const staged[] = {
+			staged_.data(), staged_.data() + size, staged_.data() + 2 * size, staged_.data() + 3 * size};
+	lanes::interleave(staged, size, batch);
+	fft_.forward_batch();
+	// The magnitudes of the four lanes at once: the same sqrt(re^2 + im^2) in each.
+	float *const out[lanes::width] = {batch_spectra_.data(), batch_spectra_.data() + bins(),
+			batch_spectra_.data() + 2 * bins(), batch_spectra_.data() + 3 * bins()};
+	lanes::Floats *magnitudes = batch_magnitudes_.data();
+	magnitudes[0] = lanes::sqrt(batch[0] * batch[0]);
+	for (int k = 1; k < hop_; ++k) {
+		magnitudes[k] = lanes::sqrt(batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1]);
+	}
+	const lanes::Floats last = lanes::sqrt(batch[1] * batch[1]);
+	lanes::deinterleave(magnitudes, hop_, out);
+	for (int lane = 0; lane < lanes::width; ++lane) {
+		out[lane][hop_] = last[lane];
 	}
 }
 
 double AnalysisWindow::energy() const {
+	if (energy_at_ == analysed_) {
+		return energy_; // summed with the window's batch
+	}
 	double sum = 0.0;
 	const float *last = ring_.data() + ring_pos_;
 	const int size = window();

@@ -62,15 +62,27 @@ void AudioAnalyzer::analyse_offline(
 			block->input_end = input_end;
 			block->last = last;
 			block->pitches.clear();
-			for (int i = 0; i < block->count;) {
-				const int n = std::min(block->count - i, hop - hop_fill);
-				std::copy_n(block->samples.data() + i, n, pitch_hop.data() + hop_fill);
+			const float *x = block->samples.data();
+			int left = block->count;
+			if (hop_fill > 0) { // the hop in progress first
+				const int n = std::min(left, hop - hop_fill);
+				std::copy_n(x, n, pitch_hop.data() + hop_fill);
 				hop_fill += n;
-				i += n;
+				x += n;
+				left -= n;
 				if (hop_fill == hop) {
 					block->pitches.push_back(pitch_tracker_.push(pitch_hop.data()));
 					hop_fill = 0;
 				}
+			}
+			if (hop_fill == 0) {
+				// The block's whole hops together, so that the tracker transforms them four at a time.
+				const int whole = left / hop;
+				const size_t before = block->pitches.size();
+				block->pitches.resize(before + static_cast<size_t>(whole));
+				pitch_tracker_.push_hops(x, whole, block->pitches.data() + before);
+				hop_fill = left - whole * hop;
+				std::copy_n(x + whole * hop, hop_fill, pitch_hop.data());
 			}
 			ring.filled();
 		}
@@ -81,11 +93,17 @@ void AudioAnalyzer::analyse_offline(
 		const int64_t end = frame_end(next_frame_);
 		return end <= input_end && end >> stages == window_.analysed();
 	};
+	// The spectra a block will need, announced to the window so that it transforms them in batches.
+	std::vector<int64_t> ends;
+	ends.reserve(static_cast<size_t>(
+			offline_block / hop + 2 + offline_block * settings_.frame_rate / settings_.sample_rate + 2));
 	try {
 		for (bool last = false; !last;) {
 			const AnalysedBlock &block = ring.to_take();
 			last = block.last;
 			const float *x = block.samples.data();
+			spectra_due(block.count, block.input_end, ends);
+			window_.look_ahead(x, block.count, ends.data(), static_cast<int>(ends.size()));
 			size_t pitch = 0;
 			for (int left = block.count;;) {
 				while (frame_at(block.input_end)) {
@@ -107,16 +125,37 @@ void AudioAnalyzer::analyse_offline(
 					window_.next_hop();
 				}
 			}
+			window_.end_look_ahead();
 			samples_ = block.input_end;
 			ring.taken();
 		}
 	} catch (...) {
+		window_.end_look_ahead();
 		ring.abandon();
 		reader.join();
 		throw;
 	}
 	reader.join();
 	flush(on_frame);
+}
+
+void AudioAnalyzer::spectra_due(int count, int64_t input_end, std::vector<int64_t> &ends) const {
+	ends.clear();
+	const int64_t from = window_.analysed(), to = from + count;
+	for (int64_t end = from + (window_.hop() - window_.hop_fill()); end <= to; end += window_.hop()) {
+		ends.push_back(end);
+	}
+	for (int64_t k = next_frame_; frame_end(k) <= input_end; ++k) {
+		const int64_t end = frame_end(k) >> input_.halvings();
+		if (end > to) {
+			break;
+		}
+		if (end >= from) {
+			ends.push_back(end);
+		}
+	}
+	std::sort(ends.begin(), ends.end());
+	ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
 }
 
 } // namespace cadenza::features

@@ -22,37 +22,110 @@ fvec_t view(const float *data, int n) {
 
 PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 		hop_(hop), size_(4 * hop), half_(2 * hop), rate_(sample_rate), fft_(4 * hop) {
-	window_.assign(static_cast<size_t>(size_), 0.0f);
-	for (auto &h : halves_) {
-		h.assign(static_cast<size_t>(fft_.bins()), {});
+	history_.assign(static_cast<size_t>(hop_) * (3 + max_group), 0.0f);
+	for (auto &spectrum : spectra_) {
+		spectrum.assign(static_cast<size_t>(size_), 0.0f);
 	}
-	running_.assign(static_cast<size_t>(half_), 0.0f);
-	yin_.assign(static_cast<size_t>(half_), 0.0f);
+	yin_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
+	running_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
+	running_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
+	yin_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
+	spectra_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
+	windows_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
 }
 
 PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
-	smpl_t *x = window_.data();
-	std::copy(x + hop_, x + size_, x);
-	std::copy_n(hop_samples, hop_, x + size_ - hop_);
+	Pitch pitch;
+	push_hops(hop_samples, 1, &pitch);
+	return pitch;
+}
 
-	// The spectrum of the newest half, zero-padded; the one two hops ago is the window's first half.
-	float *padded = fft_.samples();
+void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
+	float *x = history_.data(); // window i of the group starts at x + i * hop_
+	while (count > 0) {
+		const int group = std::min(count, max_group);
+		std::copy_n(hops, group * hop_, x + 3 * hop_);
+		if (group == max_group) {
+			track_batch(x, out);
+		} else {
+			for (int i = 0; i < group; ++i) {
+				out[i] = track_one(x + i * hop_, hops_ + i);
+			}
+		}
+		std::copy(x + group * hop_, x + (group + 3) * hop_, x); // the last three hops stay
+		hops_ += group;
+		hops += group * hop_;
+		out += group;
+		count -= group;
+	}
+}
+
+// Each window's newest half, zero-padded, transformed; the one two hops before is its first
+// half's. Then r(tau) from the two, transformed back, and YIN on it.
+PitchYinFast::Pitch PitchYinFast::track_one(const float *x, int64_t hop) {
+	float *padded = fft_.data();
 	std::copy_n(x + half_, half_, padded);
 	std::fill(padded + half_, padded + size_, 0.0f);
 	fft_.forward();
-	newest_ = (newest_ + 1) % 3;
-	std::copy_n(fft_.spectrum(), fft_.bins(), halves_[newest_].data());
-	correlate(halves_[(newest_ + 1) % 3].data(), halves_[newest_].data());
+	std::copy_n(padded, size_, spectrum_of(hop));
+	correlate(hop, padded);
+	fft_.inverse();
+	difference(x, padded);
+	return pitch_of(x, 0);
+}
 
-	// The difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
-	// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two
-	// sums' chains of additions then overlap.
+// track_one() for the four windows from x (hops hops_..), their transforms in one batch.
+void PitchYinFast::track_batch(const float *x, Pitch *out) {
+	lanes::Floats *batch = fft_.batch();
+	const float *const newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
+	lanes::interleave(newest, half_, batch);
+	std::fill(batch + half_, batch + size_, lanes::Floats{});
+	fft_.forward_batch();
+	float *const kept[] = {spectrum_of(hops_), spectrum_of(hops_ + 1), spectrum_of(hops_ + 2), spectrum_of(hops_ + 3)};
+	lanes::deinterleave(batch, size_, kept);
+	correlate_batch(hops_);
+	fft_.inverse_batch();
+	difference_batch(x);
+	for (int i = 0; i < max_group; ++i) {
+		out[i] = pitch_of(x + i * hop_, i);
+	}
+}
+
+// correlate() for the four windows of a batch, hops `first`.. on, lane by lane in the batch, in
+// place: the same arithmetic in each lane.
+void PitchYinFast::correlate_batch(int64_t first) {
+	const float *const f1[] = {
+			spectrum_of(first - 2), spectrum_of(first - 1), spectrum_of(first), spectrum_of(first + 1)};
+	lanes::interleave(f1, size_, spectra_batch_.data());
+	auto before = [&](int j) { return spectra_batch_[static_cast<size_t>(j)]; };
+	lanes::Floats *p = fft_.batch();
+	for (const int at : {0, 1}) {
+		const lanes::Floats a = before(at);
+		p[at] = a * (a + p[at]) + 0.0f;
+	}
+	auto term = [&](int k, float sign) {
+		const lanes::Floats ar = before(2 * k), ai = before(2 * k + 1);
+		const lanes::Floats xr = ar + sign * p[2 * k], xi = ai + sign * p[2 * k + 1];
+		p[2 * k] = ar * xr + ai * xi;
+		p[2 * k + 1] = ar * xi - ai * xr;
+	};
+	const int half = size_ / 2;
+	term(1, -1.0f);
+	for (int k = 2; k < half; k += 2) {
+		term(k, 1.0f);
+		term(k + 1, -1.0f);
+	}
+}
+
+// YIN's difference function d(tau) = sum(x[j]^2, j < W) + sum(x[j]^2, tau <= j < tau + W) - 2 r(tau)
+// for each lag tau < W, and its running sum from tau = 1 for dip(), in one pass: the two sums'
+// chains of additions then overlap.
+void PitchYinFast::difference(const float *x, const float *correlation) {
 	smpl_t head = 0.0f;
 	for (int j = 0; j < half_; ++j) {
 		head += x[j] * x[j];
 	}
 	smpl_t *yin = yin_.data(), *running = running_.data();
-	const smpl_t *correlation = fft_.samples(); // r(tau)
 	constexpr smpl_t scale = 2.0f;
 	smpl_t moving = head, sum = 0.0f;
 	yin[0] = (head + moving) - scale * correlation[0];
@@ -62,39 +135,82 @@ PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
 		sum += yin[tau];
 		running[tau] = sum;
 	}
+}
 
-	const smpl_t period = dip(yin);
+// difference() for the four windows of a batch (window i at x + i * hop_), their r(tau) in
+// fft_.batch(), lane by lane: the same chains of additions, four in flight.
+void PitchYinFast::difference_batch(const float *x) {
+	using lanes::Floats;
+	const float *const windows[] = {x, x + hop_, x + 2 * hop_, x + 3 * hop_};
+	lanes::interleave(windows, size_, windows_batch_.data());
+	auto at = [&](int j) { return windows_batch_[static_cast<size_t>(j)]; };
+	Floats head{};
+	for (int j = 0; j < half_; ++j) {
+		const Floats v = at(j);
+		head += v * v;
+	}
+	Floats *yin = yin_batch_.data(), *running = running_batch_.data();
+	const Floats *correlation = fft_.batch();
+	constexpr smpl_t scale = 2.0f;
+	Floats moving = head, sum{};
+	yin[0] = (head + moving) - scale * correlation[0];
+	for (int tau = 1; tau < half_; ++tau) {
+		const Floats out = at(tau - 1), in = at(tau + half_ - 1);
+		moving = moving - out * out + in * in;
+		yin[tau] = (head + moving) - scale * correlation[tau];
+		sum += yin[tau];
+		running[tau] = sum;
+	}
+	float *const yins[] = {yin_.data(), yin_.data() + half_, yin_.data() + 2 * half_, yin_.data() + 3 * half_};
+	float *const runnings[] = {
+			running_.data(), running_.data() + half_, running_.data() + 2 * half_, running_.data() + 3 * half_};
+	lanes::deinterleave(yin, half_, yins);
+	lanes::deinterleave(running, half_, runnings);
+}
+
+// The period of window `x` from the difference function in `lane` of yin_ and running_, and the
+// silence test on its newest hop.
+PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, int lane) {
+	smpl_t *yin = yin_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_);
+	const smpl_t period = dip(yin, running_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_));
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
-	const fvec_t hop_vector = view(hop_samples, hop_);
+	const fvec_t hop_vector = view(x + size_ - hop_, hop_);
 	Pitch pitch;
 	pitch.midi = aubio_silence_detection(&hop_vector, silence_db) ? 0.0f : aubio_freqtomidi(hz);
 	pitch.confidence = 1.0f - yin[peak_];
 	return pitch;
 }
 
-// r(tau) into fft_.samples(): the inverse FFT of conj(F1) (F1 + (-1)^k F2).
-void PitchYinFast::correlate(const std::complex<float> *f1, const std::complex<float> *f2) {
-	std::complex<float> *p = fft_.spectrum();
+// r(tau) for window `hop`: the inverse FFT of conj(F1) (F1 + (-1)^k F2), F2 its newest half's
+// spectrum and F1 that of two hops before, in RealFft's layout. Its imaginary parts are negated,
+// which changes no bit of the products: conj(F1) (F1 + s F2) has real part ar xr + ai xi and,
+// negated, imaginary part ar (-xi) - (-ai) xr.
+void PitchYinFast::correlate(int64_t hop, float *out) {
+	const float *f1 = spectrum_of(hop - 2);
+	const float *f2 = spectrum_of(hop);
+	// The first and last bins, real: their sign is + (k = 0 and k = size / 2 are even).
+	for (const int at : {0, 1}) {
+		out[at] = f1[at] * (f1[at] + f2[at]) + 0.0f;
+	}
 	auto term = [&](int k, float sign) {
-		const float ar = f1[k].real(), ai = f1[k].imag();
-		const float xr = ar + sign * f2[k].real(), xi = ai + sign * f2[k].imag();
-		p[k] = {ar * xr + ai * xi, ar * xi - ai * xr};
+		const float ar = f1[2 * k], ai = f1[2 * k + 1]; // ai, xi: minus the imaginary parts
+		const float xr = ar + sign * f2[2 * k], xi = ai + sign * f2[2 * k + 1];
+		out[2 * k] = ar * xr + ai * xi;
+		out[2 * k + 1] = ar * xi - ai * xr;
 	};
-	const int bins = fft_.bins(); // odd: the last bin, the Nyquist, is even
-	for (int k = 0; k + 1 < bins; k += 2) {
+	const int half = size_ / 2; // even
+	term(1, -1.0f);
+	for (int k = 2; k < half; k += 2) {
 		term(k, 1.0f);
 		term(k + 1, -1.0f);
 	}
-	term(bins - 1, 1.0f);
-	fft_.inverse();
 }
 
 // The cumulative mean normalised difference, in place, from the running sums of the difference;
 // the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
 // for none). aubio normalises as it searches; normalising first gives the same values and the
 // same dip.
-float PitchYinFast::dip(float *yin) {
-	const smpl_t *running = running_.data();
+float PitchYinFast::dip(float *yin, const float *running) {
 	yin[0] = 1.0f;
 	// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
 	using namespace lanes;

@@ -1,7 +1,9 @@
 // What the listeners of one AudioStreamPlayer (or AudioStreamPlayer3D) hear this frame: the
 // player's state and the position heard, asked of the engine once a process frame however many
-// characters listen, so a crowd of a thousand costs the engine one query, not a thousand. Shared by
-// every modifier whose source is that player (taken when the source is looked up, never per frame).
+// characters listen, so a crowd of a thousand costs the engine one query, not a thousand, and every
+// character of a crowd hears the same moment (a seek made between two of them in one frame is heard
+// by all from the next). Shared by every modifier whose source is that player (taken when the source
+// is looked up, never per frame).
 #pragma once
 
 #include "binding/class_db.h"

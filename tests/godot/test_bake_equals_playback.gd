@@ -176,6 +176,9 @@ func _crowd_played_against(
 		await get_tree().process_frame
 		OS.delay_msec(10)
 	listener.get_parent().queue_free()
+	# Gone before the first frame compared: a player is asked once a frame, by its first listener,
+	# and this one, updating with the game, could ask before the cue's seek.
+	await get_tree().process_frame
 	var started := Time.get_ticks_usec()
 	for n in int(PLAYED_SECONDS * fps) + 1:
 		for recorder in recorders:

@@ -44,6 +44,7 @@ public:
 	void add(Slot *slot) {
 		const std::lock_guard lock(slots_mutex_);
 		slots_.push_back(slot);
+		slot_count_.store(static_cast<int>(slots_.size()), std::memory_order_relaxed);
 		// A stream for every character: however they group, there is a free one for each that joins.
 		if (streams_.size() < slots_.size()) {
 			auto stream = std::make_unique<Stream>();
@@ -68,6 +69,7 @@ public:
 		const size_t i = static_cast<size_t>(std::find(slots_.begin(), slots_.end(), slot) - slots_.begin());
 		leave(slot);
 		slots_.erase(slots_.begin() + static_cast<std::ptrdiff_t>(i));
+		slot_count_.store(static_cast<int>(slots_.size()), std::memory_order_relaxed);
 		jobs_.erase(jobs_.begin() + static_cast<std::ptrdiff_t>(i));
 		waiting_.erase(waiting_.begin() + static_cast<std::ptrdiff_t>(i));
 	}
@@ -201,14 +203,17 @@ private:
 				return;
 			}
 			pushes_.wait(seen, std::memory_order_acquire);
-			gather();
+			if (slot_count_.load(std::memory_order_relaxed) >= gather_from_characters) {
+				gather();
+			}
 		}
 	}
 
-	// A display frame pushes every character's frames one after another: they are let gather
-	// (until none came for gather_quiet, at most gather_longest) so that one round steps them
-	// together, rather than each push waking a round over every character (a crowd's frame
-	// would cost rounds times characters).
+	// A crowd's display frame pushes every character's frames one after another: they are let
+	// gather (until none came for gather_quiet, at most gather_longest) so that one round steps
+	// them together, rather than each push waking a round over every character (rounds times
+	// characters a frame). A few characters are stepped at once: a performance's first
+	// predictions are needed within a display frame, and waiting made them late.
 	void gather() {
 		const auto until = std::chrono::steady_clock::now() + gather_longest;
 		while (!stopping_.load(std::memory_order_acquire) && std::chrono::steady_clock::now() < until) {
@@ -219,6 +224,7 @@ private:
 			}
 		}
 	}
+	static constexpr int gather_from_characters = 64;
 	static constexpr auto gather_quiet = std::chrono::microseconds(100);
 	static constexpr auto gather_longest = std::chrono::milliseconds(2);
 
@@ -234,6 +240,7 @@ private:
 	std::vector<int> characters_;
 	std::vector<const features::Frame *> frames_;
 	std::atomic<uint32_t> pushes_{0}; // what the thread sleeps on
+	std::atomic<int> slot_count_{0};  // slots_.size(), for the thread outside the lock
 	std::atomic<bool> stopping_{false};
 	std::thread thread_;
 };

@@ -567,9 +567,8 @@ void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
 	}
 	follow_profile();
 
-	static const PlayerState no_player;
 	PlayerClock *clock = source_clock();
-	const PlayerState &player = clock ? clock->now() : no_player;
+	const PlayerState &player = clock ? clock->now() : PlayerState::none();
 	const gd::StringName *live_bus =
 			player.plays_live() ? &player.bus : (source_.is_empty() && has_bus_ ? &bus_ : nullptr);
 	Signals signals(this);

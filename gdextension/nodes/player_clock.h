@@ -25,6 +25,12 @@ struct PlayerState {
 	// captured from the player's bus as it plays.
 	bool plays_stream() const { return playing && stream.is_valid() && length_seconds > 0.0; }
 	bool plays_live() const { return playing && stream.is_valid() && !plays_stream(); }
+
+	// No player: nothing plays. Never destroyed: its engine types must not outlive the engine.
+	static const PlayerState &none() {
+		static const PlayerState *nothing = new PlayerState;
+		return *nothing;
+	}
 };
 
 class PlayerClock {

@@ -10,6 +10,29 @@
 
 namespace cadenza::gestures {
 
+// One step of a critically damped spring at `omega` (0: follows at once) from `value` and
+// `velocity` towards `target` held over `dt`; `decay` is kept for `decay_dt`, the step it was made
+// for, so a fixed step computes it once.
+inline double step_spring(
+		double &value, double &velocity, double target, double omega, double dt, double &decay_dt, double &decay) {
+	if (omega == 0.0 || dt <= 0.0) {
+		if (omega == 0.0) {
+			velocity = dt > 0.0 ? (target - value) / dt : 0.0;
+			value = target;
+		}
+		return value;
+	}
+	const double offset = value - target;
+	const double slope = velocity + omega * offset;
+	if (dt != decay_dt) {
+		decay = std::exp(-omega * dt);
+		decay_dt = dt;
+	}
+	value = target + (offset + slope * dt) * decay;
+	velocity = (velocity - slope * omega * dt) * decay;
+	return value;
+}
+
 class DampedSpring {
 public:
 	// `response_seconds`: about how long it takes to cover most of a jump (the time constant is a
@@ -29,23 +52,7 @@ public:
 	}
 
 	double step(double target, double dt) {
-		if (omega_ == 0.0 || dt <= 0.0) {
-			if (omega_ == 0.0) {
-				velocity_ = dt > 0.0 ? (target - value_) / dt : 0.0;
-				value_ = target;
-			}
-			return value_;
-		}
-		const double offset = value_ - target;
-		const double slope = velocity_ + omega_ * offset;
-		if (dt != decay_dt_) { // a step's decay, computed once for the fixed feature step
-			decay_ = std::exp(-omega_ * dt);
-			decay_dt_ = dt;
-		}
-		const double decay = decay_;
-		value_ = target + (offset + slope * dt) * decay;
-		velocity_ = (velocity_ - slope * omega_ * dt) * decay;
-		return value_;
+		return step_spring(value_, velocity_, target, omega_, dt, decay_dt_, decay_);
 	}
 
 	double value() const { return value_; }
@@ -72,23 +79,7 @@ public:
 
 	// Steps spring `i` towards `target`, as DampedSpring::step.
 	double step(size_t i, double target, double dt) {
-		if (dt <= 0.0) {
-			return values_[i];
-		}
-		if (omega_ == 0.0) {
-			velocities_[i] = (target - values_[i]) / dt;
-			values_[i] = target;
-			return target;
-		}
-		if (dt != decay_dt_) {
-			decay_ = std::exp(-omega_ * dt);
-			decay_dt_ = dt;
-		}
-		const double offset = values_[i] - target;
-		const double slope = velocities_[i] + omega_ * offset;
-		values_[i] = target + (offset + slope * dt) * decay_;
-		velocities_[i] = (velocities_[i] - slope * omega_ * dt) * decay_;
-		return values_[i];
+		return step_spring(values_[i], velocities_[i], target, omega_, dt, decay_dt_, decay_);
 	}
 
 private:

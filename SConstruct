@@ -362,6 +362,15 @@ library_link_flags = {
     "windows": [],
     "macos": [],
 }[env["platform"]]
+# Linux debug libraries count what the modifiers' frames allocate and lock (nodes/frame_cost.h): the
+# library's calls to these go through counting wrappers. Sanitizer builds own malloc themselves.
+frame_cost_wrapped = env["platform"] == "linux" and env["target"] != "template_release" and not native
+if frame_cost_wrapped:
+    env.Append(CPPDEFINES=["CADENZA_FRAME_COST_WRAPPED"])
+    library_link_flags = library_link_flags + [f"-Wl,--wrap={call}" for call in [
+        "malloc", "calloc", "realloc", "aligned_alloc", "posix_memalign", "pthread_mutex_lock",
+        "pthread_mutex_trylock", "pthread_rwlock_rdlock", "pthread_rwlock_wrlock", "pthread_cond_wait",
+        "pthread_cond_timedwait"]]
 
 
 def build_slice(slice_env, out):

@@ -112,6 +112,7 @@ def sanitizer_environment(sanitizer, variant):
     env = dict(os.environ)
     if not sanitizer:
         return env
+    env["CADENZA_SANITIZER"] = sanitizer  # its library counts no frame costs (test_per_frame_path.gd)
     runtimes = {"asan": ("libasan.so", "libubsan.so"), "tsan": ("libtsan.so",)}[sanitizer]
     runtimes = [subprocess.check_output(["g++", f"-print-file-name={lib}"], text=True).strip() for lib in runtimes]
     # no_deepbind comes first so Godot's dlopen reaches it before the sanitizer's.

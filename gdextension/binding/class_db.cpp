@@ -239,7 +239,10 @@ void register_group(ClassData &cls, const char *name, const char *prefix, bool s
 }
 
 void register_signal(ClassData &cls, const char *name, const std::vector<PropertyInfo> &args) {
-	const StringName signal_name(name);
+	// The name interned and emit_signal's bind resolved now, so that a first emit in the middle of a
+	// performance takes no lock and allocates nothing.
+	const StringName &signal_name = intern(name);
+	Object::emit_signal_bind();
 	std::deque<PropertyInfoHolder> holders;
 	std::vector<GDExtensionPropertyInfo> infos;
 	for (const PropertyInfo &a : args) {

@@ -188,11 +188,14 @@ class Generator:
             object_ptr = "nullptr" if static else "object_"
             call_args = "".join(f", {n}" for _, n, _, _ in args)
             if method.get("is_vararg"):
+                # One bind for every instantiation of the template, looked up by {mname}_bind(): a
+                # caller can resolve it ahead of its first call (ClassBinder::signal does for emit_signal).
                 tparams = "template <typename... Extra>\n\t"
                 sep = ", " if params_decl else ""
+                decl.append(f"\tstatic GDExtensionMethodBindPtr {mname}_bind();")
                 decl.append(f"\t{tparams}{'static ' if static else ''}{ret_cpp} {mname}({params_decl}{sep}const Extra &...extra){const} {{\n"
-                            f"\t{bind}\n"
-                            f"\t\treturn detail::vararg_call<{ret_cpp}>(bind, {object_ptr}{call_args}, extra...);\n\t}}")
+                            f"\t\treturn detail::vararg_call<{ret_cpp}>({mname}_bind(), {object_ptr}{call_args}, extra...);\n\t}}")
+                defs.append(f"GDExtensionMethodBindPtr {name}::{mname}_bind() {{\n{bind}\n\treturn bind;\n}}")
                 continue
             decl.append(f"\t{'static ' if static else ''}{ret_cpp} {mname}({params_decl}){const};")
             defs.append(f"{ret_cpp} {name}::{mname}({params}){const} {{\n{bind}\n"

@@ -22,10 +22,10 @@
 				The gestures this modifier makes to [param music], an [AudioStream] with a length or a [MidiSequence], as an [Animation] you can edit and play without Cadenza: a rotation track for every mapped bone and a position track for the hips, keyed [param fps] times a second from the bones' rests, as long as the music. A [MidiSequence]'s notes are read as a player's, beats from their timing ([method MidiSequence.analyze]'s frames): the motion is the motion the same file gives played live through [member midi_input]. Uses [member profile], [member expressiveness] and [member bone_map] as they are now. The same stream and settings bake the same keys. Track paths start from the skeleton's scene root.
 			</description>
 		</method>
-		<method name="get_lookup_counts" qualifiers="static">
+		<method name="get_frame_counters" qualifiers="static">
 			<return type="Dictionary" />
 			<description>
-				Returns how many times, so far in this run, every MusicGestureModifier3D together has looked its [member source] up in the scene ([code]"scene"[/code]), taken a shared analysis or clock from Cadenza's registries ([code]"registry"[/code]) and asked a player for its state ([code]"player_queries"[/code]). For profiling a crowd: a frame of any number of characters listening to one player asks that player once and looks nothing up.
+				Returns what every MusicGestureModifier3D together has done so far in this run, for profiling a crowd and for tests of the per-frame path: how many times they looked their [member source] up in the scene ([code]"scene"[/code]), took a shared analysis or clock from Cadenza's registries ([code]"registry"[/code]) and asked a player for its state ([code]"player_queries"[/code]); and the heap allocations ([code]"allocations"[/code]) and lock waits ([code]"locks"[/code]) Cadenza's own code made in their frames and MIDI input. A frame of any number of characters listening to one player asks that player once and looks nothing up; once a source is playing, frames allocate and lock nothing. The allocations and locks are counted only by the Linux debug library ([code]"costs_counted"[/code] is [code]true[/code] there, else both stay 0); Godot's own allocations are not among them.
 			</description>
 		</method>
 		<method name="get_missing_bones" qualifiers="const">

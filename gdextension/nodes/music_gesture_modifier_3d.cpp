@@ -3,6 +3,7 @@
 #include "binding/errors.h"
 #include "core/model/onnxruntime_library.h"
 #include "nodes/feature_dictionary.h"
+#include "nodes/frame_cost.h"
 #include "nodes/heard_clock.h"
 #include "nodes/midi_sequence.h"
 #include "nodes/player_clock.h"
@@ -40,6 +41,11 @@ gd::Ref<gd::AudioStream> stream_of(const gd::Node &node) {
 
 std::atomic<int64_t> source_lookups{0};
 
+// The signals' names, interned as the class registers them: an emit looks nothing up.
+struct SignalNames {
+	const gd::StringName *beat = nullptr, *onset = nullptr, *phrase_started = nullptr, *skeleton_bound = nullptr;
+} signal_names;
+
 } // namespace
 
 void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D> &b) {
@@ -64,7 +70,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_features", &Self::get_features);
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
-	b.method("get_lookup_counts", &Self::get_lookup_counts);
+	b.method("get_frame_counters", &Self::get_frame_counters);
 	b.method("bake_animation", &Self::bake_animation, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	b.method("start_bake", &Self::start_bake, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.
@@ -99,6 +105,8 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.signal("phrase_started", {});
 	b.signal(
 			"skeleton_bound", {gd::arg<int64_t>("mapped_bone_count"), gd::arg<gd::PackedStringArray>("missing_bones")});
+	signal_names = {&gd::detail::intern("beat"), &gd::detail::intern("onset"), &gd::detail::intern("phrase_started"),
+			&gd::detail::intern("skeleton_bound")};
 
 	b.override_virtual<&Self::_get_configuration_warnings>(gd::Node::Virtuals::_get_configuration_warnings);
 	b.override_virtual<&Self::_input>(gd::Node::Virtuals::_input);
@@ -236,6 +244,7 @@ bool MusicGestureModifier3D::is_midi_input_enabled() const {
 }
 
 void MusicGestureModifier3D::_input(const gd::Ref<gd::InputEvent> &event) {
+	const FrameCostMeter meter;
 	const auto message = object_cast<gd::InputEventMIDI>(*event);
 	if (!midi_ || !message) {
 		return;
@@ -433,8 +442,7 @@ void MusicGestureModifier3D::_validate_property(gd::PropertyInfo &property) cons
 
 void MusicGestureModifier3D::bind_skeleton(const gd::Skeleton3D &skeleton) {
 	retarget_.bind(skeleton, bone_map_);
-	static const gd::StringName &skeleton_bound_signal = gd::detail::intern("skeleton_bound");
-	emit_signal(skeleton_bound_signal, int64_t{retarget_.mapped_count()}, get_missing_bones());
+	emit_signal(*signal_names.skeleton_bound, int64_t{retarget_.mapped_count()}, get_missing_bones());
 }
 
 // The music's events, as the modifier's signals.
@@ -464,16 +472,13 @@ void MusicGestureModifier3D::check_model() {
 
 void MusicGestureModifier3D::emit_events(const gestures::GestureEvents &events) {
 	if (events.beat) {
-		static const gd::StringName &beat_signal = gd::detail::intern("beat"); // looked up once
-		emit_signal(beat_signal, ++beats_, double{events.beat_strength});
+		emit_signal(*signal_names.beat, ++beats_, double{events.beat_strength});
 	}
 	if (events.onset) {
-		static const gd::StringName &onset_signal = gd::detail::intern("onset"); // looked up once
-		emit_signal(onset_signal, double{events.onset_strength});
+		emit_signal(*signal_names.onset, double{events.onset_strength});
 	}
 	if (events.phrase_started) {
-		static const gd::StringName &phrase_started_signal = gd::detail::intern("phrase_started"); // looked up once
-		emit_signal(phrase_started_signal);
+		emit_signal(*signal_names.phrase_started);
 	}
 }
 
@@ -549,15 +554,23 @@ PlayerClock *MusicGestureModifier3D::source_clock() {
 	return player_clock_.get();
 }
 
-gd::Dictionary MusicGestureModifier3D::get_lookup_counts() {
+gd::Dictionary MusicGestureModifier3D::get_frame_counters() {
 	gd::Dictionary counts;
-	counts.set(gd::Variant(gd::String("scene")), gd::Variant(source_lookups.load(std::memory_order_relaxed)));
-	counts.set(gd::Variant(gd::String("registry")), gd::Variant(shared_registry_lookups()));
-	counts.set(gd::Variant(gd::String("player_queries")), gd::Variant(PlayerClock::queries()));
+	const auto count = [&counts](const char *name, const gd::Variant &value) {
+		counts.set(gd::Variant(gd::String(name)), value);
+	};
+	count("scene", gd::Variant(source_lookups.load(std::memory_order_relaxed)));
+	count("registry", gd::Variant(shared_registry_lookups()));
+	count("player_queries", gd::Variant(PlayerClock::queries()));
+	const FrameCost cost = frame_cost_totals();
+	count("costs_counted", gd::Variant(frame_cost_counted()));
+	count("allocations", gd::Variant(cost.allocations));
+	count("locks", gd::Variant(cost.locks));
 	return counts;
 }
 
 void MusicGestureModifier3D::_process_modification_with_delta(double delta) {
+	const FrameCostMeter meter;
 	gd::Skeleton3D skeleton = get_skeleton();
 	if (!skeleton || (!editor_preview_ && gd::Engine::singleton().is_editor_hint())) {
 		return;

@@ -65,7 +65,7 @@ public:
 	void reset();
 	// How many scene look-ups of sources, shared-registry look-ups and queries of players every
 	// modifier has made so far: what a frame of a crowd costs the engine, for tests and profiling.
-	static gd::Dictionary get_lookup_counts();
+	static gd::Dictionary get_frame_counters();
 	// The gestures this modifier would make to `music` (an AudioStream with a length, or a
 	// MidiSequence: its notes as a player's, beats from their timing), as an Animation with a
 	// rotation track per mapped bone (and the Hips position) keyed `fps` times a second, from the

@@ -240,10 +240,10 @@ func test_a_crowd_frame_asks_its_player_once_and_looks_nothing_up() -> void:
 			modifier.source = modifier.get_path_to(player)
 			skeletons.append(modifier.get_parent())
 		await wait_frames(3)  # sources looked up, the analysis and the model's batch joined
-		var before: Dictionary = MusicGestureModifier3D.get_lookup_counts()
+		var before: Dictionary = MusicGestureModifier3D.get_frame_counters()
 		const FRAMES := 10
 		await wait_frames(FRAMES)
-		var after: Dictionary = MusicGestureModifier3D.get_lookup_counts()
+		var after: Dictionary = MusicGestureModifier3D.get_frame_counters()
 		assert_eq(after.scene - before.scene, 0, "scene look-ups of %d characters" % count)
 		assert_eq(after.registry - before.registry, 0, "registry look-ups of %d" % count)
 		assert_eq(
@@ -257,17 +257,17 @@ func test_a_crowd_frame_asks_its_player_once_and_looks_nothing_up() -> void:
 	var modifier := _rigged()
 	modifier.source = modifier.get_path_to(player)
 	await wait_frames(2)
-	var counted: int = MusicGestureModifier3D.get_lookup_counts().scene
+	var counted: int = MusicGestureModifier3D.get_frame_counters().scene
 	modifier.source = modifier.source
 	await wait_frames(2)
-	assert_eq(MusicGestureModifier3D.get_lookup_counts().scene, counted + 1, "set anew")
+	assert_eq(MusicGestureModifier3D.get_frame_counters().scene, counted + 1, "set anew")
 	var moved := player.get_parent()
 	moved.remove_child(player)
 	await wait_frames(1)
 	moved.add_child(player)
 	await wait_frames(2)
 	assert_true(
-		MusicGestureModifier3D.get_lookup_counts().scene > counted + 1, "its player left the tree"
+		MusicGestureModifier3D.get_frame_counters().scene > counted + 1, "its player left the tree"
 	)
 
 

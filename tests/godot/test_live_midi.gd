@@ -31,12 +31,8 @@ func _frame(skeleton: Skeleton3D) -> void:
 
 
 ## Without `flush`, the event waits in Godot's buffer as a MIDI driver's thread leaves it.
-func _send(message: int, pitch: int, velocity: int, flush := true) -> void:
-	var event := InputEventMIDI.new()
-	event.message = message
-	event.pitch = pitch
-	event.velocity = velocity
-	Input.parse_input_event(event)
+func _send(message: MIDIMessage, pitch: int, velocity: int, flush := true) -> void:
+	MidiFilePlayer.send_note(message, pitch, velocity)
 	if flush:
 		Input.flush_buffered_events()
 

@@ -164,17 +164,19 @@ func test_live_midi_notes_drive_the_gestures() -> void:
 		assert_eq(warnings, PackedStringArray(), "MIDI counts as a source")
 	var onsets := [0]
 	modifier.onset.connect(func(_strength): onsets[0] += 1)
-	var start := Time.get_ticks_msec()
+	# Stepped frame by frame (the live notes' clock is the frames' delta): 2.5 s at 60 fps.
+	var skeletons: Array[Skeleton3D] = [modifier.get_parent(), listener.get_parent()]
+	for skeleton in skeletons:
+		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+	const FPS := 60
 	var played := 0
-	while Time.get_ticks_msec() - start < 2500:
-		if Time.get_ticks_msec() - start >= played * 250:  # a note every quarter second
-			var note := InputEventMIDI.new()
-			note.message = MIDI_MESSAGE_NOTE_ON
-			note.pitch = 60 + played % 8
-			note.velocity = 100
-			Input.parse_input_event(note)
+	for frame in int(2.5 * FPS):
+		if frame % (FPS / 4) == 0:  # a note every quarter second
+			MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, 60 + played % 8, 100)
 			Input.flush_buffered_events()
 			played += 1
+		for skeleton in skeletons:
+			skeleton.advance(1.0 / FPS)
 		await get_tree().process_frame
 	assert_true(onsets[0] >= played - 2, "%d onsets for %d notes" % [onsets[0], played])
 	assert_eq(listener_onsets[0], onsets[0], "every character hears every note")

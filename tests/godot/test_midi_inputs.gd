@@ -19,12 +19,7 @@ func before_each() -> void:
 
 
 func _note_from(device: int) -> void:
-	var event := InputEventMIDI.new()
-	event.device = device
-	event.message = MIDI_MESSAGE_NOTE_ON
-	event.pitch = 60
-	event.velocity = 90
-	Input.parse_input_event(event)
+	MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, 60, 90, device)
 	Input.flush_buffered_events()
 	await wait_frames(1)
 

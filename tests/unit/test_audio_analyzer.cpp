@@ -476,6 +476,36 @@ uint64_t fnv1a(const void *data, size_t n, uint64_t hash = 0xcbf29ce484222325u) 
 	return hash;
 }
 
+// What the Träumerei digests stand for, checked on their own so that a digest re-recorded after a
+// change still has to describe the piece: about two minutes of a slow piano piece whose melody
+// sings through most of it, with a few hundred onsets and beats at the tempo the engine reports.
+void check_the_piece_is_heard(const std::vector<Frame> &frames, int64_t frame_rate) {
+	int onsets = 0, beats = 0, voiced = 0;
+	float loudest = -100.0f;
+	std::vector<float> tempi;
+	for (const Frame &f : frames) {
+		onsets += f[Channel::Onset] > 0.5f;
+		beats += f[Channel::Beat] > 0.5f;
+		voiced += f[Channel::Voiced] > 0.5f;
+		loudest = std::max(loudest, f[Channel::Loudness]);
+		if (f[Channel::Tempo] > 0.0f) {
+			tempi.push_back(f[Channel::Tempo]);
+		}
+	}
+	const double minutes = static_cast<double>(frames.size()) / static_cast<double>(frame_rate) / 60.0;
+	CHECK(onsets > 150);
+	CHECK(onsets < 400);
+	const double voiced_share = static_cast<double>(voiced) / static_cast<double>(frames.size());
+	CHECK(voiced_share > 0.4);
+	CHECK(voiced_share < 0.9);
+	CHECK(loudest > -20.0f); // FluidSynth's render peaks near -13 dB
+	CHECK(loudest < -6.0f);
+	REQUIRE(tempi.size() > frames.size() / 2);
+	std::nth_element(tempi.begin(), tempi.begin() + static_cast<std::ptrdiff_t>(tempi.size() / 2), tempi.end());
+	const double median_tempo = tempi[tempi.size() / 2];
+	CHECK(static_cast<double>(beats) / minutes == doctest::Approx(median_tempo).epsilon(0.1));
+}
+
 } // namespace
 
 TEST_CASE("the features of real music are the recorded ones, to the bit") {
@@ -483,8 +513,9 @@ TEST_CASE("the features of real music are the recorded ones, to the bit") {
 	// `cadenza-cli features` reads it. The digests are FNV-1a of the samples and of the frames'
 	// values in order, the bytes of the .npy's data that the CLI writes: any change to what the engine
 	// computes shows here, and is to be explained by a test of the property it changes (the quiet
-	// gates: test_loudness_not_count.cpp, tests/python/test_motion_follows_player.py). A failure
-	// prints the new digest.
+	// gates: test_loudness_not_count.cpp, tests/python/test_motion_follows_player.py); beside it,
+	// check_the_piece_is_heard() says what right features of this piece are. A failure prints the
+	// new digest.
 	constexpr const char *path = "godot_project/demo/music/traumerei.wav";
 	auto wav = WavSource::open(path);
 	REQUIRE_MESSAGE(wav, path << " is missing: tools/cadenza build renders it");
@@ -510,6 +541,7 @@ TEST_CASE("the features of real music are the recorded ones, to the bit") {
 			digest = fnv1a(f.values.data(), sizeof(f.values), digest);
 		}
 		CHECK(frames.size() == recorded.frames);
+		check_the_piece_is_heard(frames, recorded.settings.frame_rate);
 #if defined(__clang__)
 		CHECK_MESSAGE(digest == recorded.digest, "features digest " << std::hex << digest);
 #else

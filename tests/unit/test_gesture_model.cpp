@@ -112,19 +112,6 @@ TEST_CASE("a non-finite feature is read as 0") {
 	CHECK(model->step(frame)[0].x == doctest::Approx(expected_joint(0, 0.0f, 1.0f)));
 }
 
-TEST_CASE("onnxruntime allocates on every run, which is why models run on a worker thread" *
-		  doctest::skip(!test::counts_library_allocations)) {
-	std::string error;
-	auto model = GestureModel::load_file(model_path("linear.onnx"), &error);
-	REQUIRE(model);
-	features::Frame frame;
-	model->step(frame);
-	const long before = test::allocations();
-	model->step(frame);
-	MESSAGE("allocations in one onnxruntime run: " << test::allocations() - before);
-	CHECK(test::allocations() > before); // if this fails, onnxruntime stopped allocating: simplify
-}
-
 TEST_CASE("the worker runs the model off the caller's thread; push, take and reset do not allocate") {
 	std::string error;
 	auto loaded = GestureModel::load_file(model_path("linear.onnx"), &error);

@@ -234,6 +234,7 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, features::D
 	};
 	analyzer->analyse_offline(1, read, count);
 	result.sanitized_samples = analyzer->sanitized_samples();
+	result.lookahead_frames = analyzer->lookahead_frames();
 	result.window_seconds = analyzer->window_seconds();
 	result.analysis_rate = analyzer->analysis_rate();
 	result.filter_delay_seconds = analyzer->decimation_delay_seconds();

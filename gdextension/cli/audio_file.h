@@ -17,6 +17,7 @@ struct AudioFileSummary {
 	int64_t samples = 0; // per channel, as read
 	int64_t frames = 0;	 // feature frames produced
 	int64_t sanitized_samples = 0;
+	int lookahead_frames = 0;		   // how many frames ahead its MFCC deltas look
 	double window_seconds = 0.0;	   // the analyser's short-time window
 	double analysis_rate = 0.0;		   // the rate it analysed at (AudioAnalyzer::analysis_rate())
 	double filter_delay_seconds = 0.0; // its rate-halving filters' delay

@@ -276,12 +276,13 @@ def fix_aubio_source(target, source, env):
     Path(str(target[0])).write_text(text)
 
 
-# <aubio/aubio.h> as an installed aubio would be included, and Debian's header-only doctest for
-# the unit tests: one folder of links, since the cross builds must not see the build machine's
-# /usr/include.
+# <aubio/aubio.h> as an installed aubio would be included, and Debian's header-only libraries,
+# doctest for the unit tests and nlohmann/json for the CLI: one folder of links, since the cross
+# builds must not see the build machine's /usr/include.
 third_party_include = Path(build_dir) / "include"
 third_party_include.mkdir(parents=True, exist_ok=True)
-for name, folder in (("aubio", str(aubio_src)), ("doctest", "/usr/include/doctest")):
+for name, folder in (("aubio", str(aubio_src)), ("doctest", "/usr/include/doctest"),
+                     ("nlohmann", "/usr/include/nlohmann")):
     link = third_party_include / name
     if not link.is_symlink() or os.readlink(link) != folder:
         if link.is_symlink():
@@ -301,7 +302,8 @@ env.Append(
     CPPDEFINES=[("CADENZA_GODOT_MINIMUM_MAJOR", minimum[0]), ("CADENZA_GODOT_MINIMUM_MINOR", minimum[1]),
                 ("CADENZA_ONNXRUNTIME_LIBRARY", f'\\"{platform["onnxruntime"]}\\"')],
 )
-# Headers not ours to keep warning-free: the engine's, aubio's, doctest's, onnxruntime's.
+# Headers not ours to keep warning-free: the engine's, aubio's, doctest's, nlohmann/json's,
+# onnxruntime's.
 for include in [api_dir, str(third_party_include)] + onnxruntime_includes:
     env.Append(CCFLAGS=["-isystem", include])
 if env["target"] == "template_release":

@@ -2,12 +2,10 @@
 #include "cli/commands.h"
 #include "cli/feature_writer.h"
 #include "cli/report.h"
+#include "cli/schema_reader.h"
 #include "core/model/gesture_model.h"
 
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -17,26 +15,18 @@ namespace {
 
 constexpr int joint_columns = 3 * body::joint_count; // x y z of every joint
 
-// The number after `"key": ` in a schema file's text, or -1.
-long long schema_number(const std::string &text, const std::string &key) {
-	const size_t at = text.find("\"" + key + "\": ");
-	return at == std::string::npos ? -1 : std::atoll(text.c_str() + at + key.size() + 4);
-}
-
 // Whether the schema beside `features_path` describes frames `model` takes; false after saying why
 // not. `frame_rate` gets the frame rate the schema says.
 bool schema_fits(const std::string &features_path, const model::GestureModel &model, long long *frame_rate) {
 	const std::string schema_path = schema_path_for(features_path);
-	std::ifstream schema_file(schema_path);
-	const std::string schema((std::istreambuf_iterator<char>(schema_file)), std::istreambuf_iterator<char>());
-	const long long schema_version = schema_number(schema, "schema_version");
-	*frame_rate = schema_number(schema, "frame_rate");
-	if (schema_version != features::schema_version || *frame_rate != model.info().frame_rate) {
+	const SchemaSummary schema = read_schema(schema_path);
+	*frame_rate = schema.frame_rate;
+	if (schema.schema_version != features::schema_version || schema.frame_rate != model.info().frame_rate) {
 		std::fprintf(stderr,
 				"cadenza-cli: '%s' says schema %lld at %lld frames/s; the model needs schema %d at %d frames/s "
 				"(recompute the features with cadenza-cli features --fps %d)\n",
-				schema_path.c_str(), schema_version, *frame_rate, features::schema_version, model.info().frame_rate,
-				model.info().frame_rate);
+				schema_path.c_str(), schema.schema_version, schema.frame_rate, features::schema_version,
+				model.info().frame_rate, model.info().frame_rate);
 		return false;
 	}
 	return true;

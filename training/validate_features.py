@@ -104,6 +104,35 @@ class Features:
     def times(self) -> np.ndarray:
         return np.arange(len(self.values)) / self.fps
 
+    @property
+    def sr(self) -> int:
+        return int(self.schema["sample_rate"])
+
+    @property
+    def halvings(self) -> int:
+        """How often the engine halved the input's rate to its analysis rate."""
+        return int(self.schema["halvings"])
+
+    @property
+    def analysis_rate(self) -> int:
+        return self.sr >> self.halvings
+
+    @property
+    def hop(self) -> int:
+        """The engine's analysis hop in samples of the input rate (the schema's hop_samples are at
+        the analysis rate)."""
+        return int(self.schema["hop_samples"]) << self.halvings
+
+    @property
+    def window(self) -> int:
+        """The engine's analysis window, two hops, in samples of the input rate."""
+        return 2 * self.hop
+
+    @property
+    def halfband_taps(self) -> np.ndarray:
+        """The half-band low-pass of each of the engine's halvings."""
+        return np.asarray(self.schema["halfband_taps"], dtype=np.float64)
+
     def mfcc(self) -> np.ndarray:
         return np.stack([self[f"mfcc_{i}"] for i in range(MFCC_COUNT)], axis=1)
 
@@ -121,40 +150,15 @@ def engine_features(cli: Path, wav: Path, fps: int = 100, delta: str = "causal")
 
 
 # ----------------------------------------------------------------------------------------------
-# Audio files and the engine's framing
+# Audio files and the engine's framing, as the schema of its features says it
 
 
-def hop_for(sr: int) -> int:
-    """The engine's analysis hop in samples of the input rate: the power of two nearest 11.6 ms
-    (core/features/analysis_window.cpp; at the analysis rate it is this over 2**halvings_for(sr),
-    input_stage.cpp)."""
-    return int(2 ** round(math.log2(sr / 86.1328)))
-
-
-def halvings_for(sr: int) -> int:
-    """How often the engine halves the input rate before analysing it: until it is below 40 kHz."""
-    halvings = 0
-    while (sr >> halvings) >= 40000:
-        halvings += 1
-    return halvings
-
-
-def halfband_taps() -> np.ndarray:
-    """The engine's half-band low-pass (halfband.h): 47 taps, Kaiser window (beta 7.857), centre 1/2,
-    the side taps scaled to a gain of exactly 1 at 0 Hz."""
-    n = np.arange(-23, 24)
-    h = np.where(n == 0, 0.5, np.sin(np.pi * n / 2) / (np.pi * np.where(n == 0, 1, n))) * np.kaiser(47, 7.857)
-    side = n != 0
-    h[side] *= 0.25 / h[n > 0].sum()
-    return h
-
-
-def analysed_signal(y: np.ndarray, sr: int) -> np.ndarray:
-    """The engine's signal at its analysis rate: each halving filters with halfband_taps() (causal,
-    zeros before the start) and keeps the samples at odd indices, the second of every pair."""
-    h = halfband_taps()
-    for _ in range(halvings_for(sr)):
-        y = np.convolve(y, h)[: len(y)][1::2]
+def analysed_signal(y: np.ndarray, feats: Features) -> np.ndarray:
+    """The engine's signal at its analysis rate: each halving filters with the schema's half-band
+    taps (causal, zeros before the start) and keeps the samples at odd indices, the second of every
+    pair."""
+    for _ in range(feats.halvings):
+        y = np.convolve(y, feats.halfband_taps)[: len(y)][1::2]
     return y
 
 
@@ -162,13 +166,13 @@ def frame_ends(n_frames: int, sr: int, fps: int) -> np.ndarray:
     return (np.arange(n_frames, dtype=np.int64) * sr) // fps
 
 
-def engine_windows(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
+def engine_windows(y: np.ndarray, feats: Features, n_frames: int) -> np.ndarray:
     """The engine's analysis windows: at the analysis rate, frame k's 2*hop samples end after the
     samples made from the input up to sample ceil(k*sr/fps); samples before the start are zeros."""
-    y = analysed_signal(y, sr)
-    window = 2 * hop_for(sr) >> halvings_for(sr)
+    y = analysed_signal(y, feats)
+    window = feats.window >> feats.halvings
     padded = np.concatenate([np.zeros(window), y])
-    starts = frame_ends(n_frames, sr, fps) >> halvings_for(sr)  # in padded coordinates: where they end
+    starts = frame_ends(n_frames, feats.sr, feats.fps) >> feats.halvings  # in padded coordinates: where they end
     return padded[starts[:, None] + np.arange(window)[None, :]]
 
 
@@ -530,31 +534,31 @@ def sampled_melody(sr: int, notes: list[Note], duration: float, program: int, rn
 # (a) MFCC and RMS
 
 
-def mfcc_matched(y: np.ndarray, sr: int, fps: int, n_frames: int) -> np.ndarray:
+def mfcc_matched(y: np.ndarray, feats: Features, n_frames: int) -> np.ndarray:
     """The engine's MFCC recomputed with librosa's mel filter bank and DCT: the signal at the engine's
     analysis rate (analysed_signal), periodic Hann window of 2*hop ending at each frame's instant,
     magnitude spectrum, 40 Slaney mel bands over 0..8000 Hz (area-normalised), log10 floored at
     aubio's 2e-42, orthonormal DCT-II, coefficients 0..15."""
     import librosa
 
-    frames = engine_windows(y, sr, fps, n_frames)
+    frames = engine_windows(y, feats, n_frames)
     window = frames.shape[1]
     magnitude = np.abs(np.fft.rfft(frames * librosa.filters.get_window("hann", window, fftbins=True), axis=1))
-    sr = sr >> halvings_for(sr)  # the mel bands are laid out at the analysis rate
+    sr = feats.analysis_rate  # the mel bands are laid out at the analysis rate
     basis = librosa.filters.mel(sr=sr, n_fft=window, n_mels=MEL_BANDS, fmin=0.0,
                                 fmax=min(MEL_MAX_HZ, sr / 2 - 1), htk=False, norm="slaney", dtype=np.float64)
     log_mel = np.log10(np.maximum(magnitude @ basis.T, AUBIO_LOG_FLOOR))
     return librosa.feature.mfcc(S=log_mel.T, n_mfcc=MFCC_COUNT, dct_type=2, norm="ortho").T
 
 
-def mfcc_standard(y: np.ndarray, sr: int, fps: int, n_frames: int) -> tuple[np.ndarray, int]:
+def mfcc_standard(y: np.ndarray, feats: Features, n_frames: int) -> tuple[np.ndarray, int]:
     """librosa's usual MFCC at the engine's frame rate and window length: power mel spectrogram,
     power_to_db (top_db=80), centred frames. Returns (frames x 16 aligned to the engine's frames,
     the frame shift applied)."""
     import librosa
 
-    window = 2 * hop_for(sr)
-    hop = sr // fps
+    sr, window = feats.sr, feats.window
+    hop = sr // feats.fps
     m = librosa.feature.mfcc(y=y.astype(np.float32), sr=sr, n_mfcc=MFCC_COUNT, n_fft=window, hop_length=hop,
                              n_mels=MEL_BANDS, fmin=0.0, fmax=min(MEL_MAX_HZ, sr / 2 - 1)).T
     # librosa frame j is centred on sample j*hop; the engine's frame k on ceil(k*sr/fps) - window/2.
@@ -584,11 +588,11 @@ def compare_mfcc_rms(piece: Piece, feats: Features) -> dict:
 
     sr, fps, y = piece.sr, feats.fps, piece.y
     n = len(feats.values)
-    window = 2 * hop_for(sr)
+    window = feats.window
     first = int(np.ceil(window * fps / sr))  # frames before this one still hold the zeros before the start
     engine = feats.mfcc().astype(np.float64)
-    matched = mfcc_matched(y, sr, fps, n)
-    standard, shift = mfcc_standard(y, sr, fps, n)
+    matched = mfcc_matched(y, feats, n)
+    standard, shift = mfcc_standard(y, feats, n)
     keep = slice(first, n - shift)
     res = {
         "piece": piece.name, "frames": n - first - shift,
@@ -602,7 +606,7 @@ def compare_mfcc_rms(piece: Piece, feats: Features) -> dict:
     }
     # RMS: the engine's is over the unwindowed 2*hop samples of the analysed signal ending at the
     # frame instant; librosa is given exactly those windows, laid end to end.
-    frames = engine_windows(y, sr, fps, n)
+    frames = engine_windows(y, feats, n)
     rms_engine = feats["rms"].astype(np.float64)
     rms_librosa = librosa.feature.rms(y=frames.ravel().astype(np.float32), frame_length=frames.shape[1],
                                       hop_length=frames.shape[1], center=False)[0][:n]
@@ -626,22 +630,22 @@ def compare_mfcc_rms(piece: Piece, feats: Features) -> dict:
 PYIN_FRAME_HOPS = 4  # pyin's window: 4 hops (2048 samples at 44.1/48 kHz), two periods of 43 Hz
 
 
-def pyin_reference(y: np.ndarray, sr: int, fmin=65.4, fmax=2093.0):
-    """librosa.pyin on the engine's hop grid (frame j centred on sample j*hop): (midi, voiced)."""
+def pyin_reference(y: np.ndarray, sr: int, hop: int, fmin=65.4, fmax=2093.0):
+    """librosa.pyin on the engine's hop grid (`hop` samples; frame j centred on sample j*hop):
+    (midi, voiced)."""
     import librosa
 
-    hop = hop_for(sr)
     f0, voiced, _ = librosa.pyin(y.astype(np.float32), fmin=fmin, fmax=fmax, sr=sr,
                                  frame_length=PYIN_FRAME_HOPS * hop, hop_length=hop, center=True)
     midi = librosa.hz_to_midi(f0)
     return midi, voiced & np.isfinite(midi)
 
 
-def at_engine_frames(ref: np.ndarray, ref_voiced: np.ndarray, sr: int, fps: int, n_frames: int, lag_hops: int):
+def at_engine_frames(ref: np.ndarray, ref_voiced: np.ndarray, sr: int, fps: int, hop: int, n_frames: int,
+                     lag_hops: int):
     """The pyin frames the engine's frames describe: frame k's pitch comes from aubio's window ending at
-    the last hop boundary before its instant; the pyin frame centred `lag_hops` hops before that
-    boundary. Returns (midi, voiced, centre time) per engine frame."""
-    hop = hop_for(sr)
+    the last hop boundary before its instant (`hop` samples apart); the pyin frame centred `lag_hops`
+    hops before that boundary. Returns (midi, voiced, centre time) per engine frame."""
     last_hop = frame_ends(n_frames, sr, fps) // hop  # hops completed before frame k
     j = last_hop - lag_hops
     ok = (j >= 0) & (j < len(ref))
@@ -668,10 +672,10 @@ def compare_pitch(piece: Piece, feats: Features) -> dict:
     voiced = feats["voiced"] > 0.5
     # The engine's pitch window is not in the schema, and YIN's difference function leans on the early
     # part of its window: line pyin up at the lag (0..3 hops) where the two agree best.
-    full_ref, full_voiced = pyin_reference(piece.y, sr)
+    full_ref, full_voiced = pyin_reference(piece.y, sr, feats.hop)
 
     def lined_up(lag):
-        r, v, c = at_engine_frames(full_ref, full_voiced, sr, fps, n, lag)
+        r, v, c = at_engine_frames(full_ref, full_voiced, sr, fps, feats.hop, n, lag)
         b = voiced & v
         return (np.mean(np.abs(pitch[b] - r[b]) > 0.5) if b.any() else 1.0), lag, r, v, c
 
@@ -680,7 +684,7 @@ def compare_pitch(piece: Piece, feats: Features) -> dict:
     diff = pitch - ref
     gross = np.abs(diff) > 0.5
     octave = gross & (np.abs(diff - 12 * np.round(diff / 12)) <= 0.5)
-    truth = truth_at(piece.notes, centre, margin=2 * hop_for(sr) / sr)
+    truth = truth_at(piece.notes, centre, margin=feats.window / sr)
     on_note = np.isfinite(truth)
     eng_truth = voiced & on_note
     ref_truth = ref_voiced & on_note

@@ -237,6 +237,8 @@ bool analyse_audio_file(const std::string &path, int64_t frame_rate, features::D
 	result.lookahead_frames = analyzer->lookahead_frames();
 	result.window_seconds = analyzer->window_seconds();
 	result.analysis_rate = analyzer->analysis_rate();
+	result.hop_samples = analyzer->hop_samples();
+	result.halvings = analyzer->halvings();
 	result.filter_delay_seconds = analyzer->decimation_delay_seconds();
 	result.onset_delay_seconds = analyzer->onset_delay_seconds();
 	if (summary) {

@@ -20,6 +20,8 @@ struct AudioFileSummary {
 	int lookahead_frames = 0;		   // how many frames ahead its MFCC deltas look
 	double window_seconds = 0.0;	   // the analyser's short-time window
 	double analysis_rate = 0.0;		   // the rate it analysed at (AudioAnalyzer::analysis_rate())
+	int hop_samples = 0;			   // its hop at the analysis rate
+	int halvings = 0;				   // of the input's rate, to the analysis rate
 	double filter_delay_seconds = 0.0; // its rate-halving filters' delay
 	double onset_delay_seconds = 0.0;  // how late its onset flags come (AudioAnalyzer::onset_delay_seconds())
 };

@@ -1,6 +1,9 @@
 #include "cli/feature_writer.h"
 
 #include "cli/atomic_file.h"
+#include "core/features/halfband.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <cstdio>
@@ -139,7 +142,10 @@ bool write_schema(const std::string &path, const FeatureMetadata &m, int64_t fra
 		 << ",\n  \"frame_time\": \"frame k is at k / frame_rate seconds and uses the audio before it\""
 		 << ",\n  \"delta\": " << json_string(m.delta) << ",\n  \"lookahead_frames\": " << m.lookahead_frames
 		 << ",\n  \"window_seconds\": " << m.window_seconds << ",\n  \"analysis_rate\": " << m.analysis_rate
-		 << ",\n  \"filter_delay_seconds\": " << m.filter_delay_seconds << ",\n  \"channels\": [\n";
+		 << ",\n  \"filter_delay_seconds\": " << m.filter_delay_seconds << ",\n  \"hop_samples\": " << m.hop_samples
+		 << ",\n  \"halvings\": " << m.halvings
+		 << ",\n  \"halfband_taps\": " << nlohmann::json(features::HalfbandDecimator::impulse_response()).dump()
+		 << ",\n  \"channels\": [\n";
 	for (int c = 0; c < features::channel_count; ++c) {
 		const auto &info = features::info(static_cast<features::Channel>(c));
 		json << "    {\"index\": " << c << ", \"name\": " << json_string(std::string(info.name))

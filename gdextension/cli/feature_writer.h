@@ -20,6 +20,8 @@ struct FeatureMetadata {
 	int lookahead_frames = 0;
 	double window_seconds = 0.0;
 	double analysis_rate = 0.0;		   // Hz; 0 for MIDI
+	int hop_samples = 0;			   // the analysis hop, at analysis_rate; 0 for MIDI
+	int halvings = 0;				   // of the audio's rate, to analysis_rate
 	double filter_delay_seconds = 0.0; // of the audio's rate halving
 	features::ChannelSet provided;
 };
@@ -43,6 +45,9 @@ struct GesturePose {
 // time, beat, rms, loudness_db (of the pose's frame), then per joint <Joint>_x/_y/_z (rotation
 // vector, degrees) and root_x/_y/_z (cm).
 bool write_gesture_csv(const std::string &path, const std::vector<GesturePose> &poses, std::string *error);
+// The schema of a features file, JSON: the metadata, the engine's framing of audio (its hop at the
+// analysis rate, the halvings of the input's rate to it, and halfband_taps, the whole filter every
+// halving applies: HalfbandDecimator::impulse_response()) and every channel.
 bool write_schema(const std::string &path, const FeatureMetadata &metadata, int64_t frames, std::string *error);
 
 } // namespace cadenza::cli

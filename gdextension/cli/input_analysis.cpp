@@ -78,6 +78,8 @@ bool analyse_audio(const InputOptions &o, OnsetFrames onsets, std::vector<featur
 	metadata->lookahead_frames = summary.lookahead_frames;
 	metadata->window_seconds = summary.window_seconds;
 	metadata->analysis_rate = summary.analysis_rate;
+	metadata->hop_samples = summary.hop_samples;
+	metadata->halvings = summary.halvings;
 	metadata->filter_delay_seconds = summary.filter_delay_seconds;
 	metadata->provided.set();
 	return true;

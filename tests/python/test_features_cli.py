@@ -20,6 +20,7 @@ from training.wav import write_wav
 REPO = Path(__file__).resolve().parents[2]
 CHANNELS = 49
 HOP = {22050: 256, 44100: 512, 48000: 512}  # the power of two nearest 11.6 ms
+HALFBAND_TAPS = 47  # the length of the filter that halves the rate from 40 kHz up
 
 
 def run(cli, *args, cwd=None):
@@ -82,6 +83,13 @@ def test_a_tone_gives_every_channel_a_frame_per_hundredth_and_a_consistent_schem
     # 44.1 kHz is analysed at half its rate, behind the half-band filter's 23 samples
     assert schema["analysis_rate"] == sr / 2
     assert schema["filter_delay_seconds"] == pytest.approx(23 / sr, rel=1e-4)
+    # ... with its hop and the filter of its halving written out for checks to use
+    assert schema["halvings"] == 1 and schema["hop_samples"] == HOP[sr // 2]
+    taps = np.asarray(schema["halfband_taps"])
+    assert len(taps) == HALFBAND_TAPS and taps[HALFBAND_TAPS // 2] == 0.5 and np.array_equal(taps, taps[::-1])
+    distance = np.abs(np.arange(HALFBAND_TAPS) - HALFBAND_TAPS // 2)
+    assert not taps[(distance % 2 == 0) & (distance > 0)].any()  # half-band: zero at even distances
+    assert taps.sum() == pytest.approx(1.0, abs=1e-12)  # a gain of 1 at 0 Hz
     channels = schema["channels"]
     assert [c["index"] for c in channels] == list(range(CHANNELS))
     names = [c["name"] for c in channels]
@@ -270,6 +278,7 @@ def test_every_common_sample_rate_gives_the_same_pitch_and_level(cli, tmp_path, 
     values, schema, col = features(cli, wav_file(tmp_path / "t.wav", tone(sr, n=n), sr), tmp_path / "t.npy")
     assert schema["sample_rate"] == sr
     assert schema["window_seconds"] == pytest.approx(2 * HOP[sr] / sr, rel=1e-3)
+    assert schema["hop_samples"] << schema["halvings"] == HOP[sr] and sr >> schema["halvings"] < 40000
     assert values.shape == (expected_frames(n, sr, 100), CHANNELS)
     voiced = values[5:, col["voiced"]] > 0.5
     assert voiced.mean() > 0.95
@@ -475,7 +484,7 @@ def test_midi_file_gives_symbolic_features_on_the_same_clock(cli, tmp_path):
     assert proc.returncode == 0, proc.stderr
     frames = np.load(tmp_path / "m.npy")
     schema = json.loads((tmp_path / "m.schema.json").read_text())
-    assert schema["source_kind"] == "midi"
+    assert schema["source_kind"] == "midi" and schema["hop_samples"] == 0 and schema["halvings"] == 0
     provided = {c["name"] for c in schema["channels"] if c["provided"]}
     assert "pitch" in provided and "beat" in provided and "mfcc_0" not in provided
     names = [c["name"] for c in schema["channels"]]

@@ -305,6 +305,26 @@ TEST_CASE("the half-band decimator gives the same samples whatever the blocks") 
 	}
 }
 
+TEST_CASE("the half-band decimator filters with its impulse_response(), keeping the second sample of each pair") {
+	// What the features' schema says of the filter (and training/validate_features.py redoes).
+	const auto h = HalfbandDecimator::impulse_response();
+	constexpr int samples = 64;
+	for (const int at : {0, 1}) { // an impulse on the first or the second sample of a pair
+		CAPTURE(at);
+		HalfbandDecimator decimator(1, samples);
+		std::vector<float> x(samples, 0.0f), y(samples);
+		x[static_cast<size_t>(at)] = 1.0f;
+		const int made = decimator.process(x.data(), samples, y.data());
+		REQUIRE(made == samples / 2);
+		for (int m = 0; m < made; ++m) {
+			CAPTURE(m);
+			const int tap = 2 * m + 1 - at; // output m is input 2m + 1 convolved with h
+			const double expected = tap < HalfbandDecimator::taps ? h[static_cast<size_t>(tap)] : 0.0;
+			CHECK(y[static_cast<size_t>(m)] == doctest::Approx(expected).epsilon(1e-6));
+		}
+	}
+}
+
 TEST_CASE("frame k stands for time k / fps and never drifts, even at fractional hops") {
 	const std::vector<float> audio = test_signal(22050, 10.0);
 	const auto frames = analyse({22050, 60, DeltaMode::Causal}, audio, {1000});

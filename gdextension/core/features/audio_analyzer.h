@@ -105,6 +105,10 @@ public:
 	ChannelSet provided_channels() const;
 	int lookahead_frames() const { return settings_.delta == DeltaMode::Centred ? 2 : 0; }
 	double window_seconds() const { return window_.window() / input_.rate(); }
+	// The analysis hop, in samples at analysis_rate(); the window is two hops.
+	int hop_samples() const { return window_.hop(); }
+	// How often the input's rate is halved (halfband.h) to the analysis rate.
+	int halvings() const { return input_.halvings(); }
 	// The rate the audio is analysed at: the input's, halved (by halfband.h) until below 40 kHz.
 	double analysis_rate() const { return input_.rate(); }
 	// How much later than the input the analysed audio is, from the halving filters.

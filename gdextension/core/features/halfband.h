@@ -25,6 +25,7 @@ public:
 	static constexpr int side = (taps + 1) / 4;	 // nonzero taps on each side of the centre
 	static constexpr int delay = (taps - 1) / 2; // in input samples of the stage
 	static constexpr double kaiser_beta = 7.857; // 80 dB: 0.1102 * (80 - 8.7)
+	static constexpr double centre_tap = 0.5;	 // h[delay]
 
 	// The nonzero coefficients beside the centre, nearest first: h[centre +- (2j + 1)].
 	static std::array<double, side> coefficients() {
@@ -48,10 +49,25 @@ public:
 		for (const double x : h) {
 			sum += x;
 		}
+		const double each_side = (1.0 - centre_tap) / 2.0;
 		for (double &x : h) {
-			x *= 0.25 / sum;
+			x *= each_side / sum;
 		}
 		return h;
+	}
+
+	// The whole filter, h[0..taps): centre_tap at `delay`, coefficients() at the odd distances from
+	// it, zeros at the even ones.
+	static std::array<double, taps> impulse_response() {
+		const auto h = coefficients();
+		std::array<double, taps> response{};
+		response[delay] = centre_tap;
+		for (int j = 0; j < side; ++j) {
+			const int distance = 2 * j + 1;
+			response[static_cast<size_t>(delay - distance)] = h[static_cast<size_t>(j)];
+			response[static_cast<size_t>(delay + distance)] = h[static_cast<size_t>(j)];
+		}
+		return response;
 	}
 
 	// `stages` halvings (0 passes samples through) of blocks up to `max_block` samples. Allocates;
@@ -112,7 +128,7 @@ public:
 			for (; m + 2 * width <= produced; m += 2 * width) {
 				Floats sum[2];
 				for (int r = 0; r < 2; ++r) {
-					sum[r] = 0.5f * load(centre + m + r * width);
+					sum[r] = static_cast<float>(centre_tap) * load(centre + m + r * width);
 				}
 				for (int j = 0; j < side; ++j) {
 					const float h = h_[static_cast<size_t>(j)];
@@ -126,7 +142,7 @@ public:
 				}
 			}
 			for (; m < produced; ++m) {
-				float sum = 0.5f * centre[m];
+				float sum = static_cast<float>(centre_tap) * centre[m];
 				for (int j = 0; j < side; ++j) {
 					sum += h_[static_cast<size_t>(j)] * (phase[m + side - 1 - j] + phase[m + side + j]);
 				}

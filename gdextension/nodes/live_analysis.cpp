@@ -1,8 +1,8 @@
 #include "nodes/live_analysis.h"
 
 #include "core/features/capture_drain.h"
+#include "core/util/shared_registry.h"
 #include "nodes/heard_clock.h"
-#include "nodes/shared_registry.h"
 
 #include <algorithm>
 #include <chrono>
@@ -28,7 +28,7 @@ std::pair<int64_t, int64_t> find_effect(gd::AudioServer audio, GDExtensionObject
 } // namespace
 
 std::shared_ptr<LiveAnalysis> LiveAnalysis::shared(const gd::StringName &bus, int64_t frame_rate, std::string *error) {
-	static SharedRegistry<std::pair<std::string, int64_t>, LiveAnalysis> analyses;
+	static util::SharedRegistry<std::pair<std::string, int64_t>, LiveAnalysis> analyses;
 	const std::string name = bus.utf8();
 	const auto on_its_bus = [](const LiveAnalysis &analysis) { return analysis.on_its_bus(); };
 	return analyses.get({name, frame_rate}, on_its_bus, [&]() -> std::shared_ptr<LiveAnalysis> {

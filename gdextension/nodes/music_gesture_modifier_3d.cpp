@@ -2,11 +2,11 @@
 
 #include "binding/errors.h"
 #include "core/model/onnxruntime_library.h"
+#include "core/util/shared_registry.h"
 #include "nodes/feature_dictionary.h"
 #include "nodes/heard_clock.h"
 #include "nodes/midi_sequence.h"
 #include "nodes/player_clock.h"
-#include "nodes/shared_registry.h"
 
 #include <algorithm>
 #include <atomic>
@@ -552,7 +552,7 @@ PlayerClock *MusicGestureModifier3D::source_clock() {
 gd::Dictionary MusicGestureModifier3D::get_lookup_counts() {
 	gd::Dictionary counts;
 	counts.set(gd::Variant(gd::String("scene")), gd::Variant(source_lookups.load(std::memory_order_relaxed)));
-	counts.set(gd::Variant(gd::String("registry")), gd::Variant(shared_registry_lookups()));
+	counts.set(gd::Variant(gd::String("registry")), gd::Variant(util::shared_registry_lookups()));
 	counts.set(gd::Variant(gd::String("player_queries")), gd::Variant(PlayerClock::queries()));
 	return counts;
 }

@@ -1,7 +1,7 @@
 #include "nodes/player_clock.h"
 
+#include "core/util/shared_registry.h"
 #include "nodes/heard_clock.h"
-#include "nodes/shared_registry.h"
 
 #include <atomic>
 
@@ -14,7 +14,7 @@ std::atomic<int64_t> player_queries{0};
 } // namespace
 
 std::shared_ptr<PlayerClock> PlayerClock::shared(const gd::Node &player) {
-	static SharedRegistry<uint64_t, PlayerClock> clocks;
+	static util::SharedRegistry<uint64_t, PlayerClock> clocks;
 	const auto id = static_cast<uint64_t>(player.get_instance_id());
 	return clocks.get(id, [id] { return std::make_shared<PlayerClock>(id); });
 }

@@ -2,7 +2,7 @@
 
 #include "core/features/audio_analyzer.h"
 #include "core/features/onset_realign.h"
-#include "nodes/shared_registry.h"
+#include "core/util/shared_registry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +25,7 @@ StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t f
 
 std::shared_ptr<StreamAnalysis> StreamAnalysis::shared(
 		const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) {
-	static SharedRegistry<std::tuple<GDExtensionObjectPtr, int64_t, double>, StreamAnalysis> analyses;
+	static util::SharedRegistry<std::tuple<GDExtensionObjectPtr, int64_t, double>, StreamAnalysis> analyses;
 	return analyses.get({stream.ptr(), frame_rate, sample_rate},
 			[&] { return std::make_shared<StreamAnalysis>(stream, frame_rate, sample_rate); });
 }

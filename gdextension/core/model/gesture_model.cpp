@@ -3,6 +3,7 @@
 #include "core/body/pose_rotations.h"
 #include "core/model/onnxruntime_library.h"
 #include "core/text/parse.h"
+#include "core/util/shared_registry.h"
 
 #define ORT_API_MANUAL_INIT
 #include <onnxruntime_cxx_api.h>
@@ -12,8 +13,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
-#include <mutex>
 #include <optional>
 #include <string_view>
 #include <tuple>
@@ -354,24 +355,14 @@ std::unique_ptr<GestureModel> GestureModel::load_memory(const void *data, size_t
 		return nullptr;
 	}
 	// Loading a session takes milliseconds; a file loaded before (another character's) takes none.
-	static std::mutex mutex;
-	static std::vector<std::weak_ptr<Loaded>> loaded_files;
-	const std::lock_guard lock(mutex);
-	std::erase_if(loaded_files, [](const auto &file) { return file.expired(); });
+	// Files are filed by their bytes' hash and told apart by the bytes themselves.
+	static util::SharedRegistry<size_t, Loaded> loaded_files;
 	const std::string_view bytes(static_cast<const char *>(data), size);
-	std::shared_ptr<Loaded> loaded;
-	for (const auto &file : loaded_files) {
-		if (auto found = file.lock(); found && found->bytes == bytes) {
-			loaded = std::move(found);
-			break;
-		}
-	}
+	const auto same_file = [&](const Loaded &file) { return file.bytes == bytes; };
+	const std::shared_ptr<Loaded> loaded = loaded_files.get(
+			std::hash<std::string_view>{}(bytes), same_file, [&] { return open_session(data, size, error); });
 	if (!loaded) {
-		loaded = open_session(data, size, error);
-		if (!loaded) {
-			return nullptr;
-		}
-		loaded_files.push_back(loaded);
+		return nullptr;
 	}
 	auto session = std::make_unique<Session>();
 	session->loaded = loaded;

@@ -1,7 +1,10 @@
 #include "core/model/model_worker.h"
 
+#include "core/util/shared_registry.h"
+
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <utility>
@@ -247,20 +250,14 @@ private:
 
 namespace {
 
-// The batches running now, by their model's bytes; a batch ends with its last character.
+// The batches running now, filed by their model's bytes' hash and told apart by the bytes
+// themselves; a batch ends with its last character.
 std::shared_ptr<ModelWorker::Batch> batch_for(std::unique_ptr<GestureModel> model) {
-	static std::mutex mutex;
-	static std::vector<std::weak_ptr<ModelWorker::Batch>> batches;
-	const std::lock_guard lock(mutex);
-	std::erase_if(batches, [](const auto &batch) { return batch.expired(); });
-	for (const auto &weak : batches) {
-		if (auto batch = weak.lock(); batch && batch->model().bytes() == model->bytes()) {
-			return batch;
-		}
-	}
-	auto batch = std::make_shared<ModelWorker::Batch>(std::move(model));
-	batches.push_back(batch);
-	return batch;
+	static util::SharedRegistry<size_t, ModelWorker::Batch> batches;
+	const std::string &bytes = model->bytes();
+	const auto same_model = [&](const ModelWorker::Batch &batch) { return batch.model().bytes() == bytes; };
+	return batches.get(std::hash<std::string>{}(bytes), same_model,
+			[&] { return std::make_shared<ModelWorker::Batch>(std::move(model)); });
 }
 
 } // namespace

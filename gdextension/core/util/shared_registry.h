@@ -1,6 +1,6 @@
 // One object per key, shared by everything that uses it: made on first use, freed with its last
-// user. One feature engine per music source, however many characters listen to it. Taken when a
-// user starts listening to something new, never per frame.
+// user (one feature engine per music source, one onnxruntime session and one model thread per model
+// file). Taken when a user starts on something new, never per frame.
 #pragma once
 
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include <memory>
 #include <mutex>
 
-namespace cadenza {
+namespace cadenza::util {
 
 // Look-ups so far through every registry, for the tests that a frame makes none.
 int64_t shared_registry_lookups();
@@ -42,4 +42,4 @@ private:
 	std::map<Key, std::weak_ptr<T>> objects_;
 };
 
-} // namespace cadenza
+} // namespace cadenza::util

@@ -1,8 +1,8 @@
-#include "nodes/shared_registry.h"
+#include "core/util/shared_registry.h"
 
 #include <atomic>
 
-namespace cadenza {
+namespace cadenza::util {
 
 namespace {
 std::atomic<int64_t> lookups{0};
@@ -16,4 +16,4 @@ void count_shared_registry_lookup() {
 	lookups.fetch_add(1, std::memory_order_relaxed);
 }
 
-} // namespace cadenza
+} // namespace cadenza::util

@@ -1,12 +1,11 @@
 // A learned gesture model (models/FORMAT.md) run by onnxruntime, one feature frame at a time for
 // any number of characters, in one batched run.
 //
-// Loading checks everything the format promises (inputs, outputs, shapes, metadata, channels,
-// joints, rest pose) and refuses a model that breaks a rule with a message naming it. Each
-// character has its own recurrent state. A step copies the characters' channels and states into
-// buffers that onnxruntime reads in place (tensors made over them once per batch size, when the
-// number of characters changes), runs the session once and copies the new states back; Cadenza
-// allocates nothing per step.
+// Loading checks everything the format promises (model_format_check.h) and refuses a model that
+// breaks a rule with a message naming it. Each character has its own recurrent state. A step
+// copies the characters' channels and states into buffers that onnxruntime reads in place (tensors
+// made over them once per batch size, when the number of characters changes), runs the session
+// once and copies the new states back; Cadenza allocates nothing per step.
 #pragma once
 
 #include "core/body/canonical_body.h"

@@ -27,7 +27,7 @@
 //  BeatAccent       the loudest onset (velocity / 127) within 50 ms of the latest beat, as seen so far
 //                   (a late note raises it on its frame); 0 before the first beat.
 // Beats come from a tempo map when one is given (a file's: beats of its time signature, confidence 1)
-// and otherwise, or with beats_from_onsets, from the inter-onset-interval tracker in ioi_tempo.h
+// and otherwise, or with beats_from_onsets, from the inter-onset-interval tracker in ioi_beat_tracker.h
 // (live playing: Tempo 0 and confidence 0 until it is sure).
 //
 // Live playing, as a player expects it: an event pushed without a time is stamped with the time of
@@ -47,7 +47,7 @@
 
 #include "core/features/feature_schema.h"
 #include "core/features/frame_clock.h"
-#include "core/midi/ioi_tempo.h"
+#include "core/midi/ioi_beat_tracker.h"
 #include "core/midi/midi_event.h"
 #include "core/midi/note_state.h"
 #include "core/midi/tempo_map.h"

@@ -1,36 +1,11 @@
 // One performance: the path from feature frames to a pose, shared by the node's live playback
 // (MusicGestureModifier3D), its bake (GestureBake) and the command line (cadenza-cli gestures), so
-// all three make the same motion from the same music.
-//
-// It owns the procedural gesture engine, the learned model if there is one, the music's events,
-// the performance's length and its clock. Each display frame (or baked key) asks for the music at
-// one position: advance_to() steps the engine through every feature frame up to it, and pose()
-// gives the offsets for that position, one feature frame behind the features (what the engine
-// interpolates between its last two steps).
-//
-// The clock. A position more than `warmup_seconds` ahead of the last step, or more than
-// `seek_back_seconds` behind it, is a seek: the performance starts anew from `warmup_seconds`
-// before the new position (or the source's oldest frame) with every gesture, the model and the
-// glides at rest, and runs silently through the music up to the position, so the beat clock and
-// the levels are where they would be. The pose then depends only on the music and where it is,
-// never on how it got there: a seek gives the pose of a performance that started at the new
-// position. A smaller step back (the heard position wobbling back as audio mixes land) is waited
-// out. Other music (another source, or a source after none: music starting after silence, the
-// stream taking over from live notes) starts a performance at its position too.
-//
-// The learned part has one timing everywhere: the engine mixes, at frame i, the model's prediction
-// from frame i - learned_latency_frames. The bake and the command line run the model here, in
-// step with the frames; the node runs it on its ModelWorker thread, fed each frame as soon as the
-// frame exists (a stream's frames ahead of the heard position, up to `model_lookahead_frames`), and
-// takes the prediction it needs from a lock-free ring, so the per-frame path neither waits nor
-// allocates. Both give the same predictions; the latency only decides when the node's prediction
-// must be there, which a stream's look-ahead makes hundreds of milliseconds before it is needed and
-// live music (a bus, MIDI notes) one display frame at 25 frames a second or faster. A prediction not
-// there in time is stood in for by the newest earlier one, and counted (late_predictions()). A
-// performance's model starts with the last learned_latency_frames - 1 frames of its warm-up, so
-// that none of its predictions is needed in the display frame that starts it: a live start within
-// 30 ms of the music's beginning is a bake's start, and after any seek the worker's predictions are
-// the in-step ones.
+// all three make the same motion from the same music. It owns the gesture engine, the learned model
+// if there is one, the music's events and the performance's clock: advance_to() steps the engine
+// through every feature frame up to a position, and pose() gives the offsets there, one feature
+// frame behind the features. A seek starts the performance anew, so the pose depends only on the
+// music and where it is, never on how it got there. The model's prediction from frame i is mixed at
+// frame i + learned_latency_frames everywhere, whether it runs here in step or on a ModelWorker.
 #pragma once
 
 #include "core/gestures/gesture_engine.h"
@@ -61,11 +36,20 @@ public:
 
 class PerformanceStepper {
 public:
+	// A position this far ahead of the last step is a seek: the performance starts this long before
+	// it (or at the source's oldest frame), every gesture, the model and the glides at rest, and runs
+	// silently up to it, so the beat clock and the levels are where they would be.
 	static constexpr double warmup_seconds = 2.0;
-	// The heard position wobbles back by up to a mix (93 ms headless) as mixes land; only a bigger
-	// step back is a seek.
+	// The heard position wobbles back by up to a mix (93 ms headless) as mixes land and is waited
+	// out; only a bigger step back is a seek.
 	static constexpr double seek_back_seconds = 0.125;
+	// When the node's worker must have a prediction: a stream's look-ahead makes it hundreds of
+	// milliseconds early, live music one display frame at 25 frames a second or faster. A
+	// performance's model starts with the last learned_latency_frames - 1 frames of its warm-up, so
+	// none of its predictions is needed in the display frame that starts it.
 	static constexpr int64_t learned_latency_frames = 4; // 40 ms at 100 frames/s
+	// The worker is fed a stream's frames as soon as they exist, up to this far ahead of the heard
+	// position.
 	static constexpr int64_t model_lookahead_frames = 32;
 
 	explicit PerformanceStepper(int64_t frame_rate = 100, const gestures::GestureProfile &profile = {});
@@ -93,7 +77,9 @@ public:
 
 	// The music is at `seconds` of `source`'s frames: steps the engine through every frame up to
 	// there (silence past the end of a finished source; where the source has not got that far,
-	// waiting for it). Returns the frames stepped.
+	// waiting for it). Other music than the last advance's (another source, music after silence, the
+	// stream taking over from live notes) starts a performance at its position. Returns the frames
+	// stepped.
 	int64_t advance_to(double seconds, const FrameSource &source, EventListener *listener = nullptr);
 	// No music with a position: the performance's own clock runs on `delta` seconds, through frames
 	// from `maker` (each heard), or silence when it is null. Returns the frames stepped.
@@ -108,7 +94,8 @@ public:
 	int64_t next_frame() const { return next_; }
 	// Every frame up to the position last advanced to has been stepped on (none was waited for).
 	bool caught_up() const { return next_ > target_; }
-	// Steps whose prediction was not there in time (the node's worker only).
+	// Steps whose prediction was not there in time (the node's worker only); the newest earlier one
+	// stood in for it.
 	int64_t late_predictions() const { return late_; }
 	// How many streams the worker's batch steps (performances of the same frames from the same one
 	// share one); 0 without a worker. Not for the per-frame path.

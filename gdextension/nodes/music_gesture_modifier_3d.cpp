@@ -2,12 +2,12 @@
 
 #include "binding/errors.h"
 #include "core/model/onnxruntime_library.h"
+#include "core/util/shared_registry.h"
 #include "nodes/feature_dictionary.h"
 #include "nodes/frame_cost.h"
 #include "nodes/heard_clock.h"
 #include "nodes/midi_sequence.h"
 #include "nodes/player_clock.h"
-#include "nodes/shared_registry.h"
 
 #include <algorithm>
 #include <atomic>
@@ -560,7 +560,7 @@ gd::Dictionary MusicGestureModifier3D::get_frame_counters() {
 		counts.set(gd::Variant(gd::String(name)), value);
 	};
 	count("scene", gd::Variant(source_lookups.load(std::memory_order_relaxed)));
-	count("registry", gd::Variant(shared_registry_lookups()));
+	count("registry", gd::Variant(util::shared_registry_lookups()));
 	count("player_queries", gd::Variant(PlayerClock::queries()));
 	const FrameCost cost = frame_cost_totals();
 	count("costs_counted", gd::Variant(frame_cost_counted()));

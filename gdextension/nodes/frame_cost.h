@@ -1,4 +1,4 @@
-// What Cadenza's own code costs a frame in allocations and lock waits, counted on the calling thread.
+// What Cadenza's own code costs a frame in allocations and locks taken, counted on the calling thread.
 // Linux debug libraries wrap the library's calls to the C allocator and to pthread's locks at link
 // time (SConstruct: frame_cost_wrapped), so everything linked into it is seen (the core, aubio,
 // libc++'s operator new and std::mutex); Godot's own calls are not. Elsewhere nothing is counted.
@@ -10,7 +10,7 @@ namespace cadenza {
 
 struct FrameCost {
 	int64_t allocations = 0;
-	int64_t locks = 0; // mutex and read-write locks taken, condition waits
+	int64_t locks = 0; // mutex and read-write locks taken (tries too), condition waits
 };
 
 // Whether this library counts at all (frame_cost_totals() stays zero where it does not).

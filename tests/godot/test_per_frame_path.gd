@@ -20,8 +20,8 @@ func _counting() -> bool:
 	return false
 
 
-## The allocations and locks of the frames `step` runs: each call of `step` is one frame; `until`
-## says when enough music was heard.
+## The allocations and locks of the frames `step` runs, each call one frame: MEASURED_FRAMES of
+## them, and at least `seconds` of the clock for sources the audio server plays in real time.
 func _cost_of_frames(step: Callable, seconds := 0.0) -> Dictionary:
 	for frame in WARM_UP_FRAMES:
 		await step.call()

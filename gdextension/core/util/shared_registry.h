@@ -1,6 +1,6 @@
 // One object per key, shared by everything that uses it: made on first use, freed with its last
-// user (one feature engine per music source, one onnxruntime session and one model thread per model
-// file). Taken when a user starts on something new, never per frame.
+// user (one feature engine and one player clock per music source, one onnxruntime session and one
+// model thread per model file). Taken when a user starts on something new, never per frame.
 #pragma once
 
 #include <cstdint>

@@ -5,6 +5,7 @@
 //   extension_host LIBRARY
 //
 // prints `class NAME PARENT [abstract]`, then `method`, `property`, `signal` lines for that class,
+// `bind CLASS.METHOD HASH` for each engine method it resolves,
 // `docs N` for the class reference pages it hands the editor, `missing NAME` for each interface
 // function the library asked for that this host does not implement (it gets a stub that returns
 // zero and counts calls: `called NAME N`), `error ...` for what it reported, and `initialized`,
@@ -185,6 +186,16 @@ static void classdb_register_extension_class_signal(GDExtensionClassLibraryPtr l
 	printf("signal %s.%s %lld\n", text_of(class_name), text_of(signal), (long long)argument_count);
 }
 
+// The engine's own methods the library resolves while it registers (emit_signal, for the signals'
+// first emit): found, as Godot finds them. The host never calls one; whether the hash is the
+// engine's is for the tests that run in Godot.
+static GDExtensionMethodBindPtr classdb_get_method_bind(
+		GDExtensionConstStringNamePtr class_name, GDExtensionConstStringNamePtr method, GDExtensionInt hash) {
+	static const char engine_method = 0;
+	printf("bind %s.%s %lld\n", text_of(class_name), text_of(method), (long long)hash);
+	return (GDExtensionMethodBindPtr)&engine_method;
+}
+
 static void classdb_unregister_extension_class(GDExtensionClassLibraryPtr library, GDExtensionConstStringNamePtr name) {
 	(void)library;
 	(void)name;
@@ -250,6 +261,7 @@ static const struct {
 		IMPLEMENTED(classdb_register_extension_class_property),
 		IMPLEMENTED(classdb_register_extension_class_property_indexed),
 		IMPLEMENTED(classdb_register_extension_class_signal),
+		IMPLEMENTED(classdb_get_method_bind),
 		IMPLEMENTED(classdb_unregister_extension_class),
 		IMPLEMENTED(editor_help_load_xml_from_utf8_chars_and_len),
 };

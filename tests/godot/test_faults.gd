@@ -265,9 +265,12 @@ func test_a_bus_renamed_while_listened_to_is_let_go_and_taken_again() -> void:
 	await wait_frames(5)
 	assert_eq(modifier._get_configuration_warnings(), PackedStringArray())
 	follower.bus = "CadenzaRenamed"
+	# Two seconds of the clicks as the audio server plays them, read every frame: a click's level
+	# lasts a few feature frames, which reads ten times a second can miss.
 	var loudest := [0.0, 0.0]
-	for tick in 20:
-		await get_tree().create_timer(0.1).timeout
+	var until := Time.get_ticks_msec() + 2000
+	while Time.get_ticks_msec() < until:
+		await get_tree().process_frame
 		loudest[0] = maxf(loudest[0], modifier.get_features()["rms"])
 		loudest[1] = maxf(loudest[1], follower.get_features()["rms"])
 	assert_eq(AudioServer.get_bus_effect_count(bus), 1, "one capture, shared again")

@@ -73,9 +73,9 @@ func test_computer_keys_reach_the_modifier_as_midi_notes() -> void:
 	var keys := [KEY_A, KEY_S, KEY_D, KEY_F, KEY_G]
 	for i in 8:
 		_press(keys[i % keys.size()], true)
-		await _step(0.15)
+		await step_skeletons([_stage.skeleton], 0.15)
 		_press(keys[i % keys.size()], false)
-		await _step(0.1)
+		await step_skeletons([_stage.skeleton], 0.1)
 	assert_true(onsets[0] >= 6, "%d onsets for 8 notes" % onsets[0])
 	var pitch: float = _stage.modifier.get_features()["pitch"]
 	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f (C4 to G4)" % pitch)
@@ -128,7 +128,7 @@ func test_a_midi_file_opened_plays_live_note_by_note_and_sounds_the_tones() -> v
 	assert_false(_stage.music.playing, "no recording plays")
 	assert_true(_stage.is_playing())
 	_stage.midi_file.process_mode = Node.PROCESS_MODE_DISABLED  # played by the frames stepped
-	await _step(2.0, _stage.midi_file.advance)
+	await step_skeletons([_stage.skeleton], 2.0, _stage.midi_file.advance)
 	_stage.midi_file.process_mode = Node.PROCESS_MODE_INHERIT
 	assert_true(onsets[0] >= 2, "%d onsets in 2 s of the piece" % onsets[0])
 	assert_true(_stage._notes.playing, "its notes sound the keyboard's tone")
@@ -430,20 +430,6 @@ func _preset_index(title: String) -> int:
 		if picker.get_item_text(i) == title:
 			return i
 	return -1
-
-
-## `seconds` of game time in frames the test steps (60 a second), without waiting on the clock:
-## the pianist's modifier advances by each frame's delta, and `each_frame` is called with it first.
-func _step(seconds: float, each_frame := Callable()) -> void:
-	const FPS := 60
-	var skeleton: Skeleton3D = _stage.skeleton
-	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-	for frame in roundi(seconds * FPS):
-		if each_frame.is_valid():
-			each_frame.call(1.0 / FPS)
-		skeleton.advance(1.0 / FPS)
-		await get_tree().process_frame
-	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_IDLE
 
 
 func _bone_origin(bone: String) -> Vector3:

@@ -99,16 +99,6 @@ func _watch(skeleton: Skeleton3D) -> Dictionary:
 	return record
 
 
-## `seconds` of game time at 60 frames a second, stepped by the test instead of waited for.
-func _step(skeleton: Skeleton3D, seconds: float) -> void:
-	var mode := skeleton.modifier_callback_mode_process
-	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-	for frame in roundi(seconds * 60.0):
-		skeleton.advance(1.0 / 60.0)
-		await get_tree().process_frame
-	skeleton.modifier_callback_mode_process = mode
-
-
 ## Plays every modifier's player for `seconds`; what each skeleton did meanwhile (_watch).
 func _perform(modifiers: Array[MusicGestureModifier3D], seconds: float) -> Array[Dictionary]:
 	var seen: Array[Dictionary] = []
@@ -256,7 +246,7 @@ func test_a_bus_renamed_while_listened_to_is_let_go_and_taken_again() -> void:
 	assert_eq(AudioServer.get_bus_effect_count(bus), 1, "the follower's capture only")
 	assert_eq(follower._get_configuration_warnings(), PackedStringArray())
 	var seen := _watch(modifier.get_parent())
-	await _step(modifier.get_parent(), 0.5)
+	await step_skeletons([modifier.get_parent()], 0.5)
 	assert_true(seen.finite and seen.turn > seen.least, "it breathes on: %s" % [seen])
 
 	# Named so again: listened to again (the follower names the gone bus now), one capture for both.

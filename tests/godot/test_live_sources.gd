@@ -166,19 +166,16 @@ func test_live_midi_notes_drive_the_gestures() -> void:
 	modifier.onset.connect(func(_strength): onsets[0] += 1)
 	# Stepped frame by frame (the live notes' clock is the frames' delta): 2.5 s at 60 fps.
 	var skeletons: Array[Skeleton3D] = [modifier.get_parent(), listener.get_parent()]
-	for skeleton in skeletons:
-		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-	const FPS := 60
-	var played := 0
-	for frame in int(2.5 * FPS):
-		if frame % (FPS / 4) == 0:  # a note every quarter second
-			MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, 60 + played % 8, 100)
+	var frames := [0]
+	var played := [0]
+	var play := func(_delta: float):
+		if frames[0] % 15 == 0:  # a note every quarter second
+			MidiFilePlayer.send_note(MIDI_MESSAGE_NOTE_ON, 60 + played[0] % 8, 100)
 			Input.flush_buffered_events()
-			played += 1
-		for skeleton in skeletons:
-			skeleton.advance(1.0 / FPS)
-		await get_tree().process_frame
-	assert_true(onsets[0] >= played - 2, "%d onsets for %d notes" % [onsets[0], played])
+			played[0] += 1
+		frames[0] += 1
+	await step_skeletons(skeletons, 2.5, play)
+	assert_true(onsets[0] >= played[0] - 2, "%d onsets for %d notes" % [onsets[0], played[0]])
 	assert_eq(listener_onsets[0], onsets[0], "every character hears every note")
 	var pitch: float = modifier.get_features()["pitch"]
 	assert_true(pitch >= 60.0 and pitch <= 67.0, "melody pitch %f" % pitch)

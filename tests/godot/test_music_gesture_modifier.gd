@@ -221,11 +221,7 @@ func test_gesture_weights_read_what_the_gestures_use_as_they_glide() -> void:
 	var gliding: float = modifier.get_gesture_weights()["head_bob_weight"]
 	assert_true(gliding > 0.3 and gliding < 0.95, "on its way: %f" % gliding)
 	# Two seconds of game time, stepped: the glide follows the frames' delta, not the clock.
-	var skeleton := modifier.get_parent() as Skeleton3D
-	skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
-	for frame in 120:
-		skeleton.advance(1.0 / 60.0)
-		await get_tree().process_frame
+	await step_skeletons([modifier.get_parent()], 2.0)
 	assert_almost_eq(modifier.get_gesture_weights()["head_bob_weight"], 1.0, 1e-3)
 	assert_eq(modifier.features, modifier.get_features())
 

@@ -151,6 +151,25 @@ func wait_frames(count := 1) -> void:
 		await get_tree().process_frame
 
 
+## `seconds` of game time in frames the test steps, `fps` a second, instead of waiting on the clock:
+## each skeleton's modifiers advance by the frame's delta (in manual mode for the while), and
+## `each_frame` is called with the delta before each frame.
+func step_skeletons(
+	skeletons: Array[Skeleton3D], seconds: float, each_frame := Callable(), fps := 60
+) -> void:
+	var modes := skeletons.map(func(skeleton): return skeleton.modifier_callback_mode_process)
+	for skeleton in skeletons:
+		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
+	for frame in roundi(seconds * fps):
+		if each_frame.is_valid():
+			each_frame.call(1.0 / fps)
+		for skeleton in skeletons:
+			skeleton.advance(1.0 / fps)
+		await get_tree().process_frame
+	for k in skeletons.size():
+		skeletons[k].modifier_callback_mode_process = modes[k]
+
+
 # --- used by runner.gd --------------------------------------------------------------------------
 
 

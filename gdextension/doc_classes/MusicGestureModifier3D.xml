@@ -28,6 +28,12 @@
 				Returns what every MusicGestureModifier3D together has done so far in this run, for profiling a crowd and for tests of the per-frame path: how many times they looked their [member source] up in the scene ([code]"scene"[/code]), took a shared analysis or clock from Cadenza's registries ([code]"registry"[/code]) and asked a player for its state ([code]"player_queries"[/code]); and the heap allocations ([code]"allocations"[/code]) and locks taken ([code]"locks"[/code]) Cadenza's own code made in their frames and MIDI input. A frame of any number of characters listening to one player asks that player once and looks nothing up; once a source is playing, frames allocate and lock nothing. The allocations and locks are counted only by the Linux debug library ([code]"costs_counted"[/code] is [code]true[/code] there, else both stay 0); Godot's own allocations are not among them.
 			</description>
 		</method>
+		<method name="get_late_predictions" qualifiers="const">
+			<return type="int" />
+			<description>
+				Returns how many of this character's steps since its [member model] was set found the learned model's prediction not ready in time, so that the latest earlier one stood in for it. The model runs on a thread shared by every character using it; a count that grows means that thread does not keep up on this machine (too many characters, or too little CPU). The procedural gestures are never late.
+			</description>
+		</method>
 		<method name="get_missing_bones" qualifiers="const">
 			<return type="PackedStringArray" />
 			<description>

@@ -71,6 +71,7 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 	b.method("get_gesture_weights", &Self::get_gesture_weights);
 	b.method("reset", &Self::reset);
 	b.method("get_frame_counters", &Self::get_frame_counters);
+	b.method("get_late_predictions", &Self::get_late_predictions);
 	b.method("bake_animation", &Self::bake_animation, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	b.method("start_bake", &Self::start_bake, {"music", "fps"}, {gd::Variant(int64_t{30})});
 	// Also a plain method, so scripts and tests can read the warnings the editor shows.

@@ -2,18 +2,18 @@
 // AnimationPlayer/AnimationTree on the skeleton, adds the procedural gestures to whatever pose they
 // set, and applies the engine's `influence`.
 //
-// Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream
-// is analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped
-// to the position the listener hears. A crowd listening to one player shares its analysis and its
-// clock (PlayerClock: the player asked once a frame), and no frame looks anything up in the scene. A player of a stream without a length (a microphone, a
-// generator) is captured live from its bus, as is `bus` itself when no source is set (LiveAnalysis).
-// With midi_input, notes played live on a MIDI instrument
-// (InputEventMIDI) drive it whenever no player plays. Without music the character breathes. A learned model
-// (models/FORMAT.md) runs on a worker thread shared by every modifier that uses the same model, in
-// one batched run (ModelWorker), and joins the mix. Under the movie writer (`--write-movie`) the
-// stream's analysis is waited for and the model runs in step, so a render does not depend on how
-// the threads kept up and is the same every time. The stepping itself, the same as a bake's and
-// the command line's, is core/performance/performance_stepper.h.
+// Music comes from the AudioStreamPlayer (or AudioStreamPlayer3D) `source` points at: its stream is
+// analysed ahead on a worker thread (StreamAnalysis), and each frame the gestures are stepped to
+// the position the listener hears. A crowd listening to one player shares its analysis and its
+// clock (PlayerClock: the player asked once a frame), and no frame looks anything up in the scene.
+// A player of a stream without a length (a microphone, a generator) is captured live from its bus,
+// as is `bus` itself when no source is set (LiveAnalysis). With midi_input, notes played live on a
+// MIDI instrument (InputEventMIDI) drive it whenever no player plays. Without music the character
+// breathes. A learned model (models/FORMAT.md) runs on a worker thread shared by every modifier
+// that uses the same model, in one batched run (ModelWorker), and joins the mix. Under the movie
+// writer (`--write-movie`) the stream's analysis is waited for and the model runs in step, so a
+// render does not depend on how the threads kept up and is the same every time. The stepping
+// itself, the same as a bake's and the command line's, is core/performance/performance_stepper.h.
 #pragma once
 
 #include "binding/class_db.h"
@@ -66,6 +66,9 @@ public:
 	// How many scene look-ups of sources, shared-registry look-ups and queries of players every
 	// modifier has made so far: what a frame of a crowd costs the engine, for tests and profiling.
 	static gd::Dictionary get_frame_counters();
+	// How many steps the learned model's prediction was not ready in time since the model was set
+	// (the latest earlier one stood in): the model's thread did not keep up on this machine.
+	int64_t get_late_predictions() const { return stepper_.late_predictions(); }
 	// The gestures this modifier would make to `music` (an AudioStream with a length, or a
 	// MidiSequence: its notes as a player's, beats from their timing), as an Animation with a
 	// rotation track per mapped bone (and the Hips position) keyed `fps` times a second, from the

@@ -7,7 +7,9 @@ extends "modifier_test_case.gd"
 ## at the game's pace. What could still differ is the learned part's timing: the model on its
 ## worker live, in step in the bake, the same whenever the worker is not late (a stream's frames go
 ## to it 32 frames ahead). Measured: 0 deg and 0 m apart at every frame at all three rates (the
-## quaternions equal); the tolerances leave room for a prediction a loaded machine makes late.
+## quaternions equal). A machine too busy for the model's thread makes a prediction late now and
+## then (the modifier counts them): such a playback is played again, up to ATTEMPTS times, and
+## only one with none late is compared.
 ##
 ## A crowd is the same: each of its performers (different profiles, rigs and models) moves live as
 ## its own bake, so a performer in a crowd moves as it does alone, whatever the crowd shares.
@@ -16,6 +18,7 @@ const RATES := [30, 60, 144]
 const PLAYED_SECONDS := 4.0
 const TOLERANCE_DEGREES := 0.05
 const TOLERANCE_METRES := 5e-5
+const ATTEMPTS := 3
 ## The heard position is put this far past the frame's time: more than a sample (23 us), so the
 ## seek's rounding down to a sample never puts it before.
 const PAST := 30e-6
@@ -49,7 +52,13 @@ func test_a_bake_of_a_stream_is_its_live_playback_at_30_60_and_144_fps() -> void
 		baker.model = _model()
 		var baked: Animation = baker.bake_animation(_clicks, fps)
 		assert_not_null(baked)
-		var apart: Dictionary = await _played_against(baked, fps)
+		var apart: Dictionary = {}
+		for attempt in ATTEMPTS:
+			apart = await _played_against(baked, fps)
+			if apart.late == 0:
+				break
+			print("at %d fps %d predictions came late: played again" % [fps, apart.late])
+		assert_eq(apart.late, 0, "a playback at %d fps with no prediction late" % fps)
 		print(
 			(
 				"bake vs live playback at %d fps: %.6f deg, %.7f m apart at worst over %d frames"
@@ -98,7 +107,12 @@ func test_each_of_a_crowd_moves_as_its_own_bake() -> void:
 		var skeleton := _humanoid()
 		skeleton.add_child(listener)
 		others.append(listener)
-	var results := await _crowd_played_against(performers + others, bakes, FPS)
+	var results: Array[Dictionary] = []
+	for attempt in ATTEMPTS:
+		results = await _crowd_played_against(performers + others, bakes, FPS)
+		if results.all(func(apart: Dictionary) -> bool: return apart.late == 0):
+			break
+		print("predictions came late in the crowd: played again")
 	for k in bakes.size():
 		var apart: Dictionary = results[k]
 		print(
@@ -107,6 +121,7 @@ func test_each_of_a_crowd_moves_as_its_own_bake() -> void:
 				% [k, performers.size() + CROWD, apart.degrees, apart.metres]
 			)
 		)
+		assert_eq(apart.late, 0, "performer %d: no prediction late" % k)
 		assert_eq(apart.frames, int(PLAYED_SECONDS * FPS) + 1, "a pose every frame")
 		assert_true(apart.degrees <= TOLERANCE_DEGREES, "performer %d: %f deg" % [k, apart.degrees])
 		assert_true(apart.metres <= TOLERANCE_METRES, "performer %d: %.7f m" % [k, apart.metres])
@@ -154,6 +169,8 @@ func _crowd_played_against(
 	var skeletons: Array[Skeleton3D] = []
 	for modifier in modifiers:
 		var skeleton: Skeleton3D = modifier.get_parent()
+		if skeleton.get_parent():
+			skeleton.get_parent().remove_child(skeleton)  # from the stage it was played on before
 		skeleton.modifier_callback_mode_process = Skeleton3D.MODIFIER_CALLBACK_MODE_PROCESS_MANUAL
 		stage.add_child(skeleton)
 		skeletons.append(skeleton)
@@ -179,6 +196,9 @@ func _crowd_played_against(
 	# Gone before the first frame compared: a player is asked once a frame, by its first listener,
 	# and this one, updating with the game, could ask before the cue's seek.
 	await get_tree().process_frame
+	var late_before: Array[int] = []
+	for modifier in modifiers:
+		late_before.append(modifier.get_late_predictions())
 	var started := Time.get_ticks_usec()
 	for n in int(PLAYED_SECONDS * fps) + 1:
 		for recorder in recorders:
@@ -193,6 +213,12 @@ func _crowd_played_against(
 	var results: Array[Dictionary] = []
 	for k in bakes.size():
 		results.append(_apart(recorders[k], bakes[k], skeletons[k]))
+		results[k].late = modifiers[k].get_late_predictions() - late_before[k]
+	# The characters can be played again, on a new stage.
+	for recorder in recorders:
+		recorder.skeleton.skeleton_updated.disconnect(recorder.on_update)
+		recorder.erase("on_update")  # it holds the recorder
+	cue.free()
 	return results
 
 
@@ -213,7 +239,9 @@ func _recorder(skeleton: Skeleton3D, baked: Animation) -> Dictionary:
 				skeleton.get_bone_pose_rotation(bone), skeleton.get_bone_pose_position(bone)
 			]
 		return pose
-	skeleton.skeleton_updated.connect(func(): recorder.latest[0] = recorder.read.call())
+	recorder.skeleton = skeleton
+	recorder.on_update = func(): recorder.latest[0] = recorder.read.call()
+	skeleton.skeleton_updated.connect(recorder.on_update)
 	return recorder
 
 

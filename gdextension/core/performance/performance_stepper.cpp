@@ -26,12 +26,14 @@ void PerformanceStepper::set_model(std::unique_ptr<model::GestureModel> model) {
 	worker_.reset();
 	in_step_ = std::move(model);
 	model_first_ = fed_ = next_; // it joins from the next frame, as at the start of a performance
+	late_ = 0;
 }
 
 void PerformanceStepper::set_model(std::unique_ptr<model::ModelWorker> model) {
 	in_step_.reset();
 	worker_ = std::move(model);
 	model_first_ = fed_ = next_;
+	late_ = 0;
 }
 
 std::string PerformanceStepper::model_failure() const {

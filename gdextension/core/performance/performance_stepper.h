@@ -94,8 +94,8 @@ public:
 	int64_t next_frame() const { return next_; }
 	// Every frame up to the position last advanced to has been stepped on (none was waited for).
 	bool caught_up() const { return next_ > target_; }
-	// Steps whose prediction was not there in time (the node's worker only); the newest earlier one
-	// stood in for it.
+	// Steps since the model was set whose prediction was not there in time (the node's worker only);
+	// the newest earlier one stood in for it.
 	int64_t late_predictions() const { return late_; }
 	// How many streams the worker's batch steps (performances of the same frames from the same one
 	// share one); 0 without a worker. Not for the per-frame path.

@@ -204,3 +204,21 @@ TEST_CASE("relative level: a steady noise floor and digital silence are not lift
 	}
 	CHECK(music.instant_level() == 0.0);
 }
+
+// Relative dynamics need some music heard before they know a performance's loud; a quiet input must
+// not wait for it still. Over the first two seconds, the music 25 dB lower moves at least 0.65 times
+// as much as at its level (0.78 now; 0.47 when the lift took two seconds of evidence and followed
+// over a second, and the coupling table's quiet etude stood frozen for its first two seconds).
+TEST_CASE("relative level: a quiet input moves from its first notes") {
+	auto audio = phrases(6.0);
+	const auto loud = speeds(test::analyse(audio), dynamics(1.0f));
+	for (float &s : audio) {
+		s *= quieter;
+	}
+	const auto soft = speeds(test::analyse(audio), dynamics(1.0f));
+	const size_t first_seconds = static_cast<size_t>(2.0 * fps);
+	const double loud_start = mean({loud.begin(), loud.begin() + first_seconds});
+	const double soft_start = mean({soft.begin(), soft.begin() + first_seconds});
+	MESSAGE("the first 2 s: " << loud_start << " rad/s at its level, " << soft_start << " 25 dB lower");
+	CHECK(soft_start >= 0.65 * loud_start);
+}

@@ -18,14 +18,16 @@ constexpr double rest_beats = 1.5, rest_seconds_without_beat = 1.0, rest_ends_af
 constexpr double loud_percentile = 0.9, quiet_percentile = 0.1;
 constexpr double max_lift_db = 60.0;  // -72 dBFS forte still reaches loud_db; -100 dBFS is never heard
 constexpr double max_lower_db = 24.0; // a +12 dBFS forte (beyond full scale) still reaches loud_db
-// Evidence: the lift grows with the seconds heard, from the absolute mapping at the start...
-constexpr double evidence_seconds = 2.0;
+// Evidence: the lift grows with the seconds heard, from the absolute mapping at the start, so that
+// a quiet input's first notes already move the body...
+constexpr double evidence_seconds = 0.5;
 // ...and only for sound whose level varies as music does (notes, phrases, rests): a steady noise
 // floor (a fan, a microphone's hiss, 0.5-1 dB of envelope ripple) must not be lifted into loud music.
 // A click track's envelope spans 7 dB between its clicks, a phrase with rests 20 dB and more.
 constexpr double steady_spread_db = 2.0, music_spread_db = 4.0;
-// The lift follows the reference over a second: it must not pulse with notes.
-constexpr double lift_response_seconds = 1.0;
+// The lift follows the reference over a second, so it does not pulse with notes; over the first
+// seconds heard it follows faster, from first_response_seconds, while the reference forms.
+constexpr double lift_response_seconds = 1.0, first_response_seconds = 0.2, settle_seconds = 4.0;
 // Onset strengths (a MIDI note's velocity / 127; the audio analysis already scales its own to the
 // recent peak): the 90th percentile of recent onsets is lifted to a forte's velocity, at most 4 times.
 constexpr double forte_strength_db = -2.076; // 20 log10(100 / 127): velocity 100
@@ -53,7 +55,10 @@ double loudness_level(double envelope, const DynamicsParameters &dynamics, doubl
 void MusicState::follow_dynamics(const DynamicsParameters &dynamics, double dt) {
 	using features::Channel;
 	const double relative = std::clamp(static_cast<double>(dynamics.relative), 0.0, 1.0);
-	const double follow = 1.0 - std::exp(-dt / lift_response_seconds);
+	const double heard = std::min(envelope_reference_.weight(), settle_seconds);
+	const double response =
+			first_response_seconds + (lift_response_seconds - first_response_seconds) * heard / settle_seconds;
+	const double follow = 1.0 - std::exp(-dt / response);
 	// The references are kept in absolute mode too, so switching to relative starts informed.
 	envelope_reference_.forget(dt);
 	envelope_reference_.add(db_of(frame_[Channel::Envelope]), dt);

@@ -400,10 +400,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--platform", choices=[*PLATFORMS, "all"], default="all")
     parser.add_argument("--jobs", type=int, default=2, help="parallel compiles (default 2)")
+    parser.add_argument("--cached-only", action="store_true",
+                        help="build nothing: print the cached templates, exit 3 if one is not built")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error("--jobs must be at least 1")
     platforms = list(PLATFORMS) if args.platform == "all" else [args.platform]
+    if args.cached_only:
+        cached = {platform: cached_template(cache_dir(), platform) for platform in platforms}
+        for platform, path in cached.items():
+            print(f"{platform}: {path or 'not built'}")
+        return 0 if all(cached.values()) else 3
     try:
         for platform, path in templates(platforms, args.jobs).items():
             print(f"{platform}: {path}")

@@ -106,6 +106,22 @@ def host_checks():
     return ("host", 0 if failed == 0 else 1, (passed, failed))
 
 
+def standalone_checks():
+    """The standalone demo's checks tools/standalone_checks.py wrote on the host before this run
+    (through `tools/cadenza test`, for the platforms whose templates are built); None when it ran
+    none."""
+    results = REPO / "build" / "standalone" / "results.txt"
+    if not results.exists():
+        return None
+    lines = results.read_text().splitlines()
+    print("\n=== the standalone demo as players run it (outside the toolchain root):", flush=True)
+    print("\n".join(lines))
+    passed, failed = sum(line.startswith("PASS") for line in lines), sum(line.startswith("FAIL") for line in lines)
+    if passed + failed == 0:
+        return None
+    return ("standalone demo", 0 if failed == 0 else 1, (passed, failed))
+
+
 def sanitizer_environment(sanitizer, variant):
     """The environment the tests run in: under a sanitizer, its runtime preloaded into the
     (uninstrumented) Godot and every other program, with its options."""
@@ -156,6 +172,8 @@ def main():
         code, _ = run("package", [sys.executable, "tools/package.py"])
         results.append(("package", code, (1, 0) if code == 0 else (0, 1), CHECK))
         results.append((*host_checks(), CHECK))
+        if standalone := standalone_checks():
+            results.append((*standalone, CHECK))
 
     build = ["scons", f"-j{os.cpu_count() or 2}", "-Q"] + ([f"{sanitizer}=yes"] if sanitizer else [])
     code, _ = run("build", build)

@@ -92,17 +92,38 @@ def check(platform):
     return results
 
 
+def template_built(platform):
+    """Whether the platform's portable template is in the cache (tools/cadenza template builds it)."""
+    proc = subprocess.run([str(CADENZA), "template", "--platform", platform, "--cached-only"], cwd=REPO,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return proc.returncode == 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--platform", choices=["linux", "windows", "all"], default="all")
+    parser.add_argument("--if-built", action="store_true",
+                        help="skip a platform whose template is not built yet, rather than build it (about "
+                             "40 minutes a platform cold): what the test suite runs")
+    parser.add_argument("--record", type=Path, help="also write the result lines here, for the test suite")
     args = parser.parse_args(argv)
     if os.environ.get("CADENZA_IN_ROOT"):
         print("standalone_checks: run this on the host (tools/cadenza check-demo), not inside the root", file=sys.stderr)
         return 2
     platforms = ["linux", "windows"] if args.platform == "all" else [args.platform]
-    results = [line for platform in platforms for line in check(platform)]
+    results = []
+    for platform in platforms:
+        if args.if_built and not template_built(platform):
+            results.append(f"SKIP {platform} demo: its template is not built (tools/cadenza template)")
+            continue
+        results += check(platform)
     print("\n".join(results))
-    return 0 if all(line.startswith("PASS") for line in results) else 1
+    if args.record:
+        args.record.parent.mkdir(parents=True, exist_ok=True)
+        partial = args.record.with_suffix(".partial")
+        partial.write_text("\n".join(results) + "\n")
+        os.replace(partial, args.record)
+    return 0 if all(line.startswith(("PASS", "SKIP")) for line in results) else 1
 
 
 if __name__ == "__main__":

@@ -102,3 +102,31 @@ def test_the_check_passes_a_binary_built_for_glibc_2_28(tmp_path):
     if not program.exists():
         pytest.skip("needs the build (tools/cadenza build)")
     assert godot_template.check_template(program, "linux") == []
+
+
+def test_cached_only_builds_nothing_and_says_which_template_is_missing(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(godot_template, "cache_dir", lambda: tmp_path)
+    monkeypatch.setattr(godot_template, "templates", lambda *a, **k: pytest.fail("--cached-only built a template"))
+    linux = tmp_path / "templates" / godot_template.build_hash("linux") / godot_template.PLATFORMS["linux"]["template"]
+    linux.parent.mkdir(parents=True)
+    linux.write_bytes(b"built")
+    assert godot_template.main(["--platform", "linux", "--cached-only"]) == 0
+    assert godot_template.main(["--cached-only"]) == 3
+    out = capsys.readouterr().out
+    assert f"linux: {linux}" in out and "windows: not built" in out
+
+
+def test_the_suite_skips_a_platform_whose_template_is_not_built(tmp_path, monkeypatch):
+    import standalone_checks
+
+    checked = []
+    monkeypatch.delenv("CADENZA_IN_ROOT", raising=False)
+    monkeypatch.setattr(standalone_checks, "template_built", lambda platform: platform == "linux")
+    monkeypatch.setattr(standalone_checks, "check", lambda platform: checked.append(platform) or [f"PASS {platform} x"])
+    record = tmp_path / "results.txt"
+    assert standalone_checks.main(["--if-built", "--record", str(record)]) == 0
+    assert checked == ["linux"]
+    lines = record.read_text().splitlines()
+    assert lines[0] == "PASS linux x" and lines[1].startswith("SKIP windows demo: its template is not built")
+    monkeypatch.setattr(standalone_checks, "check", lambda platform: [f"FAIL {platform} x"])
+    assert standalone_checks.main(["--if-built", "--record", str(record)]) == 1

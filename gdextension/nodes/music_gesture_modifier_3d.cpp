@@ -18,14 +18,32 @@ namespace cadenza {
 
 namespace {
 
+// Godot's Linux builds load libasound in the ALSA and PulseAudio audio drivers only: opening the
+// MIDI inputs under any other (the Dummy driver of --headless) calls into it unloaded and crashes.
+bool midi_driver_loaded() {
+	if (gd::OS::singleton().get_name().utf8() != "Linux") {
+		return true;
+	}
+	const std::string audio = gd::AudioServer::singleton().get_driver_name().utf8();
+	return audio == "ALSA" || audio == "PulseAudio";
+}
+
 // Every modifier with midi_input hears every MIDI input, so they are opened once per process (a
 // second open restarts the driver's input thread, which ALSA reports as an error).
 void open_midi_inputs_once() {
 	static bool opened = false; // main thread only
-	if (!opened) {
-		gd::OS::singleton().open_midi_inputs();
-		opened = true;
+	if (opened) {
+		return;
 	}
+	opened = true;
+	if (!midi_driver_loaded()) {
+		GD_WARNING("MusicGestureModifier3D: MIDI instruments are not opened under the " +
+				   gd::AudioServer::singleton().get_driver_name().utf8() +
+				   " audio driver (Godot's MIDI input on Linux needs the ALSA or PulseAudio driver); notes sent "
+				   "through Input still reach midi_input.");
+		return;
+	}
+	gd::OS::singleton().open_midi_inputs();
 }
 
 // The stream a player plays, for the configuration warnings.

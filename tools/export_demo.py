@@ -33,6 +33,12 @@ REPO = Path(__file__).resolve().parent.parent
 PROJECT = REPO / "godot_project"
 BIN = PROJECT / "addons" / "cadenza" / "bin"
 GODOT = os.environ.get("GODOT", "godot")
+# What the editor that exports needs before it opens the project, on a fresh clone too: the
+# extension's library it loads itself (a debug build of Godot loads the debug one) and the music the
+# scenes use.
+EDITOR_NEEDS = ["godot_project/addons/cadenza/bin/libcadenza.linux.template_debug.x86_64.so",
+                "godot_project/.godot/extension_list.cfg", "godot_project/demo/music/traumerei.wav",
+                "godot_project/addons/cadenza/examples/music/traumerei_opening.wav"]
 # Per platform: the export preset's name (export_presets.cfg), the game's file name, the
 # extension's and onnxruntime's, and Godot's names for the templates it looks for.
 PLATFORMS = {
@@ -123,6 +129,7 @@ def export(platform, out, debug=False, use_sid_template=False):
     spec = PLATFORMS[platform]
     target = "template_debug" if debug else "template_release"
     extension = spec["extension"].format(target=target)
+    subprocess.run(["scons", "-C", str(REPO), "-Q", "-j2", *EDITOR_NEEDS], check=True)
     subprocess.run(["scons", "-C", str(REPO), "-Q", "-j2", f"target={target}", *spec["scons"],
                     str(BIN.relative_to(REPO) / extension), str(BIN.relative_to(REPO) / spec["onnxruntime"]),
                     "godot_project/.godot/extension_list.cfg"], check=True)

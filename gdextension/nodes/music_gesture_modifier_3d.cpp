@@ -36,14 +36,9 @@ void open_midi_inputs_once() {
 		return;
 	}
 	opened = true;
-	if (!midi_driver_loaded()) {
-		GD_WARNING("MusicGestureModifier3D: MIDI instruments are not opened under the " +
-				   gd::AudioServer::singleton().get_driver_name().utf8() +
-				   " audio driver (Godot's MIDI input on Linux needs the ALSA or PulseAudio driver); notes sent "
-				   "through Input still reach midi_input.");
-		return;
+	if (midi_driver_loaded()) { // else the configuration warning says why no input is connected
+		gd::OS::singleton().open_midi_inputs();
 	}
-	gd::OS::singleton().open_midi_inputs();
 }
 
 // The stream a player plays, for the configuration warnings.
@@ -441,9 +436,18 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 	}
 	if (only_midi && !gd::Engine::singleton().is_editor_hint() &&
 			gd::OS::singleton().get_connected_midi_inputs().is_empty()) {
-		warnings.push_back("midi_input is on, but no MIDI input is connected: plug the instrument in (USB, or a MIDI "
-						   "interface) before the game starts; Godot lists the inputs it finds when it opens them. "
-						   "Until then the character only breathes.");
+		if (!midi_driver_loaded()) {
+			warnings.push_back(gd::String(
+					"midi_input is on, but no MIDI input is connected: MIDI instruments are "
+					"not opened under the " +
+					gd::AudioServer::singleton().get_driver_name().utf8() +
+					" audio driver (Godot's MIDI input on Linux needs the ALSA or PulseAudio driver). Notes sent "
+					"through Input still reach the character."));
+		} else {
+			warnings.push_back("midi_input is on, but no MIDI input is connected: plug the instrument in (USB, or a "
+							   "MIDI interface) before the game starts; Godot lists the inputs it finds when it "
+							   "opens them. Until then the character only breathes.");
+		}
 	}
 	return warnings;
 }

@@ -48,6 +48,11 @@ void SkeletonRetarget::bind(const gd::Skeleton3D &skeleton, const gd::Ref<gd::Bo
 		const int64_t parent = skeleton.get_bone_parent(hips);
 		hips_parent_rest_inverse_ =
 				parent >= 0 ? rotation_of(skeleton.get_bone_global_rest(parent).basis).inverse() : Quat{};
+		// Engine calls resolve their method on first use, under a lock; apply() first moves the
+		// root only once a gesture does, mid-performance, so its calls are made once here (the
+		// position written back as it is).
+		gd::Skeleton3D writable = skeleton;
+		writable.set_bone_pose_position(hips, skeleton.get_bone_pose_position(hips));
 	}
 	skeleton_ = skeleton.ptr();
 	bone_count_ = skeleton.get_bone_count();

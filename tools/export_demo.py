@@ -131,8 +131,8 @@ def export(platform, out, debug=False, use_sid_template=False):
     extension = spec["extension"].format(target=target)
     subprocess.run(["scons", "-C", str(REPO), "-Q", "-j2", *EDITOR_NEEDS], check=True)
     subprocess.run(["scons", "-C", str(REPO), "-Q", "-j2", f"target={target}", *spec["scons"],
-                    str(BIN.relative_to(REPO) / extension), str(BIN.relative_to(REPO) / spec["onnxruntime"]),
-                    "godot_project/.godot/extension_list.cfg"], check=True)
+                    str(BIN.relative_to(REPO) / extension), str(BIN.relative_to(REPO) / spec["onnxruntime"])],
+                   check=True)
     env = dict(os.environ)
     with tempfile.TemporaryDirectory(prefix="cadenza-export.") as scratch:
         env["XDG_DATA_HOME"] = str(templates_home(platform, Path(scratch), use_sid_template, debug))

@@ -87,6 +87,12 @@ def fuzz(seconds):
     return ("fuzz", 0 if failed == 0 else 1, (passed, failed))
 
 
+def recorded_result(name, lines):
+    """A check's result from the PASS and FAIL lines a host-side tool recorded."""
+    passed, failed = sum(line.startswith("PASS") for line in lines), sum(line.startswith("FAIL") for line in lines)
+    return (name, 0 if failed == 0 else 1, (passed, failed))
+
+
 def host_checks():
     """The results tools/host_checks.py wrote on the host before this run (through `tools/cadenza
     test`), counted only if they are of the binaries just built."""
@@ -102,8 +108,7 @@ def host_checks():
             print(f"FAIL host checks: recorded for an older build/template_debug/{rest[0]}")
             return ("host", 1, (0, 1))
     print("\n".join(line for line in lines if not line.startswith("binary ")))
-    passed, failed = sum(line.startswith("PASS") for line in lines), sum(line.startswith("FAIL") for line in lines)
-    return ("host", 0 if failed == 0 else 1, (passed, failed))
+    return recorded_result("host", lines)
 
 
 def standalone_checks():
@@ -116,10 +121,8 @@ def standalone_checks():
     lines = results.read_text().splitlines()
     print("\n=== the standalone demo as players run it (outside the toolchain root):", flush=True)
     print("\n".join(lines))
-    passed, failed = sum(line.startswith("PASS") for line in lines), sum(line.startswith("FAIL") for line in lines)
-    if passed + failed == 0:
-        return None
-    return ("standalone demo", 0 if failed == 0 else 1, (passed, failed))
+    result = recorded_result("standalone demo", lines)
+    return result if sum(result[2]) > 0 else None
 
 
 def sanitizer_environment(sanitizer, variant):

@@ -436,18 +436,16 @@ gd::PackedStringArray MusicGestureModifier3D::_get_configuration_warnings() cons
 	}
 	if (only_midi && !gd::Engine::singleton().is_editor_hint() &&
 			gd::OS::singleton().get_connected_midi_inputs().is_empty()) {
-		if (!midi_driver_loaded()) {
-			warnings.push_back(gd::String(
-					"midi_input is on, but no MIDI input is connected: MIDI instruments are "
-					"not opened under the " +
-					gd::AudioServer::singleton().get_driver_name().utf8() +
-					" audio driver (Godot's MIDI input on Linux needs the ALSA or PulseAudio driver). Notes sent "
-					"through Input still reach the character."));
-		} else {
-			warnings.push_back("midi_input is on, but no MIDI input is connected: plug the instrument in (USB, or a "
-							   "MIDI interface) before the game starts; Godot lists the inputs it finds when it "
-							   "opens them. Until then the character only breathes.");
-		}
+		const std::string why = midi_driver_loaded()
+										? "plug the instrument in (USB, or a MIDI interface) before the game starts; "
+										  "Godot lists the inputs it finds when it opens them. Until then the "
+										  "character only breathes."
+										: "MIDI instruments are not opened under the " +
+												  gd::AudioServer::singleton().get_driver_name().utf8() +
+												  " audio driver (Godot's MIDI input on Linux needs the ALSA or "
+												  "PulseAudio driver). Notes sent through Input still reach the "
+												  "character.";
+		warnings.push_back(gd::String("midi_input is on, but no MIDI input is connected: " + why));
 	}
 	return warnings;
 }

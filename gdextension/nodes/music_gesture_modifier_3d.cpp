@@ -129,6 +129,14 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 			gd::SkeletonModifier3D::Virtuals::_process_modification_with_delta);
 }
 
+performance::PerformanceStepper MusicGestureModifier3D::sharing_stepper() {
+	// The modifiers' performances are all stepped on the main thread, which SharedHearings needs.
+	static performance::SharedHearings hearings;
+	performance::PerformanceStepper stepper(frame_rate);
+	stepper.share_hearing(&hearings);
+	return stepper;
+}
+
 void MusicGestureModifier3D::set_model(const gd::Ref<GestureModelResource> &model) {
 	model_ = model;
 	load_model();

@@ -91,6 +91,8 @@ public:
 	static constexpr int64_t frame_rate = 100; // feature frames per second
 
 private:
+	// A stepper whose performances share their hearing of the music with the other modifiers'.
+	static performance::PerformanceStepper sharing_stepper();
 	// The player `source` names, or a null handle: a scene look-up.
 	gd::Node source_player() const;
 	// The clock of the player `source` names, looked up again only when that may have changed; null
@@ -133,7 +135,7 @@ private:
 	bool editor_preview_ = true;
 	gd::Ref<gd::BoneMap> bone_map_;
 
-	performance::PerformanceStepper stepper_{frame_rate};
+	performance::PerformanceStepper stepper_ = sharing_stepper();
 	std::shared_ptr<StreamAnalysis> analysis_;
 	std::shared_ptr<LiveAnalysis> live_;
 	std::string live_problem_; // why live_ could not be made, for the configuration warning

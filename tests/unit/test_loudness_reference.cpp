@@ -1,4 +1,4 @@
-// LoudnessReference's percentiles, walked down its Fenwick tree, against the same weighted
+// LoudnessReference's percentiles, walked through its blocks of bins, against the same weighted
 // percentile taken the slow way: every counted level sorted, faded by its age.
 #include "core/gestures/loudness_reference.h"
 

@@ -11,10 +11,10 @@ void AccentShrug::step(const MusicState &music, const ShrugParameters &parameter
 	const features::Frame &frame = music.frame();
 	double accent = 0.0;
 	if (frame[Channel::Beat] > 0.0f) {
-		accent = frame[Channel::BeatAccent];
+		accent = music.beat_accent();
 	}
 	if (frame[Channel::Onset] > 0.0f) {
-		accent = std::max<double>(accent, frame[Channel::OnsetStrength]);
+		accent = std::max(accent, music.onset_strength());
 	}
 	impulse_ *= std::exp(-dt / parameters.release_seconds);
 	if (accent >= parameters.threshold) {

@@ -132,7 +132,7 @@ void GestureEngine::follow_learned(double dt) {
 	}
 }
 
-void GestureEngine::step(const features::Frame &frame) {
+void GestureEngine::step(const features::Frame &frame, const HeardFrame *heard) {
 	using features::Channel;
 	const double dt = 1.0 / frame_rate_;
 	// Over the model's first seconds the posture is the mean of all it has given, so a model that
@@ -143,7 +143,11 @@ void GestureEngine::step(const features::Frame &frame) {
 	previous_ = current_;
 	const double before = music_.time();
 	glide(dt);
-	music_.update(frame, profile_.dynamics, dt);
+	if (heard) {
+		music_.follow(*heard, profile_.dynamics, dt);
+	} else {
+		music_.update(frame, profile_.dynamics, dt);
+	}
 	previous_time_ = stepped_ ? before : music_.time(); // the first step has none before it
 	stepped_ = true;
 
@@ -163,7 +167,9 @@ void GestureEngine::step(const features::Frame &frame) {
 	add(pitch_follow_, p.pitch_follow);
 	add(phrase_, p.phrase);
 	add(shrug_, p.shrug);
-	gestures.add(learned_motion_, p.mix.learned);
+	if (learned_heard_) { // before, the learned motion is 0
+		gestures.add(learned_motion_, p.mix.learned);
+	}
 	arc_scale_.set_response(std::max(0.5f, p.mix.response_seconds));
 	mix(gestures, arc_scale_.step(arc_.step(music_, p.arc, performance_length_), dt));
 	Breathing::apply(breathing_.step(profile_.breathing, dt), current_);

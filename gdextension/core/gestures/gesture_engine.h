@@ -81,8 +81,9 @@ public:
 	// `learned_smoothing_seconds`: a model's frame-to-frame jitter is no gesture, and its many
 	// small stops would blur the still points where the procedural gestures meet the notes.
 	void set_learned(const BodyOffsets &learned);
-	// Advances one feature frame, 1 / frame_rate seconds.
-	void step(const features::Frame &frame);
+	// Advances one feature frame, 1 / frame_rate seconds, hearing it alone; or, with `heard`, taking
+	// what a HeardMusic shared with other performers heard of it (valid through the call).
+	void step(const features::Frame &frame, const HeardFrame *heard = nullptr);
 
 	double frame_rate() const { return frame_rate_; }
 	// The music's time at the latest step: the first frame's time plus a frame for every step since.
@@ -103,13 +104,17 @@ private:
 	// A glide this near its target, and this slow, is there: far under a float's resolution.
 	static constexpr double glide_settled = 1e-9;
 
+	// What every step reads and writes comes first, in the order it does: a crowd's characters are
+	// stepped one after another, each from memory the others have pushed out of the caches, so the
+	// fewer cache lines a step touches the faster a crowd runs. The model's and the glides' state,
+	// untouched without a model or a profile change, come last.
 	double frame_rate_;
-	GestureProfile target_;			   // as set
-	GestureProfile profile_;		   // what the gestures use now: every value gliding toward target_
-	std::vector<DampedSpring> glides_; // one per profile field
-	bool gliding_ = false;			   // some value of profile_ is on its way to target_
+	bool learned_heard_ = false;
+	bool gliding_ = false; // some value of profile_ is on its way to target_
+	bool stepped_ = false; // since reset()
 	double performance_length_ = 0.0;
-
+	double previous_time_ = 0.0;
+	GestureProfile profile_; // what the gestures use now: every value gliding toward target_
 	MusicState music_;
 	HeadBob head_bob_;
 	NotePulse pulse_;
@@ -121,17 +126,16 @@ private:
 	Breathing breathing_;
 	PerformanceArc arc_;
 	DampedSpring arc_scale_;
+	BodyOffsets previous_, current_;
+	GestureEvents events_;
 
+	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
 	BodyOffsets learned_;
 	BodyOffsets learned_posture_;														// the running mean of learned_
 	DampedSprings<3 * body::joint_count> learned_smoothing_{learned_smoothing_seconds}; // per rotation component
-	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
-	bool learned_heard_ = false;
-	double learned_seconds_ = 0.0; // since the first learned offsets
-	BodyOffsets previous_, current_;
-	double previous_time_ = 0.0;
-	bool stepped_ = false; // since reset()
-	GestureEvents events_;
+	double learned_seconds_ = 0.0;	   // since the first learned offsets
+	GestureProfile target_;			   // as set
+	std::vector<DampedSpring> glides_; // one per profile field
 };
 
 } // namespace cadenza::gestures

@@ -24,7 +24,7 @@ void HeadBob::step(const MusicState &music, const HeadBobParameters &parameters,
 	using features::Channel;
 	const features::BeatClock &clock = music.clock();
 	if (music.frame()[Channel::Beat] > 0.0f) {
-		accent_ = music.frame()[Channel::BeatAccent];
+		accent_ = music.beat_accent();
 	}
 	const double accent = 1.0 - parameters.accent_weight + parameters.accent_weight * accent_;
 	const double target = clock.rate() > 0.0 ? parameters.depth_degrees * accent * music.level() : 0.0;

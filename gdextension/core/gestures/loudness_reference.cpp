@@ -16,24 +16,19 @@ void LoudnessReference::forget(double dt) {
 	}
 }
 
-namespace {
-// The largest power of two not above the tree's size: where a walk down the tree starts.
-constexpr int top_node(int size) {
-	int node = 1;
-	while (node * 2 <= size) {
-		node *= 2;
-	}
-	return node;
-}
-} // namespace
-
 void LoudnessReference::renormalise() {
-	// Every node is a sum of counts, so scaling them all scales every sum alike.
-	for (double &node : tree_) {
-		node /= growth_;
+	// Scaling every count scales every sum alike; the block sums are summed again, exactly.
+	for (int block = 0; block < block_count; ++block) {
+		double sum = 0.0;
+		for (int bin = block * block_bins; bin < std::min(bin_count, (block + 1) * block_bins); ++bin) {
+			bins_[static_cast<size_t>(bin)] /= growth_;
+			sum += bins_[static_cast<size_t>(bin)];
+		}
+		blocks_[static_cast<size_t>(block)] = sum;
 	}
 	total_ /= growth_;
 	growth_ = 1.0;
+	asked_ = -1.0; // the scaled counts round a little differently
 }
 
 void LoudnessReference::add(double db, double weight) {
@@ -42,60 +37,57 @@ void LoudnessReference::add(double db, double weight) {
 	}
 	const int bin = std::min(bin_count - 1, static_cast<int>((db - lowest_db) * bins_per_db));
 	const double counted = weight * growth_;
-	for (int node = bin + 1; node <= bin_count; node += node & -node) {
-		tree_[static_cast<size_t>(node)] += counted;
-	}
+	bins_[static_cast<size_t>(bin)] += counted;
+	blocks_[static_cast<size_t>(bin / block_bins)] += counted;
 	total_ += counted;
-}
-
-double LoudnessReference::count(int bin) const {
-	// Node bin + 1 sums the bins from its parent's end up to the bin; less the nodes of those
-	// before it, the bin alone is left.
-	const int node = bin + 1, parent_end = node - (node & -node);
-	double count = tree_[static_cast<size_t>(node)];
-	for (int other = node - 1; other > parent_end; other -= other & -other) {
-		count -= tree_[static_cast<size_t>(other)];
-	}
-	return count;
+	asked_ = -1.0;
 }
 
 double LoudnessReference::percentile(double p) const {
+	if (p != asked_) {
+		answer_ = walk(p);
+		asked_ = p;
+	}
+	return answer_;
+}
+
+double LoudnessReference::top_of_counts() const {
+	for (int bin = bin_count - 1; bin >= 0; --bin) {
+		if (bins_[static_cast<size_t>(bin)] > 0.0) {
+			return lowest_db + (bin + 1.0) / bins_per_db;
+		}
+	}
+	return lowest_db;
+}
+
+double LoudnessReference::walk(double p) const {
 	// The sum the walk adds up, not total_: rounding must not leave the walk short of p.
 	double sum = 0.0;
-	for (int node = bin_count; node > 0; node -= node & -node) {
-		sum += tree_[static_cast<size_t>(node)];
+	for (const double block : blocks_) {
+		sum += block;
 	}
 	if (sum <= 0.0) {
 		return lowest_db;
 	}
 	const double wanted = std::clamp(p, 0.0, 1.0) * sum;
 	// The first bin whose counts up to and including it reach `wanted` (and, for p = 0, hold any):
-	// the walk finds the last bin before it, and the counts below it.
-	int before = 0;
+	// first its block, by the blocks' sums, then the bin.
+	const auto reaches = [wanted](double reached) { return wanted > 0.0 ? reached >= wanted : reached > 0.0; };
+	int block = 0;
 	double below = 0.0;
-	for (int step = top_node(bin_count); step > 0; step /= 2) {
-		const int node = before + step;
-		if (node <= bin_count) {
-			const double reached = below + tree_[static_cast<size_t>(node)];
-			if (wanted > 0.0 ? reached < wanted : reached <= 0.0) {
-				before = node;
-				below = reached;
-			}
-		}
+	for (; block < block_count && !reaches(below + blocks_[static_cast<size_t>(block)]); ++block) {
+		below += blocks_[static_cast<size_t>(block)];
 	}
-	if (before >= bin_count) {
-		// Rounding left the walk short of the sum (p near 1): the top of the highest counted bin.
-		for (int bin = bin_count - 1; bin >= 0; --bin) {
-			if (count(bin) > empty_fraction * sum) {
-				return lowest_db + (bin + 1.0) / bins_per_db;
-			}
+	for (int bin = block * block_bins; bin < bin_count; ++bin) {
+		const double count = bins_[static_cast<size_t>(bin)];
+		if (reaches(below + count)) {
+			// Linear within the bin, so the reference moves smoothly rather than in bin steps.
+			const double within = count > 0.0 ? std::clamp((wanted - below) / count, 0.0, 1.0) : 0.0;
+			return lowest_db + (bin + within) / bins_per_db;
 		}
-		return highest_db;
+		below += count;
 	}
-	const double count = this->count(before);
-	// Linear within the bin, so the reference moves smoothly rather than in bin steps.
-	const double within = count > 0.0 ? std::clamp((wanted - below) / count, 0.0, 1.0) : 0.0;
-	return lowest_db + (before + within) / bins_per_db;
+	return top_of_counts(); // rounding left the walk short of the sum (p near 1)
 }
 
 } // namespace cadenza::gestures

@@ -5,8 +5,9 @@
 // (DynamicsParameters::relative).
 //
 // Real-time: fixed size; add(), forget() and percentile() never allocate, lock or do I/O. The bins
-// are kept as a Fenwick tree, so a percentile is a walk of log2(bins) nodes rather than of every
-// bin: every performer asks for three each feature frame.
+// are kept in blocks with each block's sum, so a percentile walks the block sums and one block's
+// bins: a few cache lines, where every performer of a crowd asks for three each feature frame from
+// memory the other performers have pushed out of the caches.
 #pragma once
 
 #include <array>
@@ -26,7 +27,9 @@ public:
 	// Counts `weight` (a frame's seconds, or 1 for an onset) at `db`; below lowest_db counts nothing.
 	void add(double db, double weight);
 	// The level in dB under which the fraction `p` (0..1) of the counted weight lies; lowest_db when
-	// nothing is counted.
+	// nothing is counted. Fading every count alike moves no percentile, so between adds the last one
+	// asked is answered again without a walk (the onsets' reference is asked every frame, added to
+	// only on onsets).
 	double percentile(double p) const;
 	// The counted weight: seconds (or onsets) heard, faded by the memory.
 	double weight() const { return total_ / growth_; }
@@ -35,20 +38,23 @@ public:
 private:
 	static constexpr int bins_per_db = 2;
 	static constexpr int bin_count = static_cast<int>((highest_db - lowest_db) * bins_per_db);
+	static constexpr int block_bins = 16; // two cache lines of counts
+	static constexpr int block_count = (bin_count + block_bins - 1) / block_bins;
 	// Counts are kept times growth_ (exp(time / memory_seconds) since the last renormalise()):
 	// percentiles are ratios, so the common factor cancels.
 	static constexpr double renormalise_above = 1e20; // every ~23 minutes, far from float's range
 	void renormalise();
-	double count(int bin) const; // of one bin, from the tree
-	// A bin's count, taken from its node by subtraction, may keep a rounding error this size of the
-	// whole: under it, the bin is empty.
-	static constexpr double empty_fraction = 1e-12;
+	double walk(double p) const; // percentile()'s answer, from the counts
+	// The top of the highest bin that holds any count: where a walk short of the sum ends (rounding
+	// can leave a block's sum a hair above its bins').
+	double top_of_counts() const;
 
-	// Fenwick node k (1-based) holds the counts of bins (k - lowbit(k), k]; bin i is node i + 1.
-	std::array<double, bin_count + 1> tree_{};
+	std::array<double, block_count> blocks_{}; // the sum of each block's bins
+	alignas(64) std::array<double, bin_count> bins_{};
 	double total_ = 0.0;
 	double growth_ = 1.0;
-	double forget_dt_ = -1.0, forget_factor_ = 1.0; // forget()'s fade for the step it was last given
+	double forget_dt_ = -1.0, forget_factor_ = 1.0;	   // forget()'s fade for the step it was last given
+	mutable double asked_ = -1.0, answer_ = lowest_db; // the last percentile asked, until counts change
 };
 
 } // namespace cadenza::gestures

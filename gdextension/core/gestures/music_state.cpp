@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace cadenza::gestures {
 
@@ -15,7 +16,6 @@ constexpr double rest_beats = 1.5, rest_seconds_without_beat = 1.0, rest_ends_af
 // performance's own "loud": the envelope is shifted so that it reads as loud_db. A quiet performance
 // is lifted; a loud one (MIDI's velocities, a mastered recording) is lowered, or every note of it
 // would read as full size and its dynamics would not show.
-constexpr double loud_percentile = 0.9, quiet_percentile = 0.1;
 constexpr double max_lift_db = 60.0;  // -72 dBFS forte still reaches loud_db; -100 dBFS is never heard
 constexpr double max_lower_db = 24.0; // a +12 dBFS forte (beyond full scale) still reaches loud_db
 // Evidence: the lift grows with the seconds heard, from the absolute mapping at the start, so that
@@ -28,18 +28,12 @@ constexpr double steady_spread_db = 2.0, music_spread_db = 4.0;
 // The lift follows the reference over a second, so it does not pulse with notes; over the first
 // seconds heard it follows faster, from first_response_seconds, while the reference forms.
 constexpr double lift_response_seconds = 1.0, first_response_seconds = 0.2, settle_seconds = 4.0;
-// Onset strengths (a MIDI note's velocity / 127; the audio analysis already scales its own to the
-// recent peak): the 90th percentile of recent onsets is lifted to a forte's velocity, at most 4 times.
-constexpr double forte_strength_db = -2.076; // 20 log10(100 / 127): velocity 100
-constexpr double max_strength_lift_db = 12.0, evidence_onsets = 8.0;
+// The onsets' lift (HeardMusic::strength_lift_db) grows with the onsets heard.
+constexpr double evidence_onsets = 8.0;
 // A lifted sound counts as sound (ends a rest) only within this of the performance's loud: the
 // noise floor under a quiet recording's notes (the test click track's, 37 dB under its clicks) is
 // lifted with them, and must still let the music rest.
 constexpr double rest_span_db = 35.0;
-
-double db_of(double amplitude) {
-	return 20.0 * std::log10(std::max(amplitude, 1e-10));
-}
 
 } // namespace
 
@@ -52,73 +46,51 @@ double loudness_level(double envelope, const DynamicsParameters &dynamics, doubl
 	return std::clamp((db + lift_db - dynamics.quiet_db) / span, 0.0, 1.0);
 }
 
-void MusicState::follow_dynamics(const DynamicsParameters &dynamics, double dt) {
+void MusicState::follow_dynamics(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt) {
 	using features::Channel;
 	const double relative = std::clamp(static_cast<double>(dynamics.relative), 0.0, 1.0);
-	const double heard = std::min(envelope_reference_.weight(), settle_seconds);
+	const double seconds_heard = std::min(heard.envelope_seconds_before, settle_seconds);
 	const double response =
-			first_response_seconds + (lift_response_seconds - first_response_seconds) * heard / settle_seconds;
+			first_response_seconds + (lift_response_seconds - first_response_seconds) * seconds_heard / settle_seconds;
 	const double follow = 1.0 - std::exp(-dt / response);
 	// The references are kept in absolute mode too, so switching to relative starts informed.
-	envelope_reference_.forget(dt);
-	envelope_reference_.add(db_of(frame_[Channel::Envelope]), dt);
-	const double loud = envelope_reference_.percentile(loud_percentile);
-	loud_reference_db_ = loud;
-	const double spread = loud - envelope_reference_.percentile(quiet_percentile);
-	const double evidence = std::min(1.0, envelope_reference_.weight() / evidence_seconds) *
+	const double spread = heard.loud_db - heard.quiet_db;
+	const double evidence = std::min(1.0, heard.envelope_seconds / evidence_seconds) *
 							std::clamp((spread - steady_spread_db) / (music_spread_db - steady_spread_db), 0.0, 1.0);
-	const double lift = std::clamp(dynamics.loud_db - loud, -max_lower_db, max_lift_db);
+	const double lift = std::clamp(dynamics.loud_db - heard.loud_db, -max_lower_db, max_lift_db);
 	lift_db_ += (relative * evidence * lift - lift_db_) * follow;
 
-	strength_reference_.forget(dt);
-	if (frame_[Channel::Onset] > 0.0f) {
-		strength_reference_.add(db_of(frame_[Channel::OnsetStrength]), 1.0);
-	}
-	const double strength_evidence = std::min(1.0, strength_reference_.weight() / evidence_onsets);
-	const double strength_lift =
-			std::clamp(forte_strength_db - strength_reference_.percentile(loud_percentile), 0.0, max_strength_lift_db);
-	strength_lift_db_ += (relative * strength_evidence * strength_lift - strength_lift_db_) * follow;
+	const double strength_evidence = std::min(1.0, heard.strength_onsets / evidence_onsets);
+	strength_lift_db_ += (relative * strength_evidence * heard.strength_lift_db - strength_lift_db_) * follow;
 	strength_factor_ = std::pow(10.0, strength_lift_db_ / 20.0);
-	for (const Channel strength : {Channel::OnsetStrength, Channel::BeatAccent}) {
-		frame_[strength] = static_cast<float>(std::min(1.0, frame_[strength] * strength_factor_));
-	}
+	// As the frame's values are kept: floats.
+	onset_strength_ = static_cast<float>(std::min(1.0, heard.frame[Channel::OnsetStrength] * strength_factor_));
+	beat_accent_ = static_cast<float>(std::min(1.0, heard.frame[Channel::BeatAccent] * strength_factor_));
 }
 
 void MusicState::update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt) {
+	shared_ = nullptr;
+	own_.hear(frame, dt);
+	follow(own_.latest(), dynamics, dt);
+}
+
+void MusicState::follow(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt) {
 	using features::Channel;
-	// A broken source must not poison the motion: values outside their meaning are brought into it.
-	frame_ = frame;
-	for (float &value : frame_.values) {
-		value = std::isfinite(value) ? value : 0.0f;
-	}
-	for (const Channel unit : {Channel::Beat, Channel::BeatPhase, Channel::BeatAccent, Channel::Onset,
-				 Channel::OnsetStrength, Channel::Voiced, Channel::PitchConfidence}) {
-		frame_[unit] = std::clamp(frame_[unit], 0.0f, 1.0f);
-	}
-	frame_[Channel::Pitch] = std::clamp(frame_[Channel::Pitch], 0.0f, 127.0f);
-	// The music's own time: a performance that starts (or seeks) into the music starts at its frame's time.
-	const bool first = !started_;
-	time_ = first ? (std::isfinite(frame.time) ? frame.time : 0.0) : time_ + dt;
-	started_ = true;
-	// A tempo no music has is no tempo: it would make the beat clock spin or stall.
-	const double tempo =
-			frame_[Channel::Tempo] >= 20.0f && frame_[Channel::Tempo] <= 400.0f ? frame_[Channel::Tempo] : 0.0;
-	std::optional<double> beat_seconds_ago;
-	if (frame_[Channel::Beat] > 0.0f && tempo > 0.0) {
-		beat_seconds_ago = frame_[Channel::BeatPhase] * 60.0 / tempo; // beats are flagged up to a frame late
-	}
-	clock_.update(dt, tempo, beat_seconds_ago);
-	follow_dynamics(dynamics, dt);
-	instant_level_ = loudness_level(frame_[Channel::Envelope], dynamics, lift_db_);
+	shared_ = &heard == &own_.latest() ? nullptr : &heard;
+	const bool first = std::exchange(first_, false);
+	time_ = heard.time;
+	follow_dynamics(heard, dynamics, dt);
+	const features::Frame &frame = heard.frame;
+	instant_level_ = loudness_level(frame[Channel::Envelope], dynamics, lift_db_);
 	level_.step(instant_level_, dt);
-	const double rms = frame_[Channel::Rms];
-	const bool sound = loudness_level(rms, dynamics) > 0.0 || (loudness_level(rms, dynamics, lift_db_) > 0.0 &&
-																	  db_of(rms) > loud_reference_db_ - rest_span_db);
+	const double rms = frame[Channel::Rms];
+	const bool sound = loudness_level(rms, dynamics) > 0.0 ||
+					   (loudness_level(rms, dynamics, lift_db_) > 0.0 && db_of(rms) > heard.loud_db - rest_span_db);
 	quiet_seconds_ = sound ? 0.0 : quiet_seconds_ + dt;
 	sound_seconds_ = sound ? sound_seconds_ + dt : 0.0;
-	if (quiet_seconds_ > (clock_.rate() > 0.0 ? rest_beats / clock_.rate() : rest_seconds_without_beat)) {
+	if (quiet_seconds_ > (heard.clock.rate() > 0.0 ? rest_beats / heard.clock.rate() : rest_seconds_without_beat)) {
 		resting_ = true;
-	} else if (frame_[Channel::Onset] > 0.0f || sound_seconds_ >= rest_ends_after_seconds) {
+	} else if (frame[Channel::Onset] > 0.0f || sound_seconds_ >= rest_ends_after_seconds) {
 		resting_ = false; // a note, or sound that lasts; a moment of sound with no note does not
 	}
 	if (instant_level_ > 0.0) {

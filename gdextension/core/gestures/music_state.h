@@ -1,12 +1,15 @@
 // What the gestures know about the music at one step, derived once from the feature frame for all
-// of them: the beat clock, a loudness level, how long it has been quiet, and the frame itself.
+// of them: the beat clock, a loudness level, how long it has been quiet, and the frame itself. What
+// is heard of the music (HeardMusic: the frame, the clock, the loudness references) a performer
+// hears alone, or shares with the crowd that hears the same music from the same frame; what its
+// dynamics make of it (the level, the lifts, the rests) is its own.
 #pragma once
 
 #include "core/features/beat_clock.h"
 #include "core/features/feature_schema.h"
 #include "core/gestures/damped_spring.h"
 #include "core/gestures/gesture_profile.h"
-#include "core/gestures/loudness_reference.h"
+#include "core/gestures/heard_music.h"
 
 #include <algorithm>
 #include <limits>
@@ -15,13 +18,21 @@ namespace cadenza::gestures {
 
 class MusicState {
 public:
-	// Non-finite feature values count as 0.
+	// Hears the frame itself. Non-finite feature values count as 0.
 	void update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt);
+	// Takes what a HeardMusic shared with other performers heard of this step's frame; `heard` must
+	// last until the step's gestures have been stepped.
+	void follow(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt);
 	void reset() { *this = MusicState{}; }
 
-	const features::Frame &frame() const { return frame_; }
-	const features::BeatClock &clock() const { return clock_; }
+	// The frame, during a step: its onset strength and beat accent as the analysis gave them (the
+	// gestures take the lifted ones, onset_strength() and beat_accent()).
+	const features::Frame &frame() const { return heard().frame; }
+	const features::BeatClock &clock() const { return heard().clock; }
 	double time() const { return time_; }
+	// The frame's onset strength and beat accent, lifted by relative dynamics (strength_factor()).
+	double onset_strength() const { return onset_strength_; }
+	double beat_accent() const { return beat_accent_; }
 	// 0 (quiet) to 1 (loud), from the envelope, smoothed so gesture sizes do not pulse with notes.
 	double level() const { return std::clamp(level_.value(), 0.0, 1.0); }
 	// The level without that smoothing, for gestures that react to single notes.
@@ -44,23 +55,23 @@ public:
 	double strength_factor() const { return strength_factor_; }
 
 private:
-	// Updates the references and the lifts from this frame, and lifts its onset strengths.
-	void follow_dynamics(const DynamicsParameters &dynamics, double dt);
+	const HeardFrame &heard() const { return shared_ ? *shared_ : own_.latest(); }
+	// The lifts, a step on, from the references heard.
+	void follow_dynamics(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt);
 
-	features::Frame frame_{};
-	features::BeatClock clock_;
+	const HeardFrame *shared_ = nullptr; // this step's, from a shared HeardMusic; null: own_'s
+	double time_ = 0.0;
+	double onset_strength_ = 0.0, beat_accent_ = 0.0;
 	DampedSpring level_{0.3};
 	double instant_level_ = 0.0;
-	bool started_ = false;
-	double time_ = 0.0; // of the latest frame: the first frame's time, then counted up by the steps
 	double silent_seconds_ = 0.0;
 	double quiet_seconds_ = std::numeric_limits<double>::infinity(); // of the frame's sound
 	double sound_seconds_ = 0.0;
 	bool resting_ = true;
 	bool played_ = false;
-	LoudnessReference envelope_reference_, strength_reference_;
+	bool first_ = true; // before the first step
 	double lift_db_ = 0.0, strength_lift_db_ = 0.0, strength_factor_ = 1.0;
-	double loud_reference_db_ = LoudnessReference::lowest_db; // the envelope's recent loud percentile
+	HeardMusic own_; // untouched while the hearing is shared
 };
 
 // Level of a linear envelope raised by `lift_db`, 0 at or below `quiet_db`, 1 at or above `loud_db`,

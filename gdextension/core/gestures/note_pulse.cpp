@@ -17,7 +17,7 @@ double NotePulse::stroke_size(const MusicState &music) {
 	// body where there is no note. The note's own level counts as well, so the first note after a
 	// rest, before the smoothed level has risen, moves the body at once.
 	const double level = std::max(music.level(), music.instant_level());
-	const double strength = music.frame()[features::Channel::OnsetStrength];
+	const double strength = music.onset_strength();
 	return (softest_stroke + (1.0 - softest_stroke) * strength) * level;
 }
 

@@ -28,7 +28,7 @@ void PhraseShift::step(const MusicState &music, const PhraseParameters &paramete
 	using features::Channel;
 	const features::Frame &frame = music.frame();
 	const bool onset = frame[Channel::Onset] > 0.0f;
-	const double strength = frame[Channel::OnsetStrength];
+	const double strength = music.onset_strength();
 	// The level rises a frame or two before the onset is flagged, so the silence is remembered
 	// until the first onset of the sound that ended it.
 	if (music.instant_level() > 0.0) {

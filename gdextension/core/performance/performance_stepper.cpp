@@ -51,6 +51,7 @@ void PerformanceStepper::restart() {
 	heard_ = own_clock_ = 0.0;
 	last_frame_ = {};
 	engine_.reset();
+	hearing_.leave();
 	if (worker_) {
 		worker_->reset();
 	}
@@ -69,6 +70,8 @@ void PerformanceStepper::start(int64_t first, int64_t heard, int64_t model_first
 		// Performances of the same frames from the same one make the same predictions: one run.
 		worker_->reset({source_ ? source_->serial() : 0, model_first});
 	}
+	// ...and hear the same.
+	hearing_ = hearings_ && source_ ? hearings_->join(source_->serial(), first) : SharedHearings::Share{};
 }
 
 int64_t PerformanceStepper::advance_to(double seconds, const FrameSource &source, EventListener *listener) {
@@ -164,7 +167,12 @@ void PerformanceStepper::step(const features::Frame &frame, bool heard, EventLis
 			}
 		}
 	}
-	engine_.step(frame);
+	const double dt = 1.0 / static_cast<double>(frame_rate_);
+	const gestures::HeardFrame *shared = hearing_.at(next_, frame, dt);
+	if (hearing_ && !shared) {
+		hearing_.leave(); // too far behind the others: it hears on by itself from this frame
+	}
+	engine_.step(frame, shared);
 	last_frame_ = frame;
 	if (heard && listener) {
 		listener->heard(engine_.events());

@@ -12,6 +12,7 @@
 #include "core/model/gesture_model.h"
 #include "core/model/model_worker.h"
 #include "core/performance/frame_source.h"
+#include "core/performance/shared_hearing.h"
 
 #include <array>
 #include <cstdint>
@@ -72,6 +73,13 @@ public:
 	// works.
 	std::string model_failure() const;
 
+	// Performances that step on the same frames from the same first frame share one hearing of them
+	// through `hearings` (the node's, on the main thread: not thread-safe); null: this one hears
+	// alone (a bake, the command line). Takes effect when the next performance starts.
+	void share_hearing(SharedHearings *hearings) { hearings_ = hearings; }
+	// Whether this performance hears through a hearing shared with others. Not for the per-frame path.
+	bool hearing_shared() const { return static_cast<bool>(hearing_); }
+
 	// Back to before any music: the next position starts a performance.
 	void restart();
 
@@ -114,6 +122,8 @@ private:
 	gestures::GestureEngine engine_;
 	std::unique_ptr<model::GestureModel> in_step_;
 	std::unique_ptr<model::ModelWorker> worker_;
+	SharedHearings *hearings_ = nullptr;
+	SharedHearings::Share hearing_; // this performance's part in a shared hearing, if it has one
 	// In step: the predictions of the latest frames, by frame index modulo the ring's size.
 	std::array<gestures::BodyOffsets, learned_latency_frames + 1> predictions_{};
 	model::Prediction prediction_; // the worker's, as taken

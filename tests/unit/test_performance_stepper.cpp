@@ -220,8 +220,9 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model once and 
 
 // A crowd hears its music once a frame (performance/shared_hearing.h); each performer's dynamics
 // still make their own of it. Performers with other dynamics (absolute levels, another loud_db)
-// and profiles, sharing one hearing, must move exactly as each does alone; one that starts later
-// hears from its own first frame; one left behind by more than the frames kept hears on alone.
+// and profiles, sharing one hearing, must move exactly as each does alone, from their warm-up on;
+// one that starts later hears from its own first frame; one left behind by more than the frames
+// kept hears on alone.
 TEST_CASE("a crowd sharing one hearing moves each performer exactly as alone, allocating nothing") {
 	gestures::GestureProfile absolute;
 	absolute.dynamics.relative = 0.0f;
@@ -240,8 +241,9 @@ TEST_CASE("a crowd sharing one hearing moves each performer exactly as alone, al
 	behind.share_hearing(&hearings);
 	float apart = 0.0f, moved = 0.0f, behind_moved = 0.0f;
 	int hearings_alone = 0, hearings_with_late = 0;
-	bool all_shared = true, behind_shared_after = true;
-	long allocated = 0; // by this thread, in the crowd's advances after their first
+	bool all_shared = true;
+	double behind_shared_at = -1.0; // the last time it shared the crowd's hearing
+	long allocated = 0;				// by this thread, in the crowd's advances after their first
 	const auto compare = [&](const PerformanceStepper &a, const PerformanceStepper &b) {
 		for (size_t j = 0; j < body::joint_count; ++j) {
 			apart = std::max(apart, (a.pose().rotation[j] - b.pose().rotation[j]).length());
@@ -252,51 +254,53 @@ TEST_CASE("a crowd sharing one hearing moves each performer exactly as alone, al
 	for (int n = 0; n <= 6 * fps; ++n) {
 		const double t = static_cast<double>(n) / fps;
 		for (size_t k = 0; k < crowd.size(); ++k) {
+			// The crowd starts 2.5 s into the music: each steps through its warm-up on its first advance.
 			const long before = test::thread_allocations();
-			crowd[k].advance_to(t, clicks());
+			crowd[k].advance_to(t + 2.5, clicks());
 			allocated += n > 0 ? test::thread_allocations() - before : 0;
-			alone[k].advance_to(t, clicks());
+			alone[k].advance_to(t + 2.5, clicks());
 			compare(crowd[k], alone[k]);
 			all_shared = all_shared && crowd[k].hearing_shared();
 		}
-		// Stepped with the crowd, but not for a second from 2 s on (its skeleton not processed).
-		if (n < 2 * fps || n >= 3 * fps) {
-			behind.advance_to(t, clicks());
-			behind_alone.advance_to(t, clicks());
-			if (n < 2 * fps) {
-				compare(behind, behind_alone);
-			} else {
-				for (const Vec3 &r : behind.pose().rotation) {
-					behind_moved = std::max(behind_moved, r.length());
-				}
+		// From the crowd's first frame, but slower (a second player of the same stream, at half speed):
+		// the crowd is soon further ahead of it than the hearings kept.
+		behind.advance_to(2.5 + 0.5 * t, clicks());
+		behind_alone.advance_to(2.5 + 0.5 * t, clicks());
+		if (behind.hearing_shared()) {
+			compare(behind, behind_alone);
+			behind_shared_at = t;
+		} else {
+			for (const Vec3 &r : behind.pose().rotation) {
+				behind_moved = std::max(behind_moved, r.length());
 			}
 		}
 		if (n == fps) {
 			hearings_alone = hearings.in_use();
 		}
-		if (n >= fps) { // from a second in, 2.5 s ahead: its own performance, from its own first frame
-			late.advance_to(t + 2.5, clicks());
-			late_alone.advance_to(t + 2.5, clicks());
+		if (n >= fps) { // from a second in, 5 s ahead: its own performance, from its own first frame
+			late.advance_to(t + 5.0, clicks());
+			late_alone.advance_to(t + 5.0, clicks());
 			compare(late, late_alone);
 		}
 		if (n == 2 * fps) {
 			hearings_with_late = hearings.in_use();
 		}
-		if (n == 4 * fps) {
-			behind_shared_after = behind.hearing_shared();
-		}
 	}
-	MESSAGE("a crowd of " << crowd.size() + 1 << " on one music: " << hearings_alone << " hearing(s), "
-						  << hearings_with_late << " with a performance started later; poses " << apart
-						  << " rad apart");
+	MESSAGE("a crowd of " << crowd.size() << " and a slower performance on one music: " << hearings_alone
+						  << " hearing(s), " << hearings_with_late << " with a performance started later; poses "
+						  << apart << " rad apart");
 	CHECK(all_shared);
 	CHECK(hearings_alone == 1);
 	CHECK(hearings_with_late == 2);
 	CHECK(allocated == 0);
 	CHECK(apart == 0.0f);
 	CHECK(moved > 0.01f);
-	CHECK_FALSE(behind_shared_after); // a second behind: it heard on alone, and went on moving
-	CHECK(behind_moved > 0.0f);
+	// It shared until the crowd was more than the frames kept ahead (2.56 s at t = 5.1 s), then
+	// heard on alone, and went on moving.
+	MESSAGE("the slower performance shared the crowd's hearing until " << behind_shared_at << " s");
+	CHECK(behind_shared_at > 4.0);
+	CHECK(behind_shared_at < 5.5);
+	CHECK(behind_moved > 0.01f);
 	crowd.clear();
 	late = PerformanceStepper(100);
 	behind = PerformanceStepper(100);

@@ -6,9 +6,10 @@
 //
 // The performances step one after another, each through the frames up to the position it is given:
 // the first to reach a frame hears it, and the hearings of the latest `kept_frames` frames are kept
-// for the others. A performance further behind than that (its character not stepped for over half
-// a second while the others were) is told so, and hears on by itself; so does one that finds every
-// hearing taken (`capacity` different first frames at once).
+// for the others: a performance's start steps through its whole warm-up at once (2 s of frames), so
+// they are kept for longer than that. A performance further behind (its character not stepped for
+// over half a second while the others were) is told so, and hears on by itself; so does one that
+// finds every hearing taken (`capacity` different first frames at once).
 //
 // Real-time: the hearings are made with SharedHearings; joining, leaving and at() never allocate,
 // lock or do I/O. Not thread-safe: the node's performances are all stepped on the main thread.
@@ -24,7 +25,7 @@ namespace cadenza::performance {
 
 class SharedHearing {
 public:
-	static constexpr int64_t kept_frames = 64;
+	static constexpr int64_t kept_frames = 256; // 2.56 s at the node's 100 frames a second
 
 	// Heard anew from frame `first`.
 	void restart(int64_t first);
@@ -41,7 +42,7 @@ private:
 
 class SharedHearings {
 public:
-	static constexpr int capacity = 16;
+	static constexpr int capacity = 8; // about 120 kB each
 
 	// A performance's part in a shared hearing; it leaves the hearing when destroyed or reassigned.
 	class Share {

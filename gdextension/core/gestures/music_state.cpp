@@ -70,13 +70,16 @@ void MusicState::follow_dynamics(const HeardFrame &heard, const DynamicsParamete
 
 void MusicState::update(const features::Frame &frame, const DynamicsParameters &dynamics, double dt) {
 	shared_ = nullptr;
-	own_.hear(frame, dt);
-	follow(own_.latest(), dynamics, dt);
+	step(own_.hear(frame, dt), dynamics, dt);
 }
 
 void MusicState::follow(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt) {
+	shared_ = &heard;
+	step(heard, dynamics, dt);
+}
+
+void MusicState::step(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt) {
 	using features::Channel;
-	shared_ = &heard == &own_.latest() ? nullptr : &heard;
 	const bool first = std::exchange(first_, false);
 	time_ = heard.time;
 	follow_dynamics(heard, dynamics, dt);

@@ -55,7 +55,10 @@ public:
 	double strength_factor() const { return strength_factor_; }
 
 private:
+	// Never a pointer to own_: a MusicState moved with its performer would point into the old one.
 	const HeardFrame &heard() const { return shared_ ? *shared_ : own_.latest(); }
+	// The step's own part, from what was heard.
+	void step(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt);
 	// The lifts, a step on, from the references heard.
 	void follow_dynamics(const HeardFrame &heard, const DynamicsParameters &dynamics, double dt);
 

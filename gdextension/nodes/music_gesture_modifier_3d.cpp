@@ -130,10 +130,10 @@ void MusicGestureModifier3D::bind_members(gd::ClassBinder<MusicGestureModifier3D
 }
 
 performance::PerformanceStepper MusicGestureModifier3D::sharing_stepper() {
-	// The modifiers' performances are all stepped on the main thread, which SharedHearings needs.
-	static performance::SharedHearings hearings;
+	// The modifiers' performances are all stepped on the main thread, which CrowdShares needs.
+	static performance::CrowdShares shares;
 	performance::PerformanceStepper stepper(frame_rate);
-	stepper.share_hearing(&hearings);
+	stepper.share_with(&shares);
 	return stepper;
 }
 

@@ -306,6 +306,41 @@ TEST_CASE("learned motion joins the mix, scaled by mix.learned and the region ma
 	CHECK(run(1.0f, 1.0f, 10 * gestures::learned_posture_seconds)[Joint::Head].length() < 1e-3f * 0.1f);
 }
 
+// A performance left behind by its crowd's shared learned motion goes on by itself from a step the
+// crowd made (performance/shared_learning.h): it must take up that step's motion where it was, not
+// start again from its rest (a jump of the whole learned motion), and then follow the predictions
+// as the crowd's own motion does.
+TEST_CASE("learned motion resumed from a step made elsewhere goes on from it, without a jump") {
+	const auto prediction = [](int k) {
+		BodyOffsets learned;
+		learned[Joint::Head] = {0.1f * std::sin(0.05f * static_cast<float>(k)), 0.0f, 0.02f};
+		learned[Joint::LeftShoulder] = {0.0f, 0.0f, 0.25f + 0.05f * std::cos(0.03f * static_cast<float>(k))};
+		return learned;
+	};
+	gestures::LearnedMotion crowd, resumed;
+	const double dt = 0.01;
+	for (int k = 0; k < 500; ++k) {
+		crowd.set(prediction(k));
+		crowd.follow(dt);
+	}
+	const float before = crowd.follow(dt).motion[Joint::Head].x; // the motion the crowd left it at
+	REQUIRE(std::abs(before) > 0.01f);
+	resumed.resume(crowd.follow(0.0));
+	float first_apart = 0.0f, last_apart = 0.0f;
+	for (int k = 500; k < 1500; ++k) {
+		crowd.set(prediction(k));
+		resumed.set(prediction(k));
+		const float apart = (crowd.follow(dt).motion[Joint::Head] - resumed.follow(dt).motion[Joint::Head]).length();
+		first_apart = k == 500 ? apart : first_apart;
+		last_apart = apart;
+	}
+	MESSAGE("resumed at a motion of " << before << " rad: " << first_apart
+									  << " rad from the crowd's on its first step, " << last_apart << " rad 10 s on");
+	CHECK(resumed.heard());
+	CHECK(first_apart < 0.05f * std::abs(before));
+	CHECK(last_apart < 1e-4f);
+}
+
 // mix.procedural is no factor of its own any more (a gesture's size is its depth, its weight and the
 // energy): an old profile's value is folded into the gesture weights, which then scale as it did.
 TEST_CASE("an old profile's mix.procedural still scales the procedural gestures, through their weights") {

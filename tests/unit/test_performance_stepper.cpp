@@ -158,64 +158,104 @@ TEST_CASE("the model on its worker gives the poses of the model in step, at 30, 
 	}
 }
 
-TEST_CASE("a crowd of one music, started on one frame, steps the model once and each moves as alone") {
-	// Three profiles on one worker's batch, with a fourth that starts later (another performance):
-	// every pose is its in-step twin's, and the batch steps one stream for the three, two with the
-	// fourth.
+TEST_CASE("a crowd of one music, started on one frame, steps the model and its learned motion once, each as alone") {
+	// Three profiles on one worker's batch, sharing one learned motion (performance/shared_learning.h),
+	// with a fourth that starts later (another performance): every pose is its in-step twin's, and
+	// the batch steps one stream for the three, two with the fourth; the crowd makes one learned
+	// motion, two with the fourth. A fifth, from the crowd's first frame but slower (a second
+	// player of the same music at half speed), shares until the crowd is further ahead than the
+	// motions kept, then goes on by itself and keeps moving.
 	const std::vector<gestures::GestureProfile> profiles = {
 			gestures::GestureProfile{}, *gestures::preset("exaggerated"), *gestures::preset("rhythmic")};
+	performance::CrowdShares shares;
+	const auto on_worker = [&](const gestures::GestureProfile &profile) {
+		PerformanceStepper performer(100, profile);
+		performer.set_length(seconds);
+		performer.set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		performer.share_with(&shares);
+		return performer;
+	};
+	const auto in_step = [&](const gestures::GestureProfile &profile) {
+		PerformanceStepper twin(100, profile);
+		twin.set_length(seconds);
+		twin.set_model(shipped_model());
+		return twin;
+	};
 	std::vector<PerformanceStepper> crowd, twins;
 	for (const auto &profile : profiles) {
-		crowd.emplace_back(100, profile);
-		crowd.back().set_length(seconds);
-		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
-		twins.emplace_back(100, profile);
-		twins.back().set_length(seconds);
-		twins.back().set_model(shipped_model());
+		crowd.push_back(on_worker(profile));
+		twins.push_back(in_step(profile));
 	}
-	PerformanceStepper late(100), late_twin(100);
-	late.set_model(std::make_unique<model::ModelWorker>(shipped_model()));
-	late_twin.set_model(shipped_model());
-	float apart = 0.0f, moved = 0.0f;
-	int streams_alone = 0, streams_with_late = 0;
+	PerformanceStepper late = on_worker({}), late_twin = in_step({});
+	PerformanceStepper behind = on_worker({}), behind_twin = in_step({});
+	float apart = 0.0f, moved = 0.0f, behind_moved = 0.0f;
+	int streams_alone = 0, streams_with_late = 0, learned_alone = 0, learned_with_late = 0;
+	bool all_shared = true;
+	double behind_shared_at = -1.0;
 	long allocated = 0; // by this thread, in the crowd's advances after their first
-	for (int n = 0; n <= 3 * fps; ++n) {
+	const auto compare = [&](const PerformanceStepper &a, const PerformanceStepper &b) {
+		for (size_t j = 0; j < body::joint_count; ++j) {
+			apart = std::max(apart, (a.pose().rotation[j] - b.pose().rotation[j]).length());
+			moved = std::max(moved, a.pose().rotation[j].length());
+		}
+	};
+	for (int n = 0; n <= 6 * fps; ++n) {
 		const double t = static_cast<double>(n) / fps;
 		for (size_t k = 0; k < crowd.size(); ++k) {
 			const long before = test::thread_allocations();
 			crowd[k].advance_to(t, clicks());
 			allocated += n > 0 ? test::thread_allocations() - before : 0;
 			twins[k].advance_to(t, clicks());
-			for (size_t j = 0; j < body::joint_count; ++j) {
-				apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
-				moved = std::max(moved, crowd[k].pose().rotation[j].length());
+			compare(crowd[k], twins[k]);
+			all_shared = all_shared && crowd[k].learning_shared();
+		}
+		behind.advance_to(0.5 * t, clicks());
+		behind_twin.advance_to(0.5 * t, clicks());
+		if (behind.learning_shared()) {
+			compare(behind, behind_twin);
+			behind_shared_at = t;
+		} else {
+			for (const Vec3 &r : behind.pose().rotation) {
+				behind_moved = std::max(behind_moved, r.length());
 			}
 		}
 		if (n == fps) {
 			streams_alone = crowd[0].model_streams();
+			learned_alone = shares.learnings.in_use();
 		}
-		if (n >= fps) { // from a second in: its own performance, on its own frame
+		if (n >= fps && n <= 3 * fps) { // from a second in: its own performance, on its own frame
 			late.advance_to(t + 0.5, clicks());
 			late_twin.advance_to(t + 0.5, clicks());
-			for (size_t j = 0; j < body::joint_count; ++j) {
-				apart = std::max(apart, (late.pose().rotation[j] - late_twin.pose().rotation[j]).length());
-			}
+			compare(late, late_twin);
 		}
 		if (n == 2 * fps) {
 			streams_with_late = crowd[0].model_streams();
+			learned_with_late = shares.learnings.in_use();
 		}
 		std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
 	}
-	MESSAGE("a crowd of 3 on one music: " << streams_alone << " stream(s), " << streams_with_late
-										  << " with a performance started later; poses " << apart << " rad apart");
+	MESSAGE("a crowd of 3 on one music: " << streams_alone << " stream(s) and " << learned_alone
+										  << " learned motion(s), " << streams_with_late << " and " << learned_with_late
+										  << " with a performance started later; poses " << apart
+										  << " rad apart; the slower one shared until " << behind_shared_at << " s");
 	CHECK(streams_alone == 1);
-	CHECK(streams_with_late == 2);
+	CHECK(learned_alone == 1);
+	CHECK(streams_with_late >= 2); // the worker's batch may step the slower one's stream apart by then
+	CHECK(learned_with_late == 2);
+	CHECK(all_shared);
 	CHECK(allocated == 0);
 	CHECK(apart == 0.0f);
 	CHECK(moved > 0.01f);
+	CHECK(behind_shared_at > 4.0);
+	CHECK(behind_shared_at < 5.5);
+	CHECK(behind_moved > 0.01f);
 	for (const auto &performer : crowd) {
 		CHECK(performer.late_predictions() == 0);
 	}
+	crowd.clear();
+	late = PerformanceStepper(100);
+	behind = PerformanceStepper(100);
+	CHECK(shares.learnings.in_use() == 0); // the motions left are free for other streams
 }
 
 // A crowd hears its music once a frame (performance/shared_hearing.h); each performer's dynamics
@@ -229,16 +269,17 @@ TEST_CASE("a crowd sharing one hearing moves each performer exactly as alone, al
 	absolute.dynamics.loud_db = -20.0f;
 	const std::vector<gestures::GestureProfile> profiles = {
 			gestures::GestureProfile{}, *gestures::preset("exaggerated"), *gestures::preset("rhythmic"), absolute};
-	performance::SharedHearings hearings;
+	performance::CrowdShares shares;
+	const performance::SharedHearings &hearings = shares.hearings;
 	std::vector<PerformanceStepper> crowd, alone;
 	for (const auto &profile : profiles) {
 		crowd.emplace_back(100, profile);
-		crowd.back().share_hearing(&hearings);
+		crowd.back().share_with(&shares);
 		alone.emplace_back(100, profile);
 	}
 	PerformanceStepper late(100, absolute), late_alone(100, absolute), behind(100), behind_alone(100);
-	late.share_hearing(&hearings);
-	behind.share_hearing(&hearings);
+	late.share_with(&shares);
+	behind.share_with(&shares);
 	float apart = 0.0f, moved = 0.0f, behind_moved = 0.0f;
 	int hearings_alone = 0, hearings_with_late = 0;
 	bool all_shared = true;

@@ -77,6 +77,11 @@ public:
 		velocities_.fill(0.0);
 	}
 
+	// Spring `i` at rest at `value`.
+	void hold(size_t i, double value) {
+		values_[i] = value;
+		velocities_[i] = 0.0;
+	}
 	// Steps spring `i` towards `target`, as DampedSpring::step.
 	double step(size_t i, double target, double dt) {
 		return step_spring(values_[i], velocities_[i], target, omega_, dt, decay_dt_, decay_);

@@ -72,10 +72,9 @@ void GestureEngine::reset() {
 	arc_.reset();
 	settle_glides();
 	arc_scale_.reset(1.0 - target_.arc.weight * (1.0 - target_.arc.start_scale));
-	previous_ = current_ = learned_ = learned_posture_ = learned_motion_ = {};
+	previous_ = current_ = {};
+	learned_.reset();
 	learned_heard_ = false;
-	learned_seconds_ = 0.0;
-	learned_smoothing_.reset();
 	previous_time_ = 0.0;
 	stepped_ = false;
 	events_ = {};
@@ -110,35 +109,20 @@ void GestureEngine::glide(double dt) {
 }
 
 void GestureEngine::set_learned(const BodyOffsets &learned) {
-	learned_ = learned;
-	if (!learned_heard_) {
-		learned_posture_ = learned; // the model's first pose is its posture: no jump in
-		learned_heard_ = true;
-	}
+	learned_.set(learned);
+	learned_heard_ = true;
 }
 
-void GestureEngine::follow_learned(double dt) {
-	learned_seconds_ += dt;
-	const double memory = std::clamp(learned_seconds_, dt, learned_posture_seconds);
-	const auto follow = static_cast<float>(1.0 - std::exp(-dt / memory));
-	BodyOffsets towards = learned_;
-	towards.add(learned_posture_, -1.0f);
-	learned_posture_.add(towards, follow);
-	for (size_t j = 0; j < learned_motion_.rotation.size(); ++j) {
-		const Vec3 motion = learned_.rotation[j] - learned_posture_.rotation[j];
-		learned_motion_.rotation[j] = {static_cast<float>(learned_smoothing_.step(3 * j, motion.x, dt)),
-				static_cast<float>(learned_smoothing_.step(3 * j + 1, motion.y, dt)),
-				static_cast<float>(learned_smoothing_.step(3 * j + 2, motion.z, dt))};
-	}
+void GestureEngine::resume_learned(const LearnedStep &step) {
+	learned_.resume(step);
+	learned_heard_ = step.heard;
 }
 
-void GestureEngine::step(const features::Frame &frame, const HeardFrame *heard) {
+void GestureEngine::step(const features::Frame &frame, const HeardFrame *heard, const LearnedStep *learned) {
 	using features::Channel;
 	const double dt = 1.0 / frame_rate_;
-	// Over the model's first seconds the posture is the mean of all it has given, so a model that
-	// settles into its pose over a few frames is not taken as moving away from it.
-	if (learned_heard_) { // before, every learned value is 0 and stays so
-		follow_learned(dt);
+	if (!learned && learned_heard_) {
+		learned = &learned_.follow(dt);
 	}
 	previous_ = current_;
 	const double before = music_.time();
@@ -167,8 +151,8 @@ void GestureEngine::step(const features::Frame &frame, const HeardFrame *heard) 
 	add(pitch_follow_, p.pitch_follow);
 	add(phrase_, p.phrase);
 	add(shrug_, p.shrug);
-	if (learned_heard_) { // before, the learned motion is 0
-		gestures.add(learned_motion_, p.mix.learned);
+	if (learned && learned->heard) { // before, the learned motion is 0
+		gestures.add(learned->motion, p.mix.learned);
 	}
 	arc_scale_.set_response(std::max(0.5f, p.mix.response_seconds));
 	mix(gestures, arc_scale_.step(arc_.step(music_, p.arc, performance_length_), dt));

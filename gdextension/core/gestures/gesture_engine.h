@@ -27,6 +27,7 @@
 #include "core/gestures/breathing.h"
 #include "core/gestures/gesture_profile.h"
 #include "core/gestures/head_bob.h"
+#include "core/gestures/learned_motion.h"
 #include "core/gestures/music_state.h"
 #include "core/gestures/note_pulse.h"
 #include "core/gestures/performance_arc.h"
@@ -46,9 +47,6 @@ float joint_limit(Joint joint);
 inline constexpr float root_position_limit = 0.05f;
 inline constexpr double max_acceleration = 1500.0; // rad/s^2
 inline constexpr double max_jerk = 2.5e5;		   // rad/s^3
-// How long a learned posture must be held to count as posture rather than motion.
-inline constexpr double learned_posture_seconds = 3.0;
-inline constexpr double learned_smoothing_seconds = 0.8;
 
 // What happened in the music on the latest step, for gameplay hooks.
 struct GestureEvents {
@@ -74,16 +72,14 @@ public:
 	void reset();
 
 	// A learned model's offsets for the coming steps (a model's pose as offsets from its rest pose;
-	// see body/pose_rotations.h); zero until set. The mix takes their motion, not their posture: a
-	// running mean over `learned_posture_seconds` is taken out, so a model whose resting or average
-	// pose is not the character's (its silence is a held pose some degrees off) still leaves the
-	// character in its own pose, and moves it around that. And it takes their motion smoothed over
-	// `learned_smoothing_seconds`: a model's frame-to-frame jitter is no gesture, and its many
-	// small stops would blur the still points where the procedural gestures meet the notes.
+	// see body/pose_rotations.h); zero until set. The mix takes their motion (LearnedMotion).
 	void set_learned(const BodyOffsets &learned);
+	// The learned motion goes on from `step`, made by others of a crowd until now.
+	void resume_learned(const LearnedStep &step);
 	// Advances one feature frame, 1 / frame_rate seconds, hearing it alone; or, with `heard`, taking
-	// what a HeardMusic shared with other performers heard of it (valid through the call).
-	void step(const features::Frame &frame, const HeardFrame *heard = nullptr);
+	// what a HeardMusic shared with other performers heard of it; with `learned`, the learned motion
+	// a crowd of the same model stream made of it (either valid through the call).
+	void step(const features::Frame &frame, const HeardFrame *heard = nullptr, const LearnedStep *learned = nullptr);
 
 	double frame_rate() const { return frame_rate_; }
 	// The music's time at the latest step: the first frame's time plus a frame for every step since.
@@ -97,8 +93,6 @@ private:
 	void glide(double dt);
 	// Every glide at rest on its target, profile_ the target.
 	void settle_glides();
-	// The learned offsets' posture and smoothed motion, a step on.
-	void follow_learned(double dt);
 	// The weighted gestures, learned motion included, masked by region and scaled: current_.
 	void mix(const BodyOffsets &gestures, double arc);
 	// A glide this near its target, and this slow, is there: far under a float's resolution.
@@ -109,9 +103,9 @@ private:
 	// fewer cache lines a step touches the faster a crowd runs. The model's and the glides' state,
 	// untouched without a model or a profile change, come last.
 	double frame_rate_;
-	bool learned_heard_ = false;
-	bool gliding_ = false; // some value of profile_ is on its way to target_
-	bool stepped_ = false; // since reset()
+	bool learned_heard_ = false; // learned_.heard(), where a step without the model need not look
+	bool gliding_ = false;		 // some value of profile_ is on its way to target_
+	bool stepped_ = false;		 // since reset()
 	double performance_length_ = 0.0;
 	double previous_time_ = 0.0;
 	GestureProfile profile_; // what the gestures use now: every value gliding toward target_
@@ -129,11 +123,7 @@ private:
 	BodyOffsets previous_, current_;
 	GestureEvents events_;
 
-	BodyOffsets learned_motion_; // learned_ less its posture, smoothed: what the mix takes
-	BodyOffsets learned_;
-	BodyOffsets learned_posture_;														// the running mean of learned_
-	DampedSprings<3 * body::joint_count> learned_smoothing_{learned_smoothing_seconds}; // per rotation component
-	double learned_seconds_ = 0.0;	   // since the first learned offsets
+	LearnedMotion learned_;
 	GestureProfile target_;			   // as set
 	std::vector<DampedSpring> glides_; // one per profile field
 };

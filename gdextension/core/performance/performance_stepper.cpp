@@ -27,6 +27,7 @@ void PerformanceStepper::set_model(std::unique_ptr<model::GestureModel> model) {
 	in_step_ = std::move(model);
 	model_first_ = fed_ = next_; // it joins from the next frame, as at the start of a performance
 	late_ = 0;
+	join_learning();
 }
 
 void PerformanceStepper::set_model(std::unique_ptr<model::ModelWorker> model) {
@@ -34,6 +35,14 @@ void PerformanceStepper::set_model(std::unique_ptr<model::ModelWorker> model) {
 	worker_ = std::move(model);
 	model_first_ = fed_ = next_;
 	late_ = 0;
+	join_learning();
+}
+
+void PerformanceStepper::join_learning() {
+	const std::string *model = model_bytes();
+	learning_ = shares_ && started_ && source_ && model
+						? shares_->learnings.join({source_->serial(), model, model_first_})
+						: SharedLearnings::Share{};
 }
 
 std::string PerformanceStepper::model_failure() const {
@@ -52,6 +61,7 @@ void PerformanceStepper::restart() {
 	last_frame_ = {};
 	engine_.reset();
 	hearing_.leave();
+	learning_.leave();
 	if (worker_) {
 		worker_->reset();
 	}
@@ -70,8 +80,10 @@ void PerformanceStepper::start(int64_t first, int64_t heard, int64_t model_first
 		// Performances of the same frames from the same one make the same predictions: one run.
 		worker_->reset({source_ ? source_->serial() : 0, model_first});
 	}
-	// ...and hear the same.
-	hearing_ = hearings_ && source_ ? hearings_->join(source_->serial(), first) : SharedHearings::Share{};
+	// ...and hear the same, and make the same of the predictions.
+	hearing_ =
+			shares_ && source_ ? shares_->hearings.join({source_->serial(), nullptr, first}) : SharedHearings::Share{};
+	join_learning();
 }
 
 int64_t PerformanceStepper::advance_to(double seconds, const FrameSource &source, EventListener *listener) {
@@ -150,29 +162,51 @@ void PerformanceStepper::feed(const features::Frame &frame) {
 	fed_ = next_ + 1;
 }
 
-void PerformanceStepper::step(const features::Frame &frame, bool heard, EventListener *listener) {
-	if (has_model() && next_ >= model_first_) {
-		if (fed_ == next_) {
-			feed(frame);
-		}
-		const int64_t from = next_ - learned_latency_frames; // the frame whose prediction joins now
-		if (from >= model_first_ && in_step_) {
-			engine_.set_learned(predictions_[static_cast<size_t>(from % (learned_latency_frames + 1))]);
-		} else if (from >= model_first_) {
-			if (worker_->take(from, &prediction_)) {
-				late_ += prediction_.frame_index < from;
-				engine_.set_learned(prediction_.offsets);
-			} else {
-				++late_; // the learned part holds its latest prediction for this step
-			}
-		}
+const gestures::BodyOffsets *PerformanceStepper::take_prediction(const features::Frame &frame) {
+	if (!has_model() || next_ < model_first_) {
+		return nullptr;
 	}
+	if (fed_ == next_) {
+		feed(frame);
+	}
+	const int64_t from = next_ - learned_latency_frames; // the frame whose prediction joins now
+	if (from < model_first_) {
+		return nullptr;
+	}
+	if (in_step_) {
+		return &predictions_[static_cast<size_t>(from % (learned_latency_frames + 1))];
+	}
+	if (!worker_->take(from, &prediction_)) {
+		++late_; // the learned part holds its latest prediction for this step
+		return nullptr;
+	}
+	late_ += prediction_.frame_index < from;
+	return &prediction_.offsets;
+}
+
+const gestures::LearnedStep *PerformanceStepper::learned_step(const gestures::BodyOffsets *taken, double dt) {
+	if (learning_ && next_ >= model_first_) {
+		if (const gestures::LearnedStep *shared = learning_.get()->at(next_, taken, dt)) {
+			return shared;
+		}
+		// Too far behind the others: it goes on by itself, from the nearest they kept.
+		engine_.resume_learned(learning_.get()->oldest());
+		learning_.leave();
+	}
+	if (taken) {
+		engine_.set_learned(*taken);
+	}
+	return nullptr;
+}
+
+void PerformanceStepper::step(const features::Frame &frame, bool heard, EventListener *listener) {
 	const double dt = 1.0 / static_cast<double>(frame_rate_);
-	const gestures::HeardFrame *shared = hearing_.at(next_, frame, dt);
+	const gestures::LearnedStep *learned = learned_step(take_prediction(frame), dt);
+	const gestures::HeardFrame *shared = hearing_ ? hearing_.get()->at(next_, frame, dt) : nullptr;
 	if (hearing_ && !shared) {
 		hearing_.leave(); // too far behind the others: it hears on by itself from this frame
 	}
-	engine_.step(frame, shared);
+	engine_.step(frame, shared, learned);
 	last_frame_ = frame;
 	if (heard && listener) {
 		listener->heard(engine_.events());

@@ -12,7 +12,7 @@
 #include "core/model/gesture_model.h"
 #include "core/model/model_worker.h"
 #include "core/performance/frame_source.h"
-#include "core/performance/shared_hearing.h"
+#include "core/performance/shared_learning.h"
 
 #include <array>
 #include <cstdint>
@@ -74,11 +74,14 @@ public:
 	std::string model_failure() const;
 
 	// Performances that step on the same frames from the same first frame share one hearing of them
-	// through `hearings` (the node's, on the main thread: not thread-safe); null: this one hears
-	// alone (a bake, the command line). Takes effect when the next performance starts.
-	void share_hearing(SharedHearings *hearings) { hearings_ = hearings; }
-	// Whether this performance hears through a hearing shared with others. Not for the per-frame path.
+	// through `shares`, and those of one model stream one learned motion (the node's, on the main
+	// thread: not thread-safe); null: this one hears and learns alone (a bake, the command line).
+	// Takes effect when the next performance starts.
+	void share_with(CrowdShares *shares) { shares_ = shares; }
+	// Whether this performance hears, and takes its learned motion, through ones shared with others.
+	// Not for the per-frame path.
 	bool hearing_shared() const { return static_cast<bool>(hearing_); }
+	bool learning_shared() const { return static_cast<bool>(learning_); }
 
 	// Back to before any music: the next position starts a performance.
 	void restart();
@@ -114,6 +117,13 @@ private:
 	// A new performance from frame `first`, heard from frame `heard`, its model from `model_first`.
 	void start(int64_t first, int64_t heard, int64_t model_first);
 	void step(const features::Frame &frame, bool heard, EventListener *listener);
+	// The model's prediction for this step, taken (null: none came in time, or none is due yet).
+	const gestures::BodyOffsets *take_prediction(const features::Frame &frame);
+	// The learned motion of this step from the crowd's shared one; null: the engine makes its own,
+	// given `taken`.
+	const gestures::LearnedStep *learned_step(const gestures::BodyOffsets *taken, double dt);
+	// Shares the learned motion of this performance's model stream, from model_first_.
+	void join_learning();
 	// The worker gets the frames that exist ahead of the next step.
 	void feed_ahead(const FrameSource &source);
 	void feed(const features::Frame &frame);
@@ -122,8 +132,9 @@ private:
 	gestures::GestureEngine engine_;
 	std::unique_ptr<model::GestureModel> in_step_;
 	std::unique_ptr<model::ModelWorker> worker_;
-	SharedHearings *hearings_ = nullptr;
-	SharedHearings::Share hearing_; // this performance's part in a shared hearing, if it has one
+	CrowdShares *shares_ = nullptr;
+	SharedHearings::Share hearing_;	  // this performance's part in a shared hearing, if it has one
+	SharedLearnings::Share learning_; // and in a shared learned motion
 	// In step: the predictions of the latest frames, by frame index modulo the ring's size.
 	std::array<gestures::BodyOffsets, learned_latency_frames + 1> predictions_{};
 	model::Prediction prediction_; // the worker's, as taken

@@ -10,16 +10,13 @@
 // they are kept for longer than that. A performance further behind (its character not stepped for
 // over half a second while the others were) is told so, and hears on by itself; so does one that
 // finds every hearing taken (`capacity` different first frames at once).
-//
-// Real-time: the hearings are made with SharedHearings; joining, leaving and at() never allocate,
-// lock or do I/O. Not thread-safe: the node's performances are all stepped on the main thread.
 #pragma once
 
 #include "core/gestures/heard_music.h"
+#include "core/performance/shared_pool.h"
 
 #include <array>
 #include <cstdint>
-#include <vector>
 
 namespace cadenza::performance {
 
@@ -40,47 +37,6 @@ private:
 	std::array<gestures::HeardFrame, kept_frames> kept_{};
 };
 
-class SharedHearings {
-public:
-	static constexpr int capacity = 8; // about 120 kB each
-
-	// A performance's part in a shared hearing; it leaves the hearing when destroyed or reassigned.
-	class Share {
-	public:
-		Share() = default;
-		Share(Share &&other) noexcept;
-		Share &operator=(Share &&other) noexcept;
-		Share(const Share &) = delete;
-		Share &operator=(const Share &) = delete;
-		~Share() { leave(); }
-
-		explicit operator bool() const { return owner_ != nullptr; }
-		// SharedHearing::at() of the hearing joined.
-		const gestures::HeardFrame *at(int64_t index, const features::Frame &frame, double dt);
-		void leave();
-
-	private:
-		friend class SharedHearings;
-		Share(SharedHearings *owner, int slot) : owner_(owner), slot_(slot) {}
-		SharedHearings *owner_ = nullptr;
-		int slot_ = -1;
-	};
-
-	SharedHearings() : slots_(capacity) {} // every hearing made here, once
-	// The hearing of the performances of `music` (a frame source's serial) from frame `first`;
-	// empty when every hearing is taken by other music or first frames.
-	Share join(uint64_t music, int64_t first);
-	// How many hearings have performances now. Not for the per-frame path.
-	int in_use() const;
-
-private:
-	struct Slot {
-		uint64_t music = 0;
-		int64_t first = 0;
-		int listeners = 0;
-		SharedHearing hearing;
-	};
-	std::vector<Slot> slots_;
-};
+using SharedHearings = SharedPool<SharedHearing, 8>; // about 120 kB each
 
 } // namespace cadenza::performance

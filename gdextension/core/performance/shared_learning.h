@@ -1,0 +1,48 @@
+// One learned motion for every performance of one model stream (the same model, fed the same
+// frames from the same first frame): the model's worker already steps such a stream once for all
+// of them (model/model_worker.h), and what the mix takes of its predictions (LearnedMotion: the
+// posture taken out, the motion smoothed) depends only on them, so a crowd makes it once a frame,
+// not once a performer.
+//
+// As with the hearing (shared_hearing.h), the first performance to reach a frame makes its motion,
+// from the prediction it took, and the latest `kept_frames` are kept for the others; a performance
+// further behind goes on by itself from the oldest kept.
+#pragma once
+
+#include "core/gestures/learned_motion.h"
+#include "core/performance/shared_hearing.h"
+#include "core/performance/shared_pool.h"
+
+#include <array>
+#include <cstdint>
+
+namespace cadenza::performance {
+
+class SharedLearning {
+public:
+	static constexpr int64_t kept_frames = SharedHearing::kept_frames;
+
+	// Made anew from frame `first`.
+	void restart(int64_t first);
+	// The learned motion of frame `index`, `dt` after the one before, `taken` the prediction taken
+	// for it (null: none came): made now if it is the next, else as it was kept. Null when it is no
+	// longer kept, or not yet reached. Valid until `kept_frames` more frames are made.
+	const gestures::LearnedStep *at(int64_t index, const gestures::BodyOffsets *taken, double dt);
+	// The oldest kept, for a performance left behind to go on from.
+	const gestures::LearnedStep &oldest() const;
+
+private:
+	gestures::LearnedMotion motion_;
+	int64_t first_ = 0, next_ = 0; // the first frame made, and the next to make
+	std::array<gestures::LearnedStep, kept_frames> kept_{};
+};
+
+using SharedLearnings = SharedPool<SharedLearning, 8>; // about 93 kB each
+
+// What the node's performances share.
+struct CrowdShares {
+	SharedHearings hearings;
+	SharedLearnings learnings;
+};
+
+} // namespace cadenza::performance

@@ -162,9 +162,11 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model and its l
 	// Three profiles on one worker's batch, sharing one learned motion (performance/shared_learning.h),
 	// with a fourth that starts later (another performance): every pose is its in-step twin's, and
 	// the batch steps one stream for the three, two with the fourth; the crowd makes one learned
-	// motion, two with the fourth. A fifth, from the crowd's first frame but slower (a second
-	// player of the same music at half speed), shares until the crowd is further ahead than the
-	// motions kept, then goes on by itself and keeps moving.
+	// motion, two with the fourth. Only the first of the crowd feeds the model; when it goes, the
+	// next takes over, fed from the frame it needs (the worker kept its predictions), so its pose
+	// stays its twin's but for a prediction or two late at the handover. A fifth, from the crowd's
+	// first frame but slower (a second player of the same music at half speed), shares until the
+	// crowd is further ahead than the motions kept, then goes on by itself and keeps moving.
 	const std::vector<gestures::GestureProfile> profiles = {
 			gestures::GestureProfile{}, *gestures::preset("exaggerated"), *gestures::preset("rhythmic")};
 	performance::CrowdShares shares;
@@ -188,19 +190,26 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model and its l
 	}
 	PerformanceStepper late = on_worker({}), late_twin = in_step({});
 	PerformanceStepper behind = on_worker({}), behind_twin = in_step({});
-	float apart = 0.0f, moved = 0.0f, behind_moved = 0.0f;
+	float apart = 0.0f, apart_after_handover = 0.0f, moved = 0.0f, behind_moved = 0.0f;
+	bool handed_over = false;
 	int streams_alone = 0, streams_with_late = 0, learned_alone = 0, learned_with_late = 0;
 	bool all_shared = true;
 	double behind_shared_at = -1.0;
 	long allocated = 0; // by this thread, in the crowd's advances after their first
 	const auto compare = [&](const PerformanceStepper &a, const PerformanceStepper &b) {
+		float &worst = handed_over && &a != &late && &a != &behind ? apart_after_handover : apart;
 		for (size_t j = 0; j < body::joint_count; ++j) {
-			apart = std::max(apart, (a.pose().rotation[j] - b.pose().rotation[j]).length());
+			worst = std::max(worst, (a.pose().rotation[j] - b.pose().rotation[j]).length());
 			moved = std::max(moved, a.pose().rotation[j].length());
 		}
 	};
 	for (int n = 0; n <= 6 * fps; ++n) {
 		const double t = static_cast<double>(n) / fps;
+		if (n == 4 * fps) { // the one that fed the model for the crowd goes
+			crowd.erase(crowd.begin());
+			twins.erase(twins.begin());
+			handed_over = true;
+		}
 		for (size_t k = 0; k < crowd.size(); ++k) {
 			const long before = test::thread_allocations();
 			crowd[k].advance_to(t, clicks());
@@ -245,17 +254,69 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model and its l
 	CHECK(all_shared);
 	CHECK(allocated == 0);
 	CHECK(apart == 0.0f);
+	MESSAGE("after the handover: poses " << apart_after_handover << " rad apart, " << crowd[0].late_predictions()
+										 << " prediction(s) late");
+	CHECK(apart_after_handover < 1e-3f);
+	CHECK(crowd[0].late_predictions() <= 4);
 	CHECK(moved > 0.01f);
 	CHECK(behind_shared_at > 4.0);
 	CHECK(behind_shared_at < 5.5);
 	CHECK(behind_moved > 0.01f);
-	for (const auto &performer : crowd) {
-		CHECK(performer.late_predictions() == 0);
-	}
+	CHECK(crowd[1].late_predictions() == 0);
 	crowd.clear();
 	late = PerformanceStepper(100);
 	behind = PerformanceStepper(100);
 	CHECK(shares.learnings.in_use() == 0); // the motions left are free for other streams
+}
+
+// Live music is analysed as it comes: within one display frame the first of a crowd may find fewer
+// frames analysed than one stepped after it, which then makes the crowd's learned motion for the
+// frames it reaches first, feeding the model from there, until the first is ahead again. Turns
+// that change every display frame must still give each the motion of its twin (a prediction of an
+// earlier frame taken for a later one, or one of the turns' frames not fed, would move it apart).
+TEST_CASE("a crowd whose music is analysed as it plays shares its learned motion as turns change") {
+	struct Growing final : performance::FrameSource {
+		int64_t made = 0;
+		int64_t ready() const override { return made; }
+		int64_t oldest() const override { return 0; }
+		const features::Frame &frame(int64_t i) const override { return clicks().frame(i); }
+		bool finished() const override { return false; }
+	} live;
+	performance::CrowdShares shares;
+	std::vector<PerformanceStepper> crowd, twins;
+	for (const auto &profile : {gestures::GestureProfile{}, *gestures::preset("exaggerated")}) {
+		crowd.emplace_back(100, profile);
+		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		crowd.back().share_with(&shares);
+		twins.emplace_back(100, profile);
+		twins.back().set_model(shipped_model());
+	}
+	float apart = 0.0f, moved = 0.0f;
+	bool shared = true;
+	for (int n = 1; n <= 5 * fps; ++n) {
+		const double t = static_cast<double>(n) / fps;
+		const auto analysed = static_cast<int64_t>(t * 100.0) + 1;
+		for (size_t k = 0; k < crowd.size(); ++k) {
+			// The first finds the frame it is to reach not analysed yet on every other display frame.
+			live.made = k == 0 && n % 2 == 0 ? analysed - 2 : analysed;
+			crowd[k].advance_to(t, live);
+			twins[k].advance_to(t, live);
+			shared = shared && crowd[k].learning_shared();
+		}
+		for (size_t k = 0; n > 2 * fps && k < crowd.size(); ++k) {
+			for (size_t j = 0; j < body::joint_count; ++j) {
+				apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
+				moved = std::max(moved, crowd[k].pose().rotation[j].length());
+			}
+		}
+		std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
+	}
+	MESSAGE("turns every display frame: poses " << apart << " rad from their twins', "
+												<< crowd[0].late_predictions() + crowd[1].late_predictions()
+												<< " prediction(s) late");
+	CHECK(shared);
+	CHECK(apart < 2e-3f);
+	CHECK(moved > 0.01f);
 }
 
 // A crowd hears its music once a frame (performance/shared_hearing.h); each performer's dynamics

@@ -20,7 +20,8 @@ constexpr int64_t stream_history = ModelWorker::capacity;
 struct ModelWorker::Stream {
 	StreamKey key;
 	int character = 0;	 // its recurrent state, in the batch's GestureModel
-	int64_t stepped = 0; // frames of it stepped so far
+	int64_t origin = 0;	 // the position of the first frame it stepped
+	int64_t stepped = 0; // the position of the next frame it steps
 	int users = 0;
 	uint64_t stepped_in_round = 0; // the round that steps it, while it is being stepped
 	// Frame k of the stream at k % made.size(): stream_history of them when shared, else the latest.
@@ -96,13 +97,16 @@ private:
 		}
 	}
 
-	// `slot` starts on the stream `key` names at its first frame: one already stepped from there if
-	// it still holds that frame's prediction, else a stream of its own.
-	void join(Slot *slot, const StreamKey &key) {
+	// `slot` goes on the stream `key` names at its frame `index`: one that holds that frame's
+	// prediction or steps it next, else a stream of its own from there.
+	void join(Slot *slot, const StreamKey &key, int64_t index) {
 		leave(slot);
+		// A shared stream's positions are its frames' from its first; a character's own, its frames'
+		// from the one it joined on.
+		const int64_t position = key.music ? index - key.first : 0;
 		Stream *joined = nullptr;
 		for (const auto &stream : streams_) {
-			if (key.music && stream->users > 0 && stream->key == key && stream->stepped <= stream_history) {
+			if (key.music && stream->users > 0 && stream->key == key && reaches(*stream, position)) {
 				joined = stream.get();
 				break;
 			}
@@ -111,33 +115,43 @@ private:
 			joined = free_streams_.back();
 			free_streams_.pop_back();
 			joined->key = key;
-			joined->stepped = 0;
+			joined->origin = joined->stepped = position;
 			// Made at a performance's start, on this thread: never on the per-frame path.
 			joined->made.resize(key.music ? stream_history : 1);
 			model_->reset(joined->character);
 		}
 		++joined->users;
 		slot->stream = joined;
-		slot->position = 0;
+		slot->position = position;
+	}
+
+	// The oldest position of `stream` still kept.
+	static int64_t oldest_kept(const Stream &stream) {
+		return std::max(stream.origin, stream.stepped - static_cast<int64_t>(stream.made.size()));
+	}
+
+	// Whether a slot at `position` of `stream` is given a kept prediction or steps it next.
+	static bool reaches(const Stream &stream, int64_t position) {
+		return position <= stream.stepped && position >= oldest_kept(stream);
 	}
 
 	// The prediction of frame `position` of `stream`, if it is still kept.
 	static const Prediction *kept(const Stream &stream, int64_t position) {
-		const auto history = static_cast<int64_t>(stream.made.size());
-		if (position >= stream.stepped || position < stream.stepped - history) {
+		if (position >= stream.stepped || position < oldest_kept(stream)) {
 			return nullptr;
 		}
-		return &stream.made[static_cast<size_t>(position % history)];
+		return &stream.made[static_cast<size_t>(position % static_cast<int64_t>(stream.made.size()))];
 	}
 
 	void deliver(Slot &slot, const Prediction &prediction) {
-		slot.predictions.push(prediction); // room for it: push() counts what is not taken
-		++slot.position;
+		// The failure first: a character that takes a prediction made after it sees it.
 		const std::string &failure = model_->failure(slot.stream->character);
 		if (!failure.empty() && !slot.failed.load(std::memory_order_relaxed)) {
 			slot.failure = failure;
 			slot.failed.store(true, std::memory_order_release);
 		}
+		slot.predictions.push(prediction); // room for it: push() counts what is not taken
+		++slot.position;
 	}
 
 	// Takes a frame from every slot that has none waiting, gives each the prediction of its
@@ -156,16 +170,22 @@ private:
 				continue;
 			}
 			any = true;
+			const int64_t index = jobs_[i].frame.index;
 			if (jobs_[i].reset_first || !slot->stream) {
-				join(slot, jobs_[i].reset_first ? jobs_[i].stream : StreamKey{});
+				join(slot, jobs_[i].reset_first ? jobs_[i].stream : StreamKey{}, index);
 			}
 			Stream &stream = *slot->stream;
+			if (stream.key.music) {
+				// In a shared stream a character's place is its frame's: while others of its crowd
+				// are fed the frames, it is fed none (performance/shared_learning.h).
+				slot->position = index - stream.key.first;
+			}
 			if (const Prediction *prediction = kept(stream, slot->position)) {
 				deliver(*slot, *prediction);
 				continue;
 			}
-			if (slot->position < stream.stepped) { // fell behind what the stream keeps: on its own now
-				join(slot, {});
+			if (!reaches(stream, slot->position)) { // behind what the stream keeps, or ahead of it: on its own now
+				join(slot, {}, index);
 			}
 			waiting_[i] = true; // for the run below
 			if (slot->stream->stepped_in_round != rounds_) {

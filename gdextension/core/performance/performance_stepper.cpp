@@ -26,6 +26,7 @@ void PerformanceStepper::set_model(std::unique_ptr<model::GestureModel> model) {
 	worker_.reset();
 	in_step_ = std::move(model);
 	model_first_ = fed_ = next_; // it joins from the next frame, as at the start of a performance
+	follows_ = model_failed_ = false;
 	late_ = 0;
 	join_learning();
 }
@@ -34,6 +35,7 @@ void PerformanceStepper::set_model(std::unique_ptr<model::ModelWorker> model) {
 	in_step_.reset();
 	worker_ = std::move(model);
 	model_first_ = fed_ = next_;
+	follows_ = model_failed_ = false;
 	late_ = 0;
 	join_learning();
 }
@@ -46,6 +48,9 @@ void PerformanceStepper::join_learning() {
 }
 
 std::string PerformanceStepper::model_failure() const {
+	if (!model_failed_) {
+		return {};
+	}
 	if (in_step_) {
 		return in_step_->failure();
 	}
@@ -55,6 +60,7 @@ std::string PerformanceStepper::model_failure() const {
 void PerformanceStepper::restart() {
 	started_ = false;
 	next_ = quiet_until_ = model_first_ = fed_ = 0;
+	follows_ = false;
 	target_ = -1;
 	source_ = nullptr;
 	heard_ = own_clock_ = 0.0;
@@ -73,6 +79,7 @@ void PerformanceStepper::start(int64_t first, int64_t heard, int64_t model_first
 	next_ = first;
 	quiet_until_ = heard;
 	model_first_ = fed_ = model_first;
+	follows_ = false;
 	if (in_step_) {
 		in_step_->reset();
 	}
@@ -117,7 +124,8 @@ int64_t PerformanceStepper::advance(
 	}
 	const bool complete = source && source->finished(); // read before ready(): then every frame is there
 	const int64_t available = source ? source->ready() : 0;
-	if (worker_ && source) {
+	if (worker_ && source && !learned_kept(std::max(next_, model_first_))) {
+		take_over_feeding();
 		feed_ahead(*source);
 	}
 	int64_t stepped = 0;
@@ -132,7 +140,7 @@ int64_t PerformanceStepper::advance(
 			step(silence(next_, frame_rate_), false, listener); // past the music's end, or none
 		}
 	}
-	if (worker_ && source) {
+	if (worker_ && source && !follows_) {
 		feed_ahead(*source);
 	}
 	return stepped;
@@ -149,11 +157,27 @@ void PerformanceStepper::feed_ahead(const FrameSource &source) {
 	}
 }
 
+void PerformanceStepper::take_over_feeding() {
+	if (!follows_) {
+		return;
+	}
+	// The one that made the crowd's learned motion has gone, is behind this one (its music not
+	// analysed as far when it stepped), or this one fell behind it: this one is fed from the frame
+	// whose prediction it needs now, if it was not fed so far (the worker keeps what it predicted),
+	// and what came of frames before that (the one that held its place, those of an earlier turn
+	// at feeding) is no prediction now.
+	follows_ = false;
+	const int64_t needed = next_ - learned_latency_frames;
+	fed_ = std::max(fed_, needed);
+	worker_->take(needed - 1, &prediction_);
+}
+
 void PerformanceStepper::feed(const features::Frame &frame) {
 	if (in_step_) {
 		const model::JointPositions &joints = in_step_->step(frame);
 		predictions_[static_cast<size_t>(next_ % (learned_latency_frames + 1))] =
 				model::learned_offsets(in_step_->info(), joints);
+		model_failed_ = model_failed_ || !in_step_->failure().empty();
 	} else {
 		features::Frame indexed = frame;
 		indexed.index = next_;
@@ -181,12 +205,13 @@ const gestures::BodyOffsets *PerformanceStepper::take_prediction(const features:
 		return nullptr;
 	}
 	late_ += prediction_.frame_index < from;
+	model_failed_ = model_failed_ || worker_->failed(); // told before the prediction came
 	return &prediction_.offsets;
 }
 
 const gestures::LearnedStep *PerformanceStepper::learned_step(const gestures::BodyOffsets *taken, double dt) {
 	if (learning_ && next_ >= model_first_) {
-		if (const gestures::LearnedStep *shared = learning_.get()->at(next_, taken, dt)) {
+		if (const gestures::LearnedStep *shared = learning_.get()->make(next_, taken, dt)) {
 			return shared;
 		}
 		// Too far behind the others: it goes on by itself, from the nearest they kept.
@@ -199,9 +224,25 @@ const gestures::LearnedStep *PerformanceStepper::learned_step(const gestures::Bo
 	return nullptr;
 }
 
+const gestures::LearnedStep *PerformanceStepper::learned_kept(int64_t index) const {
+	return learning_ && index >= model_first_ ? learning_.get()->kept(index) : nullptr;
+}
+
 void PerformanceStepper::step(const features::Frame &frame, bool heard, EventListener *listener) {
 	const double dt = 1.0 / static_cast<double>(frame_rate_);
-	const gestures::LearnedStep *learned = learned_step(take_prediction(frame), dt);
+	// Made by another of the crowd: nothing to feed the model or take from it.
+	const gestures::LearnedStep *learned = learned_kept(next_);
+	if (!learned && follows_ && worker_ && source_) {
+		take_over_feeding();
+		feed_ahead(*source_);
+	}
+	follows_ = learned != nullptr;
+	if (follows_ && worker_ && fed_ == next_ && next_ == model_first_) {
+		// Its first frame holds its place in the model's stream, which lives while any of its
+		// characters does, for the one that takes over from the one feeding it.
+		feed(frame);
+	}
+	learned = learned ? learned : learned_step(take_prediction(frame), dt);
 	const gestures::HeardFrame *shared = hearing_ ? hearing_.get()->at(next_, frame, dt) : nullptr;
 	if (hearing_ && !shared) {
 		hearing_.leave(); // too far behind the others: it hears on by itself from this frame

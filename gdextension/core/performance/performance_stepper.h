@@ -69,8 +69,8 @@ public:
 	const std::string *model_bytes() const {
 		return worker_ ? &worker_->bytes() : in_step_ ? &in_step_->bytes() : nullptr;
 	}
-	// Why the model failed (it then predicts its rest pose); empty, and nothing allocated, while it
-	// works.
+	// Why the model failed (it then predicts its rest pose), once a prediction it made since has
+	// been taken; empty, and nothing allocated or read beyond this object, while it works.
 	std::string model_failure() const;
 
 	// Performances that step on the same frames from the same first frame share one hearing of them
@@ -124,9 +124,13 @@ private:
 	const gestures::LearnedStep *learned_step(const gestures::BodyOffsets *taken, double dt);
 	// Shares the learned motion of this performance's model stream, from model_first_.
 	void join_learning();
+	// The learned motion of frame `index`, made already by another of the crowd; null: none.
+	const gestures::LearnedStep *learned_kept(int64_t index) const;
 	// The worker gets the frames that exist ahead of the next step.
 	void feed_ahead(const FrameSource &source);
 	void feed(const features::Frame &frame);
+	// A performance that took the crowd's learned motion feeds the model itself from now on.
+	void take_over_feeding();
 
 	int64_t frame_rate_;
 	gestures::GestureEngine engine_;
@@ -146,6 +150,8 @@ private:
 	int64_t quiet_until_ = 0;			  // frames before this one are a warm-up
 	int64_t model_first_ = 0;			  // the model's first frame in this performance
 	int64_t fed_ = 0;					  // the next frame for the model
+	bool follows_ = false;				  // the latest step took the crowd's learned motion, feeding nothing
+	bool model_failed_ = false;			  // a prediction taken came after the model failed
 	double heard_ = 0.0;				  // the position last advanced to, seconds
 	double own_clock_ = 0.0;			  // advance_by's: how far past frame next_'s time it is, seconds
 	int64_t late_ = 0;

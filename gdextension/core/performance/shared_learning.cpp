@@ -10,20 +10,24 @@ void SharedLearning::restart(int64_t first) {
 	kept_[static_cast<size_t>(std::max<int64_t>(first, 0) % kept_frames)] = {};
 }
 
-const gestures::LearnedStep *SharedLearning::at(int64_t index, const gestures::BodyOffsets *taken, double dt) {
-	if (index < 0) {
-		return nullptr; // frames have no negative index; a motion kept for one would be another's
+const gestures::LearnedStep *SharedLearning::kept(int64_t index) const {
+	// Frames have no negative index; a motion kept for one would be another's.
+	return index >= 0 && index < next_ && index >= next_ - kept_frames
+				   ? &kept_[static_cast<size_t>(index % kept_frames)]
+				   : nullptr;
+}
+
+const gestures::LearnedStep *SharedLearning::make(int64_t index, const gestures::BodyOffsets *taken, double dt) {
+	if (index != next_ || index < 0) {
+		return nullptr;
+	}
+	if (taken) {
+		motion_.set(*taken);
 	}
 	gestures::LearnedStep &slot = kept_[static_cast<size_t>(index % kept_frames)];
-	if (index == next_) {
-		if (taken) {
-			motion_.set(*taken);
-		}
-		slot = motion_.follow(dt);
-		++next_;
-		return &slot;
-	}
-	return index < next_ && index >= next_ - kept_frames ? &slot : nullptr;
+	slot = motion_.follow(dt);
+	++next_;
+	return &slot;
 }
 
 const gestures::LearnedStep &SharedLearning::oldest() const {

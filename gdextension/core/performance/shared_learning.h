@@ -5,7 +5,8 @@
 // not once a performer.
 //
 // As with the hearing (shared_hearing.h), the first performance to reach a frame makes its motion,
-// from the prediction it took, and the latest `kept_frames` are kept for the others; a performance
+// from the prediction it took, and the latest `kept_frames` are kept for the others, which then
+// need no prediction: only the one that makes the motion feeds the model and takes from it. One
 // further behind goes on by itself from the oldest kept.
 #pragma once
 
@@ -24,10 +25,12 @@ public:
 
 	// Made anew from frame `first`.
 	void restart(int64_t first);
-	// The learned motion of frame `index`, `dt` after the one before, `taken` the prediction taken
-	// for it (null: none came): made now if it is the next, else as it was kept. Null when it is no
-	// longer kept, or not yet reached. Valid until `kept_frames` more frames are made.
-	const gestures::LearnedStep *at(int64_t index, const gestures::BodyOffsets *taken, double dt);
+	// The learned motion of frame `index` as it was made; null when it is not made yet or no longer
+	// kept. Valid until `kept_frames` more frames are made.
+	const gestures::LearnedStep *kept(int64_t index) const;
+	// Makes the learned motion of frame `index` if it is the next, `dt` after the one before, from
+	// `taken`, the prediction taken for it (null: none came); null when it is not the next.
+	const gestures::LearnedStep *make(int64_t index, const gestures::BodyOffsets *taken, double dt);
 	// The oldest kept, for a performance left behind to go on from.
 	const gestures::LearnedStep &oldest() const;
 

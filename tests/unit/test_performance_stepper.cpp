@@ -269,6 +269,44 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model and its l
 	CHECK(shares.learnings.in_use() == 0); // the motions left are free for other streams
 }
 
+// Only the one that makes a crowd's learned motion feeds the model; the others feed the frame
+// that holds their place in its stream, and nothing more, whatever the display's rate (at 144 fps
+// most display frames step no feature frame, which is no reason to take over).
+TEST_CASE("of a crowd sharing its learned motion only the first feeds the model, at 30, 60 and 144 fps") {
+	for (const int rate : {30, 60, 144}) {
+		CAPTURE(rate);
+		performance::CrowdShares shares;
+		std::vector<PerformanceStepper> crowd;
+		for (int k = 0; k < 3; ++k) {
+			crowd.emplace_back(100);
+			crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+			crowd.back().share_with(&shares);
+		}
+		PerformanceStepper twin(100);
+		twin.set_model(shipped_model());
+		float apart = 0.0f;
+		for (int n = 0; n <= 3 * rate; ++n) {
+			const double t = static_cast<double>(n) / rate;
+			for (auto &performer : crowd) {
+				performer.advance_to(t, clicks());
+			}
+			twin.advance_to(t, clicks());
+			for (const auto &performer : crowd) {
+				for (size_t j = 0; j < body::joint_count; ++j) {
+					apart = std::max(apart, (performer.pose().rotation[j] - twin.pose().rotation[j]).length());
+				}
+			}
+			std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
+		}
+		MESSAGE(rate << " fps: frames fed " << crowd[0].frames_fed() << ", " << crowd[1].frames_fed() << ", "
+					 << crowd[2].frames_fed() << "; poses " << apart << " rad from the twin's");
+		CHECK(crowd[0].frames_fed() >= 300);
+		CHECK(crowd[1].frames_fed() <= 1);
+		CHECK(crowd[2].frames_fed() <= 1);
+		CHECK(apart == 0.0f);
+	}
+}
+
 // Live music is analysed as it comes: within one display frame the first of a crowd may find fewer
 // frames analysed than one stepped after it, which then makes the crowd's learned motion for the
 // frames it reaches first, feeding the model from there, until the first is ahead again. Turns

@@ -68,6 +68,8 @@ public:
 	const std::string &failure() const { return slot_->failure; }
 	// How many characters share this one's run, this one included. Not for the per-frame path.
 	int batch_size() const;
+	// How many frames this character has queued since it was made. Not for the per-frame path.
+	uint64_t frames_pushed() const { return pushed_; }
 	// How many streams this character's batch steps now (characters fed alike share one). Not for
 	// the per-frame path.
 	int streams() const;

@@ -124,7 +124,10 @@ int64_t PerformanceStepper::advance(
 	}
 	const bool complete = source && source->finished(); // read before ready(): then every frame is there
 	const int64_t available = source ? source->ready() : 0;
-	if (worker_ && source && !learned_kept(std::max(next_, model_first_))) {
+	// Not while the crowd's learned motion is made by another (one that follows it and has no frame
+	// to step this time waits to see whether it still is).
+	const bool feeds = !learned_kept(std::max(next_, model_first_)) && (!follows_ || next_ <= target);
+	if (worker_ && source && feeds) {
 		take_over_feeding();
 		feed_ahead(*source);
 	}

@@ -108,6 +108,9 @@ public:
 	// Steps since the model was set whose prediction was not there in time (the node's worker only);
 	// the newest earlier one stood in for it.
 	int64_t late_predictions() const { return late_; }
+	// How many frames this performer has fed its worker since it was set; 0 without a worker. Not
+	// for the per-frame path.
+	int64_t frames_fed() const { return worker_ ? static_cast<int64_t>(worker_->frames_pushed()) : 0; }
 	// How many streams the worker's batch steps (performances of the same frames from the same one
 	// share one); 0 without a worker. Not for the per-frame path.
 	int model_streams() const { return worker_ ? worker_->streams() : 0; }

@@ -13,9 +13,12 @@
 
 namespace cadenza::body {
 
-// The local-pose factor for a bone whose global rest rotation is `global_rest`.
+// The local-pose factor for a bone whose global rest rotation is `global_rest`: the offset
+// conjugated by it, which is the rotation about the offset's axis turned into the bone's axes
+// (a rotation of one vector, not two products of rotations: a crowd does this 14 times a character
+// a frame).
 inline Quat bone_space_offset(Quat global_rest, Vec3 offset_rotation_vector) {
-	return (global_rest.inverse() * Quat::from_rotation_vector(offset_rotation_vector) * global_rest).normalized();
+	return Quat::from_rotation_vector(global_rest.inverse().rotate(offset_rotation_vector));
 }
 
 // The bone's new local pose rotation: `pose` (from its rest or base animation) turned by the offset.

@@ -307,6 +307,34 @@ TEST_CASE("of a crowd sharing its learned motion only the first feeds the model,
 	}
 }
 
+// A model that fails for a crowd's stream fails for every one of it: the ones that take no
+// prediction of their own are told by the one that feeds the model, so each character's node
+// reports it (its Output line and configuration warning), not only the first's.
+TEST_CASE("a crowd sharing its learned motion is told, each of it, when the model fails") {
+	const auto path = std::filesystem::path(__FILE__).parent_path() / "data" / "models" / "poisoned.onnx";
+	std::string error;
+	performance::CrowdShares shares;
+	std::vector<PerformanceStepper> crowd;
+	for (int k = 0; k < 3; ++k) {
+		auto model = model::GestureModel::load_file(path.string(), &error);
+		REQUIRE_MESSAGE(model, error);
+		crowd.emplace_back(100);
+		crowd.back().set_model(std::make_unique<model::ModelWorker>(std::move(model)));
+		crowd.back().share_with(&shares);
+	}
+	for (int n = 0; n <= 2 * fps; ++n) {
+		for (auto &performer : crowd) {
+			performer.advance_to(static_cast<double>(n) / fps, clicks());
+		}
+		std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
+	}
+	for (const auto &performer : crowd) {
+		CHECK(performer.learning_shared());
+		CHECK(performer.model_failure() == "the model predicted a value that is not a finite number within its bounds");
+	}
+	CHECK(crowd[1].frames_fed() <= 1);
+}
+
 // Live music is analysed as it comes: within one display frame the first of a crowd may find fewer
 // frames analysed than one stepped after it, which then makes the crowd's learned motion for the
 // frames it reaches first, feeding the model from there, until the first is ahead again. Turns

@@ -49,7 +49,7 @@ void PerformanceStepper::join_learning() {
 
 std::string PerformanceStepper::model_failure() const {
 	if (!model_failed_) {
-		return {};
+		return learning_ ? learning_.get()->failure() : std::string(); // as the crowd's feeder saw it
 	}
 	if (in_step_) {
 		return in_step_->failure();
@@ -208,7 +208,12 @@ const gestures::BodyOffsets *PerformanceStepper::take_prediction(const features:
 		return nullptr;
 	}
 	late_ += prediction_.frame_index < from;
-	model_failed_ = model_failed_ || worker_->failed(); // told before the prediction came
+	if (!model_failed_ && worker_->failed()) { // told before the prediction came
+		model_failed_ = true;
+		if (learning_) {
+			learning_.get()->tell_failure(worker_->failure());
+		}
+	}
 	return &prediction_.offsets;
 }
 

@@ -69,8 +69,9 @@ public:
 	const std::string *model_bytes() const {
 		return worker_ ? &worker_->bytes() : in_step_ ? &in_step_->bytes() : nullptr;
 	}
-	// Why the model failed (it then predicts its rest pose), once a prediction it made since has
-	// been taken; empty, and nothing allocated or read beyond this object, while it works.
+	// Why the model failed (it then predicts its rest pose), known from the first prediction taken
+	// after it did, here or by the one that feeds the model for this one's crowd; empty, and nothing
+	// allocated, while it works.
 	std::string model_failure() const;
 
 	// Performances that step on the same frames from the same first frame share one hearing of them

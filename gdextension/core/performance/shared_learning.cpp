@@ -6,6 +6,7 @@ namespace cadenza::performance {
 
 void SharedLearning::restart(int64_t first) {
 	motion_.reset();
+	failure_.clear();
 	first_ = next_ = first;
 	kept_[static_cast<size_t>(std::max<int64_t>(first, 0) % kept_frames)] = {};
 }
@@ -33,6 +34,12 @@ const gestures::LearnedStep *SharedLearning::make(int64_t index, const gestures:
 const gestures::LearnedStep &SharedLearning::oldest() const {
 	const int64_t oldest = std::max({first_, next_ - kept_frames, int64_t{0}});
 	return kept_[static_cast<size_t>(oldest % kept_frames)];
+}
+
+void SharedLearning::tell_failure(const std::string &why) {
+	if (failure_.empty()) {
+		failure_ = why; // once, when the model fails: a report, not the per-frame path
+	}
 }
 
 } // namespace cadenza::performance

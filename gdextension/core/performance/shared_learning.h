@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 namespace cadenza::performance {
 
@@ -33,10 +34,15 @@ public:
 	const gestures::LearnedStep *make(int64_t index, const gestures::BodyOffsets *taken, double dt);
 	// The oldest kept, for a performance left behind to go on from.
 	const gestures::LearnedStep &oldest() const;
+	// The one that makes the motion tells why the model failed, for the others, which take no
+	// prediction of their own; empty while it works.
+	void tell_failure(const std::string &why);
+	const std::string &failure() const { return failure_; }
 
 private:
 	gestures::LearnedMotion motion_;
 	int64_t first_ = 0, next_ = 0; // the first frame made, and the next to make
+	std::string failure_;
 	std::array<gestures::LearnedStep, kept_frames> kept_{};
 };
 

@@ -335,6 +335,50 @@ TEST_CASE("a crowd sharing its learned motion is told, each of it, when the mode
 	CHECK(crowd[1].frames_fed() <= 1);
 }
 
+// Music that loops starts its performances again on its first frame, which the first pass's
+// hearing and learned motion have long left behind: the crowd must share a new hearing and
+// learned motion from there, each performer moving exactly as its twin, rather than each finding
+// the old ones of the same first frame, hearing alone and taking up a learned motion seconds
+// away from its music.
+TEST_CASE("a crowd whose music loops shares its hearing and learned motion again from the start") {
+	performance::CrowdShares shares;
+	std::vector<PerformanceStepper> crowd, twins;
+	for (const auto &profile : {gestures::GestureProfile{}, *gestures::preset("exaggerated")}) {
+		crowd.emplace_back(100, profile);
+		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		crowd.back().share_with(&shares);
+		twins.emplace_back(100, profile);
+		twins.back().set_model(shipped_model());
+	}
+	float apart = 0.0f, moved = 0.0f;
+	bool shared_again = true;
+	for (const int pass : {0, 1}) {
+		for (int n = 0; n <= 4 * fps; ++n) {
+			const double t = static_cast<double>(n) / fps;
+			for (size_t k = 0; k < crowd.size(); ++k) {
+				crowd[k].advance_to(t, clicks());
+				twins[k].advance_to(t, clicks());
+				for (size_t j = 0; j < body::joint_count; ++j) {
+					apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
+					moved = std::max(moved, crowd[k].pose().rotation[j].length());
+				}
+				if (pass == 1) {
+					shared_again = shared_again && crowd[k].hearing_shared() && crowd[k].learning_shared();
+				}
+			}
+			std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
+		}
+	}
+	MESSAGE("a crowd of 2 played twice from the start: poses " << apart << " rad from their twins', "
+															   << crowd[0].late_predictions() << " prediction(s) late");
+	CHECK(shared_again);
+	CHECK(shares.hearings.in_use() == 1);
+	CHECK(shares.learnings.in_use() == 1);
+	CHECK(apart == 0.0f);
+	CHECK(moved > 0.01f);
+	CHECK(crowd[0].late_predictions() == 0);
+}
+
 // Live music is analysed as it comes: within one display frame the first of a crowd may find fewer
 // frames analysed than one stepped after it, which then makes the crowd's learned motion for the
 // frames it reaches first, feeding the model from there, until the first is ahead again. Turns

@@ -4,7 +4,7 @@ namespace cadenza::performance {
 
 void SharedHearing::restart(int64_t first) {
 	music_.reset();
-	next_ = first;
+	first_ = next_ = first;
 }
 
 const gestures::HeardFrame *SharedHearing::at(int64_t index, const features::Frame &frame, double dt) {

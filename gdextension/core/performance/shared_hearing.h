@@ -15,6 +15,7 @@
 #include "core/gestures/heard_music.h"
 #include "core/performance/shared_pool.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -30,10 +31,12 @@ public:
 	// next, else as it was kept. Null when it is no longer kept, or not yet reached by the frames
 	// before it. Valid until `kept_frames` more frames are heard.
 	const gestures::HeardFrame *at(int64_t index, const features::Frame &frame, double dt);
+	// Whether frame `index` is kept, or the next to hear.
+	bool reaches(int64_t index) const { return index <= next_ && index >= std::max(first_, next_ - kept_frames); }
 
 private:
 	gestures::HeardMusic music_;
-	int64_t next_ = 0; // the next frame to hear
+	int64_t first_ = 0, next_ = 0; // the first frame heard, and the next to hear
 	std::array<gestures::HeardFrame, kept_frames> kept_{};
 };
 

@@ -14,6 +14,7 @@
 #include "core/performance/shared_hearing.h"
 #include "core/performance/shared_pool.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -32,6 +33,8 @@ public:
 	// Makes the learned motion of frame `index` if it is the next, `dt` after the one before, from
 	// `taken`, the prediction taken for it (null: none came); null when it is not the next.
 	const gestures::LearnedStep *make(int64_t index, const gestures::BodyOffsets *taken, double dt);
+	// Whether frame `index` is kept, or the next to make.
+	bool reaches(int64_t index) const { return index <= next_ && index >= std::max(first_, next_ - kept_frames); }
 	// The oldest kept, for a performance left behind to go on from.
 	const gestures::LearnedStep &oldest() const;
 	// The one that makes the motion tells why the model failed, for the others, which take no

@@ -20,7 +20,8 @@ struct ShareKey {
 	bool operator==(const ShareKey &) const = default;
 };
 
-// `Shared` has `restart(int64_t first)`, which starts it anew for another key.
+// `Shared` has `restart(int64_t first)`, which starts it anew for another key, and
+// `reaches(int64_t index)`: whether a performance that starts on frame `index` can take it up.
 template <class Shared, int Capacity> class SharedPool {
 public:
 	static constexpr int capacity = Capacity;
@@ -63,12 +64,14 @@ public:
 
 	SharedPool() : slots_(capacity) {} // every one made here, once
 
-	// The thing shared by the performances of `key`; empty when every one is taken by other keys.
+	// The thing shared by the performances of `key` that still reaches its first frame (music
+	// that loops, or a second player of it, starts again on a frame the first pass has left
+	// behind: that is another performance); empty when every one is taken by others.
 	Share join(const ShareKey &key) {
 		int free = -1;
 		for (int k = 0; k < capacity; ++k) {
 			Slot &slot = slots_[static_cast<size_t>(k)];
-			if (slot.listeners > 0 && slot.key == key) {
+			if (slot.listeners > 0 && slot.key == key && slot.shared.reaches(key.first)) {
 				++slot.listeners;
 				return {this, k};
 			}

@@ -46,6 +46,19 @@ PerformanceStepper stepper(bool with_model) {
 	return made;
 }
 
+// Two performers with other profiles, the model on its worker, sharing through `shares`; and
+// their twins, the model in step, sharing nothing.
+void two_on_the_worker_and_twins(performance::CrowdShares &shares, std::vector<PerformanceStepper> &crowd,
+		std::vector<PerformanceStepper> &twins) {
+	for (const auto &profile : {gestures::GestureProfile{}, *gestures::preset("exaggerated")}) {
+		crowd.emplace_back(100, profile);
+		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
+		crowd.back().share_with(&shares);
+		twins.emplace_back(100, profile);
+		twins.back().set_model(shipped_model());
+	}
+}
+
 // The poses at display frames `from` to `to` (inclusive) of `fps`, advancing to each in turn.
 std::vector<gestures::BodyOffsets> play(PerformanceStepper &s, int from, int to) {
 	std::vector<gestures::BodyOffsets> poses;
@@ -343,13 +356,7 @@ TEST_CASE("a crowd sharing its learned motion is told, each of it, when the mode
 TEST_CASE("a crowd whose music loops shares its hearing and learned motion again from the start") {
 	performance::CrowdShares shares;
 	std::vector<PerformanceStepper> crowd, twins;
-	for (const auto &profile : {gestures::GestureProfile{}, *gestures::preset("exaggerated")}) {
-		crowd.emplace_back(100, profile);
-		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
-		crowd.back().share_with(&shares);
-		twins.emplace_back(100, profile);
-		twins.back().set_model(shipped_model());
-	}
+	two_on_the_worker_and_twins(shares, crowd, twins);
 	float apart = 0.0f, moved = 0.0f;
 	bool shared_again = true;
 	for (const int pass : {0, 1}) {
@@ -394,13 +401,7 @@ TEST_CASE("a crowd whose music is analysed as it plays shares its learned motion
 	} live;
 	performance::CrowdShares shares;
 	std::vector<PerformanceStepper> crowd, twins;
-	for (const auto &profile : {gestures::GestureProfile{}, *gestures::preset("exaggerated")}) {
-		crowd.emplace_back(100, profile);
-		crowd.back().set_model(std::make_unique<model::ModelWorker>(shipped_model()));
-		crowd.back().share_with(&shares);
-		twins.emplace_back(100, profile);
-		twins.back().set_model(shipped_model());
-	}
+	two_on_the_worker_and_twins(shares, crowd, twins);
 	float apart = 0.0f, moved = 0.0f;
 	bool shared = true;
 	for (int n = 1; n <= 5 * fps; ++n) {

@@ -54,7 +54,7 @@ std::string PerformanceStepper::model_failure() const {
 	if (in_step_) {
 		return in_step_->failure();
 	}
-	return worker_ && worker_->failed() ? worker_->failure() : std::string();
+	return worker_ ? worker_->failure() : std::string();
 }
 
 void PerformanceStepper::restart() {
@@ -128,7 +128,6 @@ int64_t PerformanceStepper::advance(
 	// to step this time waits to see whether it still is).
 	const bool feeds = !learned_kept(std::max(next_, model_first_)) && (!follows_ || next_ <= target);
 	if (worker_ && source && feeds) {
-		take_over_feeding();
 		feed_ahead(*source);
 	}
 	int64_t stepped = 0;
@@ -150,6 +149,7 @@ int64_t PerformanceStepper::advance(
 }
 
 void PerformanceStepper::feed_ahead(const FrameSource &source) {
+	take_over_feeding();
 	const int64_t until = std::min(source.ready(), std::max(next_, model_first_) + model_lookahead_frames);
 	for (; fed_ < until; ++fed_) {
 		features::Frame frame = source.frame(fed_);
@@ -241,7 +241,6 @@ void PerformanceStepper::step(const features::Frame &frame, bool heard, EventLis
 	// Made by another of the crowd: nothing to feed the model or take from it.
 	const gestures::LearnedStep *learned = learned_kept(next_);
 	if (!learned && follows_ && worker_ && source_) {
-		take_over_feeding();
 		feed_ahead(*source_);
 	}
 	follows_ = learned != nullptr;

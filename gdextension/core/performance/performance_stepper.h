@@ -130,7 +130,8 @@ private:
 	void join_learning();
 	// The learned motion of frame `index`, made already by another of the crowd; null: none.
 	const gestures::LearnedStep *learned_kept(int64_t index) const;
-	// The worker gets the frames that exist ahead of the next step.
+	// The worker gets the frames that exist ahead of the next step (from the frame needed now, for
+	// one that took the crowd's learned motion until now).
 	void feed_ahead(const FrameSource &source);
 	void feed(const features::Frame &frame);
 	// A performance that took the crowd's learned motion feeds the model itself from now on.

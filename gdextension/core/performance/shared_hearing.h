@@ -13,10 +13,9 @@
 #pragma once
 
 #include "core/gestures/heard_music.h"
+#include "core/performance/kept_frames.h"
 #include "core/performance/shared_pool.h"
 
-#include <algorithm>
-#include <array>
 #include <cstdint>
 
 namespace cadenza::performance {
@@ -32,12 +31,11 @@ public:
 	// before it. Valid until `kept_frames` more frames are heard.
 	const gestures::HeardFrame *at(int64_t index, const features::Frame &frame, double dt);
 	// Whether frame `index` is kept, or the next to hear.
-	bool reaches(int64_t index) const { return index <= next_ && index >= std::max(first_, next_ - kept_frames); }
+	bool reaches(int64_t index) const { return heard_.reaches(index); }
 
 private:
 	gestures::HeardMusic music_;
-	int64_t first_ = 0, next_ = 0; // the first frame heard, and the next to hear
-	std::array<gestures::HeardFrame, kept_frames> kept_{};
+	KeptFrames<gestures::HeardFrame, kept_frames> heard_;
 };
 
 using SharedHearings = SharedPool<SharedHearing, 8>; // about 120 kB each

@@ -11,11 +11,10 @@
 #pragma once
 
 #include "core/gestures/learned_motion.h"
+#include "core/performance/kept_frames.h"
 #include "core/performance/shared_hearing.h"
 #include "core/performance/shared_pool.h"
 
-#include <algorithm>
-#include <array>
 #include <cstdint>
 #include <string>
 
@@ -29,14 +28,14 @@ public:
 	void restart(int64_t first);
 	// The learned motion of frame `index` as it was made; null when it is not made yet or no longer
 	// kept. Valid until `kept_frames` more frames are made.
-	const gestures::LearnedStep *kept(int64_t index) const;
+	const gestures::LearnedStep *kept(int64_t index) const { return made_.kept(index); }
 	// Makes the learned motion of frame `index` if it is the next, `dt` after the one before, from
 	// `taken`, the prediction taken for it (null: none came); null when it is not the next.
 	const gestures::LearnedStep *make(int64_t index, const gestures::BodyOffsets *taken, double dt);
 	// Whether frame `index` is kept, or the next to make.
-	bool reaches(int64_t index) const { return index <= next_ && index >= std::max(first_, next_ - kept_frames); }
+	bool reaches(int64_t index) const { return made_.reaches(index); }
 	// The oldest kept, for a performance left behind to go on from.
-	const gestures::LearnedStep &oldest() const;
+	const gestures::LearnedStep &oldest() const { return made_.oldest(); }
 	// The one that makes the motion tells why the model failed, for the others, which take no
 	// prediction of their own; empty while it works.
 	void tell_failure(const std::string &why);
@@ -44,9 +43,8 @@ public:
 
 private:
 	gestures::LearnedMotion motion_;
-	int64_t first_ = 0, next_ = 0; // the first frame made, and the next to make
 	std::string failure_;
-	std::array<gestures::LearnedStep, kept_frames> kept_{};
+	KeptFrames<gestures::LearnedStep, kept_frames> made_;
 };
 
 using SharedLearnings = SharedPool<SharedLearning, 8>; // about 93 kB each

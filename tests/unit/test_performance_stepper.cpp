@@ -46,6 +46,25 @@ PerformanceStepper stepper(bool with_model) {
 	return made;
 }
 
+// How far apart two performances' poses are now: the largest difference of a joint's rotation, rad.
+float poses_apart(const PerformanceStepper &a, const PerformanceStepper &b) {
+	float apart = 0.0f;
+	for (size_t j = 0; j < body::joint_count; ++j) {
+		apart = std::max(apart, (a.pose().rotation[j] - b.pose().rotation[j]).length());
+	}
+	return apart;
+}
+
+// The clicks, of which only the first `made` frames are analysed yet.
+struct GrowingClicks final : performance::FrameSource {
+	explicit GrowingClicks(int64_t made) : made(made) {}
+	int64_t made;
+	int64_t ready() const override { return made; }
+	int64_t oldest() const override { return 0; }
+	const features::Frame &frame(int64_t i) const override { return clicks().frame(i); }
+	bool finished() const override { return false; }
+};
+
 // Two performers with other profiles, the model on its worker, sharing through `shares`; and
 // their twins, the model in step, sharing nothing.
 void two_on_the_worker_and_twins(performance::CrowdShares &shares, std::vector<PerformanceStepper> &crowd,
@@ -211,10 +230,8 @@ TEST_CASE("a crowd of one music, started on one frame, steps the model and its l
 	long allocated = 0; // by this thread, in the crowd's advances after their first
 	const auto compare = [&](const PerformanceStepper &a, const PerformanceStepper &b) {
 		float &worst = handed_over && &a != &late && &a != &behind ? apart_after_handover : apart;
-		for (size_t j = 0; j < body::joint_count; ++j) {
-			worst = std::max(worst, (a.pose().rotation[j] - b.pose().rotation[j]).length());
-			moved = std::max(moved, a.pose().rotation[j].length());
-		}
+		worst = std::max(worst, poses_apart(a, b));
+		moved = std::max(moved, largest_rotation({a.pose()}));
 	};
 	for (int n = 0; n <= 6 * fps; ++n) {
 		const double t = static_cast<double>(n) / fps;
@@ -305,9 +322,7 @@ TEST_CASE("of a crowd sharing its learned motion only the first feeds the model,
 			}
 			twin.advance_to(t, clicks());
 			for (const auto &performer : crowd) {
-				for (size_t j = 0; j < body::joint_count; ++j) {
-					apart = std::max(apart, (performer.pose().rotation[j] - twin.pose().rotation[j]).length());
-				}
+				apart = std::max(apart, poses_apart(performer, twin));
 			}
 			std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
 		}
@@ -365,10 +380,8 @@ TEST_CASE("a crowd whose music loops shares its hearing and learned motion again
 			for (size_t k = 0; k < crowd.size(); ++k) {
 				crowd[k].advance_to(t, clicks());
 				twins[k].advance_to(t, clicks());
-				for (size_t j = 0; j < body::joint_count; ++j) {
-					apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
-					moved = std::max(moved, crowd[k].pose().rotation[j].length());
-				}
+				apart = std::max(apart, poses_apart(crowd[k], twins[k]));
+				moved = std::max(moved, largest_rotation({crowd[k].pose()}));
 				if (pass == 1) {
 					shared_again = shared_again && crowd[k].hearing_shared() && crowd[k].learning_shared();
 				}
@@ -392,13 +405,7 @@ TEST_CASE("a crowd whose music loops shares its hearing and learned motion again
 // that change every display frame must still give each the motion of its twin (a prediction of an
 // earlier frame taken for a later one, or one of the turns' frames not fed, would move it apart).
 TEST_CASE("a crowd whose music is analysed as it plays shares its learned motion as turns change") {
-	struct Growing final : performance::FrameSource {
-		int64_t made = 0;
-		int64_t ready() const override { return made; }
-		int64_t oldest() const override { return 0; }
-		const features::Frame &frame(int64_t i) const override { return clicks().frame(i); }
-		bool finished() const override { return false; }
-	} live;
+	GrowingClicks live(0);
 	performance::CrowdShares shares;
 	std::vector<PerformanceStepper> crowd, twins;
 	two_on_the_worker_and_twins(shares, crowd, twins);
@@ -415,10 +422,8 @@ TEST_CASE("a crowd whose music is analysed as it plays shares its learned motion
 			shared = shared && crowd[k].learning_shared();
 		}
 		for (size_t k = 0; n > 2 * fps && k < crowd.size(); ++k) {
-			for (size_t j = 0; j < body::joint_count; ++j) {
-				apart = std::max(apart, (crowd[k].pose().rotation[j] - twins[k].pose().rotation[j]).length());
-				moved = std::max(moved, crowd[k].pose().rotation[j].length());
-			}
+			apart = std::max(apart, poses_apart(crowd[k], twins[k]));
+			moved = std::max(moved, largest_rotation({crowd[k].pose()}));
 		}
 		std::this_thread::sleep_for(std::chrono::milliseconds(2)); // the worker runs meanwhile
 	}
@@ -526,14 +531,7 @@ TEST_CASE("past a finished source's end the music is silence; where a source has
 	CHECK(s.caught_up());
 	CHECK(s.last_frame().values == features::Frame{}.values);
 
-	// A source whose frames are not all made yet.
-	struct Growing final : performance::FrameSource {
-		int64_t made = 50;
-		int64_t ready() const override { return made; }
-		int64_t oldest() const override { return 0; }
-		const features::Frame &frame(int64_t i) const override { return clicks().frame(i); }
-		bool finished() const override { return false; }
-	} growing;
+	GrowingClicks growing(50); // a source whose frames are not all made yet
 	PerformanceStepper waiting = stepper(false);
 	waiting.advance_to(1.0, growing);
 	CHECK_FALSE(waiting.caught_up());

@@ -115,6 +115,7 @@ PLATFORMS = {
 }
 platform = PLATFORMS[env["platform"]]
 native = env["asan"] or env["tsan"] or env["fuzz"]
+env["X86_64"] = native and os.uname().machine == "x86_64"  # a slice's own (slice_env)
 if native and env["platform"] != "linux":
     Exit("scons: asan=yes, tsan=yes and fuzz=yes are native Linux builds; leave platform out")
 if env["asan"] and env["tsan"]:
@@ -209,12 +210,16 @@ aubio_fixes = {
 }
 
 
-# Ooura's real FFT four transforms at a time, made from aubio's spectral/ooura_fft8g.c at build
+# Ooura's real FFT eight transforms at a time, made from aubio's spectral/ooura_fft8g.c at build
 # time (the fetched sources stay as published and none of Ooura's code is kept here): the routines
-# of aubio_ooura_rdft with their data in vectors of four lanes (one transform in each), the twiddle
-# factors scalars as they are. Every lane then computes exactly what the scalar code computes on
-# its transform, to the bit, for about the cost of one (gdextension/core/features/real_fft.h).
+# of aubio_ooura_rdft with their data in vectors of eight lanes (one transform in each), the
+# twiddle factors scalars as they are. Every lane then computes exactly what the scalar code
+# computes on its transform, to the bit (gdextension/core/features/real_fft.h). On x86-64 the same
+# text is built twice, portably and for AVX2 (OOURA_AVX2_FLAGS), under two names.
 # The tables must have been made by a call of aubio_ooura_rdft with the same ip and w.
+OOURA_LANES = 8  # lanes::batch_width
+# No contraction into fused multiply-adds, so that the AVX2 copy's lanes are the portable one's.
+OOURA_AVX2_FLAGS = ["-mavx2", "-ffp-contract=off"]
 OOURA_LANES_ROUTINES = ["aubio_ooura_rdft", "bitrv2", "cftfsub", "cftbsub", "cft1st", "cftmdl", "rftfsub", "rftbsub"]
 OOURA_LANES_TABLES = """    nw = ip[0];
     if (n > (nw << 2)) {
@@ -229,16 +234,16 @@ OOURA_LANES_TABLES = """    nw = ip[0];
 """
 
 
-def ooura_lanes_text(text):
+def ooura_lanes_text(text, exported):
     routines = []
     for name in OOURA_LANES_ROUTINES:
         match = re.search(rf"^void {name}\([^;]*?\)\n{{.*?^}}\n", text, re.M | re.S)  # a definition
         if not match:
-            raise UserError(f"aubio's ooura_fft8g.c has no {name}() to make its four-lane copy from")
+            raise UserError(f"aubio's ooura_fft8g.c has no {name}() to make its {OOURA_LANES}-lane copy from")
         routines.append(match.group(0))
     body = "\n\n".join(routines)
     if body.count(OOURA_LANES_TABLES) != 1:
-        raise UserError("aubio's aubio_ooura_rdft does not make its tables as its four-lane copy expects")
+        raise UserError(f"aubio's aubio_ooura_rdft does not make its tables as its {OOURA_LANES}-lane copy expects")
     body = body.replace(OOURA_LANES_TABLES, "    nw = ip[0];\n    nc = ip[1];\n")
 
     def declaration(match):
@@ -256,15 +261,15 @@ def ooura_lanes_text(text):
     # File-scope prototypes first, so that the routines' own block-scope ones name these statics.
     prototypes = "".join(f"{header};\n" for header in re.findall(r"^static void .*\)$", body, flags=re.M))
     return ('#include "aubio_priv.h"\n\n'
-            "typedef smpl_t ooura_lanes __attribute__((vector_size(4 * sizeof(smpl_t))));\n\n"
+            f"typedef smpl_t ooura_lanes __attribute__((vector_size({OOURA_LANES} * sizeof(smpl_t))));\n\n"
             + prototypes + "\n" + body
-            + "\n/* a: n groups of four floats, group j holding element j of each of the four transforms */\n"
-            "void aubio_ooura_rdft_lanes(int n, int isgn, smpl_t *a, int *ip, smpl_t *w)\n"
+            + f"\n/* a: n groups of {OOURA_LANES} floats, group j holding element j of each transform */\n"
+            f"void {exported}(int n, int isgn, smpl_t *a, int *ip, smpl_t *w)\n"
             "{\n    ooura_rdft_lanes(n, isgn, (ooura_lanes *) a, ip, w);\n}\n")
 
 
 def make_ooura_lanes(target, source, env):
-    Path(str(target[0])).write_text(ooura_lanes_text(Path(str(source[0])).read_text()))
+    Path(str(target[0])).write_text(ooura_lanes_text(Path(str(source[0])).read_text(), env["OOURA_EXPORTED"]))
 
 
 def fix_aubio_source(target, source, env):
@@ -347,6 +352,7 @@ def slice_env(zig_target):
         CC=f"{zig} cc -target {zig_target}", CXX=f"{zig} c++ -target {zig_target}",
         AR=f"{zig} ar", RANLIB=f"{zig} ranlib")
     slice_environment.Append(LINKFLAGS=["-O2"])
+    slice_environment["X86_64"] = zig_target.startswith("x86_64-")
     return slice_environment
 
 
@@ -398,10 +404,14 @@ def build_slice(slice_env, out):
 
     aubio_objects = [aubio_env.Object(f"{out}/aubio/{p.relative_to(aubio_src).with_suffix('.o')}", aubio_source(p))
                      for p in aubio_sources]
-    ooura_lanes = aubio_env.Command(f"{out}/aubio_fixed/spectral/ooura_lanes.c",
-                                    str(aubio_src / "spectral" / "ooura_fft8g.c"), make_ooura_lanes)
-    aubio_env.Depends(ooura_lanes, "#SConstruct")  # its text is made by this file's code
-    aubio_objects.append(aubio_env.Object(f"{out}/aubio/spectral/ooura_lanes.o", ooura_lanes))
+    lanes_copies = {"ooura_lanes": []} | ({"ooura_lanes_avx2": OOURA_AVX2_FLAGS} if slice_env["X86_64"] else {})
+    for name, flags in lanes_copies.items():
+        ooura_lanes = aubio_env.Command(f"{out}/aubio_fixed/spectral/{name}.c",
+                                        str(aubio_src / "spectral" / "ooura_fft8g.c"), make_ooura_lanes,
+                                        OOURA_EXPORTED=f"aubio_{name.replace('ooura_lanes', 'ooura_rdft_lanes')}")
+        aubio_env.Depends(ooura_lanes, ["#SConstruct", aubio_env.Value(name)])  # its text is made here
+        aubio_objects.append(aubio_env.Object(f"{out}/aubio/spectral/{name}.o", ooura_lanes,
+                                              CCFLAGS=aubio_env["CCFLAGS"] + flags))
     aubio_env.Depends(aubio_objects, config)
     aubio = aubio_env.StaticLibrary(f"{out}/aubio", aubio_objects)
 

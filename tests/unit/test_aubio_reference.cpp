@@ -3,7 +3,7 @@
 // through the engine's input stage to its analysis rate (22.05 kHz), hop by hop. Where a unit's
 // comments say it gives aubio's values to the bit, the test asserts exactly that; where it
 // computes differently (the pitch tracker's FFTs), the measured difference is the bound. The
-// offline analysis's batches (four transforms at a time) are checked here too.
+// offline analysis's batches (eight transforms at a time) are checked here too.
 #include "core/features/analysis_window.h"
 #include "core/features/input_stage.h"
 #include "core/features/mfcc.h"
@@ -118,7 +118,7 @@ TEST_CASE("the analysis window's spectrum is aubio's phase vocoder's, to the bit
 	CHECK(same == n);
 }
 
-TEST_CASE("the analysis window's spectra transformed four at a time (offline) are aubio's, to the bit") {
+TEST_CASE("the analysis window's spectra transformed eight at a time (offline) are aubio's, to the bit") {
 	// Blocks of 2048 samples (the CLI's at 44.1 and 48 kHz), each hop's end announced, as
 	// analyse_offline() does; the hops then end inside blocks and on their edges.
 	AnalysisWindow window(music().rate);
@@ -146,47 +146,57 @@ TEST_CASE("the analysis window's spectra transformed four at a time (offline) ar
 	CHECK(same == compared);
 }
 
-TEST_CASE("Ooura's FFT four transforms at a time is Ooura's one at a time, to the bit") {
+TEST_CASE("Ooura's FFT eight transforms at a time is Ooura's one at a time, to the bit, in each copy") {
+	constexpr int batch_lanes = lanes::batch_width;
 	std::mt19937 random(4);
 	std::uniform_real_distribution<float> value(-1.0f, 1.0f);
-	for (const int size : {256, 512, 1024, 2048}) {
-		RealFft one(size), four(size);
-		REQUIRE((one.valid() && four.valid()));
-		std::vector<float> signals(static_cast<size_t>(4 * size));
-		for (float &x : signals) {
-			x = value(random);
-		}
-		for (int j = 0; j < size; ++j) {
-			for (int t = 0; t < 4; ++t) {
-				four.batch()[j][t] = signals[static_cast<size_t>(t * size + j)];
+	for (const BatchCode code : {BatchCode::Fastest, BatchCode::Portable}) {
+		for (const int size : {256, 512, 1024, 2048}) {
+			RealFft one(size), batched(size, code);
+			REQUIRE((one.valid() && batched.valid()));
+			std::vector<float> signals(static_cast<size_t>(batch_lanes * size));
+			for (float &x : signals) {
+				x = value(random);
 			}
-		}
-		four.forward_batch();
-		int forward_same = 0, inverse_same = 0;
-		std::vector<std::vector<float>> spectra(4);
-		for (int t = 0; t < 4; ++t) {
-			std::copy_n(signals.data() + static_cast<size_t>(t) * static_cast<size_t>(size), size, one.data());
-			one.forward();
-			spectra[static_cast<size_t>(t)].assign(one.data(), one.data() + size);
-			bool same_lane = true;
 			for (int j = 0; j < size; ++j) {
-				same_lane = same_lane && same_bits(four.batch()[j][t], one.data()[j]);
+				for (int t = 0; t < batch_lanes; ++t) {
+					batched.batch()[j][t] = signals[static_cast<size_t>(t * size + j)];
+				}
 			}
-			forward_same += same_lane;
-		}
-		four.inverse_batch();
-		for (int t = 0; t < 4; ++t) {
-			std::copy(spectra[static_cast<size_t>(t)].begin(), spectra[static_cast<size_t>(t)].end(), one.data());
-			one.inverse();
-			bool same_lane = true;
-			for (int j = 0; j < size; ++j) {
-				same_lane = same_lane && same_bits(four.batch()[j][t], one.data()[j]);
+			batched.forward_batch();
+			int forward_same = 0, inverse_same = 0;
+			std::vector<std::vector<float>> spectra(batch_lanes);
+			for (int t = 0; t < batch_lanes; ++t) {
+				std::copy_n(signals.data() + static_cast<size_t>(t) * static_cast<size_t>(size), size, one.data());
+				one.forward();
+				spectra[static_cast<size_t>(t)].assign(one.data(), one.data() + size);
+				bool same_lane = true;
+				for (int j = 0; j < size; ++j) {
+					same_lane = same_lane && same_bits(batched.batch()[j][t], one.data()[j]);
+				}
+				forward_same += same_lane;
 			}
-			inverse_same += same_lane;
+			batched.inverse_batch();
+			for (int t = 0; t < batch_lanes; ++t) {
+				std::copy(spectra[static_cast<size_t>(t)].begin(), spectra[static_cast<size_t>(t)].end(), one.data());
+				one.inverse();
+				bool same_lane = true;
+				for (int j = 0; j < size; ++j) {
+					same_lane = same_lane && same_bits(batched.batch()[j][t], one.data()[j]);
+				}
+				inverse_same += same_lane;
+			}
+			const bool avx2 = batched.batches_use_avx2();
+			CHECK_MESSAGE(forward_same == batch_lanes, "size " << size << (avx2 ? ", AVX2" : ", portable"));
+			CHECK_MESSAGE(inverse_same == batch_lanes, "size " << size << (avx2 ? ", AVX2" : ", portable"));
 		}
-		CHECK_MESSAGE(forward_same == 4, "size " << size);
-		CHECK_MESSAGE(inverse_same == 4, "size " << size);
 	}
+	// The portable copy is what a processor without AVX2 runs; this machine's runs the other one.
+	CHECK_FALSE(RealFft(512, BatchCode::Portable).batches_use_avx2());
+#if defined(__x86_64__)
+	const std::string fastest = RealFft(512).batches_use_avx2() ? "AVX2" : "portable";
+	MESSAGE("the fastest batches on this machine: " << fastest);
+#endif
 }
 
 TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, to the bit") {

@@ -33,10 +33,9 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		fft_(2 * hop_),
 		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
 		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
-		raw_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
-		staged_(static_cast<size_t>(lanes::width) * static_cast<size_t>(2 * hop_), 0.0f),
-		batch_magnitudes_(static_cast<size_t>(hop_), lanes::Floats{}),
-		batch_spectra_(static_cast<size_t>(lanes::width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
+		raw_(static_cast<size_t>(lanes::batch_width) * static_cast<size_t>(2 * hop_), 0.0f),
+		batch_magnitudes_(static_cast<size_t>(hop_), lanes::Batch{}),
+		batch_spectra_(static_cast<size_t>(lanes::batch_width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
 
 void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
@@ -123,55 +122,62 @@ const float *AnalysisWindow::ahead(int64_t end) {
 }
 
 void AnalysisWindow::transform_ahead(int first) {
+	constexpr int batch_lanes = lanes::batch_width;
 	batch_first_ = first;
-	batch_size_ = std::min(lanes::width, ahead_count_ - first);
+	batch_size_ = std::min(batch_lanes, ahead_count_ - first);
 	const int size = window();
-	// Each lane's window, Hann-windowed, staged contiguously: what was before the block, then the
-	// block (a lane past the announced ones transforms zeros).
-	for (int lane = 0; lane < lanes::width; ++lane) {
-		float *staged = staged_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
+	// Each lane's window as it is, contiguous: inside the block, where it lies; across its start,
+	// copied from what was before the block and the block. A lane past the announced ones
+	// transforms zeros.
+	const float *raw[batch_lanes];
+	for (int lane = 0; lane < batch_lanes; ++lane) {
+		float *copy = raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
+		raw[lane] = copy;
 		if (lane >= batch_size_) {
-			std::fill_n(staged, size, 0.0f);
-			std::fill_n(raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size), size, 0.0f);
+			std::fill_n(copy, size, 0.0f);
 			continue;
 		}
 		const int64_t start = ahead_ends_[first + lane] - size;
 		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
-		float *raw = raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
-		std::copy_n(ahead_before_.data() + (size - before), before, raw);
-		std::copy_n(ahead_samples_ + (start + before - ahead_base_), size - before, raw + before);
-		for (int i = 0; i < size; ++i) {
-			staged[i] = raw[i] * hann_[static_cast<size_t>(i)];
+		if (before == 0) {
+			raw[lane] = ahead_samples_ + (start - ahead_base_);
+			continue;
 		}
+		std::copy_n(ahead_before_.data() + (size - before), before, copy);
+		std::copy_n(ahead_samples_ + (start + before - ahead_base_), size - before, copy + before);
 	}
-	// energy()'s sums of the four windows, each in its order, four chains in flight.
-	lanes::Floats *batch = fft_.batch(); // the raw windows first, interleaved
-	const float *const raw[] = {raw_.data(), raw_.data() + size, raw_.data() + 2 * size, raw_.data() + 3 * size};
+	lanes::Batch *batch = fft_.batch();
 	lanes::interleave(raw, size, batch);
-	using Doubles = double __attribute__((vector_size(4 * sizeof(double))));
+	// energy()'s sums of the windows, each in its order, all chains in flight; then the Hann
+	// window, lane by lane the same product as magnitudes()'s.
+	using Doubles = double __attribute__((vector_size(batch_lanes * sizeof(double))));
 	Doubles energy{};
 	for (int i = 0; i < size; ++i) {
 		const Doubles x = __builtin_convertvector(batch[i], Doubles);
 		energy += x * x;
+		batch[i] = batch[i] * hann_[static_cast<size_t>(i)];
 	}
-	for (int lane = 0; lane < lanes::width; ++lane) {
+	for (int lane = 0; lane < batch_lanes; ++lane) {
 		batch_energy_[lane] = energy[lane];
 	}
-	const float *const staged[] = {
-			staged_.data(), staged_.data() + size, staged_.data() + 2 * size, staged_.data() + 3 * size};
-	lanes::interleave(staged, size, batch);
 	fft_.forward_batch();
-	// The magnitudes of the four lanes at once: the same sqrt(re^2 + im^2) in each.
-	float *const out[lanes::width] = {batch_spectra_.data(), batch_spectra_.data() + bins(),
-			batch_spectra_.data() + 2 * bins(), batch_spectra_.data() + 3 * bins()};
-	lanes::Floats *magnitudes = batch_magnitudes_.data();
-	magnitudes[0] = lanes::sqrt(batch[0] * batch[0]);
-	for (int k = 1; k < hop_; ++k) {
-		magnitudes[k] = lanes::sqrt(batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1]);
+	// The magnitudes of the lanes at once: the same sqrt(re^2 + im^2) in each.
+	float *out[batch_lanes];
+	for (int lane = 0; lane < batch_lanes; ++lane) {
+		out[lane] = batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins());
 	}
-	const lanes::Floats last = lanes::sqrt(batch[1] * batch[1]);
-	lanes::deinterleave(magnitudes, hop_, out);
-	for (int lane = 0; lane < lanes::width; ++lane) {
+	lanes::Batch *magnitudes = batch_magnitudes_.data();
+	magnitudes[0] = batch[0] * batch[0];
+	for (int k = 1; k < hop_; ++k) {
+		magnitudes[k] = batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1];
+	}
+	for (int k = 0; k < hop_; ++k) {
+		lanes::sqrt_in_place(magnitudes[k]);
+	}
+	lanes::Batch last = batch[1] * batch[1];
+	lanes::sqrt_in_place(last);
+	lanes::deinterleave(magnitudes, hop_, out, batch_size_);
+	for (int lane = 0; lane < batch_size_; ++lane) {
 		out[lane][hop_] = last[lane];
 	}
 }

@@ -7,7 +7,7 @@
 //
 // Offline, the block about to be added is known: look_ahead() is told where in it spectra will be
 // asked for (each hop's end, each frame's instant), and magnitudes() then transforms those windows
-// four at a time (RealFft's batches), with the same values to the bit.
+// eight at a time (RealFft's batches), with the same values to the bit.
 //
 // The hop is the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every sample rate
 // gets the time resolution aubio's trackers are tuned for.
@@ -68,22 +68,22 @@ private:
 
 	// The spectrum at `end` if look_ahead() announced it (computing its batch if need be), else null.
 	const float *ahead(int64_t end);
-	void transform_ahead(int first); // the announced windows first.. (up to four) in one batch
+	void transform_ahead(int first); // the announced windows first.. (up to eight) in one batch
 	void magnitudes_of(const float *spectrum, float *out) const;
 
 	// What look_ahead() announced: the block, the window() samples before it, the positions.
 	const float *ahead_samples_ = nullptr;
 	int64_t ahead_base_ = 0; // analysed() at look_ahead()
 	std::vector<float> ahead_before_;
-	std::vector<float> raw_, staged_;			  // transform_ahead()'s windows, as they are and Hann-windowed
-	std::vector<lanes::Floats> batch_magnitudes_; // their magnitudes but the last, interleaved
-	double batch_energy_[lanes::width] = {};
+	std::vector<float> raw_;					 // transform_ahead()'s windows, as they are
+	std::vector<lanes::Batch> batch_magnitudes_; // their magnitudes but the last, interleaved
+	double batch_energy_[lanes::batch_width] = {};
 	double energy_ = 0.0;	 // the energy of the window at energy_at_, summed with its batch
 	int64_t energy_at_ = -1; // -1: none
 	const int64_t *ahead_ends_ = nullptr;
 	int ahead_count_ = 0, ahead_next_ = 0;
 	int batch_first_ = -1, batch_size_ = 0; // the announced positions transformed in batch_spectra_
-	std::vector<float> batch_spectra_;		// lanes::width spectra of bins() magnitudes
+	std::vector<float> batch_spectra_;		// lanes::batch_width spectra of bins() magnitudes
 };
 
 } // namespace cadenza::features

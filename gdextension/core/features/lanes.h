@@ -1,6 +1,10 @@
 // Four floats at a time in GCC's and Clang's portable vectors (an SSE register on plain x86-64),
 // for the loops the compiler leaves scalar: it does not vectorise floating-point branches or
 // selects (they might trap). Lane by lane the arithmetic is the scalar code's, to the bit.
+//
+// Batch: eight floats, one of each of eight windows, for the transforms done a batch at a time
+// (real_fft.h). An AVX register where the FFT is built for AVX2; two SSE or NEON registers
+// elsewhere, as fast per window as four lanes.
 #pragma once
 
 #include <cmath>
@@ -78,12 +82,60 @@ inline void deinterleave(const Floats *in, int n, float *const rows[width]) {
 	}
 }
 
+constexpr int batch_width = 8;
+using Batch = float __attribute__((vector_size(batch_width * sizeof(float))));
+static_assert(batch_width == 2 * width);
+
+// Interleaves eight rows: out[j][r] = rows[r][j] for j < n (a multiple of width); each half of the
+// rows through the four-lane transpose.
+inline void interleave(const float *const rows[batch_width], int n, Batch *out) {
+	for (int j = 0; j < n; j += width) {
+		Floats low[width], high[width];
+		const Floats low_in[width] = {load(rows[0] + j), load(rows[1] + j), load(rows[2] + j), load(rows[3] + j)};
+		const Floats high_in[width] = {load(rows[4] + j), load(rows[5] + j), load(rows[6] + j), load(rows[7] + j)};
+		transpose(low_in, low);
+		transpose(high_in, high);
+		for (int i = 0; i < width; ++i) {
+			std::memcpy(reinterpret_cast<float *>(out + j + i), &low[i], sizeof low[i]);
+			std::memcpy(reinterpret_cast<float *>(out + j + i) + width, &high[i], sizeof high[i]);
+		}
+	}
+}
+
+// The reverse: rows[r][j] = in[j][r] for j < n (a multiple of width), for the first `count` rows.
+inline void deinterleave(const Batch *in, int n, float *const rows[], int count) {
+	for (int j = 0; j < n; j += width) {
+		Floats low_in[width], high_in[width], low[width], high[width];
+		for (int i = 0; i < width; ++i) {
+			std::memcpy(&low_in[i], reinterpret_cast<const float *>(in + j + i), sizeof low_in[i]);
+			std::memcpy(&high_in[i], reinterpret_cast<const float *>(in + j + i) + width, sizeof high_in[i]);
+		}
+		transpose(low_in, low);
+		transpose(high_in, high);
+		for (int r = 0; r < count; ++r) {
+			store(rows[r] + j, r < width ? low[r] : high[r - width]);
+		}
+	}
+}
+
 // Lane by lane the correctly rounded square root, as std::sqrt gives it.
 inline Floats sqrt(Floats x) {
 #ifdef __clang__
 	return __builtin_elementwise_sqrt(x);
 #else
 	return Floats{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
+#endif
+}
+
+// The same for a batch, in place (a batch goes by reference: passed by value it would change the
+// calling convention between builds with and without AVX).
+inline void sqrt_in_place(Batch &x) {
+#ifdef __clang__
+	x = __builtin_elementwise_sqrt(x);
+#else
+	for (int i = 0; i < batch_width; ++i) {
+		x[i] = std::sqrt(x[i]);
+	}
 #endif
 }
 

@@ -17,13 +17,14 @@ Mfcc::Mfcc(int window, int sample_rate) : energies_(bands, 0.0f) {
 				std::min(max_hz, 0.5f * static_cast<float>(sample_rate) - 1.0f));
 		const fmat_t *coeffs = aubio_filterbank_get_coeffs(mel);
 		sparse_bands(coeffs->data, static_cast<int>(coeffs->length));
-		dct_matrix_.assign(static_cast<size_t>(mfcc_count) * bands, 0.0f);
+		static_assert(mfcc_count % lanes::width == 0);
+		dct_matrix_.assign(static_cast<size_t>(dct_groups) * bands, lanes::Floats{});
 		for (uint_t b = 0; b < bands; ++b) {
 			fvec_zeros(unit);
 			unit->data[b] = 1.0f;
 			aubio_dct_do(dct, unit, cepstrum);
 			for (int k = 0; k < mfcc_count; ++k) {
-				dct_matrix_[static_cast<size_t>(k) * bands + b] = cepstrum->data[k];
+				dct_matrix_[static_cast<size_t>(k / lanes::width) * bands + b][k % lanes::width] = cepstrum->data[k];
 			}
 		}
 	}
@@ -84,13 +85,16 @@ void Mfcc::compute(const float *spectrum, float *out) {
 		energies_[static_cast<size_t>(b)] = sum;
 	}
 	log10_of_energies();
-	for (int k = 0; k < mfcc_count; ++k) {
-		const float *row = dct_matrix_.data() + static_cast<size_t>(k) * bands;
-		float sum = 0.0f;
-		for (int b = 0; b < bands; ++b) {
-			sum += row[b] * energies_[static_cast<size_t>(b)];
+	// All the kept rows at once: each lane's chain of additions is aubio's row sum, band by band.
+	lanes::Floats sums[dct_groups] = {};
+	for (int b = 0; b < bands; ++b) {
+		const float energy = energies_[static_cast<size_t>(b)];
+		for (int g = 0; g < dct_groups; ++g) {
+			sums[g] += dct_matrix_[static_cast<size_t>(g) * bands + b] * energy;
 		}
-		out[k] = sum;
+	}
+	for (int g = 0; g < dct_groups; ++g) {
+		lanes::store(out + g * lanes::width, sums[g]);
 	}
 }
 

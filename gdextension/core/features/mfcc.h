@@ -9,6 +9,7 @@
 #pragma once
 
 #include "core/features/feature_schema.h"
+#include "core/features/lanes.h"
 
 #include <vector>
 
@@ -34,9 +35,12 @@ private:
 	std::vector<unsigned> band_offset_; // bands + 1 offsets into weights_
 	std::vector<float> weights_;
 	std::vector<float> energies_; // the bands' energies, then their log10
-	// aubio's DCT as a matrix (mfcc_count x bands), read off aubio_dct_do once: only the first
-	// mfcc_count of its bands coefficients are kept.
-	std::vector<float> dct_matrix_;
+	// aubio's DCT as a matrix, read off aubio_dct_do once: only the first mfcc_count of its bands
+	// coefficients are kept. Stored by band, four coefficients a vector (lanes.h): element
+	// [g * bands + b] holds row 4g..4g+3's weights of band b, so four rows sum at once, each in
+	// aubio's order of bands.
+	static constexpr int dct_groups = mfcc_count / lanes::width;
+	std::vector<lanes::Floats> dct_matrix_;
 };
 
 } // namespace cadenza::features

@@ -6,6 +6,7 @@
 #include <aubio/aubio.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace cadenza::features {
 
@@ -26,12 +27,12 @@ PitchYinFast::PitchYinFast(int hop, int sample_rate) :
 	for (auto &spectrum : spectra_) {
 		spectrum.assign(static_cast<size_t>(size_), 0.0f);
 	}
-	yin_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
-	running_batch_.assign(static_cast<size_t>(half_), lanes::Floats{});
+	yin_batch_.assign(static_cast<size_t>(half_), lanes::Batch{});
+	running_batch_.assign(static_cast<size_t>(half_), lanes::Batch{});
 	running_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
 	yin_.assign(static_cast<size_t>(max_group) * static_cast<size_t>(half_), 0.0f);
-	spectra_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
-	windows_batch_.assign(static_cast<size_t>(size_), lanes::Floats{});
+	spectra_batch_.assign(static_cast<size_t>(size_), lanes::Batch{});
+	windows_batch_.assign(static_cast<size_t>(size_), lanes::Batch{});
 }
 
 PitchYinFast::Pitch PitchYinFast::push(const float *hop_samples) {
@@ -45,8 +46,8 @@ void PitchYinFast::push_hops(const float *hops, int count, Pitch *out) {
 	while (count > 0) {
 		const int group = std::min(count, max_group);
 		std::copy_n(hops, group * hop_, x + 3 * hop_);
-		if (group == max_group) {
-			track_batch(x, out);
+		if (group >= min_batched) {
+			track_batch(x, group, out);
 		} else {
 			for (int i = 0; i < group; ++i) {
 				out[i] = track_one(x + i * hop_, hops_ + i);
@@ -71,41 +72,48 @@ PitchYinFast::Pitch PitchYinFast::track_one(const float *x, int64_t hop) {
 	correlate(hop, padded);
 	fft_.inverse();
 	difference(x, padded);
-	return pitch_of(x, 0);
+	return pitch_of(0);
 }
 
-// track_one() for the four windows from x (hops hops_..), their transforms in one batch.
-void PitchYinFast::track_batch(const float *x, Pitch *out) {
-	lanes::Floats *batch = fft_.batch();
-	const float *const newest[] = {x + half_, x + hop_ + half_, x + 2 * hop_ + half_, x + 3 * hop_ + half_};
+// track_one() for the `count` windows from x (hops hops_..), their transforms in one batch. The
+// lanes past `count` transform whatever the history holds there, and are not kept.
+void PitchYinFast::track_batch(const float *x, int count, Pitch *out) {
+	lanes::Batch *batch = fft_.batch();
+	const float *newest[max_group];
+	float *kept[max_group];
+	for (int i = 0; i < max_group; ++i) {
+		newest[i] = x + i * hop_ + half_;
+		kept[i] = spectrum_of(hops_ + i);
+	}
 	lanes::interleave(newest, half_, batch);
-	std::fill(batch + half_, batch + size_, lanes::Floats{});
+	std::fill(batch + half_, batch + size_, lanes::Batch{});
 	fft_.forward_batch();
-	float *const kept[] = {spectrum_of(hops_), spectrum_of(hops_ + 1), spectrum_of(hops_ + 2), spectrum_of(hops_ + 3)};
-	lanes::deinterleave(batch, size_, kept);
+	lanes::deinterleave(batch, size_, kept, count);
 	correlate_batch(hops_);
 	fft_.inverse_batch();
-	difference_batch(x);
-	for (int i = 0; i < max_group; ++i) {
-		out[i] = pitch_of(x + i * hop_, i);
+	difference_batch(x, count);
+	for (int i = 0; i < count; ++i) {
+		out[i] = pitch_of(i);
 	}
 }
 
-// correlate() for the four windows of a batch, hops `first`.. on, lane by lane in the batch, in
-// place: the same arithmetic in each lane.
+// correlate() for the windows of a batch, hops `first`.. on, lane by lane in the batch, in place:
+// the same arithmetic in each lane.
 void PitchYinFast::correlate_batch(int64_t first) {
-	const float *const f1[] = {
-			spectrum_of(first - 2), spectrum_of(first - 1), spectrum_of(first), spectrum_of(first + 1)};
+	const float *f1[max_group];
+	for (int i = 0; i < max_group; ++i) {
+		f1[i] = spectrum_of(first - 2 + i);
+	}
 	lanes::interleave(f1, size_, spectra_batch_.data());
 	auto before = [&](int j) { return spectra_batch_[static_cast<size_t>(j)]; };
-	lanes::Floats *p = fft_.batch();
+	lanes::Batch *p = fft_.batch();
 	for (const int at : {0, 1}) {
-		const lanes::Floats a = before(at);
+		const lanes::Batch a = before(at);
 		p[at] = a * (a + p[at]) + 0.0f;
 	}
 	auto term = [&](int k, float sign) {
-		const lanes::Floats ar = before(2 * k), ai = before(2 * k + 1);
-		const lanes::Floats xr = ar + sign * p[2 * k], xi = ai + sign * p[2 * k + 1];
+		const lanes::Batch ar = before(2 * k), ai = before(2 * k + 1);
+		const lanes::Batch xr = ar + sign * p[2 * k], xi = ai + sign * p[2 * k + 1];
 		p[2 * k] = ar * xr + ai * xi;
 		p[2 * k + 1] = ar * xi - ai * xr;
 	};
@@ -125,6 +133,7 @@ void PitchYinFast::difference(const float *x, const float *correlation) {
 	for (int j = 0; j < half_; ++j) {
 		head += x[j] * x[j];
 	}
+	hop_energy_[0] = hop_energy(x + size_ - hop_);
 	smpl_t *yin = yin_.data(), *running = running_.data();
 	constexpr smpl_t scale = 2.0f;
 	smpl_t moving = head, sum = 0.0f;
@@ -137,48 +146,76 @@ void PitchYinFast::difference(const float *x, const float *correlation) {
 	}
 }
 
-// difference() for the four windows of a batch (window i at x + i * hop_), their r(tau) in
-// fft_.batch(), lane by lane: the same chains of additions, four in flight.
-void PitchYinFast::difference_batch(const float *x) {
-	using lanes::Floats;
-	const float *const windows[] = {x, x + hop_, x + 2 * hop_, x + 3 * hop_};
+// difference() for the windows of a batch (window i at x + i * hop_), their r(tau) in
+// fft_.batch(), lane by lane: the same chains of additions, all in flight; the first `count` kept.
+void PitchYinFast::difference_batch(const float *x, int count) {
+	using lanes::Batch;
+	const float *windows[max_group];
+	float *yins[max_group], *runnings[max_group];
+	for (int i = 0; i < max_group; ++i) {
+		windows[i] = x + i * hop_;
+		yins[i] = yin_.data() + static_cast<size_t>(i) * static_cast<size_t>(half_);
+		runnings[i] = running_.data() + static_cast<size_t>(i) * static_cast<size_t>(half_);
+	}
 	lanes::interleave(windows, size_, windows_batch_.data());
 	auto at = [&](int j) { return windows_batch_[static_cast<size_t>(j)]; };
-	Floats head{};
+	Batch head{};
 	for (int j = 0; j < half_; ++j) {
-		const Floats v = at(j);
+		const Batch v = at(j);
 		head += v * v;
 	}
-	Floats *yin = yin_batch_.data(), *running = running_batch_.data();
-	const Floats *correlation = fft_.batch();
+	Batch newest{}; // hop_energy() of each window's newest hop, lane by lane
+	for (int j = size_ - hop_; j < size_; ++j) {
+		const Batch v = at(j);
+		newest += v * v;
+	}
+	for (int i = 0; i < count; ++i) {
+		hop_energy_[i] = newest[i];
+	}
+	Batch *yin = yin_batch_.data(), *running = running_batch_.data();
+	const Batch *correlation = fft_.batch();
 	constexpr smpl_t scale = 2.0f;
-	Floats moving = head, sum{};
+	Batch moving = head, sum{};
 	yin[0] = (head + moving) - scale * correlation[0];
 	for (int tau = 1; tau < half_; ++tau) {
-		const Floats out = at(tau - 1), in = at(tau + half_ - 1);
+		const Batch out = at(tau - 1), in = at(tau + half_ - 1);
 		moving = moving - out * out + in * in;
 		yin[tau] = (head + moving) - scale * correlation[tau];
 		sum += yin[tau];
 		running[tau] = sum;
 	}
-	float *const yins[] = {yin_.data(), yin_.data() + half_, yin_.data() + 2 * half_, yin_.data() + 3 * half_};
-	float *const runnings[] = {
-			running_.data(), running_.data() + half_, running_.data() + 2 * half_, running_.data() + 3 * half_};
-	lanes::deinterleave(yin, half_, yins);
-	lanes::deinterleave(running, half_, runnings);
+	lanes::deinterleave(yin, half_, yins, count);
+	lanes::deinterleave(running, half_, runnings, count);
 }
 
 // The period of window `x` from the difference function in `lane` of yin_ and running_, and the
 // silence test on its newest hop.
-PitchYinFast::Pitch PitchYinFast::pitch_of(const float *x, int lane) {
+PitchYinFast::Pitch PitchYinFast::pitch_of(int lane) {
 	smpl_t *yin = yin_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_);
 	const smpl_t period = dip(yin, running_.data() + static_cast<size_t>(lane) * static_cast<size_t>(half_));
 	const smpl_t hz = period > 0.0f ? static_cast<smpl_t>(rate_) / period : 0.0f;
-	const fvec_t hop_vector = view(x + size_ - hop_, hop_);
 	Pitch pitch;
-	pitch.midi = aubio_silence_detection(&hop_vector, silence_db) ? 0.0f : aubio_freqtomidi(hz);
+	pitch.midi = silent(hop_energy_[lane]) ? 0.0f : aubio_freqtomidi(hz);
 	pitch.confidence = 1.0f - yin[peak_];
 	return pitch;
+}
+
+// aubio_level_lin's sum of squares, in its order.
+float PitchYinFast::hop_energy(const float *hop) const {
+	smpl_t energy = 0.0f;
+	for (int j = 0; j < hop_; ++j) {
+		energy += hop[j] * hop[j];
+	}
+	return energy;
+}
+
+// aubio_silence_detection(hop, silence_db) from the hop's energy: aubio_db_spl's level, computed in
+// double and returned as a float, under the threshold.
+bool PitchYinFast::silent(float energy) const {
+	constexpr double decibels_per_decade = 10.0;
+	const auto level = static_cast<smpl_t>(
+			decibels_per_decade * std::log10(energy / static_cast<smpl_t>(static_cast<uint_t>(hop_))));
+	return level < silence_db;
 }
 
 // r(tau) for window `hop`: the inverse FFT of conj(F1) (F1 + (-1)^k F2), F2 its newest half's
@@ -231,8 +268,37 @@ float PitchYinFast::dip(float *yin, const float *running) {
 			return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
 		}
 	}
-	peak_ = static_cast<int>(fvec_min_elem(&yin_vector));
+	peak_ = last_minimum(yin);
 	return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+}
+
+// fvec_min_elem of the half_ values `yin`: where its running comparison ends, the last of the
+// smallest values (ties move it on). Four at a time: the least value, then its last place. A NaN,
+// which that comparison treats in its own way, is left to fvec_min_elem itself.
+int PitchYinFast::last_minimum(const float *yin) const {
+	using namespace lanes;
+	Floats least = load(yin);
+	Mask unordered = least != least;
+	for (int j = width; j < half_; j += width) {
+		const Floats v = load(yin + j);
+		unordered |= v != v;
+		least = select(v < least, v, least);
+	}
+	bool any_nan = false;
+	float smallest = least[0];
+	for (int i = 0; i < width; ++i) {
+		any_nan = any_nan || unordered[i] != 0;
+		smallest = least[i] < smallest ? least[i] : smallest;
+	}
+	if (any_nan) {
+		fvec_t yin_vector = view(yin, half_);
+		return static_cast<int>(fvec_min_elem(&yin_vector));
+	}
+	for (int j = half_ - 1;; --j) {
+		if (yin[j] == smallest) {
+			return j;
+		}
+	}
 }
 
 } // namespace cadenza::features

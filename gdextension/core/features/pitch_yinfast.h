@@ -42,30 +42,35 @@ public:
 	// Takes the newest hop (hop() samples).
 	Pitch push(const float *hop_samples);
 	// Takes `count` consecutive hops (count * hop() samples) into `out`, as `count` calls of push()
-	// would, to the bit; four at a time through RealFft's batches (for the offline analysis).
+	// would, to the bit; eight at a time through RealFft's batches (for the offline analysis).
 	void push_hops(const float *hops, int count, Pitch *out);
 
-	static constexpr int max_group = lanes::width; // hops that share one batch of transforms
+	static constexpr int max_group = lanes::batch_width; // hops that share one batch of transforms
+	// Fewer hops than this are tracked one by one: a batch costs about two single transforms.
+	static constexpr int min_batched = 3;
 
 private:
 	// The pitch of the window `x` (size_ samples, the newest hop last), hop number `hop`; of the
-	// four windows from `x` (hops hops_..) into `out`, transformed in one batch.
+	// `count` (up to max_group) windows from `x` (hops hops_..) into `out`, transformed in one batch.
 	Pitch track_one(const float *x, int64_t hop);
-	void track_batch(const float *x, Pitch *out);
+	void track_batch(const float *x, int count, Pitch *out);
 	// The kept spectrum of the newest half of window `hop` (the newest hop's number; RealFft's layout).
 	float *spectrum_of(int64_t hop) { return spectra_[(hop + spectra_kept) % spectra_kept].data(); }
 	// r(tau) of window `hop` into `out` (RealFft's layout), before its inverse FFT.
 	void correlate(int64_t hop, float *out);
-	// The same for the four windows from hop `first` on, in fft_.batch() in place.
+	// The same for the max_group windows from hop `first` on, in fft_.batch() in place.
 	void correlate_batch(int64_t first);
 	// YIN's difference function of the window `x` (size_ samples, the newest hop last) from its
-	// r(tau) `correlation`, into lane 0 of yin_ and running_; difference_batch() of a batch's four
-	// windows into their lanes.
+	// r(tau) `correlation`, into lane 0 of yin_ and running_; difference_batch() of a batch's first
+	// `count` windows into their lanes.
 	void difference(const float *x, const float *correlation);
-	void difference_batch(const float *x);
-	// The pitch of the window `x` from its difference function in `lane`.
-	Pitch pitch_of(const float *x, int lane);
+	void difference_batch(const float *x, int count);
+	// The pitch of a window from its difference function in `lane` and its newest hop's energy.
+	Pitch pitch_of(int lane);
 	float dip(float *yin, const float *running);
+	int last_minimum(const float *yin) const;
+	float hop_energy(const float *hop) const;
+	bool silent(float energy) const;
 
 	int hop_, size_, half_, rate_;
 	RealFft fft_;
@@ -73,15 +78,16 @@ private:
 	std::vector<float> history_;
 	// The spectra of the last newest halves, by hop number: the one two hops before a window's is
 	// its first half's.
-	static constexpr int spectra_kept = 8; // >= max_group + 2, a power of two
+	static constexpr int spectra_kept = 16; // >= max_group + 2, a power of two
 	std::vector<float> spectra_[spectra_kept];
 	int64_t hops_ = 0; // hops taken so far
 	// For each of max_group lanes, half_ values: running sums of the difference function, and the
 	// function itself, then its normalisation.
 	std::vector<float> running_, yin_;
-	std::vector<lanes::Floats> yin_batch_, running_batch_; // the same for a batch, interleaved
-	std::vector<lanes::Floats> spectra_batch_;			   // the kept spectra a batch reads, interleaved
-	std::vector<lanes::Floats> windows_batch_;			   // a batch's four windows, interleaved
+	std::vector<lanes::Batch> yin_batch_, running_batch_; // the same for a batch, interleaved
+	std::vector<lanes::Batch> spectra_batch_;			  // the kept spectra a batch reads, interleaved
+	std::vector<lanes::Batch> windows_batch_;			  // a batch's windows, interleaved
+	float hop_energy_[max_group] = {};					  // of each lane's newest hop
 	int peak_ = 0;
 };
 

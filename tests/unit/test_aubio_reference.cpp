@@ -119,31 +119,46 @@ TEST_CASE("the analysis window's spectrum is aubio's phase vocoder's, to the bit
 }
 
 TEST_CASE("the analysis window's spectra transformed eight at a time (offline) are aubio's, to the bit") {
-	// Blocks of 2048 samples (the CLI's at 44.1 and 48 kHz), each hop's end announced, as
-	// analyse_offline() does; the hops then end inside blocks and on their edges.
+	// Blocks of 2048 samples (the CLI's at 44.1 and 48 kHz), each hop's window asked for ahead as
+	// analyse_offline() does, in batches of 8, 5 and 3 (partial batches too); the hops then end
+	// inside blocks and on their edges. Each energy is the one energy() gives once the hop is in.
 	AnalysisWindow window(music().rate);
 	Hops hops(window.hop());
-	const int hop = window.hop(), n = hops.count(), block = 2048;
+	const int hop = window.hop(), n = hops.count(), block = 2048, per_block = block / hop;
 	std::vector<int64_t> ends;
-	int same = 0, compared = 0;
-	for (int first = 0; first + block / hop <= n; first += block / hop) {
+	std::vector<float> ours(static_cast<size_t>(per_block) * static_cast<size_t>(window.bins()));
+	std::vector<double> energies(static_cast<size_t>(per_block));
+	int same = 0, same_energy = 0, compared = 0, round = 0;
+	for (int first = 0; first + per_block <= n; first += per_block, ++round) {
 		const float *x = music().samples.data() + static_cast<size_t>(first) * static_cast<size_t>(hop);
 		ends.clear();
-		for (int i = 1; i <= block / hop; ++i) {
+		for (int i = 1; i <= per_block; ++i) {
 			ends.push_back(window.analysed() + static_cast<int64_t>(i) * hop);
 		}
-		window.look_ahead(x, block, ends.data(), static_cast<int>(ends.size()));
-		for (int i = 0; i < block / hop; ++i) {
+		window.look_ahead(x, block);
+		const int split = round % 2 == 0 ? per_block : 5;
+		for (int from = 0; from < per_block; from = std::min(per_block, from + split)) {
+			const int count = std::min(split, per_block - from);
+			const lanes::Batch *spectra = window.spectra_ahead(ends.data() + from, count, energies.data() + from);
+			for (int lane = 0; lane < count; ++lane) {
+				for (int k = 0; k < window.bins(); ++k) {
+					ours[static_cast<size_t>((from + lane) * window.bins() + k)] = spectra[k][lane];
+				}
+			}
+		}
+		for (int i = 0; i < per_block; ++i) {
 			window.add(x + static_cast<size_t>(i) * static_cast<size_t>(hop), hop);
 			window.next_hop();
-			const float *ours = window.magnitudes();
-			same += same_bits(ours, hops.aubio_spectrum(first + i)->norm, window.bins());
+			same += same_bits(ours.data() + static_cast<size_t>(i * window.bins()),
+					hops.aubio_spectrum(first + i)->norm, window.bins());
+			same_energy += same_bits(energies[static_cast<size_t>(i)], window.energy());
 			++compared;
 		}
 		window.end_look_ahead();
 	}
 	CHECK(compared > 3000);
 	CHECK(same == compared);
+	CHECK(same_energy == compared);
 }
 
 TEST_CASE("Ooura's FFT eight transforms at a time is Ooura's one at a time, to the bit, in each copy") {
@@ -216,7 +231,55 @@ TEST_CASE("the MFCC, centroid, flux and hop novelty of a spectrum are aubio's, t
 	SpectralShape novelty(window.bins());
 	REQUIRE(mfcc.valid());
 	int mfcc_same = 0, centroid_same = 0, flux_same = 0, hfc_same = 0, novelty_flux_same = 0;
+	// The same units taking the spectra a batch at a time (as the offline analysis does), in
+	// batches of 8, 3 and 1: lane by lane the same values, each flux against the spectrum before.
+	Mfcc batch_mfcc(window.window(), sr);
+	SpectralShape batch_shape(window.bins()), batch_novelty(window.bins());
+	std::vector<lanes::Batch> batch(static_cast<size_t>(window.bins()));
+	Hops batch_hops(window.hop()); // aubio's spectra again, each taken once, in order
+	Owned<cvec_t, del_cvec> kept[lanes::batch_width];
+	for (auto &spectrum : kept) {
+		spectrum.reset(new_cvec(w));
+	}
+	int batch_mfcc_same = 0, batch_shape_same = 0, batch_novelty_same = 0, batched = 0;
+	const int batch_sizes[] = {lanes::batch_width, 3, 1};
 	const int n = hops.count();
+	for (int first = 0, round = 0; first < n; ++round) {
+		const int count = std::min(batch_sizes[round % 3], n - first);
+		for (int lane = 0; lane < count; ++lane) {
+			cvec_copy(batch_hops.aubio_spectrum(first + lane), kept[lane].get());
+			for (int k = 0; k < window.bins(); ++k) {
+				batch[static_cast<size_t>(k)][lane] = kept[lane]->norm[k];
+			}
+		}
+		float cepstra[lanes::batch_width * mfcc_count], centroids[lanes::batch_width], fluxes[lanes::batch_width];
+		float hfcs[lanes::batch_width], novelty_fluxes[lanes::batch_width];
+		batch_mfcc.compute(batch.data(), count, cepstra);
+		batch_shape.centroid_and_flux(batch.data(), count, centroids, fluxes);
+		batch_novelty.hfc_and_flux(batch.data(), count, hfcs, novelty_fluxes);
+		for (int lane = 0; lane < count; ++lane) {
+			const cvec_t *spectrum = kept[lane].get();
+			aubio_mfcc_do(their_mfcc.get(), spectrum, coefficients.get());
+			batch_mfcc_same += same_bits(cepstra + lane * mfcc_count, coefficients->data, mfcc_count);
+			aubio_specdesc_do(their_centroid.get(), spectrum, value.get());
+			const float centroid = value->data[0];
+			aubio_specdesc_do(their_flux.get(), spectrum, value.get());
+			const float flux = value->data[0];
+			batch_shape_same += same_bits(centroids[lane], centroid) && same_bits(fluxes[lane], flux);
+			cvec_copy(spectrum, logmag.get());
+			cvec_logmag(logmag.get(), 1.0f);
+			aubio_specdesc_do(their_hfc.get(), logmag.get(), value.get());
+			batch_novelty_same += same_bits(hfcs[lane], value->data[0]) && same_bits(novelty_fluxes[lane], flux);
+			++batched;
+		}
+		first += count;
+	}
+	CHECK(batched == n);
+	CHECK(batch_mfcc_same == n);
+	CHECK(batch_shape_same == n);
+	CHECK(batch_novelty_same == n);
+	// aubio's specflux keeps the spectrum before: the scalar pass below starts it afresh.
+	their_flux.reset(new_aubio_specdesc("specflux", w));
 	for (int i = 0; i < n; ++i) {
 		const cvec_t *spectrum = hops.aubio_spectrum(i);
 		float ours[mfcc_count];

@@ -34,8 +34,7 @@ AnalysisWindow::AnalysisWindow(double analysis_rate) :
 		magnitudes_(static_cast<size_t>(hop_ + 1), 0.0f),
 		ahead_before_(static_cast<size_t>(2 * hop_), 0.0f),
 		raw_(static_cast<size_t>(lanes::batch_width) * static_cast<size_t>(2 * hop_), 0.0f),
-		batch_magnitudes_(static_cast<size_t>(hop_), lanes::Batch{}),
-		batch_spectra_(static_cast<size_t>(lanes::batch_width) * static_cast<size_t>(hop_ + 1), 0.0f) {}
+		batch_magnitudes_(static_cast<size_t>(hop_ + 1), lanes::Batch{}) {}
 
 void AnalysisWindow::add(const float *x, int n) {
 	std::copy_n(x, n, hop_samples_.data() + hop_fill_);
@@ -55,15 +54,9 @@ void AnalysisWindow::add(const float *x, int n) {
 
 const float *AnalysisWindow::magnitudes() {
 	if (magnitudes_at_ == analysed_) {
-		return current_;
+		return magnitudes_.data();
 	}
 	magnitudes_at_ = analysed_;
-	current_ = ahead(analysed_);
-	if (current_) {
-		energy_at_ = analysed_;
-		energy_ = batch_energy_[ahead_next_ - batch_first_];
-		return current_;
-	}
 	const float *last = ring_.data() + ring_pos_;
 	float *x = fft_.data();
 	const int size = window();
@@ -72,8 +65,7 @@ const float *AnalysisWindow::magnitudes() {
 	}
 	fft_.forward();
 	magnitudes_of(x, magnitudes_.data());
-	current_ = magnitudes_.data();
-	return current_;
+	return magnitudes_.data();
 }
 
 // aubio_fft_get_norm's sqrt(re^2 + im^2) of a spectrum in RealFft's layout; the first and last
@@ -86,58 +78,31 @@ void AnalysisWindow::magnitudes_of(const float *x, float *out) const {
 	out[hop_] = std::sqrt(x[1] * x[1]);
 }
 
-void AnalysisWindow::look_ahead(const float *x, int count, const int64_t *ends, int n) {
-	(void)count; // the caller's promise: no end past analysed() + count
+void AnalysisWindow::look_ahead(const float *x, int count) {
+	(void)count; // the caller's promise: no window asked for ends past analysed() + count
 	ahead_samples_ = x;
 	ahead_base_ = analysed_;
 	std::copy_n(ring_.data() + ring_pos_, window(), ahead_before_.data());
-	ahead_ends_ = ends;
-	ahead_count_ = n;
-	ahead_next_ = 0;
-	batch_first_ = -1;
-	batch_size_ = 0;
 }
 
 void AnalysisWindow::end_look_ahead() {
 	ahead_samples_ = nullptr;
-	ahead_ends_ = nullptr;
-	ahead_count_ = ahead_next_ = 0;
-	batch_first_ = -1;
-	batch_size_ = 0;
-	magnitudes_at_ = -1; // current_ may point into the batch
-	energy_at_ = -1;
 }
 
-const float *AnalysisWindow::ahead(int64_t end) {
-	while (ahead_next_ < ahead_count_ && ahead_ends_[ahead_next_] < end) {
-		++ahead_next_;
-	}
-	if (ahead_next_ == ahead_count_ || ahead_ends_[ahead_next_] != end) {
-		return nullptr;
-	}
-	if (ahead_next_ < batch_first_ || ahead_next_ >= batch_first_ + batch_size_) {
-		transform_ahead(ahead_next_);
-	}
-	return batch_spectra_.data() + static_cast<size_t>(ahead_next_ - batch_first_) * static_cast<size_t>(bins());
-}
-
-void AnalysisWindow::transform_ahead(int first) {
+const lanes::Batch *AnalysisWindow::spectra_ahead(const int64_t *ends, int n, double *energies) {
 	constexpr int batch_lanes = lanes::batch_width;
-	batch_first_ = first;
-	batch_size_ = std::min(batch_lanes, ahead_count_ - first);
 	const int size = window();
 	// Each lane's window as it is, contiguous: inside the block, where it lies; across its start,
-	// copied from what was before the block and the block. A lane past the announced ones
-	// transforms zeros.
+	// copied from what was before the block and the block. A lane past the n transforms zeros.
 	const float *raw[batch_lanes];
 	for (int lane = 0; lane < batch_lanes; ++lane) {
 		float *copy = raw_.data() + static_cast<size_t>(lane) * static_cast<size_t>(size);
 		raw[lane] = copy;
-		if (lane >= batch_size_) {
+		if (lane >= n) {
 			std::fill_n(copy, size, 0.0f);
 			continue;
 		}
-		const int64_t start = ahead_ends_[first + lane] - size;
+		const int64_t start = ends[lane] - size;
 		const int before = static_cast<int>(std::clamp<int64_t>(ahead_base_ - start, 0, size));
 		if (before == 0) {
 			raw[lane] = ahead_samples_ + (start - ahead_base_);
@@ -148,44 +113,37 @@ void AnalysisWindow::transform_ahead(int first) {
 	}
 	lanes::Batch *batch = fft_.batch();
 	lanes::interleave(raw, size, batch);
-	// energy()'s sums of the windows, each in its order, all chains in flight; then the Hann
-	// window, lane by lane the same product as magnitudes()'s.
-	using Doubles = double __attribute__((vector_size(batch_lanes * sizeof(double))));
-	Doubles energy{};
+	// energy()'s sums of the windows where asked, each in its order, all chains in flight; then
+	// the Hann window, lane by lane the same product as magnitudes()'s.
+	if (energies) {
+		using Doubles = double __attribute__((vector_size(batch_lanes * sizeof(double))));
+		Doubles energy{};
+		for (int i = 0; i < size; ++i) {
+			const Doubles x = __builtin_convertvector(batch[i], Doubles);
+			energy += x * x;
+		}
+		for (int lane = 0; lane < n; ++lane) {
+			energies[lane] = energy[lane];
+		}
+	}
 	for (int i = 0; i < size; ++i) {
-		const Doubles x = __builtin_convertvector(batch[i], Doubles);
-		energy += x * x;
 		batch[i] = batch[i] * hann_[static_cast<size_t>(i)];
 	}
-	for (int lane = 0; lane < batch_lanes; ++lane) {
-		batch_energy_[lane] = energy[lane];
-	}
 	fft_.forward_batch();
-	// The magnitudes of the lanes at once: the same sqrt(re^2 + im^2) in each.
-	float *out[batch_lanes];
-	for (int lane = 0; lane < batch_lanes; ++lane) {
-		out[lane] = batch_spectra_.data() + static_cast<size_t>(lane) * static_cast<size_t>(bins());
-	}
+	// magnitudes_of() in every lane at once: the same sqrt(re^2 + im^2).
 	lanes::Batch *magnitudes = batch_magnitudes_.data();
 	magnitudes[0] = batch[0] * batch[0];
 	for (int k = 1; k < hop_; ++k) {
 		magnitudes[k] = batch[2 * k] * batch[2 * k] + batch[2 * k + 1] * batch[2 * k + 1];
 	}
-	for (int k = 0; k < hop_; ++k) {
+	magnitudes[hop_] = batch[1] * batch[1];
+	for (int k = 0; k <= hop_; ++k) {
 		lanes::sqrt_in_place(magnitudes[k]);
 	}
-	lanes::Batch last = batch[1] * batch[1];
-	lanes::sqrt_in_place(last);
-	lanes::deinterleave(magnitudes, hop_, out, batch_size_);
-	for (int lane = 0; lane < batch_size_; ++lane) {
-		out[lane][hop_] = last[lane];
-	}
+	return magnitudes;
 }
 
 double AnalysisWindow::energy() const {
-	if (energy_at_ == analysed_) {
-		return energy_; // summed with the window's batch
-	}
 	double sum = 0.0;
 	const float *last = ring_.data() + ring_pos_;
 	const int size = window();

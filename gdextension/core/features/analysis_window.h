@@ -5,9 +5,10 @@
 // tempo, one a frame the MFCC and spectral shape, where aubio_onset, aubio_tempo and a frame's
 // aubio_pvoc would each compute their own.
 //
-// Offline, the block about to be added is known: look_ahead() is told where in it spectra will be
-// asked for (each hop's end, each frame's instant), and magnitudes() then transforms those windows
-// eight at a time (RealFft's batches), with the same values to the bit.
+// Offline, the block about to be added is known (look_ahead()): spectra_ahead() transforms the
+// windows that will end at given places in it eight at a time (RealFft's batches), with the same
+// values to the bit, and leaves them interleaved for the units that take a batch (spectral_shape.h,
+// mfcc.h), each lane's sums in the order of one spectrum's.
 //
 // The hop is the power of two nearest to 11.6 ms (256 samples at 22.05 kHz), so every sample rate
 // gets the time resolution aubio's trackers are tuned for.
@@ -41,16 +42,20 @@ public:
 	int64_t analysed() const { return analysed_; } // samples added so far
 
 	// The magnitude spectrum of the Hann-windowed last window() samples, bins() values, valid until
-	// the next add(). Computed once for each window: a frame whose instant ends a hop gets the hop's.
+	// the next add(). Computed once for each window.
 	const float *magnitudes();
 	// The energy of the last window() samples.
 	double energy() const;
 
-	// Offline: the next add()s will bring the `count` samples `x`, and magnitudes() will be asked
-	// at the `n` positions `ends` (analysed() values, rising, none past analysed() + count). Both
-	// arrays must stay until end_look_ahead(), which must come before anything else is added.
-	void look_ahead(const float *x, int count, const int64_t *ends, int n);
+	// Offline: the next add()s will bring the `count` samples `x`, which must stay until
+	// end_look_ahead(); that must come before anything else is added.
+	void look_ahead(const float *x, int count);
 	void end_look_ahead();
+	// Offline, after look_ahead(): the magnitude spectra of the `n` (up to lanes::batch_width)
+	// windows that end at `ends` (analysed() values, none before analysed() or past the announced
+	// samples), as magnitudes() would give each: bins() vectors, lane i of vector k bin k of window
+	// i's, valid until the next call; their energy()s into `energies` unless it is null.
+	const lanes::Batch *spectra_ahead(const int64_t *ends, int n, double *energies);
 
 private:
 	int hop_;
@@ -63,27 +68,15 @@ private:
 	int ring_pos_ = 0;
 	RealFft fft_;
 	std::vector<float> magnitudes_;
-	const float *current_ = nullptr; // the spectrum magnitudes() returned last
-	int64_t magnitudes_at_ = -1;	 // analysed() when it was computed, -1 for never
-
-	// The spectrum at `end` if look_ahead() announced it (computing its batch if need be), else null.
-	const float *ahead(int64_t end);
-	void transform_ahead(int first); // the announced windows first.. (up to eight) in one batch
+	int64_t magnitudes_at_ = -1; // analysed() when magnitudes_ were computed, -1 for never
 	void magnitudes_of(const float *spectrum, float *out) const;
 
-	// What look_ahead() announced: the block, the window() samples before it, the positions.
+	// What look_ahead() announced: the block, the window() samples before it.
 	const float *ahead_samples_ = nullptr;
 	int64_t ahead_base_ = 0; // analysed() at look_ahead()
 	std::vector<float> ahead_before_;
-	std::vector<float> raw_;					 // transform_ahead()'s windows, as they are
-	std::vector<lanes::Batch> batch_magnitudes_; // their magnitudes but the last, interleaved
-	double batch_energy_[lanes::batch_width] = {};
-	double energy_ = 0.0;	 // the energy of the window at energy_at_, summed with its batch
-	int64_t energy_at_ = -1; // -1: none
-	const int64_t *ahead_ends_ = nullptr;
-	int ahead_count_ = 0, ahead_next_ = 0;
-	int batch_first_ = -1, batch_size_ = 0; // the announced positions transformed in batch_spectra_
-	std::vector<float> batch_spectra_;		// lanes::batch_width spectra of bins() magnitudes
+	std::vector<float> raw_;					 // spectra_ahead()'s windows that straddle the block's start
+	std::vector<lanes::Batch> batch_magnitudes_; // spectra_ahead()'s spectra, interleaved
 };
 
 } // namespace cadenza::features

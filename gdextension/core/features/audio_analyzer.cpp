@@ -70,7 +70,7 @@ ChannelSet AudioAnalyzer::provided_channels() const {
 int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int channels) {
 	// A frame whose audio is all in comes first: it must not see the samples after its instant.
 	if (frame_due()) {
-		compute_frame();
+		compute_frame(frame_spectrum());
 		return 0;
 	}
 	// Up to the frame's instant or the input sample that completes the hop, whichever comes first.
@@ -82,24 +82,37 @@ int64_t AudioAnalyzer::consume(const float *interleaved, int64_t count, int chan
 	window_.add(analysed, input_.process(interleaved, n, channels, analysed));
 	samples_ += n;
 	if (window_.hop_complete()) {
-		analyse_hop(pitch_tracker_.push(window_.hop_samples()));
+		analyse_hop(pitch_tracker_.push(window_.hop_samples()), hop_spectrum());
 		window_.next_hop();
 	}
 	return n;
 }
 
-void AudioAnalyzer::analyse_hop(PitchYinFast::Pitch pitch) {
-	float hfc = 0.0f, flux = 0.0f;
-	hop_shape_.hfc_and_flux(window_.magnitudes(), hfc, flux);
-	onsets_.step(hfc, window_.hop_samples());
-	if (tempo_.step(flux, window_.hop_samples())) {
+AudioAnalyzer::HopSpectrum AudioAnalyzer::hop_spectrum() {
+	HopSpectrum spectrum;
+	hop_shape_.hfc_and_flux(window_.magnitudes(), spectrum.hfc, spectrum.flux);
+	return spectrum;
+}
+
+AudioAnalyzer::FrameSpectrum AudioAnalyzer::frame_spectrum() {
+	FrameSpectrum spectrum;
+	const float *magnitudes = window_.magnitudes();
+	mfcc_.compute(magnitudes, spectrum.cepstrum);
+	frame_shape_.centroid_and_flux(magnitudes, spectrum.centroid_bin, spectrum.flux);
+	spectrum.energy = window_.energy();
+	return spectrum;
+}
+
+void AudioAnalyzer::analyse_hop(PitchYinFast::Pitch pitch, const HopSpectrum &spectrum) {
+	onsets_.step(spectrum.hfc, window_.hop_samples());
+	if (tempo_.step(spectrum.flux, window_.hop_samples())) {
 		beat_accent_ = onsets_.accent_at(tempo_.last_beat_sample(), input_.rate());
 	}
 	pitch_ = finite_or(pitch.midi, 0.0f);
 	pitch_confidence_ = std::clamp(finite_or(pitch.confidence, 0.0f), 0.0f, 1.0f);
 }
 
-void AudioAnalyzer::compute_frame() {
+void AudioAnalyzer::compute_frame(const FrameSpectrum &spectrum) {
 	Frame &f = history_[computed_ % pending_capacity];
 	f = Frame{};
 	f.index = next_frame_;
@@ -108,19 +121,13 @@ void AudioAnalyzer::compute_frame() {
 	const double fps = static_cast<double>(settings_.frame_rate);
 
 	// The window ending at this frame's instant.
-	const float *spectrum = window_.magnitudes();
-	const double energy = window_.energy();
-	float cepstrum[mfcc_count];
-	mfcc_.compute(spectrum, cepstrum);
 	for (int i = 0; i < mfcc_count; ++i) {
-		f[mfcc(i)] = finite_or(cepstrum[i], 0.0f);
+		f[mfcc(i)] = finite_or(spectrum.cepstrum[i], 0.0f);
 	}
-	float centroid = 0.0f, flux = 0.0f;
-	frame_shape_.centroid_and_flux(spectrum, centroid, flux);
-	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(centroid * sr / window_.window()), 0.0f);
-	f[Channel::SpectralFlux] = finite_or(flux, 0.0f);
+	f[Channel::SpectralCentroid] = finite_or(static_cast<float>(spectrum.centroid_bin * sr / window_.window()), 0.0f);
+	f[Channel::SpectralFlux] = finite_or(spectrum.flux, 0.0f);
 
-	const auto rms = static_cast<float>(std::sqrt(energy / window_.window()));
+	const auto rms = static_cast<float>(std::sqrt(spectrum.energy / window_.window()));
 	f[Channel::Rms] = rms;
 	f[Channel::Loudness] = std::max(-100.0f, 20.0f * std::log10(std::max(rms, 1e-5f)));
 	const double tau = rms > envelope_ ? envelope_attack_s : envelope_release_s;

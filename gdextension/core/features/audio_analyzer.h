@@ -130,13 +130,30 @@ private:
 	// Takes samples up to the next hop or frame boundary; returns how many sample frames it used.
 	int64_t consume(const float *interleaved, int64_t count, int channels);
 	const Frame *pop_frame();
-	// Offline: into `ends`, where the window's spectrum will be asked for while the next `count`
-	// analysis-rate samples are added, the input then reaching `input_end` sample frames: the hops'
-	// ends and the frames' instants, rising, each once.
-	void spectra_due(int count, int64_t input_end, std::vector<int64_t> &ends) const;
+	// What a hop's analysis takes of the window's spectrum, and what a frame's does: made from
+	// magnitudes() as the audio comes (live), or for a block's hops and frames a batch at a time
+	// (offline), the same to the bit.
+	struct HopSpectrum {
+		float hfc = 0.0f, flux = 0.0f;
+	};
+	struct FrameSpectrum {
+		float cepstrum[mfcc_count] = {};
+		float centroid_bin = 0.0f, flux = 0.0f;
+		double energy = 0.0;
+	};
+	HopSpectrum hop_spectrum();
+	FrameSpectrum frame_spectrum();
+	// Offline: the analysis-rate positions where the hops and the frames completed while the next
+	// `count` samples are added end, the input then reaching `input_end` sample frames, rising.
+	void spectra_due(
+			int count, int64_t input_end, std::vector<int64_t> &hop_ends, std::vector<int64_t> &frame_ends) const;
+	// Offline, after the window's look_ahead(): the spectra of the `n` hops or frames whose windows
+	// end at `ends`, in order.
+	void hop_spectra_ahead(const int64_t *ends, int n, HopSpectrum *out);
+	void frame_spectra_ahead(const int64_t *ends, int n, FrameSpectrum *out);
 	// The hop just completed, with its pitch as the pitch tracker found it.
-	void analyse_hop(PitchYinFast::Pitch pitch);
-	void compute_frame();
+	void analyse_hop(PitchYinFast::Pitch pitch, const HopSpectrum &spectrum);
+	void compute_frame(const FrameSpectrum &spectrum);
 	void finish_frame(Frame &frame);
 
 	AudioAnalyzerSettings settings_;

@@ -127,6 +127,31 @@ inline Floats sqrt(Floats x) {
 #endif
 }
 
+using BatchMask = int32_t __attribute__((vector_size(batch_width * sizeof(int32_t))));
+
+// A batch's halves as four-lane vectors, and back.
+inline void split(const Batch &b, Floats &low, Floats &high) {
+	std::memcpy(&low, &b, sizeof low);
+	std::memcpy(&high, reinterpret_cast<const char *>(&b) + sizeof low, sizeof high);
+}
+
+inline void join(const Floats &low, const Floats &high, Batch &b) {
+	std::memcpy(&b, &low, sizeof low);
+	std::memcpy(reinterpret_cast<char *>(&b) + sizeof low, &high, sizeof high);
+}
+
+// The batch moved up a lane, `first` in lane 0: out[i] = v[i - 1].
+inline void shift_in(const Batch &v, float first, Batch &out) {
+#ifdef __clang__
+	out = __builtin_shufflevector(v, v, 0, 0, 1, 2, 3, 4, 5, 6);
+#else
+	for (int i = batch_width - 1; i > 0; --i) {
+		out[i] = v[i - 1];
+	}
+#endif
+	out[0] = first;
+}
+
 // The same for a batch, in place (a batch goes by reference: passed by value it would change the
 // calling convention between builds with and without AVX).
 inline void sqrt_in_place(Batch &x) {

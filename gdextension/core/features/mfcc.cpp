@@ -75,6 +75,38 @@ void Mfcc::log10_of_energies() {
 	}
 }
 
+void Mfcc::compute(const lanes::Batch *spectra, int count, float *out) {
+	using namespace lanes;
+	constexpr double very_small_number = 2.e-42; // log10_of_energies()'s
+	using Doubles = double __attribute__((vector_size(batch_width * sizeof(double))));
+	Batch energies[bands];
+	for (int b = 0; b < bands; ++b) {
+		const Batch *norm = spectra + band_first_[static_cast<size_t>(b)];
+		Batch sum{};
+		for (unsigned i = band_offset_[static_cast<size_t>(b)]; i < band_offset_[static_cast<size_t>(b) + 1]; ++i) {
+			sum += *norm++ * weights_[i];
+		}
+		// log10_of_energies() lane by lane: raised to at least aubio's smallest, compared in double.
+		const BatchMask tiny =
+				__builtin_convertvector(__builtin_convertvector(sum, Doubles) < very_small_number, BatchMask);
+		const Batch floor = Batch{} + static_cast<float>(very_small_number);
+		sum = __builtin_bit_cast(
+				Batch, (tiny & __builtin_bit_cast(BatchMask, floor)) | (~tiny & __builtin_bit_cast(BatchMask, sum)));
+		Floats low, high;
+		split(sum, low, high);
+		join(log10_positive(low), log10_positive(high), energies[b]);
+	}
+	for (int k = 0; k < mfcc_count; ++k) {
+		Batch sum{};
+		for (int b = 0; b < bands; ++b) {
+			sum += dct_weight(k, b) * energies[b];
+		}
+		for (int i = 0; i < count; ++i) {
+			out[i * mfcc_count + k] = sum[i];
+		}
+	}
+}
+
 void Mfcc::compute(const float *spectrum, float *out) {
 	for (int b = 0; b < bands; ++b) {
 		const float *norm = spectrum + band_first_[static_cast<size_t>(b)];

@@ -26,10 +26,18 @@ public:
 
 	// The coefficients of the `window` / 2 + 1 magnitudes `spectrum` into `out` (mfcc_count).
 	void compute(const float *spectrum, float *out);
+	// The same for the first `count` lanes of a batch of spectra (bins() vectors, lane i of vector
+	// k bin k of spectrum i: AnalysisWindow::spectra_ahead()), spectrum i's into out + i *
+	// mfcc_count: lane by lane compute()'s sums in compute()'s order.
+	void compute(const lanes::Batch *spectra, int count, float *out);
 
 private:
 	void sparse_bands(const float *const *rows, int bins);
 	void log10_of_energies();
+	float dct_weight(int coefficient, int band) const {
+		return dct_matrix_[static_cast<size_t>(coefficient / lanes::width) * bands + static_cast<size_t>(band)]
+						  [coefficient % lanes::width];
+	}
 
 	std::vector<unsigned> band_first_;	// first bin of each band, then its weights in weights_
 	std::vector<unsigned> band_offset_; // bands + 1 offsets into weights_

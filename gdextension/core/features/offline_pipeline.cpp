@@ -93,21 +93,27 @@ void AudioAnalyzer::analyse_offline(
 		const int64_t end = frame_end(next_frame_);
 		return end <= input_end && end >> stages == window_.analysed();
 	};
-	// The spectra a block will need, announced to the window so that it transforms them in batches.
-	std::vector<int64_t> ends;
-	ends.reserve(static_cast<size_t>(
-			offline_block / hop + 2 + offline_block * settings_.frame_rate / settings_.sample_rate + 2));
+	// The block's hops and frames, their spectra made a batch at a time before the block is added.
+	const size_t most_hops = static_cast<size_t>(offline_block / hop + 2);
+	const size_t most_frames = static_cast<size_t>(offline_block * settings_.frame_rate / settings_.sample_rate + 2);
+	std::vector<int64_t> hop_ends, frame_ends;
+	std::vector<HopSpectrum> hop_spectra(most_hops);
+	std::vector<FrameSpectrum> frame_spectra(most_frames);
+	hop_ends.reserve(most_hops);
+	frame_ends.reserve(most_frames);
 	try {
 		for (bool last = false; !last;) {
 			const AnalysedBlock &block = ring.to_take();
 			last = block.last;
 			const float *x = block.samples.data();
-			spectra_due(block.count, block.input_end, ends);
-			window_.look_ahead(x, block.count, ends.data(), static_cast<int>(ends.size()));
-			size_t pitch = 0;
+			spectra_due(block.count, block.input_end, hop_ends, frame_ends);
+			window_.look_ahead(x, block.count);
+			hop_spectra_ahead(hop_ends.data(), static_cast<int>(hop_ends.size()), hop_spectra.data());
+			frame_spectra_ahead(frame_ends.data(), static_cast<int>(frame_ends.size()), frame_spectra.data());
+			size_t pitch = 0, next_hop = 0, next_frame = 0;
 			for (int left = block.count;;) {
 				while (frame_at(block.input_end)) {
-					compute_frame();
+					compute_frame(frame_spectra[next_frame++]);
 					while (const Frame *frame = pop_frame()) {
 						on_frame(*frame);
 					}
@@ -121,7 +127,7 @@ void AudioAnalyzer::analyse_offline(
 				x += n;
 				left -= n;
 				if (window_.hop_complete()) {
-					analyse_hop(block.pitches[pitch++]);
+					analyse_hop(block.pitches[pitch++], hop_spectra[next_hop++]);
 					window_.next_hop();
 				}
 			}
@@ -139,11 +145,13 @@ void AudioAnalyzer::analyse_offline(
 	flush(on_frame);
 }
 
-void AudioAnalyzer::spectra_due(int count, int64_t input_end, std::vector<int64_t> &ends) const {
-	ends.clear();
+void AudioAnalyzer::spectra_due(
+		int count, int64_t input_end, std::vector<int64_t> &hop_ends, std::vector<int64_t> &frame_ends) const {
+	hop_ends.clear();
+	frame_ends.clear();
 	const int64_t from = window_.analysed(), to = from + count;
 	for (int64_t end = from + (window_.hop() - window_.hop_fill()); end <= to; end += window_.hop()) {
-		ends.push_back(end);
+		hop_ends.push_back(end);
 	}
 	for (int64_t k = next_frame_; frame_end(k) <= input_end; ++k) {
 		const int64_t end = frame_end(k) >> input_.halvings();
@@ -151,11 +159,41 @@ void AudioAnalyzer::spectra_due(int count, int64_t input_end, std::vector<int64_
 			break;
 		}
 		if (end >= from) {
-			ends.push_back(end);
+			frame_ends.push_back(end);
 		}
 	}
-	std::sort(ends.begin(), ends.end());
-	ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+}
+
+void AudioAnalyzer::hop_spectra_ahead(const int64_t *ends, int n, HopSpectrum *out) {
+	constexpr int batch = lanes::batch_width;
+	for (int first = 0; first < n; first += batch) {
+		const int count = std::min(batch, n - first);
+		const lanes::Batch *spectra = window_.spectra_ahead(ends + first, count, nullptr);
+		float hfc[batch], flux[batch];
+		hop_shape_.hfc_and_flux(spectra, count, hfc, flux);
+		for (int i = 0; i < count; ++i) {
+			out[first + i] = {hfc[i], flux[i]};
+		}
+	}
+}
+
+void AudioAnalyzer::frame_spectra_ahead(const int64_t *ends, int n, FrameSpectrum *out) {
+	constexpr int batch = lanes::batch_width;
+	for (int first = 0; first < n; first += batch) {
+		const int count = std::min(batch, n - first);
+		double energies[batch];
+		const lanes::Batch *spectra = window_.spectra_ahead(ends + first, count, energies);
+		float cepstra[batch * mfcc_count], centroid_bins[batch], flux[batch];
+		mfcc_.compute(spectra, count, cepstra);
+		frame_shape_.centroid_and_flux(spectra, count, centroid_bins, flux);
+		for (int i = 0; i < count; ++i) {
+			FrameSpectrum &spectrum = out[first + i];
+			std::copy_n(cepstra + i * mfcc_count, mfcc_count, spectrum.cepstrum);
+			spectrum.centroid_bin = centroid_bins[i];
+			spectrum.flux = flux[i];
+			spectrum.energy = energies[i];
+		}
+	}
 }
 
 } // namespace cadenza::features

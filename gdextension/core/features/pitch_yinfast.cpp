@@ -245,31 +245,42 @@ void PitchYinFast::correlate(int64_t hop, float *out) {
 
 // The cumulative mean normalised difference, in place, from the running sums of the difference;
 // the period at its first dip under the tolerance, else at its minimum, refined by a parabola (0
-// for none). aubio normalises as it searches; normalising first gives the same values and the
-// same dip.
+// for none). aubio normalises as it searches, lag by lag; here a stretch of lags at a time, with
+// the same values and the same dip. Nothing reads the lags after the dip's next, which are left.
 float PitchYinFast::dip(float *yin, const float *running) {
 	yin[0] = 1.0f;
-	// A zero sum gives 1: four lags at a time (lanes.h), the zero sums dividing 1 instead.
-	using namespace lanes;
-	const Floats one = Floats{} + 1.0f;
-	int tau = 1;
-	for (; tau + width <= half_; tau += width) {
-		const Floats r = load(running + tau), lags = Floats{0.0f, 1.0f, 2.0f, 3.0f} + static_cast<float>(tau);
-		const Mask nonzero = r != 0.0f;
-		store(yin + tau, select(nonzero, load(yin + tau) * (lags / select(nonzero, r, one)), one));
-	}
-	for (; tau < half_; ++tau) {
-		yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
-	}
+	constexpr int stretch = 4 * lanes::width;
 	fvec_t yin_vector = view(yin, half_);
-	for (int period = 2; period + 3 < half_; ++period) {
-		if (yin[period] < tolerance && yin[period] < yin[period + 1]) {
-			peak_ = period;
-			return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+	int normalised = 1, period = 2;
+	while (normalised < half_) {
+		normalised = normalise(yin, running, normalised, std::min(half_, normalised + stretch));
+		for (; period + 3 < half_ && period + 1 < normalised; ++period) {
+			if (yin[period] < tolerance && yin[period] < yin[period + 1]) {
+				peak_ = period;
+				return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+			}
 		}
 	}
 	peak_ = last_minimum(yin);
 	return fvec_quadratic_peak_pos(&yin_vector, static_cast<uint_t>(peak_));
+}
+
+// The cumulative mean normalisation of lags from..to - 1 in place: yin[tau] * tau / running[tau],
+// 1 where the sum is zero; four lags at a time (lanes.h), the zero sums dividing 1 instead.
+// Returns `to`.
+int PitchYinFast::normalise(float *yin, const float *running, int from, int to) const {
+	using namespace lanes;
+	const Floats one = Floats{} + 1.0f;
+	int tau = from;
+	for (; tau + width <= to; tau += width) {
+		const Floats r = load(running + tau), lags = Floats{0.0f, 1.0f, 2.0f, 3.0f} + static_cast<float>(tau);
+		const Mask nonzero = r != 0.0f;
+		store(yin + tau, select(nonzero, load(yin + tau) * (lags / select(nonzero, r, one)), one));
+	}
+	for (; tau < to; ++tau) {
+		yin[tau] = running[tau] != 0.0f ? yin[tau] * (static_cast<smpl_t>(tau) / running[tau]) : 1.0f;
+	}
+	return to;
 }
 
 // fvec_min_elem of the half_ values `yin`: where its running comparison ends, the last of the

@@ -68,6 +68,7 @@ private:
 	// The pitch of a window from its difference function in `lane` and its newest hop's energy.
 	Pitch pitch_of(int lane);
 	float dip(float *yin, const float *running);
+	int normalise(float *yin, const float *running, int from, int to) const;
 	int last_minimum(const float *yin) const;
 	float hop_energy(const float *hop) const;
 	bool silent(float energy) const;

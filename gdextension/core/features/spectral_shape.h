@@ -6,6 +6,8 @@
 // Real time: everything is made by the constructor; nothing else allocates or locks.
 #pragma once
 
+#include "core/features/lanes.h"
+
 #include <vector>
 
 namespace cadenza::features {
@@ -22,7 +24,19 @@ public:
 	// then the magnitudes weighted by bin number from 1) and aubio_tempo's "specflux".
 	void hfc_and_flux(const float *spectrum, float &hfc, float &flux);
 
+	// The same for the first `count` lanes of a batch of successive spectra (bins() vectors, lane
+	// i of vector k bin k of spectrum i: AnalysisWindow::spectra_ahead()), into count values
+	// each: lane by lane the scalar call's sums on its spectrum, each flux against the lane before
+	// (the first against the spectrum before the batch), all lanes' chains in flight.
+	void centroid_and_flux(const lanes::Batch *spectra, int count, float *centroid_bin, float *flux);
+	void hfc_and_flux(const lanes::Batch *spectra, int count, float *hfc, float *flux);
+
 private:
+	// The batch's rises of magnitude since the spectrum before, where positive, added to `rises`;
+	// previous_ then holds lane count - 1's.
+	void add_rises(const lanes::Batch *spectra, int count, lanes::Batch *rises) const;
+	void keep_last(const lanes::Batch *spectra, int count);
+
 	std::vector<float> previous_;
 	std::vector<float> logs_; // hfc_and_flux()'s log(1 + magnitude), computed four at a time
 };

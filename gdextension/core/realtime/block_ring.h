@@ -18,12 +18,16 @@ public:
 	// The blocks, made ready (sized) by the caller: the ring only hands them back and forth.
 	explicit BlockRing(std::vector<Block> blocks) : blocks_(std::move(blocks)) {}
 
-	// Writer: the next block to fill, waiting for room; null once the reader has given up.
+	// Writer: the next block to fill, waiting for room; null once the reader has given up. A full
+	// ring waits until half of it is free: a writer faster than its reader then wakes once for
+	// several blocks, not for each (each wake costs both threads more than the block's hand-over).
 	Block *to_fill() {
 		const int64_t written = written_.load(std::memory_order_relaxed);
-		for (int64_t taken = taken_.load(std::memory_order_acquire); written - taken == size();
-				taken = taken_.load(std::memory_order_acquire)) {
-			taken_.wait(taken, std::memory_order_acquire);
+		int64_t taken = taken_.load(std::memory_order_acquire);
+		if (written - taken == size()) {
+			for (; written - taken > size() / 2; taken = taken_.load(std::memory_order_acquire)) {
+				taken_.wait(taken, std::memory_order_acquire);
+			}
 		}
 		return abandoned_.load(std::memory_order_acquire) ? nullptr : &blocks_[static_cast<size_t>(written % size())];
 	}

@@ -9,7 +9,9 @@ Prints figures; it is not a test and asserts nothing. In one run, on one synthes
   - the C++ engine through the release CLI (`cadenza-cli features`, every feature on, 100 frames/s):
     wall and CPU time of a run over the whole file minus a run over its first second, so process
     start, aubio's set-up and file opening cancel out (decoding the WAV and writing the .npy stay in);
-    the best of --repeats runs. From that: cost per 10 ms frame (us), offline real-time factor (by wall
+    the best of --repeats runs. Timed twice: as it runs (its two threads on the machine's cores), and
+    pinned to one core (Linux), both threads on it: what one core spends on the audio, without
+    what two busy threads cost each other on cores that share a physical core or its caches. From that: cost per 10 ms frame (us), offline real-time factor (by wall
     clock: the CLI analyses a file on two threads; and by CPU time), and the share of one core a live
     stream at the file's rate (48 kHz by default) takes: CPU seconds per second of audio. With
     --baseline-cli, another build (say, main's, or the engine before a change) is timed the same way,
@@ -81,10 +83,14 @@ def excerpt(src: Path, dst: Path, seconds: float) -> None:
         w.writeframes(frames)
 
 
+ONE_CORE = "features, one core"  # the CLI's mode pinned to one core
+
+
 def run_command(program: tuple[Path, str], wav: Path, out: Path) -> list[str]:
-    """The command that analyses `wav`: (a CLI, "features") or (benchmark-features, "aubio" or "live")."""
+    """The command that analyses `wav`: (a CLI, "features" or ONE_CORE) or (benchmark-features, "aubio"
+    or "live")."""
     path, mode = program
-    if mode == "features":
+    if mode in ("features", ONE_CORE):
         return [str(path), "features", str(wav), "--out", str(out), "--quiet"]
     return [str(path), mode, str(wav)]
 
@@ -93,7 +99,9 @@ def timed_cli(cli: tuple[Path, str], wav: Path, out: Path) -> tuple[float, float
     """(wall s, CPU s of the child) of one run of `cli` on `wav`."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(run_command(cli, wav, out), check=True, stdout=subprocess.DEVNULL)
+    # One core: the lowest of those this process may run on.
+    pin = (lambda: os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})) if cli[1] == ONE_CORE else None
+    subprocess.run(run_command(cli, wav, out), check=True, stdout=subprocess.DEVNULL, preexec_fn=pin)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -182,13 +190,17 @@ def main(argv=None) -> int:
     helped = args.helper.exists()
     if not helped:
         print(f"  (no {args.helper}: aubio's own objects and the live engine left out)")
-    clis = [(args.cli, "features")] + ([(args.baseline_cli, "features")] if args.baseline_cli else []) + \
+    pinned = hasattr(os, "sched_setaffinity")
+    builds = [args.cli] + ([args.baseline_cli] if args.baseline_cli else [])
+    clis = [(cli, "features") for cli in builds] + ([(cli, ONE_CORE) for cli in builds] if pinned else []) + \
         ([(args.helper, "live"), (args.helper, "aubio")] if helped else [])
     print(f"  timing: {', '.join(' '.join(map(str, c)) for c in clis)} ({args.repeats} runs each of "
           f"{args.minutes:g} min and of 1 s)")
     engines = bench_engines(clis, long_wav, short_wav, out, args.repeats)
     engine = engines[0]
     baseline = engines[1] if args.baseline_cli else None
+    one_core = engines[len(builds)] if pinned else None
+    baseline_one_core = engines[len(builds) + 1] if pinned and args.baseline_cli else None
     live, aubio = (engines[-2], engines[-1]) if helped else (None, None)
     analysed = total - 1.0
     lib = None
@@ -208,6 +220,11 @@ def main(argv=None) -> int:
         f"{args.minutes:g} min minus 1 s run")
     if baseline:
         row("  baseline build of the engine", baseline["wall"], baseline["cpu"], analysed, str(args.baseline_cli))
+    if one_core:
+        row("  the engine pinned to one core", one_core["wall"], one_core["cpu"], analysed, "both threads on it")
+    if baseline_one_core:
+        row("  the baseline build pinned to one core", baseline_one_core["wall"], baseline_one_core["cpu"], analysed,
+            "both threads on it")
     if live:
         row("  the engine live (push, 512 frames a call)", live["wall"], live["cpu"], analysed, "one thread")
         row("aubio's own objects, one thread", aubio["wall"], aubio["cpu"], analysed, "the same analyses")
@@ -240,6 +257,8 @@ def main(argv=None) -> int:
               f"({1e6 * live['cpu'] / (analysed * 100):.1f} us per 10 ms frame; target < 1%)")
     # The same measure for each: CPU seconds one core spends on the whole length of audio.
     per_core = [("the engine", engine)] + ([("the baseline build", baseline)] if baseline else []) + \
+        ([("the engine on one core", one_core)] if one_core else []) + \
+        ([("the baseline build on one core", baseline_one_core)] if baseline_one_core else []) + \
         ([("the engine live", live), ("aubio's own objects", aubio)] if live else [])
     print(f"CPU seconds for {args.minutes:g} min of {args.sr} Hz audio, one core: " +
           ", ".join(f"{name} {run['cpu'] * total / analysed:.3f} s" for name, run in per_core))
@@ -260,7 +279,7 @@ def main(argv=None) -> int:
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs; Python "
           f"{platform.python_version()}, {versions}")
     report = {"cli": str(args.cli), "minutes": args.minutes, "sr": args.sr, "librosa": lib, "engine": engine,
-              "baseline": baseline, "live": live, "aubio": aubio, "rows": rows, "cpus": os.cpu_count(), "versions": versions}
+              "baseline": baseline, "one_core": one_core, "baseline_one_core": baseline_one_core, "live": live, "aubio": aubio, "rows": rows, "cpus": os.cpu_count(), "versions": versions}
     (out / "benchmark.json").write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {out / 'benchmark.json'}")
     return 0

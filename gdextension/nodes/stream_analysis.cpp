@@ -10,10 +10,6 @@
 
 namespace cadenza {
 
-namespace {
-constexpr int64_t chunk_frames = 4096; // what the audio server mixes at a time headless
-} // namespace
-
 StreamAnalysis::StreamAnalysis(const gd::Ref<gd::AudioStream> &stream, int64_t frame_rate, double sample_rate) :
 		stream_(stream),
 		frame_rate_(frame_rate),
@@ -61,7 +57,6 @@ void StreamAnalysis::run() {
 	}
 	playback->start(0.0);
 	const auto total = static_cast<int64_t>(std::ceil(length_seconds_ * sample_rate_));
-	std::vector<float> interleaved(static_cast<size_t>(2 * chunk_frames));
 	int64_t made = 0;
 	auto keep = [&](const features::Frame &f) {
 		if (made < static_cast<int64_t>(frames_.size())) {
@@ -73,24 +68,25 @@ void StreamAnalysis::run() {
 	// was heard (a frame is ready once the frames its onsets are flagged on are made).
 	auto realigner = std::make_unique<features::OnsetRealigner>(
 			static_cast<int>(std::lround(analyzer->onset_delay_seconds() * static_cast<double>(frame_rate_))));
-	auto realign = [&](const features::Frame &f) { realigner->push(f, keep); };
-	for (int64_t mixed = 0; mixed < total && !stopping_.load(std::memory_order_acquire);) {
-		const int64_t want = std::min(chunk_frames, total - mixed);
-		const gd::PackedVector2Array chunk = playback->mix_audio(1.0f, want);
-		const int64_t got = chunk.size();
-		if (got <= 0) {
-			break;
+	// Offline, on two threads: this one analyses, the analyser's reading thread mixes the stream.
+	int64_t mixed = 0;
+	const auto mix = [&](float *interleaved, int64_t capacity) -> int64_t {
+		const int64_t want = std::min(capacity, total - mixed);
+		if (want <= 0 || stopping_.load(std::memory_order_acquire)) {
+			return 0;
 		}
+		const gd::PackedVector2Array chunk = playback->mix_audio(1.0f, want);
+		const int64_t got = std::max<int64_t>(0, chunk.size());
 		const gd::Vector2 *samples = chunk.data();
 		for (int64_t i = 0; i < got; ++i) {
-			interleaved[static_cast<size_t>(2 * i)] = samples[i].x;
-			interleaved[static_cast<size_t>(2 * i + 1)] = samples[i].y;
+			interleaved[2 * i] = samples[i].x;
+			interleaved[2 * i + 1] = samples[i].y;
 		}
-		analyzer->push(interleaved.data(), got, 2, realign);
 		mixed += got;
-	}
+		return got;
+	};
+	analyzer->analyse_offline(2, mix, [&](const features::Frame &f) { realigner->push(f, keep); });
 	playback->stop();
-	analyzer->flush(realign);
 	realigner->flush(keep);
 	finish("");
 }

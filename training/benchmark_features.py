@@ -21,7 +21,7 @@ Prints figures; it is not a test and asserts nothing. In one run, on one synthes
     aubio_pitch "yinfast" per hop and aubio_pvoc + aubio_mfcc + centroid + specflux per frame, the
     analyses the engine's units reproduce) on one thread; and the engine as a live stream runs it,
     push() 512 sample frames at a time, for the live stream's share of a core (the CLI's offline
-    analysis transforms four windows at a time, a live stream one). CPU times add up both of the
+    analysis transforms eight windows at a time, a live stream one). CPU times add up both of the
     CLI's threads, so each is what one core spends on the audio.
   - the thesis's pipeline, librosa: load (resampled to 22050 Hz, librosa.load's default), MFCC x16 with
     40 mel bands, their delta, RMS, beat_track, and pitch with pyin (and, as the cheap alternative, yin),

@@ -6,6 +6,10 @@
 // that completed it. Both count analysis-rate samples from the same origin, so hops fall at the
 // same samples on both sides and the frames are push()'s, bit for bit. Each unit is used by one
 // thread only: the input stage and the pitch tracker by the reader, the rest by the caller.
+//
+// Before a block is added, the spectra of its hops and of its frames are made a batch at a time
+// (AnalysisWindow::spectra_ahead()) and summed by the units that read them, each list in order, so
+// every unit's state (the spectrum before, for the flux) follows its own series as in push().
 #include "core/features/audio_analyzer.h"
 
 #include "core/realtime/block_ring.h"
@@ -76,7 +80,7 @@ void AudioAnalyzer::analyse_offline(
 				}
 			}
 			if (hop_fill == 0) {
-				// The block's whole hops together, so that the tracker transforms them four at a time.
+				// The block's whole hops together, so that the tracker transforms them eight at a time.
 				const int whole = left / hop;
 				const size_t before = block->pitches.size();
 				block->pitches.resize(before + static_cast<size_t>(whole));

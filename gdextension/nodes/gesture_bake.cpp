@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 namespace cadenza {
 
@@ -83,6 +84,15 @@ bool GestureBake::process(double max_msec) {
 }
 
 void GestureBake::finish() {
+	// The frames analysed so far are stepped (the model's steps with them) while the analysis goes
+	// on, on its own threads, rather than after it.
+	constexpr auto analysis_poll = std::chrono::milliseconds(1);
+	while (analysis_ && !analysis_->finished()) {
+		if (process(std::numeric_limits<double>::infinity())) {
+			return;
+		}
+		std::this_thread::sleep_for(analysis_poll);
+	}
 	if (analysis_) {
 		analysis_->wait();
 	}

@@ -63,25 +63,6 @@ inline void transpose(const Floats in[width], Floats out[width]) {
 #endif
 }
 
-// Interleaves four rows: out[j][r] = rows[r][j] for j < n (a multiple of width).
-inline void interleave(const float *const rows[width], int n, Floats *out) {
-	for (int j = 0; j < n; j += width) {
-		const Floats in[width] = {load(rows[0] + j), load(rows[1] + j), load(rows[2] + j), load(rows[3] + j)};
-		transpose(in, out + j);
-	}
-}
-
-// The reverse: rows[r][j] = in[j][r] for j < n (a multiple of width).
-inline void deinterleave(const Floats *in, int n, float *const rows[width]) {
-	for (int j = 0; j < n; j += width) {
-		Floats out[width];
-		transpose(in + j, out);
-		for (int r = 0; r < width; ++r) {
-			store(rows[r] + j, out[r]);
-		}
-	}
-}
-
 constexpr int batch_width = 8;
 using Batch = float __attribute__((vector_size(batch_width * sizeof(float))));
 static_assert(batch_width == 2 * width);
@@ -118,15 +99,6 @@ inline void deinterleave(const Batch *in, int n, float *const rows[], int count)
 	}
 }
 
-// Lane by lane the correctly rounded square root, as std::sqrt gives it.
-inline Floats sqrt(Floats x) {
-#ifdef __clang__
-	return __builtin_elementwise_sqrt(x);
-#else
-	return Floats{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
-#endif
-}
-
 using BatchMask = int32_t __attribute__((vector_size(batch_width * sizeof(int32_t))));
 
 // A batch's halves as four-lane vectors, and back.
@@ -152,8 +124,9 @@ inline void shift_in(const Batch &v, float first, Batch &out) {
 	out[0] = first;
 }
 
-// The same for a batch, in place (a batch goes by reference: passed by value it would change the
-// calling convention between builds with and without AVX).
+// Lane by lane the correctly rounded square root, as std::sqrt gives it, in place (a batch goes by
+// reference: passed by value it would change the calling convention between builds with and
+// without AVX).
 inline void sqrt_in_place(Batch &x) {
 #ifdef __clang__
 	x = __builtin_elementwise_sqrt(x);

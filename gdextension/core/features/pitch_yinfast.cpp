@@ -105,7 +105,7 @@ void PitchYinFast::correlate_batch(int64_t first) {
 		f1[i] = spectrum_of(first - 2 + i);
 	}
 	lanes::interleave(f1, size_, spectra_batch_.data());
-	auto before = [&](int j) { return spectra_batch_[static_cast<size_t>(j)]; };
+	auto before = [&](int j) -> const lanes::Batch & { return spectra_batch_[static_cast<size_t>(j)]; };
 	lanes::Batch *p = fft_.batch();
 	for (const int at : {0, 1}) {
 		const lanes::Batch a = before(at);
@@ -158,7 +158,7 @@ void PitchYinFast::difference_batch(const float *x, int count) {
 		runnings[i] = running_.data() + static_cast<size_t>(i) * static_cast<size_t>(half_);
 	}
 	lanes::interleave(windows, size_, windows_batch_.data());
-	auto at = [&](int j) { return windows_batch_[static_cast<size_t>(j)]; };
+	auto at = [&](int j) -> const Batch & { return windows_batch_[static_cast<size_t>(j)]; };
 	Batch head{};
 	for (int j = 0; j < half_; ++j) {
 		const Batch v = at(j);

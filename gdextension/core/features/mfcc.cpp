@@ -8,6 +8,13 @@
 
 namespace cadenza::features {
 
+namespace {
+
+// aubio_priv.h's VERY_SMALL_NUMBER, the least energy whose log10 the MFCC takes (SAFE_LOG10).
+constexpr double very_small_number = 2.e-42;
+
+} // namespace
+
 Mfcc::Mfcc(int window, int sample_rate) : energies_(bands, 0.0f) {
 	aubio_filterbank_t *mel = new_aubio_filterbank(bands, static_cast<uint_t>(window));
 	aubio_dct_t *dct = new_aubio_dct(bands);
@@ -65,7 +72,6 @@ void Mfcc::sparse_bands(const float *const *rows, int bins) {
 // VERY_SMALL_NUMBER (compared in double, as aubio's macro does), four bands at a time.
 void Mfcc::log10_of_energies() {
 	static_assert(bands % lanes::width == 0);
-	constexpr double very_small_number = 2.e-42; // aubio_priv.h's
 	float *e = energies_.data();
 	for (int b = 0; b < bands; ++b) {
 		e[b] = static_cast<double>(e[b]) < very_small_number ? static_cast<float>(very_small_number) : e[b];
@@ -77,7 +83,6 @@ void Mfcc::log10_of_energies() {
 
 void Mfcc::compute(const lanes::Batch *spectra, int count, float *out) {
 	using namespace lanes;
-	constexpr double very_small_number = 2.e-42; // log10_of_energies()'s
 	using Doubles = double __attribute__((vector_size(batch_width * sizeof(double))));
 	Batch energies[bands];
 	for (int b = 0; b < bands; ++b) {

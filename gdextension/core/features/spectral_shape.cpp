@@ -56,7 +56,7 @@ void SpectralShape::centroid_and_flux(const lanes::Batch *spectra, int count, fl
 		sum += x;
 		weighted += static_cast<float>(k) * x;
 	}
-	add_rises(spectra, count, &rises);
+	add_rises(spectra, &rises);
 	keep_last(spectra, count);
 	for (int i = 0; i < count; ++i) {
 		centroid_bin[i] = sum[i] == 0.0f ? 0.0f : weighted[i] / sum[i];
@@ -75,7 +75,7 @@ void SpectralShape::hfc_and_flux(const lanes::Batch *spectra, int count, float *
 		join(log_from_one(1.0f * low + 1.0f), log_from_one(1.0f * high + 1.0f), logs);
 		weighted += static_cast<float>(k + 1) * logs;
 	}
-	add_rises(spectra, count, &rises);
+	add_rises(spectra, &rises);
 	keep_last(spectra, count);
 	for (int i = 0; i < count; ++i) {
 		hfc[i] = weighted[i];
@@ -83,9 +83,8 @@ void SpectralShape::hfc_and_flux(const lanes::Batch *spectra, int count, float *
 	}
 }
 
-void SpectralShape::add_rises(const lanes::Batch *spectra, int count, lanes::Batch *rises) const {
+void SpectralShape::add_rises(const lanes::Batch *spectra, lanes::Batch *rises) const {
 	using namespace lanes;
-	(void)count; // lanes past it rise against garbage, unread
 	const float *previous = previous_.data();
 	const size_t bins = previous_.size();
 	for (size_t k = 0; k < bins; ++k) {

@@ -32,9 +32,9 @@ public:
 	void hfc_and_flux(const lanes::Batch *spectra, int count, float *hfc, float *flux);
 
 private:
-	// The batch's rises of magnitude since the spectrum before, where positive, added to `rises`;
-	// previous_ then holds lane count - 1's.
-	void add_rises(const lanes::Batch *spectra, int count, lanes::Batch *rises) const;
+	// The batch's rises of magnitude, where positive, added to `rises`: each lane's against the lane
+	// before, the first's against previous_. keep_last() then keeps lane count - 1's magnitudes.
+	void add_rises(const lanes::Batch *spectra, lanes::Batch *rises) const;
 	void keep_last(const lanes::Batch *spectra, int count);
 
 	std::vector<float> previous_;

@@ -8,7 +8,9 @@ extends SceneTree
 ##       [--kinds K,...] [--bake MUSIC.wav]
 ## Prints figures; asserts nothing. Each performer is a CadenzaHumanoid skeleton in manual update
 ## mode; a frame is one advance(1/60 s) of every skeleton, then one engine frame. In the same run,
-## the same skeletons with Godot's own LookAtModifier3D on the head give the peer figure, and
+## the same skeletons with Godot's own LookAtModifier3D on the head give the peer figure, Godot's
+## own CopyTransformModifier3D writing the same 14 bones as Cadenza (each of its 14 settings turns
+## one bone 30 % of the way to the next one's pose) the peer that moves as many bones, and
 ## without any modifier the baseline every figure is measured above. Cadenza runs twice: with no
 ## model, and with the shipped model on every performer. Each kind runs --repeats times, taking
 ## turns with the others, and the least time of its runs is its figure (a shared machine only ever
@@ -16,7 +18,25 @@ extends SceneTree
 
 const ClickTrack := preload("../tests/godot/click_track.gd")
 const MODEL := "res://addons/cadenza/models/default.onnx"
-const KINDS := ["bare", "look_at", "cadenza", "cadenza_model"]
+const KINDS := ["bare", "look_at", "copy_transform", "cadenza", "cadenza_model"]
+# The bones Cadenza writes on a CadenzaHumanoid, for the peer that writes as many.
+const CADENZA_BONES := [
+	"Hips",
+	"Spine",
+	"Chest",
+	"UpperChest",
+	"Neck",
+	"Head",
+	"LeftShoulder",
+	"LeftUpperArm",
+	"LeftLowerArm",
+	"LeftHand",
+	"RightShoulder",
+	"RightUpperArm",
+	"RightLowerArm",
+	"RightHand",
+]
+const COPY_AMOUNT := 0.3
 const WARMUP_FRAMES := 10  # bones bound, the model's batch joined
 const ANALYSIS_SECONDS := 4.0
 const BAKE_FPS := 30
@@ -101,8 +121,20 @@ func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[S
 			skeleton.add_child(look)
 			skeleton.add_child(target)
 			look.target_node = look.get_path_to(target)
+		elif kind == "copy_transform":
+			skeleton.add_child(_copy_transform_modifier())
 		skeletons.append(skeleton)
 	return skeletons
+
+
+func _copy_transform_modifier() -> CopyTransformModifier3D:
+	var copy := CopyTransformModifier3D.new()
+	copy.setting_count = CADENZA_BONES.size()
+	for k in CADENZA_BONES.size():
+		copy.set_apply_bone_name(k, CADENZA_BONES[k])
+		copy.set_reference_bone_name(k, CADENZA_BONES[(k + 1) % CADENZA_BONES.size()])
+		copy.set_amount(k, COPY_AMOUNT)
+	return copy
 
 
 ## Microseconds per frame for every skeleton together.
@@ -151,7 +183,12 @@ func _init() -> void:
 	await create_timer(ANALYSIS_SECONDS).timeout
 	print("library: %s; the least of %d runs of %d frames" % [_library(), _repeats, _frames])
 	print("ms a frame above bare skeletons; x: the ratio to LookAtModifier3D")
-	print("performers  bare skeletons  LookAtModifier3D  Cadenza, no model  Cadenza, shipped model")
+	print(
+		(
+			"performers  bare skeletons  LookAtModifier3D  CopyTransformModifier3D, 14 bones"
+			+ "  Cadenza, no model  Cadenza, shipped model"
+		)
+	)
 	for count in _counts:
 		var ms := {}
 		for kind in KINDS:
@@ -169,11 +206,12 @@ func _init() -> void:
 		var model: float = ms.cadenza_model - ms.bare
 		print(
 			(
-				"%10d  %14.3f  %16.3f  %10.3f (x%4.1f)  %15.3f (x%4.1f)"
+				"%10d  %14.3f  %16.3f  %33.3f  %10.3f (x%4.1f)  %15.3f (x%4.1f)"
 				% [
 					count,
 					ms.bare,
 					look_at,
+					ms.copy_transform - ms.bare,
 					cadenza,
 					cadenza / look_at,
 					model,

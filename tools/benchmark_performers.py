@@ -2,7 +2,7 @@
 """The crowd benchmark (tools/benchmark_performers.gd) on Cadenza's release library.
 
     tools/cadenza exec python3 tools/benchmark_performers.py [--counts 1,10,100,1000] [--frames 600]
-        [--repeats 3] [--kinds bare,look_at,cadenza,cadenza_model] [--target template_debug]
+        [--repeats 3] [--kinds bare,look_at,copy_transform,cadenza,cadenza_model] [--target template_debug]
         [--library OTHER.so]
 
 Godot's editor binary loads an extension's debug library; what a shipped game runs is the release
@@ -69,8 +69,8 @@ def main() -> int:
                         help="another build of the extension's library to run instead (say, an earlier release's)")
     parser.add_argument("--bake", default=str(REPO / "godot_project" / "demo" / "music" / "traumerei.wav"),
                         help="a WAV file to time the bake of (the demo's piece by default); none: no bake")
-    parser.add_argument("--kinds", default="bare,look_at,cadenza,cadenza_model",
-                        help="which runs: bare, look_at, cadenza, cadenza_model (a profile of one)")
+    parser.add_argument("--kinds", default="bare,look_at,copy_transform,cadenza,cadenza_model",
+                        help="which runs: bare, look_at, copy_transform, cadenza, cadenza_model (a profile of one)")
     parser.add_argument("--target", choices=("template_release", "template_debug"), default="template_release",
                         help="template_debug: the debug library (-O2 with symbols, for perf report)")
     args = parser.parse_args()

@@ -536,9 +536,9 @@ TEST_CASE("note pulse: a run keeps its grouping, so the rock follows the run's t
 }
 
 // An onset detector misses soft notes: aubio flags 315 of the 384 sixteenths of the coupling set's
-// etude. The run's time goes on through a note not heard, so the rock must keep turning every three
+// etude. The run's time goes on through a note not heard, so the rock must keep turning every two
 // notes on the notes as played, heard or not. Counting only the notes heard, a stroke missing one
-// of its notes waits for a fourth and comes to rest between notes before it turns.
+// of its notes waits for a third and comes to rest between notes before it turns.
 TEST_CASE("note pulse: a run keeps its time through notes that were not heard") {
 	for (const unsigned seed : {11u, 12u, 13u, 14u}) {
 		std::mt19937 rng(seed);
@@ -556,25 +556,62 @@ TEST_CASE("note pulse: a run keeps its time through notes that were not heard") 
 		const auto frames = midi::analyze_events(events, 2800);
 		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
 		const std::vector<double> turns = spine_turns(frames, poses);
-		int three_notes = 0, four_notes = 0, strokes = 0;
+		int two_notes = 0, three_notes = 0, strokes = 0;
 		for (size_t i = 1; i < turns.size(); ++i) {
 			if (turns[i - 1] > 2.0) {
 				++strokes;
 				const double stroke = turns[i] - turns[i - 1];
+				two_notes += std::abs(stroke - 0.22) < 0.02 ? 1 : 0;
 				three_notes += std::abs(stroke - 0.33) < 0.02 ? 1 : 0;
-				four_notes += std::abs(stroke - 0.44) < 0.02 ? 1 : 0;
 			}
 		}
 		const std::vector<double> offsets = still_points_from_notes(frames, poses, played, 2.0, 26.5);
 		const auto on_a_note =
 				std::count_if(offsets.begin(), offsets.end(), [](double d) { return std::abs(d) <= 0.02; });
-		INFO("seed " << seed << ": " << three_notes << " and " << four_notes << " of " << strokes
-					 << " strokes three and four notes long; " << on_a_note << " of " << offsets.size()
+		INFO("seed " << seed << ": " << two_notes << " and " << three_notes << " of " << strokes
+					 << " strokes two and three notes long; " << on_a_note << " of " << offsets.size()
 					 << " still points within 20 ms of a played note");
-		CHECK(strokes >= 55);
-		CHECK(three_notes >= 0.6 * strokes);
-		CHECK(three_notes + four_notes >= 0.8 * strokes);
+		CHECK(strokes >= 80);
+		CHECK(two_notes >= 0.6 * strokes);
+		CHECK(two_notes + three_notes >= 0.8 * strokes);
 		CHECK(on_a_note >= 0.68 * static_cast<double>(offsets.size()));
+	}
+}
+
+// Running sixteenths at 132 BPM (114 ms, the coupling set's etude) are rocked two a stroke, on the
+// eighths, whichever of the run's first notes a detector missed. Groups kept as first formed left
+// such a run two notes a stroke or three by its first notes: three on these notes, two on the
+// etude's render and three on the same render 25 dB quieter (98 and 65 mm/s).
+TEST_CASE("note pulse: a run groups alike whichever of its first notes were not heard") {
+	constexpr double sixteenth = 60.0 / 132.0 / 4.0;
+	const std::vector<std::vector<int>> unheard = {{}, {1}, {2}, {3}, {4}, {5}, {1, 4}, {2, 5}, {3, 6}};
+	for (const std::vector<int> &missed : unheard) {
+		std::vector<midi::Event> events;
+		for (int i = 0; i < 160; ++i) {
+			if (std::find(missed.begin(), missed.end(), i) == missed.end()) {
+				const double t = 0.5 + sixteenth * i;
+				events.push_back(midi::Event::note_on(t, 0, 60, 90));
+				events.push_back(midi::Event::note_off(t + 0.05, 0, 60));
+			}
+		}
+		const auto frames = midi::analyze_events(events, 2000);
+		const auto poses = run<gestures::NotePulse>(frames, gestures::PulseParameters{});
+		const std::vector<double> turns = spine_turns(frames, poses);
+		int two_notes = 0, strokes = 0;
+		for (size_t i = 1; i < turns.size(); ++i) {
+			if (turns[i - 1] > 3.0 && turns[i] < 0.5 + sixteenth * 159) {
+				++strokes;
+				two_notes += std::abs(turns[i] - turns[i - 1] - 2 * sixteenth) < 0.025 ? 1 : 0;
+			}
+		}
+		std::string which;
+		for (const int note : missed) {
+			which += " " + std::to_string(note);
+		}
+		INFO("notes not heard:" << (missed.empty() ? " none" : which) << "; " << two_notes << " of " << strokes
+								<< " strokes two notes long");
+		CHECK(strokes >= 60);
+		CHECK(two_notes >= 0.9 * strokes);
 	}
 }
 
@@ -625,9 +662,9 @@ TEST_CASE("the performance arc grows gestures at the start and shrinks them at a
 
 // Live notes are stamped on display frames (Godot gives InputEventMIDI no time): 110 ms sixteenths
 // played a little unevenly (up to 12 ms early or late) come 67, 100, 133 or 167 ms apart at 30 fps.
-// The run must keep its grouping of three notes a stroke as it does from a file; a gap pair judged
-// uneven drops it to two notes a stroke, kept from then on, and the rock quickens by half for no
-// change in the playing.
+// The run must keep its grouping of two notes a stroke as it does from a file (at 110 ms, as in
+// the test above); a gap pair judged uneven drops it to one note a stroke, or a stroke stretched by
+// late stamps to three, and the rock's speed changes for no change in the playing.
 TEST_CASE("note pulse: a run stamped on 30 fps display frames keeps its grouping") {
 	for (const unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}) {
 		std::mt19937 rng(seed);
@@ -649,7 +686,8 @@ TEST_CASE("note pulse: a run stamped on 30 fps display frames keeps its grouping
 			}
 		}
 		INFO("seed " << seed << ": " << turns.size() << " turns, the shortest stroke " << shortest << " s");
-		CHECK(turns.size() >= 55);
-		CHECK(shortest >= 0.28); // three notes a stroke: 300 to 367 ms; two: 200 to 267
+		CHECK(turns.size() >= 80); // two notes a stroke: 90 turns; three: 60; one: 180
+		CHECK(turns.size() <= 100);
+		CHECK(shortest >= 0.17); // two notes a stroke: 200 to 267 ms; one: 67 to 167
 	}
 }

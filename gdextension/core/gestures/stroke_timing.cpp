@@ -60,6 +60,14 @@ bool StrokeGrouping::even_run() const {
 		   longest_gap_ - frame_jitter_seconds <= even_run_ratio * (shortest_gap_ + frame_jitter_seconds);
 }
 
+int StrokeGrouping::settled_group(int notes) const {
+	int group = notes;
+	while (group > 1 && (group - 1) * note_spacing_ >= shrink_group_seconds) {
+		--group;
+	}
+	return group;
+}
+
 double StrokeGrouping::end_stroke(bool past_turn) {
 	const bool even = even_run();
 	// A turn late for a note not heard says nothing of the tempo: the stroke spanned a group's notes.
@@ -67,7 +75,7 @@ double StrokeGrouping::end_stroke(bool past_turn) {
 	const bool missed = past_turn && !late_turn_;
 	late_turn_ = past_turn;
 	const double span = missed ? notes_since_turn_ * note_spacing_ : since_turn_;
-	group_ = even ? notes_since_turn_ : 1;
+	group_ = even ? settled_group(notes_since_turn_) : 1;
 	notes_since_turn_ = 0;
 	shortest_gap_ = longest_stroke_seconds;
 	longest_gap_ = 0.0;

@@ -29,6 +29,12 @@ public:
 	// Once strokes span n evenly spaced notes, the stroke turns on the n-th note while those n notes
 	// last at least `keep_group_seconds`, and before it only after `regroup_seconds`.
 	static constexpr double keep_group_seconds = 0.19, regroup_seconds = 0.35;
+	// An even run's group is the fewest of its notes that last keep_group_seconds: a group shrinks
+	// once one note fewer would last `shrink_group_seconds` at the run's spacing. So the group
+	// follows the spacing alone, not which of the run's first notes a detector missed (running
+	// sixteenths at 132 BPM last long enough two or three a stroke); the margin is under three notes
+	// against two (x1.5), so only spacings within it may keep either.
+	static constexpr double shrink_group_seconds = 1.1 * keep_group_seconds;
 	// Notes are evenly spaced while the longest gap between them is at most this many times the
 	// shortest, each gap taken a display frame's jitter towards the other.
 	static constexpr double even_run_ratio = 1.8;
@@ -53,6 +59,8 @@ private:
 	double turn_after() const;
 	// Whether the stroke's notes so far are an even run, which has a grouping to keep.
 	bool even_run() const;
+	// The group an even run keeps after a stroke of `notes` of its notes.
+	int settled_group(int notes) const;
 	// Ends the stroke on this note; returns its span.
 	double end_stroke(bool past_turn);
 

@@ -25,8 +25,10 @@ The figures (issue 13's definitions; frames at --fps, 30 unless said):
   differences, so a frame's speed is the speed at that frame) smoothed
   with a Gaussian of 2 frames; music events are the note onsets, merged within 50 ms (a chord is
   one event); BA is the mean over kinematic beats of exp(-d^2 / (2 * 3^2)), d the distance in frames
-  to the nearest event. The same for as many uniformly random frames, 20 draws (a fixed seed): their
+  to the nearest event. The same for as many uniformly random frames, 1000 draws (a fixed seed): their
   mean and sd, and z = (BA - mean) / sd, how far the motion is from motion that ignores the music.
+  (So many, because with 20 the sd is off by up to a sixth by the seed, and z with it: 2.6 to 3.5
+  for one motion on dense notes, tests/python/test_coupling.py.)
 - r(speed, density): Pearson correlation over whole 1 s windows of the mean joint speed with the
   number of merged onsets. r(speed, velocity): over the windows that have notes, of the mean joint
   speed with the mean velocity of their onsets (a window without notes has no velocity: counting it
@@ -57,7 +59,7 @@ from .motion import frame_speed, mean_derivative, window_means
 SPEED_SMOOTHING_FRAMES = 2.0
 MERGE_SECONDS = 0.05
 BEAT_SIGMA_FRAMES = 3.0
-RANDOM_DRAWS = 20
+RANDOM_DRAWS = 1000
 CORRELATION_WINDOW = 1.0  # s
 FROZEN_WINDOW = 2.0  # s
 FROZEN_SHARE_OF_MEDIAN = 0.1

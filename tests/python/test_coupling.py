@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from scipy.ndimage import gaussian_filter1d
 
-from training.coupling import alignment, coupling, main, merge_onsets, midi_onsets, node_motion
+from training.coupling import alignment, beat_alignment, coupling, main, merge_onsets, midi_onsets, node_motion
+from training.motion import frame_speed
 from training.engine_features import default_cli, render_midi
 from training.performances import PIECES
 from training.performances import write_midi as write_performance
@@ -52,6 +53,22 @@ def test_a_nod_still_on_every_beat_is_far_above_random_and_half_a_beat_late_is_b
     assert on_beat["ba"] > 0.9 and on_beat["z"] > 5, on_beat
     assert late["ba"] < on_beat["random_mean"] and late["z"] < -3, late
     assert on_beat["frozen_share"] == 0.0
+
+
+def test_z_does_not_hang_on_which_random_frames_were_drawn():
+    # Running sixteenths at 132 BPM (random frames score 0.9 on notes this dense) and a rock that
+    # is still on every second one, under motion that ignores them: z near the targets' 3, where
+    # the estimate of the random frames' spread decides a row. With 20 draws z ran from 2.6 to 3.5
+    # by the seed; with 1000, 2.56 to 2.66.
+    sixteenth = 60.0 / 132.0 / 4.0
+    seconds = 45
+    t = np.arange(int(seconds * FPS)) / FPS
+    rock = frame_speed(nodding(t, period=4 * sixteenth), FPS)
+    speed = rock + np.random.default_rng(5).uniform(0.0, 2.0 * rock.max(), len(rock))
+    notes = np.arange(0.0, seconds, sixteenth) * FPS
+    zs = [beat_alignment(speed, notes, seed=seed)["z"] for seed in range(5)]
+    assert 1.5 < np.mean(zs) < 4.0, zs
+    assert max(zs) - min(zs) < 0.2, zs
 
 
 def test_motion_that_ignores_the_music_is_not_called_aligned():

@@ -19,23 +19,6 @@ extends SceneTree
 const ClickTrack := preload("../tests/godot/click_track.gd")
 const MODEL := "res://addons/cadenza/models/default.onnx"
 const KINDS := ["bare", "look_at", "copy_transform", "cadenza", "cadenza_model"]
-# The bones Cadenza writes on a CadenzaHumanoid, for the peer that writes as many.
-const CADENZA_BONES := [
-	"Hips",
-	"Spine",
-	"Chest",
-	"UpperChest",
-	"Neck",
-	"Head",
-	"LeftShoulder",
-	"LeftUpperArm",
-	"LeftLowerArm",
-	"LeftHand",
-	"RightShoulder",
-	"RightUpperArm",
-	"RightLowerArm",
-	"RightHand",
-]
 const COPY_AMOUNT := 0.3
 const WARMUP_FRAMES := 10  # bones bound, the model's batch joined
 const ANALYSIS_SECONDS := 4.0
@@ -128,11 +111,13 @@ func _performers(count: int, kind: String, player: AudioStreamPlayer) -> Array[S
 
 
 func _copy_transform_modifier() -> CopyTransformModifier3D:
+	# The bones Cadenza writes on a CadenzaHumanoid, for the peer that writes as many.
+	var bones := CadenzaHumanoid.joint_names()
 	var copy := CopyTransformModifier3D.new()
-	copy.setting_count = CADENZA_BONES.size()
-	for k in CADENZA_BONES.size():
-		copy.set_apply_bone_name(k, CADENZA_BONES[k])
-		copy.set_reference_bone_name(k, CADENZA_BONES[(k + 1) % CADENZA_BONES.size()])
+	copy.setting_count = bones.size()
+	for k in bones.size():
+		copy.set_apply_bone_name(k, bones[k])
+		copy.set_reference_bone_name(k, bones[(k + 1) % bones.size()])
 		copy.set_amount(k, COPY_AMOUNT)
 	return copy
 
